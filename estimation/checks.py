@@ -1,0 +1,35 @@
+"""Input validation shared by every package: a bad input raises ``ValueError`` naming it.
+
+The estimators run on the 100 Hz hot path, so these checks are cheap numpy calls; they turn
+a wrong shape, a NaN or a non-positive time step into a message that names the argument
+instead of a traceback from deep inside the maths.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+
+def finite_array(value: ArrayLike, name: str, shape: tuple[int, ...]) -> NDArray[np.float64]:
+    """Return ``value`` as a float array of exactly ``shape``; raise ``ValueError`` otherwise.
+
+    A dimension given as ``-1`` in ``shape`` matches any length.
+    """
+    array = np.asarray(value, dtype=np.float64)
+    if array.ndim != len(shape) or any(
+        want not in (-1, got) for want, got in zip(shape, array.shape, strict=True)
+    ):
+        expected = "(" + ", ".join("N" if s == -1 else str(s) for s in shape) + ")"
+        raise ValueError(f"{name} must have shape {expected}, got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} contains NaN or inf: {array!r}")
+    return array
+
+
+def positive(value: float, name: str) -> float:
+    """Return ``value`` as a float if it is finite and > 0; raise ``ValueError`` otherwise."""
+    number = float(value)
+    if not np.isfinite(number) or number <= 0.0:
+        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+    return number

@@ -1,0 +1,55 @@
+"""The ``biped`` command line: one subcommand per job, each in its own module.
+
+Each command module defines ``add_arguments(parser)`` and ``run(args) -> int``; modules are
+imported only when their command runs, so ``biped --help`` stays fast and a command's
+heavy imports (MuJoCo, torch) cost nothing to the others.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+# command name -> (module, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "ins-bench": ("training.ins_bench", "the paper's INS test stand in software (I1-I9)"),
+    "walk": ("training.walk", "run the programmed walk once and print its figures"),
+    "bench": ("training.bench", "side-by-side speed benchmarks (bench sim)"),
+    "calibrate": ("training.calibrate", "identify the foot stiffness C (D9) from the model"),
+    "evaluate": ("training.evaluate", "run a scenario suite and aggregate the figures"),
+    "demo": ("training.demo", "the short end-to-end demo on embedded defaults"),
+}
+
+
+def _usage() -> str:
+    lines = ["usage: biped COMMAND [options]   (biped COMMAND --help for its options)", ""]
+    lines += [f"  {name:<10} {help_text}" for name, (_, help_text) in COMMANDS.items()]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(_usage())
+        return 0 if argv else 2
+    command, rest = argv[0], argv[1:]
+    if command not in COMMANDS:
+        print(f"biped: unknown command {command!r}\n\n{_usage()}", file=sys.stderr)
+        return 2
+    module_name, help_text = COMMANDS[command]
+    module = importlib.import_module(module_name)
+    parser = argparse.ArgumentParser(prog=f"biped {command}", description=help_text)
+    module.add_arguments(parser)
+    args = parser.parse_args(rest)
+    try:
+        return int(module.run(args) or 0)
+    except (ValueError, FileNotFoundError) as err:
+        # config and input errors already name what is wrong: no traceback for them
+        print(f"biped {command}: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
