@@ -1,0 +1,107 @@
+"""SPEC (F1): the linear second-order digital filter applied channel by channel.
+
+The paper fixes only the order ("linear second-order digital filter") and not the type; the
+natural reading is a low-pass biquad, here a second-order Butterworth designed by
+``scipy.signal.butter(2, cutoff_hz, fs=sample_hz, output="sos")``. The same filter serves
+the accelerometers (I1, "after first filtering").
+
+The per-sample step is hand-written in direct form II transposed, vectorised over channels,
+because it runs at 100 Hz for several filters per tick and calling ``sosfilt`` on one sample
+costs far more than the arithmetic.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import signal
+
+from estimation.checks import finite_array, positive
+
+#: Order of the F1 filter (SPEC F1: "second-order").
+FILTER_ORDER = 2
+
+
+def butterworth_sos(cutoff_hz: float, sample_hz: float) -> NDArray[np.float64]:
+    """Second-order sections of the F1 low-pass (shape ``(1, 6)`` for order 2).
+
+    Raises
+    ------
+    ValueError
+        If ``cutoff_hz`` or ``sample_hz`` is not positive or the cut-off is not below the
+        Nyquist frequency ``sample_hz / 2``.
+    """
+    cutoff = positive(cutoff_hz, "cutoff_hz")
+    rate = positive(sample_hz, "sample_hz")
+    if cutoff >= rate / 2.0:
+        raise ValueError(
+            f"cutoff_hz must be below the Nyquist frequency {rate / 2.0} Hz, got {cutoff_hz}"
+        )
+    sos = signal.butter(FILTER_ORDER, cutoff, btype="low", fs=rate, output="sos")
+    return np.asarray(sos, dtype=np.float64)
+
+
+class LowPassBiquad:
+    """SPEC (F1): second-order Butterworth low-pass, one independent state per channel.
+
+    Parameters
+    ----------
+    n_channels
+        Number of channels filtered together (8 for a foot sensor, 3 for the accelerometers).
+    cutoff_hz
+        -3 dB frequency (Hz); must be positive and below ``sample_hz / 2``.
+    sample_hz
+        Sampling rate (Hz), 100 in the paper.
+
+    Notes
+    -----
+    Direct form II transposed, per section ``s`` and channel::
+
+        y    = b0 x + z1
+        z1' = b1 x - a1 y + z2
+        z2' = b2 x - a2 y
+
+    The filter starts at rest (zero state); :meth:`reset` sets the steady state of a
+    constant input so that there is no start-up transient.
+    """
+
+    def __init__(self, n_channels: int, cutoff_hz: float, sample_hz: float) -> None:
+        if int(n_channels) != n_channels or n_channels < 1:
+            raise ValueError(f"n_channels must be a positive integer, got {n_channels!r}")
+        self.n_channels = int(n_channels)
+        self.cutoff_hz = float(cutoff_hz)
+        self.sample_hz = float(sample_hz)
+        self.sos = butterworth_sos(cutoff_hz, sample_hz)
+        # Coefficients as columns (n_sections, 1) so they broadcast over channels.
+        self._b0, self._b1, self._b2 = (self.sos[:, i : i + 1] for i in range(3))
+        self._a1, self._a2 = self.sos[:, 4:5], self.sos[:, 5:6]
+        # Unit-step steady state of each section's two delays (n_sections, 2).
+        self._zi_unit = np.asarray(signal.sosfilt_zi(self.sos), dtype=np.float64)
+        n_sections = self.sos.shape[0]
+        self._z1 = np.zeros((n_sections, self.n_channels))
+        self._z2 = np.zeros((n_sections, self.n_channels))
+
+    def reset(self, steady: ArrayLike) -> None:
+        """Set the state so that a constant input ``steady`` gives output ``steady`` at once.
+
+        ``steady`` is a scalar or one value per channel (the ``sosfilt_zi`` idea: the unit
+        step's steady delays scaled by the level; the filter's DC gain is 1).
+        """
+        level = np.asarray(steady, dtype=np.float64)
+        if level.ndim == 0:
+            level = np.full(self.n_channels, float(level))
+        level = finite_array(level, "steady", (self.n_channels,))
+        self._z1 = self._zi_unit[:, 0:1] * level[np.newaxis, :]
+        self._z2 = self._zi_unit[:, 1:2] * level[np.newaxis, :]
+
+    def update(self, x: ArrayLike) -> NDArray[np.float64]:
+        """Filter one sample of every channel; return the outputs, shape ``(n_channels,)``."""
+        value = finite_array(x, "x", (self.n_channels,))
+        for s in range(self.sos.shape[0]):
+            b0, b1, b2 = self._b0[s, 0], self._b1[s, 0], self._b2[s, 0]
+            a1, a2 = self._a1[s, 0], self._a2[s, 0]
+            y = b0 * value + self._z1[s]
+            self._z1[s] = b1 * value - a1 * y + self._z2[s]
+            self._z2[s] = b2 * value - a2 * y
+            value = y
+        return value
