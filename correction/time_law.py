@@ -1,0 +1,106 @@
+"""How a static correction ΔS (SPEC D9, S2) is applied over time: a leaky, limited integrator.
+
+The paper gives only the static relation ΔS = C⁻¹ ΔF (D9). This module is the project's
+time law (D9 says it "must be stated and measured"):
+
+``dS/dt = gain · ΔS_target − S / T_leak``   while the foot is in double support,
+``dS/dt = − S / T_release``                  otherwise ("decay"; or S = 0 at once, "reset"),
+
+each step limited per component in rate (m/s, rad/s) and then in magnitude (m, rad).
+
+Why an integrator and not a low-pass towards the target: the target is computed from the
+wrench measured *with the correction already applied*. Once S has removed the excess, the
+measured excess and hence the target drop to zero; a low-pass towards the target would then
+undo the correction and the foot would oscillate about half-way. Integrating makes S the
+accumulated correction and the target its error signal. In the static loop where the
+target is ``ΔS₀ − S`` (a foot on its own spring), the closed loop is first order with time
+constant ``1/(gain + 1/T_leak)`` and settles at ``S = ΔS₀ · gain·T_leak/(1 + gain·T_leak)``:
+the leak costs a residual fraction ``1/(1 + gain·T_leak)`` of the excess (6 % with the
+defaults) and buys a bounded correction that drifts back to the planned pose, so estimator
+bias or a lasting disturbance cannot wind the feet up (hrpsys uses the same leak, T = 1.5 s).
+
+When the foot lifts off, the double-support wrench relations stop holding (the target is
+undefined), so the input is cut and the correction decays with ``T_release`` under the rate
+limit: the swing foot returns to its planned trajectory without a jump of the foot pose,
+and the new support foot is not shoved. ``reset`` mode zeroes at once instead.
+
+Discretisation: exact zero-order hold of the linear part over one tick (the target is held
+constant during the tick), so the step response equals the continuous one; the limits are
+applied after it.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from pydantic import Field
+
+from estimation.checks import finite_array, positive
+from estimation.config import Config
+
+
+class TimeLawConfig(Config):
+    """Gains and limits of :class:`CorrectionIntegrator` (project's choices, see YAML)."""
+
+    gain: float = Field(default=10.0, gt=0.0, description="integrator gain (1/s)")
+    leak_time: float = Field(default=1.5, gt=0.0, description="T_leak in double support (s)")
+    release_time: float = Field(
+        default=0.2, gt=0.0, description="decay time constant outside double support (s)"
+    )
+    inactive: Literal["decay", "reset"] = Field(
+        default="decay", description="what happens outside double support"
+    )
+    max_displacement: float = Field(default=0.01, gt=0.0, description="per component (m)")
+    max_rotation: float = Field(default=0.1, gt=0.0, description="per component (rad)")
+    max_rate: float = Field(default=0.05, gt=0.0, description="per component (m/s)")
+    max_angular_rate: float = Field(default=0.5, gt=0.0, description="per component (rad/s)")
+
+
+class CorrectionIntegrator:
+    """One foot's correction S (6,) under the time law of the module docstring."""
+
+    def __init__(self, cfg: TimeLawConfig) -> None:
+        self.cfg = cfg
+        self._limit = np.repeat([cfg.max_displacement, cfg.max_rotation], 3)
+        self._rate = np.repeat([cfg.max_rate, cfg.max_angular_rate], 3)
+        self._state = np.zeros(6)
+
+    @property
+    def state(self) -> NDArray[np.float64]:
+        """Current correction S (a copy)."""
+        return self._state.copy()
+
+    def reset(self) -> None:
+        """S = 0."""
+        self._state = np.zeros(6)
+
+    def update(self, target: ArrayLike, dt: float, active: bool) -> NDArray[np.float64]:
+        """Advance one tick and return the new S (6,), the ΔS to add to the planned pose.
+
+        Parameters
+        ----------
+        target
+            (6,) static correction of this tick (D9 or S2), world frame; ignored when
+            ``active`` is false.
+        dt
+            Tick length (s), > 0.
+        active
+            The foot is in double support (the target is valid).
+        """
+        dt = positive(dt, "dt")
+        cfg = self.cfg
+        if active:
+            goal = finite_array(target, "target", (6,))
+            decay = np.exp(-dt / cfg.leak_time)
+            unlimited = decay * self._state + cfg.gain * cfg.leak_time * (1.0 - decay) * goal
+        elif cfg.inactive == "reset":
+            self._state = np.zeros(6)
+            return self._state.copy()
+        else:
+            unlimited = np.exp(-dt / cfg.release_time) * self._state
+        max_step = self._rate * dt
+        step = np.clip(unlimited - self._state, -max_step, max_step)
+        self._state = np.clip(self._state + step, -self._limit, self._limit)
+        return self._state.copy()
