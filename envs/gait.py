@@ -60,6 +60,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import ConfigDict, Field, model_validator
 from scipy.linalg import solve_discrete_are
+from scipy.spatial import ConvexHull
 
 from estimation.config import Config
 
@@ -81,27 +82,41 @@ class GaitConfig(Config):
     model_config = ConfigDict(**Config.model_config, allow_inf_nan=False)
 
     step_length: float = Field(
-        0.15,
+        default=0.15,
         ge=-0.5,
         le=0.5,
         description="m; forward distance from one foothold to the next foothold of the other "
         "foot (negative walks backwards); first and last strides are half-length",
     )
-    step_width: float = Field(0.18, gt=0.0, le=0.6, description="m; lateral sole-centre distance")
-    step_time: float = Field(0.6, gt=0.0, description="s; one step = double + single support")
-    double_support_ratio: float = Field(0.25, gt=0.0, lt=1.0, description="DS share of a step")
-    n_steps: int = Field(24, ge=1, description="number of swing phases, closing step included")
-    com_height: float = Field(0.70, gt=0.0, description="m; CoM height above the ground (z_c)")
-    swing_height: float = Field(0.04, ge=0.0, description="m; swing-foot clearance at mid-swing")
-    settle_time: float = Field(1.0, ge=0.0, description="s; standing before the first step")
-    stop_time: float = Field(1.5, ge=0.0, description="s; from the last landing to the end")
-    preview_time: float = Field(1.6, gt=0.0, description="s; ZMP preview horizon")
-    dt: float = Field(0.01, gt=0.0, le=0.1, description="s; plan tick (the control tick)")
-    preview_weight_q: float = Field(1.0, gt=0.0, description="weight Q on the ZMP error")
-    preview_weight_r: float = Field(1e-6, gt=0.0, description="weight R on the jerk increment")
+    step_width: float = Field(
+        default=0.18, gt=0.0, le=0.6, description="m; lateral sole-centre distance"
+    )
+    step_time: float = Field(
+        default=0.6, gt=0.0, description="s; one step = double + single support"
+    )
+    double_support_ratio: float = Field(
+        default=0.25, gt=0.0, lt=1.0, description="DS share of a step"
+    )
+    n_steps: int = Field(
+        default=24, ge=1, description="number of swing phases, closing step included"
+    )
+    com_height: float = Field(
+        default=0.70, gt=0.0, description="m; CoM height above the ground (z_c)"
+    )
+    swing_height: float = Field(
+        default=0.04, ge=0.0, description="m; swing-foot clearance at mid-swing"
+    )
+    settle_time: float = Field(default=1.0, ge=0.0, description="s; standing before the first step")
+    stop_time: float = Field(default=1.5, ge=0.0, description="s; from the last landing to the end")
+    preview_time: float = Field(default=1.6, gt=0.0, description="s; ZMP preview horizon")
+    dt: float = Field(default=0.01, gt=0.0, le=0.1, description="s; plan tick (the control tick)")
+    preview_weight_q: float = Field(default=1.0, gt=0.0, description="weight Q on the ZMP error")
+    preview_weight_r: float = Field(
+        default=1e-6, gt=0.0, description="weight R on the jerk increment"
+    )
     zmp_transition: Literal["linear", "smooth"] = "smooth"
     first_swing: Literal["left", "right"] = "left"
-    gravity: float = Field(9.81, gt=0.0, description="m/s²")
+    gravity: float = Field(default=9.81, gt=0.0, description="m/s²")
     touchdown_speed_zero: bool = True
 
     @model_validator(mode="after")
@@ -551,3 +566,79 @@ def plan_walk(cfg: GaitConfig, mass: float) -> WalkingPlan:
         config=cfg,
         gains=gains,
     )
+
+
+# ---------------------------------------------------------------------------------------------
+# Summary figures
+# ---------------------------------------------------------------------------------------------
+
+
+def support_polygon(
+    foot_pos: FloatArray,
+    foot_yaw: FloatArray,
+    contact: NDArray[np.bool_],
+    foot_length: float,
+    foot_width: float,
+) -> FloatArray:
+    """Corners (M, 2), counter-clockwise, of the hull of the soles in contact (rectangles)."""
+    half = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]]) * (foot_length / 2.0, foot_width / 2.0)
+    corners = []
+    for side in (0, 1):
+        if contact[side]:
+            cos, sin = np.cos(foot_yaw[side]), np.sin(foot_yaw[side])
+            rotation = np.array([[cos, -sin], [sin, cos]])
+            corners.append(foot_pos[side, :2] + half @ rotation.T)
+    if not corners:
+        raise ValueError("contact has no foot on the ground: no support polygon")
+    points = np.concatenate(corners)
+    return points[ConvexHull(points).vertices]
+
+
+def polygon_margin(point: FloatArray, polygon: FloatArray) -> float:
+    """Signed distance (m) from ``point`` to the edge of a convex counter-clockwise polygon.
+
+    Positive inside.
+    """
+    edges = np.roll(polygon, -1, axis=0) - polygon
+    normals = np.column_stack((edges[:, 1], -edges[:, 0]))  # outward for counter-clockwise
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return float(-np.max(np.einsum("ij,ij->i", point - polygon, normals)))
+
+
+def plan_report(
+    plan: WalkingPlan, foot_length: float = 0.22, foot_width: float = 0.12
+) -> dict[str, float]:
+    """Figures of a plan: speed, ZMP tracking error and the least support-polygon margin.
+
+    The margin is that of the cart-table ZMP of the planned CoM (``zmp_cart``).
+    """
+    cfg = plan.config
+    margins = [
+        polygon_margin(
+            plan.zmp_cart[i],
+            support_polygon(
+                plan.foot_pos[i], plan.foot_yaw[i], plan.contact[i], foot_length, foot_width
+            ),
+        )
+        for i in range(len(plan))
+    ]
+    walking = (plan.t >= cfg.settle_time) & (plan.t <= plan.footsteps[-1].t_land)
+    distance = plan.footsteps[-1].position[0]
+    return {
+        "nominal_speed_m_s": cfg.step_length / cfg.step_time,
+        "mean_speed_walking_m_s": float(distance / (plan.footsteps[-1].t_land - cfg.settle_time)),
+        "max_zmp_tracking_error_m": float(np.max(np.linalg.norm(plan.zmp_cart - plan.zmp, axis=1))),
+        "min_support_margin_m": float(np.min(margins)),
+        "max_com_speed_m_s": float(np.max(np.linalg.norm(plan.com_vel[walking], axis=1))),
+        "final_com_speed_m_s": float(np.linalg.norm(plan.com_vel[-1])),
+        "spectral_radius": float(np.max(np.abs(np.linalg.eigvals(plan.gains.closed_loop)))),
+    }
+
+
+if __name__ == "__main__":  # python -m envs.gait [configs/gait.yaml] [mass]
+    import sys
+
+    config = GaitConfig.from_yaml(sys.argv[1]) if len(sys.argv) > 1 else GaitConfig()
+    robot_mass = float(sys.argv[2]) if len(sys.argv) > 2 else 40.0
+    for name, value in plan_report(plan_walk(config, robot_mass)).items():
+        print(f"{name:28s} {value:.6g}")
