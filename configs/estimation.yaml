@@ -34,7 +34,8 @@ attitude:  # estimation.attitude.AttitudeConfig
   vertical_correction: true     # I8
   vertical_window_s: 2.0        # I8 q-bar: first-order low-pass time constant (s), body frame,
                                 #   carried with the integrated rotation (a world-frame average)
-  vertical_gain: 0.2            # I8 k_v (1/s); tilt error under a gyro bias b ~ b (1/k_v + tau)
+  vertical_gain: 0.5            # I8 k_v (1/s); tilt error under a gyro bias b ~ b (1/k_v + tau);
+                                #   tuned on a 1 Hz sway (tests/test_attitude.py): sway error ~1e-3 rad
   online_bias_gain: 0.0         # beyond the paper (Mahony-style integral); 0 = paper as printed
   online_bias_limit: 0.05       # clamp of the online bias estimate (rad/s)
   heading_gain: 0.5             # I9 k_h (1/s), only when a trusted heading is passed

@@ -72,7 +72,7 @@ class AttitudeConfig(Config):
     cross_axis_correction: bool = True
     vertical_correction: bool = True
     vertical_window_s: float = Field(default=2.0, gt=0.0, allow_inf_nan=False)
-    vertical_gain: float = Field(default=0.2, ge=0.0, allow_inf_nan=False)
+    vertical_gain: float = Field(default=0.5, ge=0.0, allow_inf_nan=False)
     online_bias_gain: float = Field(default=0.0, ge=0.0, allow_inf_nan=False)
     online_bias_limit: float = Field(default=0.05, gt=0.0, allow_inf_nan=False)
     heading_gain: float = Field(default=0.5, ge=0.0, allow_inf_nan=False)

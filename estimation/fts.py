@@ -38,6 +38,8 @@ DEFAULT_ZERO_CODE = 2048.0
 #: Default arm length l (m), the sensor's design constant (F3).
 DEFAULT_ARM_LENGTH = 0.04
 
+Vector8 = tuple[float, float, float, float, float, float, float, float]
+
 
 def _gains_and_arm(gains: ArrayLike, arm_length: float) -> tuple[NDArray[np.float64], float]:
     k = finite_array(gains, "gains", (N_CHANNELS,))
@@ -113,12 +115,8 @@ class FtsCalibration(Config):
         over the last ``n`` ticks.
     """
 
-    gains: tuple[float, float, float, float, float, float, float, float] = (
-        DEFAULT_FTS_GAIN,
-    ) * N_CHANNELS
-    zero_codes: tuple[float, float, float, float, float, float, float, float] = (
-        DEFAULT_ZERO_CODE,
-    ) * N_CHANNELS
+    gains: Vector8 = (DEFAULT_FTS_GAIN,) * 8
+    zero_codes: Vector8 = (DEFAULT_ZERO_CODE,) * 8
     arm_length: float = Field(default=DEFAULT_ARM_LENGTH, gt=0.0, allow_inf_nan=False)
     adc_bits: int = Field(default=12, ge=2, le=32)
     cutoff_hz: float = Field(default=20.0, gt=0.0, allow_inf_nan=False)
