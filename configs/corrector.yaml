@@ -1,0 +1,75 @@
+# Foot corrections (correction/): the paper's lmn corrector (SPEC D1-D9), the attitude
+# stabiliser (S1-S2) and the Kajita 2010 / hrpsys stabiliser used for comparison.
+# These are the embedded defaults written out; each section loads with
+#   FootStiffnessConfig.from_yaml(path, "foot_stiffness"), CorrectorConfig.from_yaml(path, "lmn"),
+#   AttitudeStabiliserConfig.from_yaml(path, "attitude"), KajitaConfig.from_yaml(path, "kajita").
+# Units SI, angles in radians. Sign convention: every correction is a world-frame
+# dS = (dx, dy, dz, dalpha, dbeta, dgamma) ADDED to the planned foot pose, and the foot yields
+# along the excess ground-on-foot wrench: dS = C^-1 dF (see correction/lmn.py).
+
+foot_stiffness:
+  # 6x6 foot stiffness C in the sole frame about the sole centre (D9). PLACEHOLDER until the
+  # calibration command identifies it and writes `matrix:` (a full symmetric 6x6 overrides
+  # `diagonal`). Reasoning: four rubber cubes under the sole corners, 0.2 m apart along x and
+  # 0.1 m along y (x = +-0.1, y = +-0.05), each k_z = 1e5 N/m, shear k_s = k_z/3 (rubber is
+  # near-incompressible, G = E/3):
+  #   C_x = C_y = 4 k_s = 1.33e5 N/m       C_z = 4 k_z = 4.0e5 N/m
+  #   C_alpha = k_z * sum(y^2) = 1.0e3 N m/rad  (about x, the narrow direction)
+  #   C_beta  = k_z * sum(x^2) = 4.0e3 N m/rad  (about y)
+  #   C_gamma = k_s * sum(x^2 + y^2) = 1.67e3 N m/rad
+  diagonal: [1.33e5, 1.33e5, 4.0e5, 1.0e3, 4.0e3, 1.67e3]
+  matrix: null
+
+lmn:
+  # D7/D8 safety margins k_o,max, k_n,max: the paper gives no value. Above 0.8 of the planned
+  # load the foot carries the robot and its moments about m (outer edge) and n are needed for
+  # balance, so they are left alone.
+  k_old_max: 0.8
+  k_new_max: 0.8
+  # Which compensations act (D4 force along l, D6 moment about l, D7 about m, D8 about n).
+  force_l: true
+  moment_l: true
+  moment_m: true
+  moment_n: true
+  time_law:
+    # dS/dt = gain * dS_target - S / leak_time in double support (correction/time_law.py).
+    # gain 10 1/s: the correction loop settles in ~0.1 s, a fraction of a 0.2-0.3 s double
+    # support, with gain*dt = 0.1 at 100 Hz (discrete loop far from its limit of 2) and
+    # margin for the servo lag. leak_time 1.5 s as hrpsys' time constants; residual error
+    # 1/(1 + gain*leak_time) = 6 %.
+    gain: 10.0
+    leak_time: 1.5
+    # Outside double support the correction decays with release_time (s) under the rate
+    # limits ("decay"), or is zeroed at once ("reset", a jump of the foot pose).
+    release_time: 0.2
+    inactive: decay
+    # Per-component limits. 10 mm / 0.1 rad is ~10x what the placeholder stiffness needs for
+    # a 400 N / 40 N m excess (1 mm, 0.04 rad): room to act, not room to fall.
+    max_displacement: 0.01
+    max_rotation: 0.1
+    # Rates: 10 mm in 0.2 s, 0.1 rad in 0.2 s.
+    max_rate: 0.05
+    max_angular_rate: 0.5
+
+attitude:
+  # tau = -(kp * tilt + kd * tilt_rate) on the support foot/feet, shared by k (D2), turned into a
+  # foot rotation by C^-1 (S2). Project's choice for a ~40 kg robot: 0.1 rad of tilt asks 10 N m,
+  # a 25 mm CoP shift under 400 N; kd/kp = 0.1 s damps the sway. With C_beta = 4e3 N m/rad
+  # that is a 2.5 mrad foot pitch.
+  kp: 100.0          # N m/rad
+  kd: 10.0           # N m s/rad
+  max_moment: 40.0   # N m, norm of tau: a 0.1 m CoP shift under 400 N, the sole's half-length
+  max_rotation: 0.1  # rad per component of the foot rotation
+  max_rate: 1.0      # rad/s per component
+
+kajita:
+  # Kajita et al. 2010 (IROS) as in hrpsys-base rtc/Stabilizer (REFERENCES.md).
+  rot_damping: [100.0, 100.0]  # N m s/rad about foot x, y (hrpsys default)
+  rot_time_constant: 1.5       # s (hrpsys)
+  rot_limit: 0.17453292519943295  # rad = 10 deg (hrpsys)
+  # D_z: hrpsys lists 3500 N s/m for z. With our C_z = 4e5 N/m the force-difference loop's time
+  # constant is D_z / C_z: 3500 gives 9 ms, below one 10 ms tick (hrpsys runs at 500 Hz-1 kHz),
+  # so we take the upper end of hrpsys' range, 35000 N s/m -> 88 ms.
+  pos_damping: 35000.0
+  pos_time_constant: 1.5  # s (hrpsys)
+  pos_limit: 0.025        # m, on z (the feet move by -+ z/2) (hrpsys)
