@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
@@ -16,8 +18,32 @@ def skew(v: NDArray[np.float64]) -> Matrix3:
 
 
 def exp_so3(rotation_vector: NDArray[np.float64]) -> Matrix3:
-    """Rotation matrix of a rotation vector (axis × angle), the exact exponential map."""
-    return Rotation.from_rotvec(rotation_vector).as_matrix()
+    """Rotation matrix of a rotation vector (axis × angle): the exact exponential map.
+
+    Rodrigues' formula on scalars: this runs several times per 100 Hz tick, where scipy's
+    ``Rotation`` object costs about ten times as much.
+    """
+    x, y, z = float(rotation_vector[0]), float(rotation_vector[1]), float(rotation_vector[2])
+    angle_sq = x * x + y * y + z * z
+    if angle_sq < 1e-16:
+        # second-order series: exact to float precision at this size
+        return np.array(
+            [
+                [1.0 - 0.5 * (y * y + z * z), -z + 0.5 * x * y, y + 0.5 * x * z],
+                [z + 0.5 * x * y, 1.0 - 0.5 * (x * x + z * z), -x + 0.5 * y * z],
+                [-y + 0.5 * x * z, x + 0.5 * y * z, 1.0 - 0.5 * (x * x + y * y)],
+            ]
+        )
+    angle = math.sqrt(angle_sq)
+    a = math.sin(angle) / angle
+    b = (1.0 - math.cos(angle)) / angle_sq
+    return np.array(
+        [
+            [1.0 - b * (y * y + z * z), -a * z + b * x * y, a * y + b * x * z],
+            [a * z + b * x * y, 1.0 - b * (x * x + z * z), -a * x + b * y * z],
+            [-a * y + b * x * z, a * x + b * y * z, 1.0 - b * (x * x + y * y)],
+        ]
+    )
 
 
 def log_so3(rotation: Matrix3) -> NDArray[np.float64]:
