@@ -448,7 +448,7 @@ def test_corrector_rejects_bad_side() -> None:
     corrector = LmnCorrector(CorrectorConfig(), STIFFNESS)
     with pytest.raises(ValueError, match="old_side"):
         corrector.update(
-            "middle",
+            "middle",  # type: ignore[arg-type]
             [0, 0, 0],
             [1, 0, 0],
             np.zeros(6),
@@ -458,4 +458,4 @@ def test_corrector_rejects_bad_side() -> None:
             1,
             1,
             0.01,
-        )  # type: ignore[arg-type]
+        )

@@ -11,17 +11,17 @@ from correction.time_law import CorrectionIntegrator, TimeLawConfig
 from estimation.config import ConfigError
 
 DT = 0.01
-LOOSE = {
-    "max_displacement": 1e3,
-    "max_rotation": 1e3,
-    "max_rate": 1e6,
-    "max_angular_rate": 1e6,
-}
+
+
+def loose(**fields: float) -> TimeLawConfig:
+    """A time law whose limits never bite, to compare with the linear closed forms."""
+    limits = {"max_displacement": 1e3, "max_rotation": 1e3, "max_rate": 1e6}
+    return TimeLawConfig.from_mapping({**limits, "max_angular_rate": 1e6, **fields})
 
 
 def test_step_response_is_the_continuous_first_order_solution() -> None:
     gain, leak = 8.0, 0.5
-    integrator = CorrectionIntegrator(TimeLawConfig(gain=gain, leak_time=leak, **LOOSE))
+    integrator = CorrectionIntegrator(loose(gain=gain, leak_time=leak))
     target = np.array([1e-3, -2e-3, 3e-3, 0.01, -0.02, 0.03])
     for tick in range(1, 201):
         state = integrator.update(target, DT, active=True)
@@ -33,7 +33,7 @@ def test_step_response_is_the_continuous_first_order_solution() -> None:
 
 
 def test_decays_to_zero_when_inactive() -> None:
-    integrator = CorrectionIntegrator(TimeLawConfig(release_time=0.2, **LOOSE))
+    integrator = CorrectionIntegrator(loose(release_time=0.2))
     for _ in range(50):
         integrator.update(np.full(6, 1e-3), DT, active=True)
     start = integrator.state
@@ -86,7 +86,7 @@ def test_saturates_at_the_limit_and_first_step_is_rate_limited() -> None:
 def test_closed_loop_residual_is_one_over_one_plus_gain_leak() -> None:
     """With the target ΔS₀ − S (the excess measured after the correction), S settles at
     ΔS₀ gT/(1 + gT): the documented residual of the leak."""
-    cfg = TimeLawConfig(gain=10.0, leak_time=1.5, **LOOSE)
+    cfg = loose(gain=10.0, leak_time=1.5)
     integrator = CorrectionIntegrator(cfg)
     wanted = np.array([1e-3, 0, -2e-3, 0.01, 0, 0])
     state = np.zeros(6)
