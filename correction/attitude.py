@@ -35,7 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import Field
 
-from correction.lmn import _displacement, _rotation, compliance_of
+from correction.lmn import _cross3, _displacement, _rotation, compliance_of
 from estimation.checks import finite_array, positive
 from estimation.config import Config
 
@@ -66,7 +66,7 @@ def tilt_error(R_n: ArrayLike, R_planned: ArrayLike) -> NDArray[np.float64]:
 
 
 def _tilt(up_estimated: NDArray[np.float64], up_planned: NDArray[np.float64]) -> NDArray:
-    axis = np.cross(up_planned, up_estimated)
+    axis = _cross3(up_planned, up_estimated)
     sine = float(np.linalg.norm(axis))
     angle = float(np.arctan2(sine, float(up_planned @ up_estimated)))
     error = axis * (angle / sine) if sine > 1e-12 else np.zeros(3)

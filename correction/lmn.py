@@ -45,6 +45,7 @@ MIN_POLE_DISTANCE_M = 1e-6
 MIN_HORIZONTAL_L = 1e-6
 # k_o + k_n = 1 by D2; a larger mismatch is a wiring bug, not rounding.
 COEFFICIENT_SUM_TOLERANCE = 1e-6
+_EYE3 = np.eye(3)
 
 
 # --------------------------------------------------------------------------------------
@@ -121,9 +122,20 @@ def compliance_of(stiffness: ArrayLike, name: str = "stiffness") -> NDArray[np.f
     return np.asarray(np.linalg.inv(check_stiffness(stiffness, name)), dtype=np.float64)
 
 
+def _cross3(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """a × b for 3-vectors (np.cross costs ~10x more on the 100 Hz path)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
 def _rotation(value: ArrayLike, name: str) -> NDArray[np.float64]:
     r = finite_array(value, name, (3, 3))
-    if not np.allclose(r.T @ r, np.eye(3), atol=1e-6) or np.linalg.det(r) < 0.0:
+    # cheap on the hot path: orthonormal columns and det > 0 (third column = first × second)
+    if (
+        float(np.abs(r.T @ r - _EYE3).max()) > 1e-6
+        or float(_cross3(r[:, 0], r[:, 1]) @ r[:, 2]) < 0
+    ):
         raise ValueError(f"{name} must be a proper rotation matrix")
     return r
 
@@ -163,8 +175,8 @@ def lmn_frame(p_old: ArrayLike, p_new: ArrayLike) -> NDArray[np.float64]:
     horizontal = float(np.hypot(l_axis[0], l_axis[1]))
     if horizontal < MIN_HORIZONTAL_L:
         raise ValueError("p_new - p_old is vertical: the m axis of D1 is undefined")
-    m_axis = np.array([-l_axis[1], l_axis[0], 0.0]) / horizontal
-    n_axis = np.cross(l_axis, m_axis)
+    m_axis = np.array([-l_axis[1], l_axis[0], 0.0]) / horizontal + 0.0  # + 0.0: no -0.0
+    n_axis = _cross3(l_axis, m_axis)
     return np.column_stack([l_axis, m_axis, n_axis])
 
 
