@@ -1,0 +1,188 @@
+"""The correction stage of a control tick: who fills the foot correction ΔS.
+
+Every mode produces the same thing, a (2, 6) world-frame foot correction
+(Δx, Δy, Δz, Δα, Δβ, Δγ) [left, right] that the controller adds to the planned sole poses
+before the IK (SPEC D9, S2), and every mode reads the same inputs: this tick's estimates
+(``envs/sensing.py``) and the plan's own state. So paper-only, Kajita, learned-only and
+hybrid differ only in who fills the correction (DESIGN, "One control tick"):
+
+- ``open-loop``: no correction, the programmed motion alone;
+- ``paper``: the lmn corrector D1-D9 with its time law, plus the attitude stabiliser S1-S2;
+- ``kajita``: foot damping + foot force difference control (Kajita et al. 2010, hrpsys);
+- ``learned``: the policy's correction alone, ``scale × action``;
+- ``hybrid``: ``paper`` + ``scale × action`` (a residual on top of the analytic ΔS).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import Field
+
+from correction.attitude import AttitudeStabiliser, AttitudeStabiliserConfig
+from correction.kajita import KajitaConfig, KajitaStabiliser, wanted_moment_from_cop
+from correction.lmn import CorrectorConfig, FootStiffnessConfig, LmnCorrector
+from envs.gait import PlanSample
+from envs.sensing import Estimates
+from estimation.checks import finite_array
+from estimation.config import Config
+
+FloatArray = NDArray[np.float64]
+Mode = Literal["open-loop", "paper", "kajita", "learned", "hybrid"]
+MODES: tuple[Mode, ...] = ("open-loop", "paper", "kajita", "learned", "hybrid")
+POLICY_MODES: tuple[Mode, ...] = ("learned", "hybrid")
+
+
+class ResidualConfig(Config):
+    """How a policy's action in [-1, 1]^12 becomes a foot correction (learned, hybrid)."""
+
+    max_translation: float = Field(default=0.01, gt=0.0, description="m per unit action")
+    max_rotation: float = Field(default=0.05, gt=0.0, description="rad per unit action")
+
+    @property
+    def scale(self) -> FloatArray:
+        """(6,) per-component scale: three translations, then three rotations."""
+        return np.array([self.max_translation] * 3 + [self.max_rotation] * 3)
+
+
+class CorrectionConfig(Config):
+    """All analytic correctors' settings (configs/corrector.yaml) and the policy residual."""
+
+    foot_stiffness: FootStiffnessConfig = Field(default_factory=FootStiffnessConfig)
+    lmn: CorrectorConfig = Field(default_factory=CorrectorConfig)
+    attitude: AttitudeStabiliserConfig = Field(default_factory=AttitudeStabiliserConfig)
+    attitude_stabiliser: bool = Field(default=True, description="S1-S2 on in paper/hybrid mode")
+    kajita: KajitaConfig = Field(default_factory=KajitaConfig)
+    residual: ResidualConfig = Field(default_factory=ResidualConfig)
+
+
+def _shares(sample: PlanSample) -> tuple[float, float]:
+    """Each foot's planned share of the normal load (D2's k mapped to the sides)."""
+    forces = np.asarray(sample.normal_force_pred, dtype=np.float64)
+    total = float(forces.sum())
+    if total <= 0.0:
+        return 0.0, 0.0
+    return float(forces[0] / total), float(forces[1] / total)
+
+
+class CorrectionStage:
+    """Computes the analytic foot correction of a mode and merges a policy's action into it."""
+
+    def __init__(self, mode: Mode, cfg: CorrectionConfig) -> None:
+        if mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+        self.mode = mode
+        self.cfg = cfg
+        stiffness = cfg.foot_stiffness.stiffness()
+        self._lmn = LmnCorrector(cfg.lmn, stiffness)
+        self._attitude = AttitudeStabiliser(cfg.attitude, stiffness)
+        self._kajita = KajitaStabiliser(cfg.kajita)
+        self._scale = cfg.residual.scale
+        self.last_analytic = np.zeros((2, 6))
+
+    @property
+    def needs_action(self) -> bool:
+        return self.mode in POLICY_MODES
+
+    @property
+    def uses_paper(self) -> bool:
+        return self.mode in ("paper", "hybrid")
+
+    def reset(self) -> None:
+        self._lmn.reset()
+        self._attitude.reset()
+        self._kajita.reset()
+        self.last_analytic = np.zeros((2, 6))
+
+    def analytic(self, sample: PlanSample, est: Estimates, dt: float) -> FloatArray:
+        """This mode's analytic ΔS (2, 6); zeros for open-loop and learned-only."""
+        if self.uses_paper:
+            out = self._paper(sample, est, dt)
+        elif self.mode == "kajita":
+            out = self._kajita_correction(sample, est, dt)
+        else:
+            out = np.zeros((2, 6))
+        self.last_analytic = out
+        return out
+
+    def combine(self, analytic: FloatArray, action: FloatArray | None) -> FloatArray:
+        """The correction to apply: analytic, plus (hybrid) or instead of (learned) the action."""
+        if not self.needs_action:
+            if action is not None:
+                raise ValueError(f"mode {self.mode!r} takes no policy action")
+            return analytic
+        if action is None:
+            raise ValueError(f"mode {self.mode!r} needs a policy action (2, 6) in [-1, 1]")
+        residual = np.clip(finite_array(action, "action", (2, 6)), -1.0, 1.0) * self._scale
+        return residual if self.mode == "learned" else analytic + residual
+
+    def _paper(self, sample: PlanSample, est: Estimates, dt: float) -> FloatArray:
+        old = sample.old_foot
+        if old is None:
+            # outside double support both corrections decay; the poses are not read
+            z3, z6, eye = np.zeros(3), np.zeros(6), np.eye(3)
+            lmn = self._lmn.update(None, z3, z3, z6, z6, eye, eye, 0.0, 0.0, dt)
+        else:
+            o = 0 if old == "left" else 1
+            n = 1 - o
+            lmn = self._lmn.update(
+                "left" if o == 0 else "right",
+                est.sole_pos[o],
+                est.sole_pos[n],
+                est.wrench_world[o],
+                est.wrench_world[n],
+                est.sole_rot[o],
+                est.sole_rot[n],
+                float(sample.normal_force_pred[o]),
+                float(sample.normal_force_pred[n]),
+                dt,
+            )
+        out = np.stack([lmn.dS_left, lmn.dS_right])
+        if self.cfg.attitude_stabiliser:
+            k_left, k_right = _shares(sample)
+            att_left, att_right = self._attitude.update(
+                est.attitude.rotation,
+                sample.torso_rot,
+                est.attitude.omega,
+                k_left,
+                k_right,
+                dt,
+                R_left=est.sole_rot[0],
+                R_right=est.sole_rot[1],
+            )
+            out = out + np.stack([att_left, att_right])
+        return out
+
+    def _kajita_correction(self, sample: PlanSample, est: Estimates, dt: float) -> FloatArray:
+        in_foot = [
+            np.concatenate(
+                [
+                    est.sole_rot[j].T @ est.wrench_world[j, :3],
+                    est.sole_rot[j].T @ est.wrench_world[j, 3:],
+                ]
+            )
+            for j in range(2)
+        ]
+        wanted: list[FloatArray | None] = [None, None]
+        if sample.support in ("left", "right"):
+            # single support: the planned ZMP is the support foot's wanted centre of pressure
+            j = 0 if sample.support == "left" else 1
+            offset = np.append(np.asarray(sample.zmp) - sample.foot_pos[j][:2], 0.0)
+            cop = (est.sole_rot[j].T @ offset)[:2]
+            wanted[j] = wanted_moment_from_cop(cop, float(sample.normal_force_pred[j]))
+        left, right = self._kajita.update(
+            in_foot[0],
+            in_foot[1],
+            float(sample.normal_force_pred[0]),
+            float(sample.normal_force_pred[1]),
+            bool(sample.contact[0]),
+            bool(sample.contact[1]),
+            dt,
+            R_left=est.sole_rot[0],
+            R_right=est.sole_rot[1],
+            tau_d_left=wanted[0],
+            tau_d_right=wanted[1],
+        )
+        return np.stack([left, right])

@@ -1,0 +1,175 @@
+"""The paper's quality figures of double support, graded on simulator truth.
+
+The paper names what goes wrong when the closed chain of two feet on the ground is loaded
+against itself (SPEC D, intro): mutual loading of the drives along l, twisting about l,
+rocking of the feet, slipping. :class:`QualityMeter` measures exactly those per
+double-support phase, from the *true* ground-on-foot wrenches and sole poses. It grades; it
+never feeds the controller or a policy (DESIGN, "Observations").
+
+Figures of one double-support phase (foot o = old, n = new, lmn frame of SPEC D1 built on
+the true sole centres):
+
+- ``mutual_force_l``: ``|F_ln − F_lo|`` (N), the difference D4 cancels; RMS and peak.
+- ``twist_l``: the internal moment about l, ``ΔM_l = (M_lo + M_ln) k_o − M_lo`` of D6 with
+  the planned loading coefficients (N·m); RMS.
+- ``moment_n``: ``sqrt(M_no² + M_nn²)``, the moments about the vertical that D8 relieves
+  (N·m); RMS.
+- ``rocking``: angle between a loaded sole's normal and the ground normal under it (deg);
+  RMS over loaded ticks of both feet.
+- ``slip``: horizontal path length of the loaded soles' centres during the phase (m).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from correction.lmn import lmn_frame
+
+LOADED_FORCE_N = 20.0  # a sole carrying less than this normal force is not "loaded"
+SIDE_INDEX = {"left": 0, "right": 1}
+
+
+@dataclass(frozen=True)
+class PhaseFigures:
+    """Quality figures of one double-support phase (see module docstring for units)."""
+
+    step_index: int
+    ticks: int
+    mutual_force_l_rms: float
+    mutual_force_l_peak: float
+    twist_l_rms: float
+    moment_n_rms: float
+    rocking_rms_deg: float
+    slip_m: float
+
+
+@dataclass
+class _PhaseAccumulator:
+    step_index: int
+    mutual: list[float] = field(default_factory=list)
+    twist: list[float] = field(default_factory=list)
+    moment_n: list[float] = field(default_factory=list)
+    rocking: list[float] = field(default_factory=list)
+    slip: float = 0.0
+
+    def close(self) -> PhaseFigures:
+        def rms(values: list[float]) -> float:
+            return float(np.sqrt(np.mean(np.square(values)))) if values else 0.0
+
+        return PhaseFigures(
+            step_index=self.step_index,
+            ticks=len(self.mutual),
+            mutual_force_l_rms=rms(self.mutual),
+            mutual_force_l_peak=float(np.max(self.mutual)) if self.mutual else 0.0,
+            twist_l_rms=rms(self.twist),
+            moment_n_rms=rms(self.moment_n),
+            rocking_rms_deg=float(np.degrees(rms(self.rocking))),
+            slip_m=self.slip,
+        )
+
+
+class QualityMeter:
+    """Accumulates the double-support quality figures over an episode, one tick at a time."""
+
+    def __init__(self, loaded_force: float = LOADED_FORCE_N) -> None:
+        self._loaded_force = loaded_force
+        self.reset()
+
+    def reset(self) -> None:
+        self._phases: list[PhaseFigures] = []
+        self._open: _PhaseAccumulator | None = None
+        self._previous_sole_pos: NDArray[np.float64] | None = None
+
+    def update(
+        self,
+        old_foot: str | None,
+        step_index: int,
+        planned_normal_forces: NDArray[np.float64],
+        wrenches: NDArray[np.float64],
+        sole_positions: NDArray[np.float64],
+        sole_rotations: NDArray[np.float64],
+        ground_normals: NDArray[np.float64],
+    ) -> None:
+        """Add one tick.
+
+        Parameters
+        ----------
+        old_foot:
+            The plan's old foot in double support ("left"/"right"), ``None`` outside it.
+        step_index, planned_normal_forces:
+            The plan's step counter and F* [left, right] (N), for D6's coefficients.
+        wrenches:
+            (2, 6) true ground-on-foot wrenches [left, right], world frame, each about its
+            own sole centre.
+        sole_positions, sole_rotations, ground_normals:
+            (2, 3), (2, 3, 3), (2, 3): true sole centres, sole orientations (world <- sole)
+            and the ground's unit normal under each sole.
+        """
+        previous = self._previous_sole_pos
+        self._previous_sole_pos = sole_positions.copy()
+        if old_foot is None:
+            self._close_phase()
+            return
+        if self._open is None or self._open.step_index != step_index:
+            self._close_phase()
+            self._open = _PhaseAccumulator(step_index)
+        phase = self._open
+        o = SIDE_INDEX[old_foot]
+        n = 1 - o
+        r_lmn = lmn_frame(sole_positions[o], sole_positions[n])
+        force_o, moment_o = r_lmn.T @ wrenches[o, :3], r_lmn.T @ wrenches[o, 3:]
+        force_n, moment_n = r_lmn.T @ wrenches[n, :3], r_lmn.T @ wrenches[n, 3:]
+        f_old, f_new = planned_normal_forces[o], planned_normal_forces[n]
+        k_old = f_old / (f_old + f_new) if f_old + f_new > 0.0 else 0.5
+        phase.mutual.append(abs(float(force_n[0] - force_o[0])))
+        phase.twist.append(float((moment_o[0] + moment_n[0]) * k_old - moment_o[0]))
+        phase.moment_n.append(float(np.hypot(moment_o[2], moment_n[2])))
+        loaded = wrenches[:, :3] @ np.array([0.0, 0.0, 1.0]) > self._loaded_force
+        for j in np.flatnonzero(loaded):
+            cos_tilt = np.clip(sole_rotations[j][:, 2] @ ground_normals[j], -1.0, 1.0)
+            phase.rocking.append(float(np.arccos(cos_tilt)))
+            if previous is not None:
+                phase.slip += float(np.linalg.norm(sole_positions[j, :2] - previous[j, :2]))
+
+    def _close_phase(self) -> None:
+        if self._open is not None and self._open.mutual:
+            self._phases.append(self._open.close())
+        self._open = None
+
+    @property
+    def phases(self) -> list[PhaseFigures]:
+        """Figures of every finished double-support phase (the open one is closed first)."""
+        self._close_phase()
+        return list(self._phases)
+
+    def summary(self) -> dict[str, float]:
+        """Episode figures: tick-weighted RMS over all phases, peaks, total slip."""
+        phases = self.phases
+        if not phases:
+            return {
+                "double_support_phases": 0,
+                "mutual_force_l_rms": 0.0,
+                "mutual_force_l_peak": 0.0,
+                "twist_l_rms": 0.0,
+                "moment_n_rms": 0.0,
+                "rocking_rms_deg": 0.0,
+                "slip_m": 0.0,
+            }
+        ticks = np.array([p.ticks for p in phases], dtype=float)
+
+        def pooled(name: str) -> float:
+            values = np.array([getattr(p, name) for p in phases])
+            return float(np.sqrt(np.sum(ticks * values**2) / np.sum(ticks)))
+
+        return {
+            "double_support_phases": len(phases),
+            "mutual_force_l_rms": pooled("mutual_force_l_rms"),
+            "mutual_force_l_peak": max(p.mutual_force_l_peak for p in phases),
+            "twist_l_rms": pooled("twist_l_rms"),
+            "moment_n_rms": pooled("moment_n_rms"),
+            "rocking_rms_deg": pooled("rocking_rms_deg"),
+            "slip_m": float(sum(p.slip_m for p in phases)),
+        }

@@ -1,0 +1,189 @@
+"""The sensing stage of a control tick: simulator truth -> raw codes -> the paper's estimates.
+
+This is the only place where the controller's *observations* touch simulator truth, and it
+touches it exactly as the hardware would: the true foot wrenches, body rate and specific
+force go through the forward models of ``envs/sensors.py`` to ADC codes, and everything the
+controller (and a policy) sees afterwards is what ``estimation/`` makes of those codes:
+
+- F1-F3: each foot's 8 codes -> sensor-frame wrench (``FootSensorProcessor``);
+- I1-I8: gyro and accelerometer codes -> torso orientation R_n (``AttitudeEstimator``);
+- the sensor frames in the world: R_n times the leg's forward kinematics at the *commanded*
+  joint angles (the controller's own state, no encoders needed with stiff position servos);
+- F4-style transfer of each wrench to the world frame, about its own sole centre (the pole
+  of SPEC D), which is what the lmn corrector and the Kajita stabiliser consume.
+
+Calibration at reset, as on the real robot before a run: zero codes of each foot sensor
+are read with the feet unloaded (F1's zero codes), the gyro bias is averaged over the first
+second of standing still (I3), and R_n is levelled from the accelerometer (I6).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import Field
+
+from envs import kinematics, robot
+from envs.sensors import AccelModel, FootSensorModel, GyroModel, SensorErrors
+from estimation.attitude import AttitudeConfig, AttitudeEstimate, AttitudeEstimator
+from estimation.config import Config
+from estimation.fts import FootSensorProcessor, FootWrench, FtsCalibration, shift_wrench
+from estimation.ins import ImuCalibration
+from estimation.ins import specific_force as specific_force_of
+
+FloatArray = NDArray[np.float64]
+_ORIGIN = np.zeros(3)
+
+
+class SensingConfig(Config):
+    """Sensor hardware, its errors and the estimators' settings (configs/sensors.yaml)."""
+
+    ideal: bool = Field(default=False, description="all sensor errors off (tests, baselines)")
+    errors: SensorErrors = Field(default_factory=SensorErrors)
+    fts: FtsCalibration = Field(default_factory=FtsCalibration)
+    imu: ImuCalibration = Field(default_factory=ImuCalibration)
+    attitude: AttitudeConfig = Field(default_factory=AttitudeConfig)
+    zero_calibration_samples: int = Field(default=50, ge=1, description="F1 zero codes, unloaded")
+    bias_calibration_ticks: int = Field(default=100, ge=1, description="I3 at-rest gyro samples")
+
+    @property
+    def sensor_errors(self) -> SensorErrors:
+        return SensorErrors.ideal() if self.ideal else self.errors
+
+
+@dataclass(frozen=True)
+class Estimates:
+    """What the controller knows after the sensing stage of one tick (no simulator truth).
+
+    Attributes
+    ----------
+    attitude:
+        I6-I8 output: ``rotation`` R_n (world <- torso), corrected body rate, specific force.
+    feet:
+        F1-F3, F5 output per foot [left, right]: sensor-frame wrench and channel health.
+    sole_pos:
+        (2, 3) sole centres relative to the IMU, world-aligned (R_n times the leg FK).
+    sole_rot:
+        (2, 3, 3) sole orientations in the world (R_n times the leg FK).
+    wrench_world:
+        (2, 6) ground-on-foot wrenches in world axes, each about its own sole centre.
+    """
+
+    attitude: AttitudeEstimate
+    feet: tuple[FootWrench, FootWrench]
+    sole_pos: FloatArray
+    sole_rot: FloatArray
+    wrench_world: FloatArray
+
+    @property
+    def normal_forces(self) -> FloatArray:
+        """(2,) vertical force of the ground on each foot (N)."""
+        return self.wrench_world[:, 2].copy()
+
+
+class Sensing:
+    """Reads the hardware's raw codes from MuJoCo and runs the paper's estimators on them."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        ids: robot.RobotIds,
+        cfg: SensingConfig,
+        geometry: kinematics.LegGeometry,
+    ) -> None:
+        self.cfg = cfg
+        self._model = model
+        self._ids = ids
+        self._geometry = geometry
+        self._dt = float(model.opt.timestep)  # replaced by the tick period on reset
+        # the FTS site sits in the sole body: its offset from the sole centre is a constant
+        self._sensor_offset = np.array(
+            [
+                model.site_pos[ids.fts_sites[j]] - model.site_pos[ids.sole_centre_sites[j]]
+                for j in range(2)
+            ]
+        )
+        self._imu_in_torso = np.asarray(model.site_pos[ids.imu_site], dtype=np.float64)
+        self._feet = [FootSensorProcessor(cfg.fts) for _ in robot.SIDES]
+        self.attitude = AttitudeEstimator(cfg.imu, cfg.attitude)
+        self._fts_models: list[FootSensorModel] = []
+        self._gyro: GyroModel | None = None
+        self._accel: AccelModel | None = None
+
+    def reset(self, data: mujoco.MjData, rng: np.random.Generator, tick_dt: float) -> None:
+        """New episode: draw the hardware's errors, calibrate, level R_n (robot standing still).
+
+        ``data`` must hold the robot standing at rest with its sensors computed
+        (``mj_forward``).
+        """
+        errors = self.cfg.sensor_errors
+        self._dt = tick_dt
+        self._fts_models = [FootSensorModel(self.cfg.fts, errors.fts, rng) for _ in robot.SIDES]
+        self._gyro = GyroModel(self.cfg.imu, errors.gyro, rng)
+        self._accel = AccelModel(self.cfg.imu, errors.accel, rng)
+        zero_wrench = np.zeros(6)
+        for j, processor in enumerate(self._feet):
+            # F1 zero codes, read with the feet in the air before the robot is set down
+            unloaded = np.mean(
+                [
+                    self._fts_models[j].codes(zero_wrench)
+                    for _ in range(self.cfg.zero_calibration_samples)
+                ],
+                axis=0,
+            )
+            calibration = self.cfg.fts.model_copy(update={"zero_codes": tuple(unloaded)})
+            self._feet[j] = processor = FootSensorProcessor(calibration)
+            processor.reset(self._fts_models[j].codes(self._true_fts(data, j)))
+        omega, specific_force = self._true_imu(data)
+        at_rest = np.array(
+            [self._gyro.codes(omega, tick_dt) for _ in range(self.cfg.bias_calibration_ticks)]
+        )
+        self.attitude.calibrate_bias(at_rest)
+        accel_codes = np.mean([self._accel.codes(specific_force) for _ in range(20)], axis=0)
+        self.attitude.reset_level(specific_force_of(accel_codes, self.cfg.imu), heading=0.0)
+
+    def _true_fts(self, data: mujoco.MjData, j: int) -> FloatArray:
+        return robot.fts_true_wrench(data, self._ids, robot.SIDES[j])
+
+    def _true_imu(self, data: mujoco.MjData) -> tuple[FloatArray, FloatArray]:
+        gyro, accel = self._ids.gyro_adr, self._ids.accel_adr
+        return data.sensordata[gyro : gyro + 3].copy(), data.sensordata[accel : accel + 3].copy()
+
+    def read(self, data: mujoco.MjData, joint_targets: FloatArray) -> Estimates:
+        """One tick: codes from the simulator's state, then the paper's processing of them.
+
+        ``joint_targets`` (2, 6) are the joint angles the controller commanded last tick.
+        """
+        if self._gyro is None or self._accel is None:
+            raise RuntimeError("Sensing.read() before reset()")
+        omega, specific_force = self._true_imu(data)
+        attitude = self.attitude.update(
+            self._gyro.codes(omega, self._dt), self._accel.codes(specific_force), self._dt
+        )
+        feet = tuple(
+            self._feet[j].update(self._fts_models[j].codes(self._true_fts(data, j)))
+            for j in range(2)
+        )
+        r_n = attitude.rotation
+        sole_pos = np.empty((2, 3))
+        sole_rot = np.empty((2, 3, 3))
+        wrench_world = np.empty((2, 6))
+        for j, side in enumerate(robot.SIDES):
+            pos_torso, rot_torso = kinematics.leg_fk(side, joint_targets[j], self._geometry)
+            sole_rot[j] = r_n @ rot_torso
+            sole_pos[j] = r_n @ (pos_torso - self._imu_in_torso)
+            in_world = np.concatenate(
+                [sole_rot[j] @ feet[j].wrench[:3], sole_rot[j] @ feet[j].wrench[3:]]
+            )
+            # same load, moment carried from the sensor centre down to the sole centre
+            wrench_world[j] = shift_wrench(in_world, sole_rot[j] @ self._sensor_offset[j], _ORIGIN)
+        return Estimates(
+            attitude=attitude,
+            feet=(feet[0], feet[1]),
+            sole_pos=sole_pos,
+            sole_rot=sole_rot,
+            wrench_world=wrench_world,
+        )
