@@ -215,9 +215,7 @@ def correct_cross_axis(
             f"omega_measured={measured} makes the I4 correction singular (1 - α_y α_z ~ 0)"
         )
     omega_z = measured[2] * (1.0 + k[2] * measured[1]) / denominator
-    return np.array(
-        [measured[0] + alpha[0] * omega_z, measured[1] + alpha[1] * omega_z, omega_z]
-    )
+    return np.array([measured[0] + alpha[0] * omega_z, measured[1] + alpha[1] * omega_z, omega_z])
 
 
 def rates_out_of_range(omega_measured: ArrayLike, omega_max: ArrayLike) -> NDArray[np.bool_]:
