@@ -1,0 +1,15 @@
+# Support surface unlike the model (SPEC intro): smooth random bumps, peak |height| amplitude_m.
+name: heightfield
+scenarios:
+  - name: heightfield_mild
+    level: mild
+    episodes: 6
+    families:
+      - family: heightfield
+        amplitude_m: 0.005
+  - name: heightfield_hard
+    level: hard
+    episodes: 6
+    families:
+      - family: heightfield
+        amplitude_m: 0.015

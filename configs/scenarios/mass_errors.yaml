@@ -1,0 +1,20 @@
+# Simplified planning model (SPEC intro): the torso's mass, CoM and inertia differ from the
+# model the plan and the IK use.
+name: mass_errors
+scenarios:
+  - name: mass_errors_mild
+    level: mild
+    episodes: 6
+    families:
+      - family: mass_errors
+        added_mass_kg: 2.0
+        com_offset_m: 0.01
+        inertia_fraction: 0.1
+  - name: mass_errors_hard
+    level: hard
+    episodes: 6
+    families:
+      - family: mass_errors
+        added_mass_kg: 5.0
+        com_offset_m: 0.03
+        inertia_fraction: 0.3

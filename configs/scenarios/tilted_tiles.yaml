@@ -1,0 +1,15 @@
+# Support surface unlike the model (SPEC intro): box tiles tilted up to max_tilt_deg.
+name: tilted_tiles
+scenarios:
+  - name: tilted_tiles_mild
+    level: mild
+    episodes: 6
+    families:
+      - family: tiles
+        max_tilt_deg: 2.0
+  - name: tilted_tiles_hard
+    level: hard
+    episodes: 6
+    families:
+      - family: tiles
+        max_tilt_deg: 5.0
