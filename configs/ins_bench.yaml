@@ -1,0 +1,111 @@
+# `biped ins-bench`: the paper's debugging stand (SPEC I5) in software. Embedded defaults
+# live in training/ins_bench/config.py; this file sets the bench's profiles and tuned gains.
+# `--config FILE` merges another YAML file over this one (mappings key by key).
+#
+# Stand: R_dat = Rz(q1) Ry(-q2) Rz(q3) Rx(-pi/2); the platform is level at
+# q = (0, 90, -90) deg. q1 turns the platform about world z (heading); q2 and q3 tilt it
+# about two horizontal axes (roll and pitch of the platform). Angles in degrees here.
+
+sample_hz: 100.0
+motion_seconds: 60.0   # per profile, after the rest period (--seconds overrides)
+rest_s: 4.0            # at rest at the start: I3 bias calibration, then I6 initial set
+seed: 0
+tune_seed: 1000        # --tune grids run on this seed, not on the reported one
+
+imu_calibration:
+  bias_window: 400     # I3 n: the whole 4 s rest at 100 Hz
+
+# Gains, tuned with `biped ins-bench --tune` (the grids under `tuning`, on the walking
+# profile with seed 1000, not the reported seed 0; criterion: tilt RMS). Each filter had the
+# same kind of grid (5-20 points); results of the grid (tilt RMS, deg):
+#   paper I8: k_v 0.5, tau 2 s -> 0.076 (k_v 0.2/tau 2: 0.130; 1.0/2: 0.087; 0.5/0.5: 0.133)
+#   online bias k_b: flat 0.076-0.077 for 3e-4..3e-3, worse above (0.01: 0.086)
+#   Mahony: k_P 0.1, k_I 0.1 -> 0.169 (k_I 0.01: 0.176; k_I 0: 0.256; k_P 0.3: 0.23)
+#   Madgwick: beta 0.003 -> 0.492 (0.001: 0.603, 0.01: 0.517, 0.03: 0.704)
+paper:
+  vertical_gain: 0.5        # k_v (1/s) of I8
+  vertical_window_s: 2.0    # tau (s) of the I8 long-time average
+  online_bias_gain: 0.001   # k_b (1/s^2), variant 6 only
+mahony:
+  k_p: 0.1
+  k_i: 0.1
+madgwick:
+  gain: 0.003
+
+tuning:
+  profile: walking
+  vertical_gain: [0.05, 0.1, 0.2, 0.5, 1.0]
+  vertical_window_s: [0.5, 1.0, 2.0, 4.0]
+  online_bias_gain: [0.0003, 0.001, 0.003, 0.01, 0.03]
+  mahony_k_p: [0.01, 0.03, 0.1, 0.3, 1.0]
+  mahony_k_i: [0.0, 0.001, 0.01, 0.03, 0.1]
+  madgwick_gain: [0.001, 0.003, 0.01, 0.03, 0.1]
+
+profiles:
+  slow_sweeps:
+    description: slow sweeps of all three stand joints (up to ~10 deg/s)
+    q1:
+      offset_deg: 0.0
+      sines: [{amplitude: 30.0, frequency_hz: 0.03}]
+    q2:
+      offset_deg: 90.0
+      sines: [{amplitude: 20.0, frequency_hz: 0.05, phase_deg: 30.0}]
+    q3:
+      offset_deg: -90.0
+      sines: [{amplitude: 15.0, frequency_hz: 0.07, phase_deg: 60.0}]
+
+  walking:
+    # A biped's torso while walking at ~0.8 steps/s per side: lateral sway at the stride
+    # frequency (0.8 Hz), fore-aft pitch and vertical bob at the step frequency (1.6 Hz),
+    # a little yaw. Translation: lateral CoM sway +-3 cm at 0.8 Hz (0.76 m/s^2), fore-aft
+    # speed ripple +-5 cm/s at 1.6 Hz (0.5 m/s^2), vertical bob +-1 cm at 1.6 Hz (1.0 m/s^2).
+    description: walking-like sway, 2-3 deg at 0.8/1.6 Hz, with walking accelerations
+    q1:
+      offset_deg: 0.0
+      sines: [{amplitude: 2.0, frequency_hz: 0.8, phase_deg: 90.0}]
+    q2:
+      offset_deg: 90.0
+      sines: [{amplitude: 3.0, frequency_hz: 0.8}]
+    q3:
+      offset_deg: -90.0
+      sines:
+        - {amplitude: 2.0, frequency_hz: 1.6, phase_deg: 45.0}
+        - {amplitude: 0.5, frequency_hz: 0.13}
+    translation:
+      x: [{amplitude: 0.5, frequency_hz: 1.6, phase_deg: 45.0}]
+      y: [{amplitude: 0.76, frequency_hz: 0.8}]
+      z: [{amplitude: 1.0, frequency_hz: 1.6}]
+
+  turning:
+    # Turning on the spot at 28 deg/s (0.49 rad/s, ~80% of omega_max = 34 deg/s) while
+    # swaying: the case where the I4 cross-axis error matters (w_z large, w_x, w_y non-zero).
+    description: turning on the spot at 28 deg/s (near omega_max) while swaying
+    q1:
+      offset_deg: 0.0
+      rate_deg_s: 28.0
+    q2:
+      offset_deg: 90.0
+      sines: [{amplitude: 3.0, frequency_hz: 0.8}]
+    q3:
+      offset_deg: -90.0
+      sines: [{amplitude: 2.0, frequency_hz: 1.6, phase_deg: 45.0}]
+    translation:
+      x: [{amplitude: 0.5, frequency_hz: 1.6, phase_deg: 45.0}]
+      y: [{amplitude: 0.76, frequency_hz: 0.8}]
+
+  fast_swing:
+    # Walking-like sway plus two fast swings there and back (25 deg in 0.8 s: peak
+    # 98 deg/s, ~3x omega_max): the gimbal hits its stop and the rates saturate briefly.
+    description: sway plus two fast 25-deg swings (peak ~98 deg/s > omega_max)
+    q1:
+      offset_deg: 0.0
+    q2:
+      offset_deg: 90.0
+      sines: [{amplitude: 3.0, frequency_hz: 0.8}]
+      bumps: [{amplitude_deg: 25.0, duration_s: 0.8, at_fraction: 0.3}]
+    q3:
+      offset_deg: -90.0
+      sines: [{amplitude: 2.0, frequency_hz: 1.6, phase_deg: 45.0}]
+      bumps: [{amplitude_deg: -25.0, duration_s: 0.8, at_fraction: 0.65}]
+    translation:
+      y: [{amplitude: 0.76, frequency_hz: 0.8}]

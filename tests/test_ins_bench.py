@@ -1,0 +1,217 @@
+"""The INS bench (training/ins_bench): stand truth, frame conventions, the chain, the CLI."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from ahrs.filters import Mahony
+
+from estimation.config import ConfigError
+from estimation.ins import STANDARD_GRAVITY
+from estimation.rotations import exp_so3, log_so3
+from estimation.stand import stand_orientation
+from training import cli
+from training.ins_bench.bench import run_profile
+from training.ins_bench.config import BenchConfig, ProfileConfig, load_config
+from training.ins_bench.stand import (
+    envelope,
+    joint_trajectory,
+    stand_body_rates,
+    stand_motion,
+    stand_orientations,
+)
+from training.ins_bench.variants import (
+    VARIANT_KEYS,
+    VARIANTS,
+    matrices_from_quaternions,
+    quaternion_from_matrix,
+)
+
+
+def _config(seconds: float = 6.0) -> BenchConfig:
+    return load_config().model_copy(update={"motion_seconds": seconds})
+
+
+def _vee_of_skew_part(m: np.ndarray) -> np.ndarray:
+    return 0.5 * np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]])
+
+
+# ----------------------------------------------------------------------------- stand truth
+
+
+def test_vectorised_stand_orientation_is_the_printed_matrix() -> None:
+    q = np.random.default_rng(0).uniform(-np.pi, np.pi, (50, 3))
+    batch = stand_orientations(q)
+    for qi, r in zip(q, batch, strict=True):
+        np.testing.assert_allclose(r, stand_orientation(qi), atol=1e-15)
+
+
+def test_analytic_body_rate_matches_finite_difference_of_r_dat() -> None:
+    # a known trajectory written out by hand, away from gimbal lock (q2 near 90 deg)
+    def q_of(t: float) -> np.ndarray:
+        return np.array(
+            [
+                0.3 * t + 0.2 * np.sin(2 * t),
+                np.pi / 2 + 0.3 * np.sin(1.3 * t),
+                -np.pi / 2 + 0.25 * np.cos(2.1 * t),
+            ]
+        )
+
+    def dq_of(t: float) -> np.ndarray:
+        return np.array(
+            [0.3 + 0.4 * np.cos(2 * t), 0.39 * np.cos(1.3 * t), -0.525 * np.sin(2.1 * t)]
+        )
+
+    h = 1e-5
+    for t in np.linspace(0.0, 5.0, 23):
+        r = stand_orientation(q_of(t))
+        analytic = stand_body_rates(q_of(t)[None], dq_of(t)[None], r[None])[0]
+        # central difference of R_dat (printed matrix): omega_body = vee(R^T dR/dt)
+        d_r = (stand_orientation(q_of(t + h)) - stand_orientation(q_of(t - h))) / (2 * h)
+        np.testing.assert_allclose(analytic, _vee_of_skew_part(r.T @ d_r), atol=1e-8)
+        # and the exact log of consecutive rotations
+        step = log_so3(stand_orientation(q_of(t - h)).T @ stand_orientation(q_of(t + h)))
+        np.testing.assert_allclose(analytic, step / (2 * h), atol=1e-8)
+
+
+def test_profile_joint_rates_are_derivatives_of_the_angles() -> None:
+    config = _config(20.0)
+    t = np.linspace(0.0, 24.0, 4001)
+    h = 1e-6
+    for name in ("walking", "turning", "fast_swing"):
+        profile = config.profiles[name]
+        for joint in (profile.q1, profile.q2, profile.q3):
+            angle, rate = joint_trajectory(joint, t - 4.0, 20.0, profile.ramp_s)
+            plus, _ = joint_trajectory(joint, t - 4.0 + h, 20.0, profile.ramp_s)
+            minus, _ = joint_trajectory(joint, t - 4.0 - h, 20.0, profile.ramp_s)
+            np.testing.assert_allclose(rate, (plus - minus) / (2 * h), atol=1e-5)
+            np.testing.assert_array_equal(angle[t < 4.0], angle[0])  # at rest before
+
+
+def test_envelope_integral_and_derivative() -> None:
+    tau = np.linspace(-1.0, 5.0, 60001)
+    e, de, s = envelope(tau, 2.0)
+    assert e[0] == 0.0 and e[-1] == 1.0
+    np.testing.assert_allclose(np.gradient(e, tau), de, atol=1e-3)
+    np.testing.assert_allclose(np.gradient(s, tau), e, atol=1e-3)
+
+
+def test_at_rest_specific_force_is_plus_g_up() -> None:
+    profile = ProfileConfig()  # level stand, no motion
+    t = np.linspace(0.0, 2.0, 11)
+    motion = stand_motion(profile, t, start_s=1.0, motion_s=1.0)
+    np.testing.assert_allclose(motion.omega_body, 0.0, atol=1e-15)
+    world = np.einsum("nij,nj->ni", motion.rotation, motion.specific_force)
+    np.testing.assert_allclose(world, np.tile([0.0, 0.0, STANDARD_GRAVITY], (11, 1)), atol=1e-12)
+    np.testing.assert_allclose(motion.specific_force[0], [0.0, 0.0, STANDARD_GRAVITY], atol=1e-12)
+
+
+def test_translation_adds_to_specific_force() -> None:
+    profile = ProfileConfig.from_mapping(
+        {"ramp_s": 0.0, "translation": {"y": [{"amplitude": 1.0, "frequency_hz": 0.25}]}}
+    )
+    motion = stand_motion(profile, np.array([1.0]), start_s=0.0, motion_s=4.0)  # sin(pi/2) = 1
+    world = motion.rotation[0] @ motion.specific_force[0]
+    np.testing.assert_allclose(world, [0.0, 1.0, STANDARD_GRAVITY], atol=1e-12)
+
+
+# ----------------------------------------------------------------------------- ahrs frames
+
+
+def test_ahrs_quaternion_maps_body_to_world_like_r_n() -> None:
+    r0 = exp_so3(np.array([0.3, -0.2, 0.5]))
+    np.testing.assert_allclose(
+        matrices_from_quaternions(quaternion_from_matrix(r0)[None])[0], r0, atol=1e-12
+    )
+    flt = Mahony(frequency=100.0, k_P=1.0, k_I=1.0)
+    flt.k_P, flt.k_I = 0.0, 0.0  # pure integration
+    omega = np.array([0.2, -0.1, 0.4])  # body rate
+    q = quaternion_from_matrix(r0)
+    for _ in range(100):
+        q = flt.updateIMU(q, gyr=omega, acc=np.array([0.0, 0.0, 9.81]), dt=0.01)
+    expected = r0 @ exp_so3(omega * 1.0)  # R_n' = R_n Omega(omega): body-frame rate
+    np.testing.assert_allclose(matrices_from_quaternions(q[None])[0], expected, atol=1e-4)
+
+
+def test_ahrs_accelerometer_convention_is_specific_force() -> None:
+    r0 = exp_so3(np.array([0.2, 0.1, 0.7]))
+    force = r0.T @ np.array([0.0, 0.0, STANDARD_GRAVITY])  # +g up, as our accelerometers
+    flt = Mahony(frequency=100.0, k_P=2.0, k_I=1.0)
+    flt.k_I = 0.0
+    q = quaternion_from_matrix(r0)
+    for _ in range(200):
+        q = flt.updateIMU(q, gyr=np.array([1e-9, 0.0, 0.0]), acc=force, dt=0.01)
+    np.testing.assert_allclose(matrices_from_quaternions(q[None])[0], r0, atol=1e-5)
+
+
+# ----------------------------------------------------------------------------- the chain
+
+
+def test_full_chain_tracks_a_short_walk_with_realistic_errors() -> None:
+    config = _config(8.0)
+    paper = [spec for spec in VARIANTS if spec.key == "paper"]
+    result = run_profile("walking", config.profiles["walking"], config, seed=3, variants=paper)
+    assert result.scores["paper"].tilt_max_deg < 1.0
+
+
+def test_plain_integration_is_worse_than_the_paper_chain() -> None:
+    config = _config(8.0)
+    keys = {"plain", "paper"}
+    specs = [spec for spec in VARIANTS if spec.key in keys]
+    result = run_profile("walking", config.profiles["walking"], config, seed=4, variants=specs)
+    assert result.scores["plain"].tilt_rms_deg > 3.0 * result.scores["paper"].tilt_rms_deg
+
+
+def test_same_seed_same_numbers() -> None:
+    config = _config(3.0)
+    profile = config.profiles["turning"]
+    first = run_profile("turning", profile, config, seed=7)
+    again = run_profile("turning", profile, config, seed=7)
+    other = run_profile("turning", profile, config, seed=8)
+    for key in VARIANT_KEYS:
+        assert first.scores[key].figures() == again.scores[key].figures()
+    assert first.scores["paper"].figures() != other.scores["paper"].figures()
+
+
+def test_cli_json_runs_and_returns_all_variants(capsys: pytest.CaptureFixture[str]) -> None:
+    code = cli.main(["ins-bench", "--json", "--seconds", "2", "--jobs", "1"])
+    assert code == 0
+    report = json.loads(capsys.readouterr().out)
+    assert set(report["profiles"]) == set(load_config().profiles)
+    for profile in report["profiles"].values():
+        assert set(profile["variants"]) == set(VARIANT_KEYS)
+        for figures in profile["variants"].values():
+            assert np.isfinite(figures["tilt_rms_deg"]) and figures["tilt_max_deg"] >= 0.0
+    assert "walking" in report["goal"] and "turning" in report["goal"]
+
+
+def test_cli_bad_profile_is_an_error(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["ins-bench", "--profile", "nope", "--seconds", "1"]) == 2
+    assert "nope" in capsys.readouterr().err
+
+
+# ----------------------------------------------------------------------------- config
+
+
+def test_config_override_merges_and_bad_values_name_the_field(tmp_path: Path) -> None:
+    override = tmp_path / "o.yaml"
+    override.write_text("paper:\n  vertical_gain: 0.3\nprofiles:\n  walking:\n    ramp_s: 1.0\n")
+    config = load_config(override)
+    assert config.paper.vertical_gain == 0.3
+    assert config.paper.vertical_window_s == load_config().paper.vertical_window_s
+    assert config.profiles["walking"].ramp_s == 1.0
+    assert config.profiles["walking"].q2.sines  # the rest of the profile is kept
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("mahony:\n  k_p: -1.0\n")
+    with pytest.raises(ConfigError, match="k_p"):
+        load_config(bad)
+
+
+@pytest.mark.slow
+def test_default_bench_meets_the_walking_goal() -> None:
+    config = load_config()
+    result = run_profile("walking", config.profiles["walking"], config, seed=config.seed)
+    assert result.scores["paper"].tilt_rms_deg < 0.5

@@ -1,0 +1,137 @@
+"""Reports of a bench run: the rich table, the JSON object, the goal check, the plot."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+from rich.table import Table
+
+from training.ins_bench.bench import ProfileResult
+from training.ins_bench.variants import VARIANTS
+
+LABELS = {spec.key: spec.label for spec in VARIANTS}
+TILT_GOAL_DEG = 0.5
+AHRS_UNCORRECTED = ("mahony", "madgwick")
+
+
+def goal_check(results: list[ProfileResult]) -> dict[str, Any]:
+    """The bench's goals: walking tilt of the full chain, and what I4 is worth on turning."""
+    by_name = {r.name: r for r in results}
+    goal: dict[str, Any] = {}
+    walking = by_name.get("walking")
+    if walking is not None and "paper" in walking.scores:
+        paper = walking.scores["paper"].tilt_rms_deg
+        ahrs = {k: walking.scores[k].tilt_rms_deg for k in AHRS_UNCORRECTED if k in walking.scores}
+        best = min(ahrs, key=ahrs.__getitem__) if ahrs else None
+        goal["walking"] = {
+            "paper_tilt_rms_deg": paper,
+            "limit_deg": TILT_GOAL_DEG,
+            "paper_under_limit": paper < TILT_GOAL_DEG,
+            "best_ahrs_uncorrected": best,
+            "best_ahrs_tilt_rms_deg": ahrs[best] if best else None,
+            "paper_at_least_as_good": bool(best is None or paper <= ahrs[best]),
+        }
+    turning = by_name.get("turning")
+    if turning is not None and {"paper", "paper_no_xaxis"} <= turning.scores.keys():
+        with_i4 = turning.scores["paper"]
+        without = turning.scores["paper_no_xaxis"]
+        goal["turning"] = {
+            "heading_drift_with_i4_deg_per_min": with_i4.heading_drift_deg_per_min,
+            "heading_drift_without_i4_deg_per_min": without.heading_drift_deg_per_min,
+            "i4_heading_effect_deg_per_min": without.heading_drift_deg_per_min
+            - with_i4.heading_drift_deg_per_min,
+            "tilt_rms_with_i4_deg": with_i4.tilt_rms_deg,
+            "tilt_rms_without_i4_deg": without.tilt_rms_deg,
+        }
+    return goal
+
+
+def to_json(results: list[ProfileResult], meta: dict[str, Any]) -> dict[str, Any]:
+    """One JSON-ready object with every figure of the table."""
+    return {
+        **meta,
+        "profiles": {
+            r.name: {
+                "description": r.description,
+                "motion_seconds": r.motion_seconds,
+                "peak_rate_deg_s": r.peak_rate_deg_s,
+                "peak_accel_m_s2": r.peak_accel_m_s2,
+                "variants": {key: s.figures() for key, s in r.scores.items()},
+            }
+            for r in results
+        },
+        "goal": goal_check(results),
+    }
+
+
+def print_tables(results: list[ProfileResult], meta: dict[str, Any], console: Console) -> None:
+    """One table per profile, the variants side by side on the same data, then the goals."""
+    console.print(
+        f"[bold]INS bench[/bold] (SPEC I5): seed {meta['seed']}, {meta['sample_hz']:g} Hz, "
+        f"rest {meta['rest_s']:g} s then motion; sensor errors: {meta['sensor_errors']}"
+    )
+    for r in results:
+        table = Table(
+            title=f"{r.name}: {r.description}\n{r.motion_seconds:g} s, peak rate "
+            f"{r.peak_rate_deg_s:.0f} deg/s, peak acceleration {r.peak_accel_m_s2:.2f} m/s^2",
+            title_justify="left",
+        )
+        table.add_column("variant")
+        table.add_column("tilt RMS\n[deg]", justify="right")
+        table.add_column("tilt max\n[deg]", justify="right")
+        table.add_column("heading drift\n[deg/min]", justify="right")
+        table.add_column("heading err\nat end [deg]", justify="right")
+        table.add_column("rate out of\nrange [%]", justify="right")
+        for key, s in r.scores.items():
+            table.add_row(
+                LABELS.get(key, key),
+                f"{s.tilt_rms_deg:.3f}",
+                f"{s.tilt_max_deg:.3f}",
+                f"{s.heading_drift_deg_per_min:+.2f}",
+                f"{s.final_heading_error_deg:+.2f}",
+                f"{100.0 * s.saturated_fraction:.1f}",
+            )
+        console.print(table)
+    goal = goal_check(results)
+    if "walking" in goal:
+        w = goal["walking"]
+        verdict = "met" if w["paper_under_limit"] and w["paper_at_least_as_good"] else "NOT met"
+        console.print(
+            f"goal (walking): full chain tilt RMS {w['paper_tilt_rms_deg']:.3f} deg "
+            f"(limit {w['limit_deg']}), best ahrs on uncorrected rates "
+            f"{w['best_ahrs_uncorrected']} {w['best_ahrs_tilt_rms_deg']:.3f} deg -> {verdict}"
+        )
+    if "turning" in goal:
+        t = goal["turning"]
+        console.print(
+            "I4 on turning (full chain with vs without I4): heading drift "
+            f"{t['heading_drift_with_i4_deg_per_min']:+.2f} vs "
+            f"{t['heading_drift_without_i4_deg_per_min']:+.2f} deg/min "
+            f"(I4 removes {t['i4_heading_effect_deg_per_min']:+.2f} deg/min), tilt RMS "
+            f"{t['tilt_rms_with_i4_deg']:.3f} vs {t['tilt_rms_without_i4_deg']:.3f} deg"
+        )
+
+
+def plot(results: list[ProfileResult], path: str | Path) -> None:
+    """Tilt error over time per variant, one panel per profile (matplotlib Agg)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(results), 1, figsize=(11, 3.2 * len(results)), squeeze=False)
+    for ax, r in zip(axes[:, 0], results, strict=True):
+        for key, s in r.scores.items():
+            ax.plot(r.time_s, s.tilt_deg, label=LABELS.get(key, key), linewidth=0.8)
+        ax.set_yscale("log")
+        ax.set_ylim(1e-3, None)
+        ax.set_title(f"{r.name}: {r.description}", fontsize=9)
+        ax.set_ylabel("tilt error [deg]")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[-1, 0].set_xlabel("motion time [s]")
+    axes[0, 0].legend(fontsize=7, ncol=2, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
