@@ -237,13 +237,17 @@ class PushConfig(Config):
     family: Literal["push"] = "push"
     force_n: float = Field(ge=0.0, description="N; force magnitude")
     duration_s: float = Field(gt=0.0, description="s; length of each push")
-    azimuth_deg: float | None = Field(None, description="deg; world direction, None = random")
-    start_s: float | None = Field(None, ge=0.0, description="s; first push start, None = random")
-    start_window_s: tuple[float, float] = Field(
-        (2.0, 8.0), description="s; (earliest, latest) start when start_s is None"
+    azimuth_deg: float | None = Field(
+        default=None, description="deg; world direction, None = random"
     )
-    repeat_period_s: float | None = Field(None, gt=0.0, description="s; None = one push")
-    body: str = Field(TORSO_BODY, min_length=1, description="body pushed")
+    start_s: float | None = Field(
+        default=None, ge=0.0, description="s; first push start, None = random"
+    )
+    start_window_s: tuple[float, float] = Field(
+        default=(2.0, 8.0), description="s; (earliest, latest) start when start_s is None"
+    )
+    repeat_period_s: float | None = Field(default=None, gt=0.0, description="s; None = one push")
+    body: str = Field(default=TORSO_BODY, min_length=1, description="body pushed")
 
     @model_validator(mode="after")
     def _check(self) -> PushConfig:
@@ -331,12 +335,16 @@ class MassErrorsConfig(Config):
     """
 
     family: Literal["mass_errors"] = "mass_errors"
-    added_mass_kg: float = Field(0.0, ge=0.0, description="kg; magnitude of the mass error")
-    com_offset_m: float = Field(0.0, ge=0.0, le=0.2, description="m; horizontal CoM shift")
-    com_azimuth_deg: float | None = Field(None, description="deg in the torso frame; None=random")
-    inertia_fraction: float = Field(0.0, ge=0.0, lt=1.0, description="relative inertia error")
+    added_mass_kg: float = Field(default=0.0, ge=0.0, description="kg; magnitude of the mass error")
+    com_offset_m: float = Field(default=0.0, ge=0.0, le=0.2, description="m; horizontal CoM shift")
+    com_azimuth_deg: float | None = Field(
+        default=None, description="deg in the torso frame; None=random"
+    )
+    inertia_fraction: float = Field(
+        default=0.0, ge=0.0, lt=1.0, description="relative inertia error"
+    )
     sign: Literal["random", "plus", "minus"] = "random"
-    body: str = Field(TORSO_BODY, min_length=1, description="body edited")
+    body: str = Field(default=TORSO_BODY, min_length=1, description="body edited")
 
 
 class MassErrors(Disturbance):
@@ -415,9 +423,11 @@ class DriveErrorsConfig(Config):
     """
 
     family: Literal["drive_errors"] = "drive_errors"
-    servo_lag_s: float = Field(0.0, ge=0.0, le=0.5, description="s; servo lag time constant")
-    kp_scale: float = Field(1.0, gt=0.0, le=10.0, description="multiplier on actuator kp")
-    spread_fraction: float = Field(0.0, ge=0.0, lt=1.0, description="per-episode spread")
+    servo_lag_s: float = Field(
+        default=0.0, ge=0.0, le=0.5, description="s; servo lag time constant"
+    )
+    kp_scale: float = Field(default=1.0, gt=0.0, le=10.0, description="multiplier on actuator kp")
+    spread_fraction: float = Field(default=0.0, ge=0.0, lt=1.0, description="per-episode spread")
 
 
 class DriveErrors(Disturbance):
@@ -457,12 +467,14 @@ class LandingErrorsConfig(Config):
     """
 
     family: Literal["landing_errors"] = "landing_errors"
-    position_m: float = Field(0.0, ge=0.0, le=0.1, description="m; Δx, Δy magnitude")
-    height_m: float = Field(0.0, ge=0.0, le=0.05, description="m; Δz magnitude")
-    tilt_deg: float = Field(0.0, ge=0.0, le=15.0, description="deg; Δα, Δβ magnitude")
-    yaw_deg: float = Field(0.0, ge=0.0, le=30.0, description="deg; Δγ magnitude")
-    ramp_start: float = Field(0.5, ge=0.0, lt=1.0, description="swing phase where ramp begins")
-    ramp_end: float = Field(0.95, gt=0.0, le=1.0, description="swing phase where ramp ends")
+    position_m: float = Field(default=0.0, ge=0.0, le=0.1, description="m; Δx, Δy magnitude")
+    height_m: float = Field(default=0.0, ge=0.0, le=0.05, description="m; Δz magnitude")
+    tilt_deg: float = Field(default=0.0, ge=0.0, le=15.0, description="deg; Δα, Δβ magnitude")
+    yaw_deg: float = Field(default=0.0, ge=0.0, le=30.0, description="deg; Δγ magnitude")
+    ramp_start: float = Field(
+        default=0.5, ge=0.0, lt=1.0, description="swing phase where ramp begins"
+    )
+    ramp_end: float = Field(default=0.95, gt=0.0, le=1.0, description="swing phase where ramp ends")
 
     @model_validator(mode="after")
     def _check(self) -> LandingErrorsConfig:

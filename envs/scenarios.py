@@ -98,8 +98,8 @@ class Scenario(Config):
     name: str = Field(pattern=r"^[a-z0-9_]+$", description="unique name in the suite")
     level: Literal["nominal", "mild", "hard", "custom"] = "custom"
     description: str = ""
-    episodes: int = Field(6, ge=1, le=10_000, description="number of seeded episodes")
-    first_seed: int = Field(0, ge=0, description="episode i uses seed first_seed + i")
+    episodes: int = Field(default=6, ge=1, le=10_000, description="number of seeded episodes")
+    first_seed: int = Field(default=0, ge=0, description="episode i uses seed first_seed + i")
     families: list[FamilyConfig] = Field(default_factory=list)
 
     @model_validator(mode="after")

@@ -71,21 +71,23 @@ def is_ground_geom(name: str | None) -> bool:
 class _RegionConfig(Config):
     """Where the terrain lies: x from ``start_x_m`` for ``length_m``, ``width_m`` across."""
 
-    start_x_m: float = Field(0.3, description="m; terrain starts here (flat before)")
-    length_m: float = Field(4.0, gt=0.0, le=50.0, description="m; along the walking path (+x)")
-    width_m: float = Field(0.8, gt=0.0, le=10.0, description="m; across the path")
-    y_centre_m: float = Field(0.0, description="m; lateral centre of the terrain")
-    pad_m: float = Field(1.5, ge=0.0, le=10.0, description="m; flat z = 0 before and after")
+    start_x_m: float = Field(default=0.3, description="m; terrain starts here (flat before)")
+    length_m: float = Field(
+        default=4.0, gt=0.0, le=50.0, description="m; along the walking path (+x)"
+    )
+    width_m: float = Field(default=0.8, gt=0.0, le=10.0, description="m; across the path")
+    y_centre_m: float = Field(default=0.0, description="m; lateral centre of the terrain")
+    pad_m: float = Field(default=1.5, ge=0.0, le=10.0, description="m; flat z = 0 before and after")
 
 
 class TilesConfig(_RegionConfig):
     """Tilted and/or stepped tiles (module docstring); at least one magnitude should be > 0."""
 
     family: Literal["tiles"] = "tiles"
-    max_tilt_deg: float = Field(0.0, ge=0.0, le=20.0, description="deg; largest tile tilt")
-    max_step_m: float = Field(0.0, ge=0.0, le=0.1, description="m; largest |height offset|")
-    tile_length_m: float = Field(0.25, gt=0.02, le=5.0, description="m; along x")
-    tile_width_m: float = Field(0.2, gt=0.02, le=5.0, description="m; across y")
+    max_tilt_deg: float = Field(default=0.0, ge=0.0, le=20.0, description="deg; largest tile tilt")
+    max_step_m: float = Field(default=0.0, ge=0.0, le=0.1, description="m; largest |height offset|")
+    tile_length_m: float = Field(default=0.25, gt=0.02, le=5.0, description="m; along x")
+    tile_width_m: float = Field(default=0.2, gt=0.02, le=5.0, description="m; across y")
 
 
 class HeightfieldConfig(_RegionConfig):
@@ -93,9 +95,9 @@ class HeightfieldConfig(_RegionConfig):
 
     family: Literal["heightfield"] = "heightfield"
     amplitude_m: float = Field(ge=0.0, le=0.2, description="m; largest |height|")
-    wavelength_m: float = Field(0.4, gt=0.0, le=10.0, description="m; bump feature size")
-    resolution_m: float = Field(0.02, gt=0.002, le=0.5, description="m; grid spacing")
-    ramp_m: float = Field(0.3, ge=0.0, le=5.0, description="m; fade from flat at the edges")
+    wavelength_m: float = Field(default=0.4, gt=0.0, le=10.0, description="m; bump feature size")
+    resolution_m: float = Field(default=0.02, gt=0.002, le=0.5, description="m; grid spacing")
+    ramp_m: float = Field(default=0.3, ge=0.0, le=5.0, description="m; fade from flat at the edges")
 
 
 class Terrain(Disturbance):
