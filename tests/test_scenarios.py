@@ -1,0 +1,156 @@
+"""Scenario files: schema errors name the field and the file; families build and are seeded."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from envs.scenarios import FAMILIES, Scenario, build_disturbance, load_suite
+from estimation.config import ConfigError
+
+SCENARIOS_DIR = Path(__file__).resolve().parents[1] / "configs" / "scenarios"
+FLOOR_XML = """
+<mujoco>
+  <option timestep="0.001"/>
+  <worldbody>
+    <geom name="floor" type="plane" size="20 20 0.1"/>
+    <body name="torso" pos="0 0 1">
+      <freejoint/>
+      <geom type="box" size="0.1 0.15 0.2" mass="10"/>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def write(tmp_path: Path, name: str, text: str) -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_every_shipped_file_loads_and_suite_lists_them_all() -> None:
+    suite = load_suite(SCENARIOS_DIR / "suite.yaml")
+    names = [s.name for s in suite.scenarios]
+    for path in SCENARIOS_DIR.glob("*.yaml"):
+        if path.name == "suite.yaml":
+            continue
+        for scenario in load_suite(path).scenarios:
+            assert scenario.name in names, f"{path.name}: {scenario.name} missing from suite.yaml"
+    assert suite.scenario("flat").families == []
+    used = {f.family for s in suite.scenarios for f in s.families}
+    assert used == set(FAMILIES)
+    for family in ("tilted_tiles", "stepped_tiles", "heightfield", "push", "mass_errors"):
+        levels = {s.level for s in suite.scenarios if s.name.startswith(family)}
+        assert levels == {"mild", "hard"}, family
+
+
+@pytest.mark.parametrize(
+    "body, field",
+    [
+        ("      - family: lava\n", "families.0"),  # unknown family
+        ("      - family: tiles\n        max_tilt_deg: -2\n", "max_tilt_deg"),  # negative
+        ("      - family: push\n        force_n: 10\n        duration: 0.1\n", "duration"),  # typo
+        ("      - family: push\n        force_n: 10\n", "duration_s"),  # missing
+        (
+            "      - family: heightfield\n        amplitude_m: 0.01\n"
+            "      - family: tiles\n        max_step_m: 0.01\n",
+            "terrain",
+        ),  # two terrains
+    ],
+    ids=["unknown_family", "negative", "typo", "missing", "two_terrains"],
+)
+def test_bad_file_names_the_field_and_the_file(tmp_path: Path, body: str, field: str) -> None:
+    path = write(tmp_path, "bad.yaml", "name: bad\nscenarios:\n  - name: s\n    families:\n" + body)
+    with pytest.raises(ConfigError) as error:
+        load_suite(path)
+    message = str(error.value)
+    assert field in message and str(path) in message
+
+
+def test_bad_included_file_is_named(tmp_path: Path) -> None:
+    write(tmp_path, "inner.yaml", "name: inner\nscenarios:\n  - name: s\n    episodez: 3\n")
+    outer = write(tmp_path, "outer.yaml", "name: outer\ninclude: [inner.yaml]\n")
+    with pytest.raises(ConfigError, match=r"inner\.yaml.*episodez"):
+        load_suite(outer)
+    write(tmp_path, "gone.yaml", "name: gone\ninclude: [missing.yaml]\n")
+    with pytest.raises(ConfigError, match=r"missing\.yaml"):
+        load_suite(tmp_path / "gone.yaml")
+
+
+def test_includes_merge_in_order_and_reject_cycles_and_repeats(tmp_path: Path) -> None:
+    write(tmp_path, "a.yaml", "name: a\nscenarios:\n  - name: one\n")
+    write(tmp_path, "b.yaml", "name: b\ninclude: [a.yaml]\nscenarios:\n  - name: two\n")
+    assert [s.name for s in load_suite(tmp_path / "b.yaml").scenarios] == ["one", "two"]
+    write(tmp_path, "c.yaml", "name: c\ninclude: [a.yaml, a.yaml]\n")
+    with pytest.raises(ConfigError, match="repeated"):
+        load_suite(tmp_path / "c.yaml")
+    write(tmp_path, "d.yaml", "name: d\ninclude: [e.yaml]\n")
+    write(tmp_path, "e.yaml", "name: e\ninclude: [d.yaml]\n")
+    with pytest.raises(ConfigError, match="cycle"):
+        load_suite(tmp_path / "d.yaml")
+
+
+def test_seeds_follow_first_seed() -> None:
+    scenario = Scenario.from_mapping({"name": "x", "episodes": 3, "first_seed": 10})
+    assert scenario.seeds == [10, 11, 12]
+
+
+ALL_FAMILIES = Scenario.from_mapping(
+    {
+        "name": "everything",
+        "families": [
+            {"family": "tiles", "max_tilt_deg": 3.0, "max_step_m": 0.01, "length_m": 1.0},
+            {"family": "push", "force_n": 30.0, "duration_s": 0.1, "start_window_s": [0.0, 0.3]},
+            {"family": "mass_errors", "added_mass_kg": 1.0, "com_offset_m": 0.01},
+            {"family": "drive_errors", "servo_lag_s": 0.01, "spread_fraction": 0.2},
+            {"family": "landing_errors", "position_m": 0.01},
+        ],
+    }
+)
+
+
+def episode(seed: int) -> tuple[str, np.ndarray, dict[str, float]]:
+    """Run every hook of a composite on a small model; return what the seed decided."""
+    rng = np.random.default_rng(seed)
+    disturbance = build_disturbance(ALL_FAMILIES, rng)
+    overrides = disturbance.robot_overrides()
+    spec = mujoco.MjSpec.from_string(FLOOR_XML)
+    disturbance.apply_to_spec(spec, rng)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    disturbance.reset(model, data, rng)
+    forces = []
+    for i in range(40):
+        disturbance.before_substeps(data, 0.01 * i)
+        forces.append(data.xfrc_applied[1, :3].copy())
+    truth = np.concatenate(
+        [model.geom_pos.ravel(), model.body_mass, model.body_ipos.ravel(), np.ravel(forces)]
+    )
+    return disturbance.describe(), truth, overrides
+
+
+def test_composite_is_seeded_family_by_family() -> None:
+    text, truth, overrides = episode(7)
+    again = episode(7)
+    assert text == again[0] and overrides == again[2]
+    np.testing.assert_array_equal(truth, again[1])
+    other = episode(8)
+    assert not np.array_equal(truth, other[1]) and overrides != other[2]
+    for word in ("tiles", "push", "mass errors", "drive errors", "landing errors"):
+        assert word in text
+
+
+def test_nominal_scenario_changes_nothing() -> None:
+    disturbance = build_disturbance(Scenario(name="flat"), np.random.default_rng(0))
+    spec = mujoco.MjSpec.from_string(FLOOR_XML)
+    disturbance.apply_to_spec(spec, np.random.default_rng(0))
+    model = spec.compile()
+    reference = mujoco.MjModel.from_xml_string(FLOOR_XML)
+    assert model.ngeom == reference.ngeom
+    assert disturbance.robot_overrides() == {}
+    assert disturbance.ground_height(1.0, 0.0) == 0.0
+    assert "nominal" in disturbance.describe()
