@@ -110,7 +110,7 @@ class Disturbance:
         ``envs.gait.PlanSample``); positions in m, small rotations (rad) about world x, y, z
         applied as ``R_cmd = exp_so3((Δα, Δβ, Δγ)) @ R_plan``.
         """
-        return _ZERO_OFFSET
+        return np.zeros((2, 6))
 
     def ground_height(self, x: float, y: float) -> float:
         """True height (m) of the walking surface under (x, y); flat floor z = 0 by default."""
@@ -538,7 +538,7 @@ class LandingErrors(Disturbance):
     def foot_offset(self, sample: Any) -> FloatArray:
         k = int(sample.step_index)
         if k <= 0 and sample.support == "double":
-            return _ZERO_OFFSET  # standing or first weight shift: nothing has landed yet
+            return np.zeros((2, 6))  # standing or first weight shift: nothing has landed yet
         if self._first_swing is None:
             self._learn_sides(sample)
         if self._first_swing is None:

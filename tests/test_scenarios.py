@@ -154,3 +154,23 @@ def test_nominal_scenario_changes_nothing() -> None:
     assert disturbance.robot_overrides() == {}
     assert disturbance.ground_height(1.0, 0.0) == 0.0
     assert "nominal" in disturbance.describe()
+
+
+@pytest.mark.slow
+def test_open_loop_runner_is_seeded_on_the_robot() -> None:
+    pytest.importorskip("envs.controller")
+    from envs.gait import GaitConfig
+    from envs.robot import RobotConfig
+    from envs.scenarios import run_open_loop_episode
+
+    suite = load_suite(SCENARIOS_DIR / "suite.yaml")
+    gait = GaitConfig(n_steps=4)
+    for name in ("flat", "tilted_tiles_hard", "push_hard", "landing_errors_hard"):
+        first = run_open_loop_episode(suite.scenario(name), 0, RobotConfig(), gait)
+        again = run_open_loop_episode(suite.scenario(name), 0, RobotConfig(), gait)
+        assert (first.fell, first.steps_completed, first.description) == (
+            again.fell,
+            again.steps_completed,
+            again.description,
+        )
+        np.testing.assert_array_equal(first.fall_time, again.fall_time)  # nan == nan here
