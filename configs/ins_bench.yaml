@@ -10,25 +10,27 @@ sample_hz: 100.0
 motion_seconds: 60.0   # per profile, after the rest period (--seconds overrides)
 rest_s: 4.0            # at rest at the start: I3 bias calibration, then I6 initial set
 seed: 0
-tune_seed: 1000        # --tune grids run on this seed, not on the reported one
+tune_seeds: [1000, 1001, 1002, 1003, 1004]   # --tune grids average these, not seed 0
 
 imu_calibration:
   bias_window: 400     # I3 n: the whole 4 s rest at 100 Hz
 
-# Gains, tuned with `biped ins-bench --tune` (the grids under `tuning`, on the walking
-# profile with seed 1000, not the reported seed 0; criterion: tilt RMS). Each filter had the
-# same kind of grid (5-20 points); results of the grid (tilt RMS, deg):
+# Gains, tuned with `biped ins-bench --tune` on the walking profile with seed 1000 (not the
+# reported seed 0). One rule for every filter (training/ins_bench/tune.py): lowest tilt RMS,
+# and among the points within 5% of it the smallest |heading drift|. Grid results (walking,
+# seed 1000; tilt RMS deg, |heading drift| deg/min):
 #   paper I8: k_v 0.5, tau 2 s -> 0.076 (k_v 0.2/tau 2: 0.130; 1.0/2: 0.087; 0.5/0.5: 0.133)
-#   online bias k_b: flat 0.076-0.077 for 3e-4..3e-3, worse above (0.01: 0.086)
-#   Mahony: k_P 0.1, k_I 0.1 -> 0.169 (k_I 0.01: 0.176; k_I 0: 0.256; k_P 0.3: 0.23)
+#   online bias k_b: 0.076-0.077 for 3e-4..3e-3 (tie -> 0.003), worse above (0.01: 0.086)
+#   Mahony: k_P 0.1, k_I 0.01 -> 0.176, 3.5 (k_I 0.1: 0.169 but 29.5 deg/min heading drift;
+#     k_I 0: 0.256, 0.6; k_P 0.3: 0.22-0.23; k_P 1: 0.64)
 #   Madgwick: beta 0.003 -> 0.492 (0.001: 0.603, 0.01: 0.517, 0.03: 0.704)
 paper:
   vertical_gain: 0.5        # k_v (1/s) of I8
   vertical_window_s: 2.0    # tau (s) of the I8 long-time average
-  online_bias_gain: 0.001   # k_b (1/s^2), variant 6 only
+  online_bias_gain: 0.003   # k_b (1/s^2), variant 6 only
 mahony:
   k_p: 0.1
-  k_i: 0.1
+  k_i: 0.01
 madgwick:
   gain: 0.003
 
@@ -36,7 +38,7 @@ tuning:
   profile: walking
   vertical_gain: [0.05, 0.1, 0.2, 0.5, 1.0]
   vertical_window_s: [0.5, 1.0, 2.0, 4.0]
-  online_bias_gain: [0.0003, 0.001, 0.003, 0.01, 0.03]
+  online_bias_gain: [0.001, 0.003, 0.01, 0.03, 0.1, 0.3]
   mahony_k_p: [0.01, 0.03, 0.1, 0.3, 1.0]
   mahony_k_i: [0.0, 0.001, 0.01, 0.03, 0.1]
   madgwick_gain: [0.001, 0.003, 0.01, 0.03, 0.1]

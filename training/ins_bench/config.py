@@ -88,14 +88,14 @@ class PaperGains(Config):
 
     vertical_gain: float = Field(default=0.5, ge=0.0, allow_inf_nan=False)
     vertical_window_s: float = Field(default=2.0, gt=0.0, allow_inf_nan=False)
-    online_bias_gain: float = Field(default=0.001, gt=0.0, allow_inf_nan=False)
+    online_bias_gain: float = Field(default=0.003, gt=0.0, allow_inf_nan=False)
 
 
 class MahonyGains(Config):
     """ahrs Mahony gains (k_I = 0 is set after construction: ahrs rejects it in __init__)."""
 
     k_p: float = Field(default=0.1, gt=0.0, allow_inf_nan=False)
-    k_i: float = Field(default=0.1, ge=0.0, allow_inf_nan=False)
+    k_i: float = Field(default=0.01, ge=0.0, allow_inf_nan=False)
 
 
 class MadgwickGains(Config):
@@ -105,13 +105,13 @@ class MadgwickGains(Config):
 
 
 class TuningGrid(Config):
-    """The small grids ``--tune`` searches on the tuning profile (seed ``tune_seed``)."""
+    """The small grids ``--tune`` searches on the tuning profile (seeds ``tune_seeds``)."""
 
     profile: str = "walking"
     vertical_gain: list[float] = Field(default_factory=lambda: [0.05, 0.1, 0.2, 0.5, 1.0])
     vertical_window_s: list[float] = Field(default_factory=lambda: [0.5, 1.0, 2.0, 4.0])
     online_bias_gain: list[float] = Field(
-        default_factory=lambda: [0.0003, 0.001, 0.003, 0.01, 0.03]
+        default_factory=lambda: [0.001, 0.003, 0.01, 0.03, 0.1, 0.3]
     )
     mahony_k_p: list[float] = Field(default_factory=lambda: [0.01, 0.03, 0.1, 0.3, 1.0])
     mahony_k_i: list[float] = Field(default_factory=lambda: [0.0, 0.001, 0.01, 0.03, 0.1])
@@ -125,7 +125,7 @@ class BenchConfig(Config):
     motion_seconds: float = Field(default=60.0, gt=0.0, allow_inf_nan=False)
     rest_s: float = Field(default=4.0, gt=0.0, allow_inf_nan=False)
     seed: int = 0
-    tune_seed: int = 1000
+    tune_seeds: list[int] = Field(default_factory=lambda: [1000, 1001, 1002, 1003, 1004])
     imu_calibration: ImuCalibration = Field(default_factory=ImuCalibration)
     # None: read configs/sensors.yaml (section ``errors``), else these values
     sensor_errors: SensorErrors | None = None

@@ -108,9 +108,11 @@ def print_tables(results: list[ProfileResult], meta: dict[str, Any], console: Co
         console.print(
             "I4 on turning (full chain with vs without I4): heading drift "
             f"{t['heading_drift_with_i4_deg_per_min']:+.2f} vs "
-            f"{t['heading_drift_without_i4_deg_per_min']:+.2f} deg/min "
-            f"(I4 removes {t['i4_heading_effect_deg_per_min']:+.2f} deg/min), tilt RMS "
-            f"{t['tilt_rms_with_i4_deg']:.3f} vs {t['tilt_rms_without_i4_deg']:.3f} deg"
+            f"{t['heading_drift_without_i4_deg_per_min']:+.2f} deg/min, i.e. the cross-axis "
+            f"error is worth {t['i4_heading_effect_deg_per_min']:+.2f} deg/min of heading "
+            f"drift; tilt RMS {t['tilt_rms_with_i4_deg']:.3f} vs "
+            f"{t['tilt_rms_without_i4_deg']:.3f} deg (isolate it: --sensor-errors "
+            "cross_axis_only)"
         )
 
 

@@ -1,10 +1,11 @@
 """``--tune``: the small, equal-effort gain grids behind the gains in configs/ins_bench.yaml.
 
 Each filter's gains are searched on the same data: the tuning profile (``walking`` by
-default) with the tuning seed (``tune_seed``, not the reported seed). One rule for every
-filter: the lowest tilt RMS, except that among the points within ``TIE_FRACTION`` (5%) of
-that best tilt RMS the one with the smallest |heading drift| wins (an integral term can
-buy a hair of tilt with a large heading drift, e.g. Mahony's k_I):
+default) with the tuning seeds (``tune_seeds``, not the reported seed), each figure the
+mean over those seeds (sensor error draws). One rule for every filter: the lowest tilt
+RMS, except that among the points within ``TIE_FRACTION`` (5%) of that best tilt RMS the
+one with the smallest |heading drift| wins (an integral term can buy a hair of tilt with a
+large heading drift, e.g. Mahony's k_I):
 
 - the paper's I8 correction: ``vertical_gain`` x ``vertical_window_s`` (full chain, I3+I4);
 - variant 6: ``online_bias_gain`` with the best I8 gains;
@@ -19,6 +20,8 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable
 from typing import Any
+
+import numpy as np
 
 from training.ins_bench.bench import PreparedProfile, prepare, score
 from training.ins_bench.config import (
@@ -36,12 +39,16 @@ TIE_FRACTION = 0.05
 
 
 def _tilt_rms(
-    spec: VariantSpec, prepared: PreparedProfile, config: BenchConfig
+    spec: VariantSpec, prepared: list[PreparedProfile], config: BenchConfig
 ) -> tuple[float, float]:
-    """(tilt RMS deg, |heading drift| deg/min) of one variant with the gains of ``config``."""
-    result = run_variant(spec, prepared.run, config)
-    figures = score(result.rotations, prepared.truth, prepared.time_s, result.saturated)
-    return figures.tilt_rms_deg, abs(figures.heading_drift_deg_per_min)
+    """Mean (tilt RMS deg, |heading drift| deg/min) over the tuning seeds' data."""
+    tilts, drifts = [], []
+    for data in prepared:
+        result = run_variant(spec, data.run, config)
+        figures = score(result.rotations, data.truth, data.time_s, result.saturated)
+        tilts.append(figures.tilt_rms_deg)
+        drifts.append(abs(figures.heading_drift_deg_per_min))
+    return float(np.mean(tilts)), float(np.mean(drifts))
 
 
 def _search(
@@ -59,7 +66,8 @@ def _search(
         rows.append((rms, drift, point))
     lowest = min(rms for rms, _, _ in rows)
     ties = [row for row in rows if row[0] <= lowest * (1.0 + TIE_FRACTION)]
-    rms, drift, best = min(ties, key=lambda row: (row[1], row[0]))
+    # heading drift compared to 0.1 deg/min, so noise-level differences do not decide
+    rms, drift, best = min(ties, key=lambda row: (round(row[1], 1), row[0]))
     report(f"  {label:<9} chosen {best}  tilt RMS {rms:.3f} deg, |heading drift| {drift:.2f}")
     return best
 
@@ -69,8 +77,9 @@ def tune(config: BenchConfig, report: Callable[[str], None] = print) -> dict[str
     grid = config.tuning
     if grid.profile not in config.profiles:
         raise ValueError(f"tuning.profile {grid.profile!r} is not a configured profile")
-    prepared = prepare(grid.profile, config.profiles[grid.profile], config, config.tune_seed)
-    report(f"tuning on profile {grid.profile!r}, seed {config.tune_seed}")
+    profile = config.profiles[grid.profile]
+    prepared = [prepare(grid.profile, profile, config, seed) for seed in config.tune_seeds]
+    report(f"tuning on profile {grid.profile!r}, mean over seeds {config.tune_seeds}")
 
     def paper(point: dict[str, float]) -> tuple[float, float]:
         gains = config.paper.model_copy(update=point)
