@@ -59,11 +59,16 @@ contact:                   # rubber cubes under the soles (they have geom priori
   dampratio: 1.0           # solref[1]
   solimp: [0.9, 0.95, 0.001, 0.5, 2.0]
   condim: 3
+  impratio: 1.0            # friction-to-normal impedance ratio
+  cone: pyramidal          # friction cone: pyramidal | elliptic
 controller:                # open-loop controller loop (envs/controller.py)
   control_substeps: 10     # physics steps per control tick
   settle_s: 0.5            # s; settling at reset before the plan starts
   joint_noise_rad: 0.0087  # uniform ± initial joint-angle noise (0.5°)
   torso_vel_noise: 0.02    # m/s uniform ± initial torso velocity noise
+  velocity_feedforward: true     # lead servo targets by (kv/kp) x target velocity
+  deflection_compensation: true  # offset servo targets by planned static torque / nominal kp
+  dynamics_filter_iterations: 2  # multibody-ZMP correction rounds of the planned CoM (0 = off)
   com_iterations: 3        # fixed-point iterations mapping planned CoM to the torso position
   fall_height: 0.45        # m; torso origin below this height: fallen
   fall_tilt: 0.785         # rad; torso tilt above this: fallen

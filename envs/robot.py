@@ -207,24 +207,55 @@ class ContactConfig(Config):
     friction: float = Field(default=0.9, gt=0.0, description="sliding friction coefficient")
     torsional_friction: float = Field(default=0.005, ge=0.0)
     rolling_friction: float = Field(default=0.0001, ge=0.0)
-    timeconst_s: float = Field(default=0.015, gt=0.0, description="solref[0]: compliance time constant")
+    timeconst_s: float = Field(
+        default=0.015, gt=0.0, description="solref[0]: compliance time constant"
+    )
     dampratio: float = Field(default=1.0, gt=0.0, description="solref[1]")
     solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
     condim: Literal[1, 3, 4, 6] = 3
+    impratio: float = Field(
+        default=1.0, gt=0.0, description="friction-to-normal impedance ratio (less creep)"
+    )
+    cone: Literal["pyramidal", "elliptic"] = "pyramidal"
 
 
 class ControllerConfig(Config):
     """Open-loop controller loop (envs/controller.py): init, CoM mapping, grading thresholds."""
 
     control_substeps: int = Field(default=10, ge=1, description="physics steps per 100 Hz tick")
-    settle_s: float = Field(default=0.5, ge=0.0, description="settling at reset, before the plan starts")
-    joint_noise_rad: float = Field(default=0.0087, ge=0.0, description="uniform ± initial joint noise")
-    torso_vel_noise: float = Field(default=0.02, ge=0.0, description="uniform ± initial torso velocity")
-    com_iterations: int = Field(default=3, ge=0, description="torso-from-CoM fixed-point iterations")
-    fall_height: float = Field(default=0.45, gt=0.0, description="torso origin below this: fallen, m")
-    fall_tilt: float = Field(default=0.785, gt=0.0, description="torso tilt above this: fallen, rad")
-    touchdown_tolerance: float = Field(default=0.05, gt=0.0, description="landing xy error for a step")
-    touchdown_check_s: float = Field(default=0.05, ge=0.0, description="delay after touchdown to grade")
+    settle_s: float = Field(
+        default=0.5, ge=0.0, description="settling at reset, before the plan starts"
+    )
+    joint_noise_rad: float = Field(
+        default=0.0087, ge=0.0, description="uniform ± initial joint noise"
+    )
+    torso_vel_noise: float = Field(
+        default=0.02, ge=0.0, description="uniform ± initial torso velocity"
+    )
+    velocity_feedforward: bool = Field(
+        default=True, description="lead the servo target by (kv/kp) x target velocity"
+    )
+    deflection_compensation: bool = Field(
+        default=True, description="offset servo targets by planned static torque / kp"
+    )
+    dynamics_filter_iterations: int = Field(
+        default=2, ge=0, description="multibody-ZMP correction rounds of the planned CoM"
+    )
+    com_iterations: int = Field(
+        default=3, ge=0, description="torso-from-CoM fixed-point iterations"
+    )
+    fall_height: float = Field(
+        default=0.45, gt=0.0, description="torso origin below this: fallen, m"
+    )
+    fall_tilt: float = Field(
+        default=0.785, gt=0.0, description="torso tilt above this: fallen, rad"
+    )
+    touchdown_tolerance: float = Field(
+        default=0.05, gt=0.0, description="landing xy error for a step"
+    )
+    touchdown_check_s: float = Field(
+        default=0.05, ge=0.0, description="delay after touchdown to grade"
+    )
     touchdown_min_force: float = Field(default=20.0, ge=0.0, description="N on a landed foot")
 
 
@@ -267,6 +298,12 @@ def build_spec(cfg: RobotConfig, path: str | Path | None = None) -> mujoco.MjSpe
     spec = mujoco.MjSpec.from_file(str(path or MODEL_PATH))
     spec.option.timestep = cfg.timestep
     spec.option.integrator = _INTEGRATORS[cfg.integrator]
+    spec.option.impratio = cfg.contact.impratio
+    spec.option.cone = (
+        mujoco.mjtCone.mjCONE_ELLIPTIC
+        if cfg.contact.cone == "elliptic"
+        else mujoco.mjtCone.mjCONE_PYRAMIDAL
+    )
     _set_mass(spec.body(TORSO_BODY), cfg.torso_mass)
     servo = cfg.servo
     contact = cfg.contact

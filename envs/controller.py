@@ -1,0 +1,661 @@
+"""The 100 Hz controller loop of the programmed (open-loop) walk.
+
+One :class:`Controller` runs the loop of DESIGN "One control tick"; each stage is a method so
+the sensor / estimator / corrector stages can be inserted between them later:
+
+1. :meth:`Controller.plan_stage` - the plan sample of this tick (``envs/gait.py``).
+2. :meth:`Controller.foot_targets` - planned sole-centre poses (world) plus the optional
+   per-foot correction ΔS = (Δx, Δy, Δz, Δα, Δβ, Δγ) (world frame, SPEC D9 / S2).
+3. :meth:`Controller.torso_target` - the torso pose whose whole-body CoM, with the legs at the
+   IK solution, is the planned CoM (fixed-point iteration on a scratch ``MjData``: the legs
+   are 40 % of the mass, so a fixed torso-CoM offset would be wrong whenever a leg swings);
+   the orientation is the PLANNED one (``sample.torso_rot``), never the measured one.
+4. :meth:`Controller.joint_targets` - leg IK in the planned torso frame
+   (:func:`envs.kinematics.leg_ik_clipped`: out-of-reach / out-of-limit targets are clipped
+   and flagged, so a disturbed episode does not crash).
+5. :meth:`Controller.actuate` and :meth:`Controller.step_physics` - position-servo targets,
+   then ``control_substeps`` physics steps.
+6. :meth:`Controller.truth` and :meth:`Controller.grade` - simulator truth for grading only
+   (torso pose, CoM, true sole poses, true contact wrenches), fall detection and the count
+   of steps completed: a planned touchdown counts when, ``touchdown_check_s`` after it, the
+   robot has not fallen, the landed foot carries ``touchdown_min_force`` and its position
+   relative to the other foot (in that foot's yaw axes) is within ``touchdown_tolerance`` of
+   the planned relative position. Relative, because open loop nothing holds the heading:
+   a 1° heading error drifts the absolute footholds by 5 cm in 3 m while every step is
+   still the planned step; the absolute drift is reported separately (:class:`EpisodeResult`).
+
+Truth is read after the last substep without an extra ``mj_forward``: every position-
+dependent quantity (``xpos``, ``sensordata``, contacts) is then that of the last substep's
+forward pass, i.e. consistent with itself and 1 ms old.
+
+``python -m envs.controller --seeds 0 1 2 3 4`` walks the nominal robot and prints the table
+of steps completed, fall, distance, mean speed and torso tilt RMS per seed
+(:func:`run_episode` is the function behind it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from envs import robot
+from envs.gait import GaitConfig, PlanSample, WalkingPlan, plan_walk, preview_gains, run_preview
+from envs.kinematics import LegGeometry, geometry_from_model, leg_ik_clipped
+from estimation.checks import finite_array
+from estimation.rotations import exp_so3, rot_z, tilt_between
+
+FloatArray = NDArray[np.float64]
+
+_UP = np.eye(3)
+
+
+@dataclass(frozen=True)
+class TruthRecord:
+    """Simulator truth at the end of a tick, for grading only (never an observation).
+
+    torso_pos (3,), torso_rot (3, 3) world <- torso; com (3,) whole-robot CoM;
+    foot_pos (2, 3), foot_rot (2, 3, 3) true sole-centre poses [left, right];
+    contact_wrench (2, 6) ground on foot from the contact solver, sensor frame, about the
+    sensor centre; fts_wrench (2, 6) what an ideal FTS reads (same frame and point).
+    """
+
+    time: float
+    torso_pos: FloatArray
+    torso_rot: FloatArray
+    torso_vel: FloatArray
+    com: FloatArray
+    foot_pos: FloatArray
+    foot_rot: FloatArray
+    contact_wrench: FloatArray
+    fts_wrench: FloatArray
+
+
+@dataclass(frozen=True)
+class TickResult:
+    """One tick: what was planned, what was commanded, what happened."""
+
+    index: int
+    sample: PlanSample
+    foot_target_pos: FloatArray  # (2, 3) world, correction included
+    torso_target_pos: FloatArray  # (3,) world
+    joint_targets: FloatArray  # (2, 6) rad
+    ik_clipped: bool
+    truth: TruthRecord
+    fell: bool
+    steps_completed: int
+    done: bool  # the plan has been played to its end
+
+
+@dataclass
+class _PendingTouchdown:
+    side: int
+    check_tick: int
+    planned_step: FloatArray  # landed foot relative to the other foot, other foot's yaw axes
+
+
+@dataclass
+class _LoopState:
+    tick: int = 0
+    torso_guess: FloatArray = field(default_factory=lambda: np.zeros(3))
+    steps_completed: int = 0
+    fell: bool = False
+    pending: list[_PendingTouchdown] = field(default_factory=list)
+    previous_contact: NDArray[np.bool_] = field(default_factory=lambda: np.ones(2, dtype=bool))
+
+
+class Controller:
+    """The programmed-walk control loop on one MuJoCo model (module docstring).
+
+    Parameters
+    ----------
+    model : the compiled robot (``envs.robot.load_model`` or an edited spec).
+    robot_cfg : its :class:`envs.robot.RobotConfig` (the ``controller`` section is used here).
+    gait_cfg : the walk to play.
+    plan : a precomputed plan (default: ``plan_walk(gait_cfg, total model mass)``). A plan
+        built for another mass is how a "simplified planning model" disturbance is posed.
+    internal_model : the controller's own model of the robot, used for the CoM mapping and
+        the servo deflection feed-forward (default: ``model`` itself). Pass the nominal model
+        when ``model`` carries mass/CoM disturbances the controller must not know about.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        robot_cfg: robot.RobotConfig,
+        gait_cfg: GaitConfig,
+        plan: WalkingPlan | None = None,
+        internal_model: mujoco.MjModel | None = None,
+    ) -> None:
+        self.model = model
+        self.internal_model = internal_model if internal_model is not None else model
+        self.robot_cfg = robot_cfg
+        self.cfg = robot_cfg.controller
+        self.gait_cfg = gait_cfg
+        self.ids = robot.RobotIds.from_model(model)
+        self._internal_ids = robot.RobotIds.from_model(self.internal_model)
+        self.geometry: LegGeometry = geometry_from_model(self.internal_model)
+        self.mass = float(mujoco.mj_getTotalmass(self.internal_model))
+        self.plan = plan if plan is not None else plan_walk(gait_cfg, self.mass)
+        if abs(self.plan.dt - model.opt.timestep * self.cfg.control_substeps) > 1e-9:
+            raise ValueError(
+                f"plan dt {self.plan.dt} s differs from control_substeps x timestep "
+                f"= {self.cfg.control_substeps} x {model.opt.timestep} s"
+            )
+        self._scratch = mujoco.MjData(self.internal_model)
+        self._body_mass = np.asarray(self.internal_model.body_mass)
+        self._bias = np.zeros(self.internal_model.nv)
+        self._jacp = np.zeros((3, self.internal_model.nv))
+        servo = robot_cfg.servo  # nominal gains: the controller does not know the gain error
+        self._kp_nominal = np.array(
+            [[servo.kp.get(j) for j in robot.LEG_JOINTS] for _ in robot.SIDES]
+        )
+        self._kv_nominal = np.array(
+            [[servo.kv.get(j) for j in robot.LEG_JOINTS] for _ in robot.SIDES]
+        )
+        self._state = _LoopState()
+        self._data: mujoco.MjData | None = None
+        self._previous_q: FloatArray | None = None
+        self._lead = (self._kv_nominal / self._kp_nominal).ravel()  # kv / kp, s
+        self.com_offset = self._dynamics_filter()
+
+    # ------------------------------------------------------------------ properties
+
+    @property
+    def data(self) -> mujoco.MjData:
+        if self._data is None:
+            raise RuntimeError("Controller.reset(data, rng) must be called before tick()")
+        return self._data
+
+    @property
+    def tick_index(self) -> int:
+        return self._state.tick
+
+    @property
+    def steps_completed(self) -> int:
+        return self._state.steps_completed
+
+    @property
+    def fell(self) -> bool:
+        return self._state.fell
+
+    # ------------------------------------------------------------------ reset
+
+    def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> TruthRecord:
+        """Stand the robot in the pose of ``plan.sample(0)``, settle it, add seeded noise.
+
+        The joints and the torso are put at the IK solution for the planned CoM and feet
+        (feet flat on z = 0), with uniform noise (± ``joint_noise_rad``) on every joint angle;
+        the robot is lowered until its lowest cube touches the floor, the servos (targets:
+        the noiseless pose) settle it for ``settle_s``, then uniform noise (±
+        ``torso_vel_noise``) is added to the torso's linear velocity. (Joint noise put in
+        after settling would shove the loaded feet across the floor in one millisecond.)
+        """
+        model, ids = self.model, self.ids
+        mujoco.mj_resetData(model, data)
+        self._data = data
+        self._state = _LoopState()
+        self._previous_q = None
+        sample = self.plan.sample(0)
+        foot_pos, foot_rot = self.foot_targets(sample, None)
+        torso_rot = np.asarray(sample.torso_rot)
+        self._state.torso_guess = np.asarray(sample.com, dtype=np.float64).copy()
+        torso_pos, q = self.torso_target(sample, torso_rot, foot_pos, foot_rot)
+        noise = rng.uniform(-self.cfg.joint_noise_rad, self.cfg.joint_noise_rad, q.shape)
+        self._set_pose(data, torso_pos, torso_rot, q + noise)
+        mujoco.mj_kinematics(model, data)
+        cubes = ids.cube_geoms.ravel()
+        lowest = float(np.min(data.geom_xpos[cubes, 2] - model.geom_size[cubes, 2]))
+        data.qpos[ids.root_qpos + 2] -= lowest - 1e-4  # lowest cube just above the floor
+        self.actuate(q, self.servo_feedforward(sample, torso_pos, torso_rot, q))
+        for actuator in range(model.nu):  # drives with lag start at rest on their targets
+            adr = int(model.actuator_actadr[actuator])
+            if adr >= 0:
+                data.act[adr] = data.ctrl[actuator]
+        mujoco.mj_forward(model, data)
+        for _ in range(round(self.cfg.settle_s / model.opt.timestep)):
+            mujoco.mj_step(model, data)
+        data.qvel[ids.root_qvel : ids.root_qvel + 3] += rng.uniform(
+            -self.cfg.torso_vel_noise, self.cfg.torso_vel_noise, 3
+        )
+        mujoco.mj_forward(model, data)
+        return self.truth()
+
+    def _set_pose(
+        self, data: mujoco.MjData, torso_pos: FloatArray, torso_rot: FloatArray, q: FloatArray
+    ) -> None:
+        ids = self.ids
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, np.ascontiguousarray(torso_rot).ravel())
+        data.qpos[ids.root_qpos : ids.root_qpos + 3] = torso_pos
+        data.qpos[ids.root_qpos + 3 : ids.root_qpos + 7] = quat
+        data.qpos[ids.joint_qpos.ravel()] = q.ravel()
+
+    # ------------------------------------------------------------------ the tick
+
+    def tick(self, foot_correction: FloatArray | None = None) -> TickResult:
+        """One 100 Hz tick: plan -> foot and torso targets -> IK -> servos -> physics -> grade.
+
+        Parameters
+        ----------
+        foot_correction : (2, 6) optional ΔS per foot [left, right] = (Δx, Δy, Δz, Δα, Δβ, Δγ),
+            world frame (rotation vector about the sole centre), added to the planned pose.
+        """
+        correction = (
+            None
+            if foot_correction is None
+            else finite_array(foot_correction, "foot_correction", (2, 6))
+        )
+        sample = self.plan_stage()
+        foot_pos, foot_rot = self.foot_targets(sample, correction)
+        torso_rot = np.asarray(sample.torso_rot)
+        torso_pos, q = self.torso_target(sample, torso_rot, foot_pos, foot_rot)
+        q, clipped = self.joint_targets(torso_pos, torso_rot, foot_pos, foot_rot)
+        torque = self.servo_feedforward(sample, torso_pos, torso_rot, q)
+        self.actuate(q, torque)
+        self.step_physics()
+        truth = self.truth()
+        self.grade(sample, truth)
+        self._state.tick += 1
+        return TickResult(
+            index=self._state.tick - 1,
+            sample=sample,
+            foot_target_pos=foot_pos,
+            torso_target_pos=torso_pos,
+            joint_targets=q,
+            ik_clipped=clipped,
+            truth=truth,
+            fell=self._state.fell,
+            steps_completed=self._state.steps_completed,
+            done=self._state.tick >= len(self.plan),
+        )
+
+    # ------------------------------------------------------------------ stages
+
+    def plan_stage(self) -> PlanSample:
+        """The plan at this tick (after the plan's end: its final stance)."""
+        return self.plan.sample(min(self._state.tick, len(self.plan) - 1))
+
+    def foot_targets(
+        self, sample: PlanSample, correction: FloatArray | None
+    ) -> tuple[FloatArray, FloatArray]:
+        """Planned sole-centre poses (world) [left, right], plus ΔS when given."""
+        pos = np.array(sample.foot_pos, dtype=np.float64)
+        rot = np.stack([rot_z(float(yaw)) for yaw in sample.foot_yaw])
+        if correction is not None:
+            pos = pos + correction[:, :3]
+            rot = np.stack([exp_so3(correction[j, 3:]) @ rot[j] for j in range(2)])
+        return pos, rot
+
+    def torso_target(
+        self,
+        sample: PlanSample,
+        torso_rot: FloatArray,
+        foot_pos: FloatArray,
+        foot_rot: FloatArray,
+    ) -> tuple[FloatArray, FloatArray]:
+        """Torso position putting the whole-body CoM at the planned CoM, and the leg angles.
+
+        Fixed point ``p ← p + (c_planned − c_model(p))`` with the legs at the IK solution for
+        each guess, started from the last tick's answer (``com_iterations`` rounds; the map
+        is a contraction because moving the torso moves 60 % of the mass rigidly).
+        """
+        com_planned = np.asarray(sample.com, dtype=np.float64).copy()
+        com_planned[:2] += self.com_offset[self.plan.index_at(sample.t)]
+        guess = self._state.torso_guess.copy()
+        q = self._ik(guess, torso_rot, foot_pos, foot_rot)[0]
+        for _ in range(self.cfg.com_iterations):
+            guess = guess + (com_planned - self._model_com(guess, torso_rot, q))
+            q = self._ik(guess, torso_rot, foot_pos, foot_rot)[0]
+        self._state.torso_guess = guess
+        return guess, q
+
+    # ------------------------------------------------------------------ dynamics filter
+
+    def multibody_zmp(self, com_offset: FloatArray) -> FloatArray:
+        """ZMP (N, 2) of the whole multibody motion the plan commands, on the internal model.
+
+        Every tick's pose comes from the CoM mapping and IK of the plan (with ``com_offset``
+        (N, 2) added to the planned CoM); velocities by central differences; then
+        ``p = c − c_z c̈/(g + z̈) ∓ L̇/(m (g + z̈))`` with L the angular momentum about the CoM
+        (``p_x`` takes −L̇_y, ``p_y`` takes +L̇_x). The cart-table plan omits L̇: the heavy legs
+        swinging under a torso that moves the other way to hold the CoM.
+        """
+        model, data, ids = self.internal_model, self._scratch, self._internal_ids
+        plan = self.plan
+        n = len(plan)
+        qpos = np.empty((n, model.nq))
+        com = np.empty((n, 3))
+        guess = np.asarray(plan.com[0], dtype=np.float64).copy()
+        for i in range(n):
+            sample = plan.sample(i)
+            foot_pos, foot_rot = self.foot_targets(sample, None)
+            torso_rot = np.asarray(sample.torso_rot)
+            target = np.asarray(sample.com, dtype=np.float64).copy()
+            target[:2] += com_offset[i]
+            q = self._ik(guess, torso_rot, foot_pos, foot_rot)[0]
+            for _ in range(max(self.cfg.com_iterations, 1)):
+                guess = guess + (target - self._model_com(guess, torso_rot, q))
+                q = self._ik(guess, torso_rot, foot_pos, foot_rot)[0]
+            self._set_pose(data, guess, torso_rot, q)
+            qpos[i] = data.qpos
+            com[i] = target
+        dt = plan.dt
+        angmom = np.empty((n, 3))
+        qvel = np.zeros(model.nv)
+        for i in range(n):
+            before, after = qpos[max(i - 1, 0)], qpos[min(i + 1, n - 1)]
+            span = (min(i + 1, n - 1) - max(i - 1, 0)) * dt
+            mujoco.mj_differentiatePos(model, qvel, span, before, after)
+            data.qpos[:] = qpos[i]
+            data.qvel[:] = qvel
+            mujoco.mj_kinematics(model, data)
+            mujoco.mj_comPos(model, data)
+            mujoco.mj_comVel(model, data)
+            mujoco.mj_subtreeVel(model, data)
+            angmom[i] = data.subtree_angmom[ids.torso_body]
+        com_acc = np.gradient(np.gradient(com, dt, axis=0), dt, axis=0)
+        angmom_rate: FloatArray = np.asarray(np.gradient(angmom, dt, axis=0))
+        gravity = -float(model.opt.gravity[2])
+        vertical = self.mass * (gravity + com_acc[:, 2])
+        zmp = np.empty((n, 2))
+        zmp[:, 0] = com[:, 0] - com[:, 2] * com_acc[:, 0] * self.mass / vertical
+        zmp[:, 0] -= angmom_rate[:, 1] / vertical
+        zmp[:, 1] = com[:, 1] - com[:, 2] * com_acc[:, 1] * self.mass / vertical
+        zmp[:, 1] += angmom_rate[:, 0] / vertical
+        return zmp
+
+    def _dynamics_filter(self) -> FloatArray:
+        """CoM offsets (N, 2) that bring the multibody ZMP onto the plan's (Kajita 2003).
+
+        Each round runs the plan's own preview controller on the negated multibody ZMP error
+        and adds the resulting CoM motion (``dynamics_filter_iterations`` rounds, 0 = off).
+        """
+        plan = self.plan
+        offset = np.zeros((len(plan), 2))
+        rounds = self.cfg.dynamics_filter_iterations
+        if rounds == 0:
+            return offset
+        gait = plan.config
+        gains = preview_gains(
+            plan.dt,
+            gait.com_height,
+            gait.gravity,
+            max(1, round(gait.preview_time / plan.dt)),
+            gait.preview_weight_q,
+            gait.preview_weight_r,
+        )
+        horizon = gains.preview.shape[0]
+        for _ in range(rounds):
+            error = self.multibody_zmp(offset) - np.asarray(plan.zmp_cart)
+            reference = np.concatenate((-error, np.zeros((horizon, 2))))
+            states = run_preview(gains, reference, len(plan), start=np.zeros(2))
+            offset = offset + states[:, 0, :]
+        self.zmp_error_after_filter = self.multibody_zmp(offset) - np.asarray(plan.zmp_cart)
+        return offset
+
+    def _model_com(self, torso_pos: FloatArray, torso_rot: FloatArray, q: FloatArray) -> FloatArray:
+        scratch = self._scratch
+        self._set_pose(scratch, torso_pos, torso_rot, q)
+        mujoco.mj_kinematics(self.internal_model, scratch)
+        return self._body_mass @ scratch.xipos / self.mass
+
+    def _ik(
+        self,
+        torso_pos: FloatArray,
+        torso_rot: FloatArray,
+        foot_pos: FloatArray,
+        foot_rot: FloatArray,
+    ) -> tuple[FloatArray, bool]:
+        q = np.empty((2, 6))
+        clipped = False
+        for j, side in enumerate(robot.SIDES):
+            result = leg_ik_clipped(
+                side,
+                torso_rot.T @ (foot_pos[j] - torso_pos),
+                torso_rot.T @ foot_rot[j],
+                self.geometry,
+            )
+            q[j] = result.q
+            clipped = clipped or result.reach_clipped or result.limits_clipped
+        return q, clipped
+
+    def joint_targets(
+        self,
+        torso_pos: FloatArray,
+        torso_rot: FloatArray,
+        foot_pos: FloatArray,
+        foot_rot: FloatArray,
+    ) -> tuple[FloatArray, bool]:
+        """Leg IK (2, 6) in the planned torso frame; flag if any target had to be clipped."""
+        return self._ik(torso_pos, torso_rot, foot_pos, foot_rot)
+
+    def servo_feedforward(
+        self, sample: PlanSample, torso_pos: FloatArray, torso_rot: FloatArray, q: FloatArray
+    ) -> FloatArray:
+        """Joint torques (2, 6) the planned pose needs, quasi-statically, on the internal model.
+
+        ``τ = g(q) − Σ_j J_jᵀ F*_j``: gravity on every link minus the planned ground forces,
+        F*_j (the plan's normal forces, plus its horizontal share of ``m c̈`` planned) at each
+        planned sole centre. :meth:`actuate` turns them into target offsets ``τ/kp`` so the
+        finite-stiffness servos do not sag by a load-dependent angle: without it the stance
+        hip roll drops ≈0.7° in a step at every lift-off and rocks the robot on its feet.
+        Returns zeros when ``deflection_compensation`` is off.
+        """
+        if not self.cfg.deflection_compensation:
+            return np.zeros((2, 6))
+        model, data, ids = self.internal_model, self._scratch, self._internal_ids
+        self._set_pose(data, torso_pos, torso_rot, q)
+        data.qvel[:] = 0.0
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        mujoco.mj_comVel(model, data)
+        mujoco.mj_rne(model, data, 0, self._bias)
+        generalized = self._bias.copy()
+        normal = np.asarray(sample.normal_force_pred, dtype=np.float64)
+        total = float(normal.sum())
+        horizontal = self.mass * np.asarray(sample.com_acc, dtype=np.float64)[:2]
+        for j in range(2):
+            if normal[j] <= 0.0:
+                continue
+            force = np.array([*(horizontal * normal[j] / total), normal[j]])
+            mujoco.mj_jacSite(model, data, self._jacp, None, int(ids.sole_centre_sites[j]))
+            generalized -= self._jacp.T @ force
+        return generalized[ids.joint_qvel]
+
+    def actuate(self, q: FloatArray, torque: FloatArray | None = None) -> None:
+        """Position-servo targets (the drives' lag and gain error live in the actuators).
+
+        With ``velocity_feedforward`` the target is led by ``(kv/kp) q̇*`` (q̇* the backward
+        difference of the joint targets), so the servo force is ``kp (q* − q) + kv (q̇* − q̇)``:
+        MuJoCo's position actuator damps the absolute joint velocity, which would otherwise
+        make a well-damped servo lag a moving target by kv/kp seconds.
+        """
+        flat = q.ravel()
+        offset = 0.0 if torque is None else torque.ravel() / self._kp_nominal.ravel()
+        if self._previous_q is None:
+            self._previous_q = flat.copy()
+        target = flat
+        if self.cfg.velocity_feedforward:
+            target = flat + self._lead * (flat - self._previous_q) / self.plan.dt
+        self._previous_q = flat.copy()
+        self.data.ctrl[self.ids.actuator_ids.ravel()] = target + offset
+
+    def step_physics(self) -> None:
+        for _ in range(self.cfg.control_substeps):
+            mujoco.mj_step(self.model, self.data)
+
+    def truth(self) -> TruthRecord:
+        model, data, ids = self.model, self.data, self.ids
+        torso = ids.torso_body
+        return TruthRecord(
+            time=float(data.time),
+            torso_pos=data.xpos[torso].copy(),
+            torso_rot=data.xmat[torso].reshape(3, 3).copy(),
+            torso_vel=data.qvel[ids.root_qvel : ids.root_qvel + 3].copy(),
+            com=data.subtree_com[torso].copy(),
+            foot_pos=data.site_xpos[ids.sole_centre_sites].copy(),
+            foot_rot=data.site_xmat[ids.sole_centre_sites].reshape(2, 3, 3).copy(),
+            contact_wrench=np.stack(
+                [robot.contact_wrench(model, data, ids, s) for s in robot.SIDES]
+            ),
+            fts_wrench=np.stack([robot.fts_true_wrench(data, ids, s) for s in robot.SIDES]),
+        )
+
+    def grade(self, sample: PlanSample, truth: TruthRecord) -> None:
+        """Fall detection and the count of completed steps (module docstring, stage 6)."""
+        state, cfg = self._state, self.cfg
+        tilt = tilt_between(truth.torso_rot, _UP)
+        if truth.torso_pos[2] < cfg.fall_height or tilt > cfg.fall_tilt:
+            state.fell = True
+        contact = np.asarray(sample.contact)
+        check_delay = round(cfg.touchdown_check_s / self.plan.dt)
+        for j in range(2):
+            if contact[j] and not state.previous_contact[j]:
+                planned = _relative_step(
+                    np.asarray(sample.foot_pos), float(sample.foot_yaw[1 - j]), j
+                )
+                state.pending.append(_PendingTouchdown(j, state.tick + check_delay, planned))
+        state.previous_contact = contact.copy()
+        still_pending = []
+        for touchdown in state.pending:
+            if state.tick < touchdown.check_tick:
+                still_pending.append(touchdown)
+                continue
+            j = touchdown.side
+            other_yaw = float(np.arctan2(truth.foot_rot[1 - j, 1, 0], truth.foot_rot[1 - j, 0, 0]))
+            step = _relative_step(truth.foot_pos, other_yaw, j)
+            error = float(np.linalg.norm(step - touchdown.planned_step))
+            load = float(truth.contact_wrench[touchdown.side, 2])
+            if (
+                not state.fell
+                and error < cfg.touchdown_tolerance
+                and load > cfg.touchdown_min_force
+            ):
+                state.steps_completed += 1
+        state.pending = still_pending
+
+
+def _relative_step(foot_pos: FloatArray, other_yaw: float, side: int) -> FloatArray:
+    """Horizontal position of foot ``side`` seen from the other foot, in its yaw axes."""
+    delta = foot_pos[side, :2] - foot_pos[1 - side, :2]
+    c, s = np.cos(other_yaw), np.sin(other_yaw)
+    return np.array([c * delta[0] + s * delta[1], -s * delta[0] + c * delta[1]])
+
+
+# ---------------------------------------------------------------------------------------------
+# One graded episode
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """Figures of one open-loop walk (truth-graded)."""
+
+    seed: int
+    steps_completed: int
+    steps_planned: int
+    fell: bool
+    fall_time: float  # s into the plan, nan if it did not fall
+    distance: float  # m, CoM forward (x) displacement from the plan start to the end
+    mean_speed: float  # m/s, CoM forward displacement over the stepping phase / its duration
+    tilt_rms_deg: float  # torso tilt RMS over the episode
+    tilt_max_deg: float
+    ik_clipped_ticks: int
+    sim_time: float  # s simulated (plan ticks)
+    wall_time: float  # s
+    tick_cost_ms: float  # wall time per tick
+
+
+def run_episode(
+    robot_cfg: robot.RobotConfig,
+    gait_cfg: GaitConfig,
+    seed: int,
+    model: mujoco.MjModel | None = None,
+    stop_on_fall: bool = True,
+) -> EpisodeResult:
+    """Walk the plan open loop from a seeded reset and grade it on truth."""
+    model = model if model is not None else robot.load_model(robot_cfg)
+    controller = Controller(model, robot_cfg, gait_cfg)
+    data = mujoco.MjData(model)
+    rng = np.random.default_rng(seed)
+    start = controller.reset(data, rng)
+    plan = controller.plan
+    swinging = np.asarray(~np.all(plan.contact, axis=1), dtype=bool)
+    first_swing = int(np.argmax(swinging))
+    last_swing = len(plan) - 1 - int(np.argmax(swinging[::-1]))
+    com_x = np.full(len(plan), np.nan)
+    tilts = []
+    clipped = 0
+    fall_time = float("nan")
+    wall = time.perf_counter()
+    ticks = 0
+    for i in range(len(plan)):
+        result = controller.tick()
+        ticks += 1
+        com_x[i] = result.truth.com[0]
+        tilts.append(tilt_between(result.truth.torso_rot, _UP))
+        clipped += int(result.ik_clipped)
+        if result.fell and np.isnan(fall_time):
+            fall_time = result.sample.t
+            if stop_on_fall:
+                break
+    wall = time.perf_counter() - wall
+    end = ticks - 1
+    distance = float(com_x[end] - start.com[0])
+    stepping_end = min(last_swing, end)
+    duration = (stepping_end - first_swing) * plan.dt
+    speed = float((com_x[stepping_end] - com_x[first_swing]) / duration) if duration > 0 else 0.0
+    tilt = np.degrees(np.asarray(tilts))
+    return EpisodeResult(
+        seed=seed,
+        steps_completed=controller.steps_completed,
+        steps_planned=gait_cfg.n_steps,
+        fell=controller.fell,
+        fall_time=fall_time,
+        distance=distance,
+        mean_speed=speed,
+        tilt_rms_deg=float(np.sqrt(np.mean(tilt**2))),
+        tilt_max_deg=float(tilt.max()),
+        ik_clipped_ticks=clipped,
+        sim_time=ticks * plan.dt,
+        wall_time=wall,
+        tick_cost_ms=1e3 * wall / max(ticks, 1),
+    )
+
+
+def format_table(results: list[EpisodeResult]) -> str:
+    header = (
+        f"{'seed':>4} {'steps':>7} {'fell':>5} {'dist m':>7} {'speed m/s':>9} "
+        f"{'tilt rms°':>9} {'tilt max°':>9} {'clipped':>7} {'tick ms':>7}"
+    )
+    rows = [header]
+    for r in results:
+        rows.append(
+            f"{r.seed:>4} {r.steps_completed:>3}/{r.steps_planned:<3} {r.fell!s:>5} "
+            f"{r.distance:>7.3f} {r.mean_speed:>9.3f} {r.tilt_rms_deg:>9.2f} "
+            f"{r.tilt_max_deg:>9.2f} {r.ik_clipped_ticks:>7} {r.tick_cost_ms:>7.3f}"
+        )
+    return "\n".join(rows)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description="Open-loop walk of the nominal biped.")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    parser.add_argument("--robot", default="configs/robot.yaml")
+    parser.add_argument("--gait", default="configs/gait.yaml")
+    args = parser.parse_args(argv)
+    robot_cfg = robot.RobotConfig.from_yaml(args.robot)
+    gait_cfg = GaitConfig.from_yaml(args.gait)
+    model = robot.load_model(robot_cfg)
+    results = [run_episode(robot_cfg, gait_cfg, seed, model) for seed in args.seeds]
+    print(format_table(results))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
