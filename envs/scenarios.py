@@ -72,7 +72,7 @@ from envs.disturbances import (
     Pushes,
     apply_robot_overrides,
 )
-from envs.gait import GaitConfig, plan_walk
+from envs.gait import GaitConfig
 from envs.terrain import HeightfieldConfig, HeightfieldTerrain, TilesConfig, TileTerrain
 from estimation.config import Config, ConfigError
 
@@ -231,21 +231,22 @@ def run_open_loop_episode(
 ) -> OpenLoopResult:
     """Walk the programmed motion under one seeded episode of ``scenario``, no corrector.
 
-    The plan is made for the nominal robot (its mass, flat ground); the disturbance acts on
-    the simulated one. Push times are plan times (``sample.t``); landing errors are added
-    to the commanded foot poses as the controller's foot correction.
+    The controller (plan, IK, CoM mapping, servo feed-forward) works on the nominal robot
+    config and model on flat ground; the disturbance acts on the simulated robot only. Push
+    times are plan times (``sample.t``); landing errors are added to the commanded foot
+    poses as the controller's foot correction.
     """
     from envs.controller import Controller  # the loop imports the envs stack: load on use
 
     rng = np.random.default_rng(seed)
     disturbance = build_disturbance(scenario, rng)
-    nominal_mass = float(mujoco.mj_getTotalmass(robot.load_model(robot_cfg)))
-    cfg = apply_robot_overrides(robot_cfg, disturbance.robot_overrides())
-    spec = robot.build_spec(cfg)
+    nominal = robot.load_model(robot_cfg)  # what the plan, the IK and the CoM mapping assume
+    spec = robot.build_spec(apply_robot_overrides(robot_cfg, disturbance.robot_overrides()))
     disturbance.apply_to_spec(spec, rng)
     model = spec.compile()
-    plan = plan_walk(gait_cfg, nominal_mass)
-    controller = Controller(model, cfg, gait_cfg, plan=plan)
+    # The controller gets the nominal config and model: it must not know the disturbance.
+    controller = Controller(model, robot_cfg, gait_cfg, internal_model=nominal)
+    plan = controller.plan
     data = mujoco.MjData(model)
     controller.reset(data, rng)
     disturbance.reset(model, data, rng)
