@@ -57,7 +57,7 @@ contact:                   # rubber cubes under the soles (they have geom priori
   rolling_friction: 0.0001
   timeconst_s: 0.015       # solref[0], s
   dampratio: 1.0           # solref[1]
-  solimp: [0.9, 0.95, 0.001, 0.5, 2.0]
+  solimp: [0.6, 0.7, 0.002, 0.5, 2.0]   # d0, dwidth, width m, midpoint, power
   condim: 3
   impratio: 1.0            # friction-to-normal impedance ratio
   cone: pyramidal          # friction cone: pyramidal | elliptic
@@ -68,7 +68,7 @@ controller:                # open-loop controller loop (envs/controller.py)
   torso_vel_noise: 0.02    # m/s uniform ± initial torso velocity noise
   velocity_feedforward: true     # lead servo targets by (kv/kp) x target velocity
   deflection_compensation: true  # offset servo targets by planned static torque / nominal kp
-  dynamics_filter_iterations: 2  # multibody-ZMP correction rounds of the planned CoM (0 = off)
+  dynamics_filter_iterations: 1  # multibody-ZMP correction rounds of the planned CoM (0 = off)
   com_iterations: 3        # fixed-point iterations mapping planned CoM to the torso position
   fall_height: 0.45        # m; torso origin below this height: fallen
   fall_tilt: 0.785         # rad; torso tilt above this: fallen

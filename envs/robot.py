@@ -14,8 +14,14 @@ Figures (nominal, all overridable from ``configs/robot.yaml`` through :class:`Ro
   plane (ankle -> 0.03 -> sensor centre -> 0.06 -> contact plane). Hip axes yaw (z), roll (x),
   pitch (y) intersect; ankle pitch (y) and roll (x) intersect: closed-form IK.
 - Sole 0.22 x 0.12 m; four 0.03 m cubes at its corners (centres at x = ±0.095, y = ±0.045).
-  Cube contact: friction 0.9, solref (0.015 s, damping ratio 1), solimp (0.9, 0.95, 1 mm);
-  the cubes have geom priority so their parameters define the contact on any terrain.
+  Cube contact: friction 0.9 (sliding), solref (0.015 s, damping ratio 1), solimp (0.6, 0.7,
+  2 mm, 0.5, 2), condim 3, pyramidal cones; the cubes have geom priority so their parameters
+  define the contact on any terrain. Resulting vertical stiffness (measured standing, in
+  ``tests/test_model.py``): ≈5.6e5 N/m per foot, i.e. 0.35 mm sink under half the weight,
+  ≈1.4e5 N/m per cube; with the cube centres ±0.045 m and ±0.095 m from the sole centre this
+  is a roll stiffness ≈1.1e3 N·m/rad and a pitch stiffness ≈5e3 N·m/rad per foot (k·y², k·x²
+  summed over the cubes; a linear estimate, MuJoCo's soft contact is not exactly a spring).
+  The earlier, 5x stiffer contact (solimp 0.9/0.95) also walks, with 40 % more torso tilt.
 - Position servos (MuJoCo ``position`` actuators): kp 3000 N·m/rad hip roll/pitch and knee,
   2500 ankle, 1500 hip yaw; kv 50/25/30 N·m·s/rad; force limits 250 N·m hip/knee, 150 ankle,
   100 hip yaw; armature 0.08 (0.05 yaw and ankle) kg·m²; joint damping 1 N·m·s/rad. Limited
@@ -211,7 +217,7 @@ class ContactConfig(Config):
         default=0.015, gt=0.0, description="solref[0]: compliance time constant"
     )
     dampratio: float = Field(default=1.0, gt=0.0, description="solref[1]")
-    solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
+    solimp: tuple[float, float, float, float, float] = (0.6, 0.7, 0.002, 0.5, 2.0)
     condim: Literal[1, 3, 4, 6] = 3
     impratio: float = Field(
         default=1.0, gt=0.0, description="friction-to-normal impedance ratio (less creep)"
@@ -239,7 +245,7 @@ class ControllerConfig(Config):
         default=True, description="offset servo targets by planned static torque / kp"
     )
     dynamics_filter_iterations: int = Field(
-        default=2, ge=0, description="multibody-ZMP correction rounds of the planned CoM"
+        default=1, ge=0, description="multibody-ZMP correction rounds of the planned CoM"
     )
     com_iterations: int = Field(
         default=3, ge=0, description="torso-from-CoM fixed-point iterations"

@@ -170,3 +170,14 @@ def test_contact_wrench_moment_about_a_shifted_point(
         np.testing.assert_allclose(
             at_fts[3:], at_pole[3:] + np.cross(lever, at_pole[:3]), atol=1e-9
         )
+
+
+def test_rubber_cube_feet_have_the_stated_vertical_stiffness(
+    model: mujoco.MjModel, ids: robot.RobotIds
+) -> None:
+    # envs/robot.py states ≈5.6e5 N/m per foot (≈0.35 mm sink under half the weight)
+    data = _standing_data(model, ids, torso_height=0.77, seconds=1.0)
+    for j, side in enumerate(robot.SIDES):
+        sink = -float(data.site_xpos[ids.sole_centre_sites[j], 2])
+        force = float(robot.contact_wrench(model, data, ids, side)[2])
+        assert 4e5 < force / sink < 8e5

@@ -60,7 +60,7 @@
     </default>
     <default class="cube">
       <geom type="box" size="0.015 0.015 0.015" contype="2" conaffinity="1" condim="3"
-            priority="1" friction="0.9 0.005 0.0001" solref="0.015 1" solimp="0.9 0.95 0.001 0.5 2"
+            priority="1" friction="0.9 0.005 0.0001" solref="0.015 1" solimp="0.6 0.7 0.002 0.5 2"
             group="0" rgba="0.1 0.1 0.1 1"/>
     </default>
   </default>
