@@ -15,24 +15,26 @@ tune_seeds: [1000, 1001, 1002, 1003, 1004]   # --tune grids average these, not s
 imu_calibration:
   bias_window: 400     # I3 n: the whole 4 s rest at 100 Hz
 
-# Gains, tuned with `biped ins-bench --tune` on the walking profile with seed 1000 (not the
-# reported seed 0). One rule for every filter (training/ins_bench/tune.py): lowest tilt RMS,
-# and among the points within 5% of it the smallest |heading drift|. Grid results (walking,
-# seed 1000; tilt RMS deg, |heading drift| deg/min):
-#   paper I8: k_v 0.5, tau 2 s -> 0.076 (k_v 0.2/tau 2: 0.130; 1.0/2: 0.087; 0.5/0.5: 0.133)
-#   online bias k_b: 0.076-0.077 for 3e-4..3e-3 (tie -> 0.003), worse above (0.01: 0.086)
-#   Mahony: k_P 0.1, k_I 0.01 -> 0.176, 3.5 (k_I 0.1: 0.169 but 29.5 deg/min heading drift;
-#     k_I 0: 0.256, 0.6; k_P 0.3: 0.22-0.23; k_P 1: 0.64)
-#   Madgwick: beta 0.003 -> 0.492 (0.001: 0.603, 0.01: 0.517, 0.03: 0.704)
+# Gains, tuned with `biped ins-bench --tune` on the walking profile, each figure the mean
+# over the five tune_seeds (not the reported seed 0). One rule for every filter
+# (training/ins_bench/tune.py): lowest mean tilt RMS, and among the points within 5% of it
+# the smallest |heading drift| (to 0.1 deg/min). Grid results (tilt RMS deg, |heading
+# drift| deg/min):
+#   paper I8: k_v 0.5, tau 1 s -> 0.210, 1.27 (1.0/2: 0.210; 0.5/2: 0.232; 0.2/1: 0.307;
+#     0.1/1: 0.518)
+#   online bias k_b (with k_v 0.5, tau 1): 0.1 -> 0.190 (0: 0.210; 0.01: 0.198; 0.3: 0.190)
+#   Mahony: k_P 0.1, k_I 0.1 -> 0.177 but 28.4 deg/min heading drift (the only point within
+#     5%; k_I 0.03: 0.203, 8.1; k_I 0: 0.466, 1.3; k_P 0.3, k_I 0: 0.259, 1.3)
+#   Madgwick: beta 0.01 -> 0.680 (0.003: 0.866, 0.03: 0.791, 0.1: 1.789)
 paper:
   vertical_gain: 0.5        # k_v (1/s) of I8
-  vertical_window_s: 2.0    # tau (s) of the I8 long-time average
-  online_bias_gain: 0.003   # k_b (1/s^2), variant 6 only
+  vertical_window_s: 1.0    # tau (s) of the I8 long-time average
+  online_bias_gain: 0.1     # k_b (1/s^2), variant 6 only
 mahony:
   k_p: 0.1
-  k_i: 0.01
+  k_i: 0.1
 madgwick:
-  gain: 0.003
+  gain: 0.01
 
 tuning:
   profile: walking

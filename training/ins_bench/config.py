@@ -87,21 +87,21 @@ class PaperGains(Config):
     """Gains of the paper's I8 vertical correction (and the online-bias extension)."""
 
     vertical_gain: float = Field(default=0.5, ge=0.0, allow_inf_nan=False)
-    vertical_window_s: float = Field(default=2.0, gt=0.0, allow_inf_nan=False)
-    online_bias_gain: float = Field(default=0.003, gt=0.0, allow_inf_nan=False)
+    vertical_window_s: float = Field(default=1.0, gt=0.0, allow_inf_nan=False)
+    online_bias_gain: float = Field(default=0.1, gt=0.0, allow_inf_nan=False)
 
 
 class MahonyGains(Config):
     """ahrs Mahony gains (k_I = 0 is set after construction: ahrs rejects it in __init__)."""
 
     k_p: float = Field(default=0.1, gt=0.0, allow_inf_nan=False)
-    k_i: float = Field(default=0.01, ge=0.0, allow_inf_nan=False)
+    k_i: float = Field(default=0.1, ge=0.0, allow_inf_nan=False)
 
 
 class MadgwickGains(Config):
     """ahrs Madgwick gain (beta) for the IMU-only update."""
 
-    gain: float = Field(default=0.003, gt=0.0, allow_inf_nan=False)
+    gain: float = Field(default=0.01, gt=0.0, allow_inf_nan=False)
 
 
 class TuningGrid(Config):
