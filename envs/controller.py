@@ -36,6 +36,7 @@ of steps completed, fall, distance, mean speed and torso tilt RMS per seed
 from __future__ import annotations
 
 import argparse
+import hashlib
 import time
 from dataclasses import dataclass, field
 
@@ -47,11 +48,17 @@ from envs import robot
 from envs.gait import GaitConfig, PlanSample, WalkingPlan, plan_walk, preview_gains, run_preview
 from envs.kinematics import LegGeometry, geometry_from_model, leg_ik_clipped
 from estimation.checks import finite_array
-from estimation.rotations import exp_so3, rot_z, tilt_between
+from estimation.rotations import exp_so3, heading_of, rot_z, tilt_between
 
 FloatArray = NDArray[np.float64]
 
 _UP = np.eye(3)
+
+
+# Dynamics-filter results by digest of their inputs: an episode loop that builds a Controller
+# per episode on the same plan and model pays the ~1-2 s precomputation once.
+_FILTER_CACHE: dict[str, FloatArray] = {}
+_FILTER_CACHE_SIZE = 8
 
 
 @dataclass(frozen=True)
@@ -380,6 +387,9 @@ class Controller:
         rounds = self.cfg.dynamics_filter_iterations
         if rounds == 0:
             return offset
+        key = self._filter_key()
+        if key in _FILTER_CACHE:
+            return _FILTER_CACHE[key].copy()
         gait = plan.config
         gains = preview_gains(
             plan.dt,
@@ -395,8 +405,33 @@ class Controller:
             reference = np.concatenate((-error, np.zeros((horizon, 2))))
             states = run_preview(gains, reference, len(plan), start=np.zeros(2))
             offset = offset + states[:, 0, :]
-        self.zmp_error_after_filter = self.multibody_zmp(offset) - np.asarray(plan.zmp_cart)
+        if len(_FILTER_CACHE) >= _FILTER_CACHE_SIZE:
+            _FILTER_CACHE.pop(next(iter(_FILTER_CACHE)))
+        _FILTER_CACHE[key] = offset.copy()
         return offset
+
+    def _filter_key(self) -> str:
+        """Digest of everything the dynamics filter depends on (plan, internal model, cfg)."""
+        model, plan = self.internal_model, self.plan
+        digest = hashlib.sha256()
+        for array in (
+            plan.com,
+            plan.foot_pos,
+            plan.foot_yaw,
+            plan.zmp_cart,
+            model.body_mass,
+            model.body_inertia,
+            model.body_ipos,
+            model.body_iquat,
+            model.body_pos,
+            model.body_quat,
+            model.jnt_range,
+        ):
+            digest.update(np.ascontiguousarray(array).tobytes())
+        digest.update(
+            repr((plan.dt, self.cfg.com_iterations, self.cfg.dynamics_filter_iterations)).encode()
+        )
+        return digest.hexdigest()
 
     def _model_com(self, torso_pos: FloatArray, torso_rot: FloatArray, q: FloatArray) -> FloatArray:
         scratch = self._scratch
@@ -565,6 +600,8 @@ class EpisodeResult:
     mean_speed: float  # m/s, CoM forward displacement over the stepping phase / its duration
     tilt_rms_deg: float  # torso tilt RMS over the episode
     tilt_max_deg: float
+    heading_deg: float  # final torso heading (the plan walks along +x: 0)
+    lateral_drift: float  # m, final CoM y minus the plan's final CoM y
     ik_clipped_ticks: int
     sim_time: float  # s simulated (plan ticks)
     wall_time: float  # s
@@ -589,6 +626,7 @@ def run_episode(
     first_swing = int(np.argmax(swinging))
     last_swing = len(plan) - 1 - int(np.argmax(swinging[::-1]))
     com_x = np.full(len(plan), np.nan)
+    last = start
     tilts = []
     clipped = 0
     fall_time = float("nan")
@@ -598,6 +636,7 @@ def run_episode(
         result = controller.tick()
         ticks += 1
         com_x[i] = result.truth.com[0]
+        last = result.truth
         tilts.append(tilt_between(result.truth.torso_rot, _UP))
         clipped += int(result.ik_clipped)
         if result.fell and np.isnan(fall_time):
@@ -621,6 +660,8 @@ def run_episode(
         mean_speed=speed,
         tilt_rms_deg=float(np.sqrt(np.mean(tilt**2))),
         tilt_max_deg=float(tilt.max()),
+        heading_deg=float(np.degrees(heading_of(last.torso_rot))),
+        lateral_drift=float(last.com[1] - plan.com[min(end, len(plan) - 1), 1]),
         ik_clipped_ticks=clipped,
         sim_time=ticks * plan.dt,
         wall_time=wall,
@@ -631,14 +672,16 @@ def run_episode(
 def format_table(results: list[EpisodeResult]) -> str:
     header = (
         f"{'seed':>4} {'steps':>7} {'fell':>5} {'dist m':>7} {'speed m/s':>9} "
-        f"{'tilt rms°':>9} {'tilt max°':>9} {'clipped':>7} {'tick ms':>7}"
+        f"{'tilt rms°':>9} {'tilt max°':>9} {'heading°':>8} {'drift y m':>9} {'clipped':>7} "
+        f"{'tick ms':>7}"
     )
     rows = [header]
     for r in results:
         rows.append(
             f"{r.seed:>4} {r.steps_completed:>3}/{r.steps_planned:<3} {r.fell!s:>5} "
             f"{r.distance:>7.3f} {r.mean_speed:>9.3f} {r.tilt_rms_deg:>9.2f} "
-            f"{r.tilt_max_deg:>9.2f} {r.ik_clipped_ticks:>7} {r.tick_cost_ms:>7.3f}"
+            f"{r.tilt_max_deg:>9.2f} {r.heading_deg:>8.2f} {r.lateral_drift:>9.3f} "
+            f"{r.ik_clipped_ticks:>7} {r.tick_cost_ms:>7.3f}"
         )
     return "\n".join(rows)
 

@@ -471,6 +471,13 @@ def fts_true_wrench(data: mujoco.MjData, ids: RobotIds, side: str) -> FloatArray
     return -np.concatenate([force, torque])
 
 
+def _cross_sum(levers: FloatArray, forces: FloatArray) -> FloatArray:
+    """Σ levers[i] × forces[i] (cheaper than np.cross on the 100 Hz path)."""
+    x, y, z = levers.T
+    fx, fy, fz = forces.T
+    return np.array([float(y @ fz - z @ fy), float(z @ fx - x @ fz), float(x @ fy - y @ fx)])
+
+
 def contact_wrench(
     model: mujoco.MjModel,
     data: mujoco.MjData,
@@ -498,8 +505,9 @@ def contact_wrench(
     site = ids.fts_sites[j] if about == "fts" else ids.sole_centre_sites[j]
     pole = data.site_xpos[site]
     foot = ids.foot_geoms[j]
-    force = np.zeros(3)
-    moment = np.zeros(3)
+    forces = []
+    points = []
+    torsions = []
     local = np.zeros(6)
     for i in range(data.ncon):
         con = data.contact[i]
@@ -511,9 +519,15 @@ def contact_wrench(
             continue
         mujoco.mj_contactForce(model, data, i, local)
         axes = con.frame.reshape(3, 3)  # rows: normal, tangent 1, tangent 2 (world)
-        f_world = sign * (axes.T @ local[:3])
-        force += f_world
-        moment += np.cross(con.pos - pole, f_world) + sign * (axes.T @ local[3:])
+        forces.append(sign * (local[:3] @ axes))
+        torsions.append(sign * (local[3:] @ axes))
+        points.append(con.pos)
+    if not forces:
+        return np.zeros(6)
+    f_world = np.asarray(forces)
+    force = f_world.sum(axis=0)
+    levers = np.asarray(points) - pole
+    moment = np.asarray(torsions).sum(axis=0) + _cross_sum(levers, f_world)
     if frame == "sensor":
         rot = data.site_xmat[ids.fts_sites[j]].reshape(3, 3)
         force = rot.T @ force
