@@ -115,6 +115,32 @@ def test_a_limp_robot_is_detected_as_fallen() -> None:
     assert fell
 
 
+def test_sensor_and_contact_wrenches_agree_while_walking(
+    robot_cfg: robot.RobotConfig, model: mujoco.MjModel
+) -> None:
+    """Ideal FTS (sole -> ankle) vs contact solver (ground -> sole): they differ by the sole's
+    weight and inertia only (0.5 kg below the sensor), on a loaded foot, over four steps."""
+    gait = GaitConfig.from_mapping({"n_steps": 4, "settle_time": 1.0, "stop_time": 0.5})
+    controller = Controller(model, robot_cfg, gait)
+    controller.reset(mujoco.MjData(model), np.random.default_rng(0))
+    sole_weight = float(model.body_mass[controller.ids.sole_bodies[0]]) * 9.81
+    worst = np.zeros(6)
+    loaded_ticks = 0
+    for _ in range(len(controller.plan)):
+        truth = controller.tick().truth
+        for j in range(2):
+            if truth.contact_wrench[j, 2] > 50.0:
+                loaded_ticks += 1
+                gap = truth.contact_wrench[j] - truth.fts_wrench[j]
+                gap[2] -= sole_weight
+                worst = np.maximum(worst, np.abs(gap))
+    assert loaded_ticks > len(controller.plan)  # both feet loaded most of the time
+    # 0.5 kg at up to ~2 g of foot acceleration, with its CoM 3 cm under the sensor centre
+    assert np.all(worst[:3] < 10.0)
+    assert np.all(worst[3:] < 0.5)
+    assert controller.steps_completed == 4
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
 def test_open_loop_walk_completes_twenty_steps(
