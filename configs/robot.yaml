@@ -63,7 +63,8 @@ contact:                   # rubber cubes under the soles (they have geom priori
   cone: pyramidal          # friction cone: pyramidal | elliptic
 controller:                # open-loop controller loop (envs/controller.py)
   control_substeps: 10     # physics steps per control tick
-  settle_s: 0.5            # s; settling at reset before the plan starts
+  settle_s: 2.0            # s; settling at reset (the set-down sway must die out before I3)
+  calibration_ticks: 100   # ticks standing still after settling: I3 gyro bias, I6 levelling
   joint_noise_rad: 0.0087  # uniform ± initial joint-angle noise (0.5°)
   torso_vel_noise: 0.02    # m/s uniform ± initial torso velocity noise
   velocity_feedforward: true     # lead servo targets by (kv/kp) x target velocity

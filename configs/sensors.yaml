@@ -20,10 +20,12 @@ errors:
     # F5: the gap between the central block and the sole closes under excessive vertical
     # load. Each vertical beam (channels 5-8) stops at overload_fz / 4 of compression; a
     # beam on the stop reads the ADC rail (signal conditioning matched to the stop), so the
-    # processing flags it saturated. 600 N is ~2.5x the weight of a ~25 kg lab biped on one
-    # foot; set it relative to the robot model's weight.
+    # processing flags it saturated. The stop must sit above normal walking: with the arms at
+    # l = 0.04 m a centre of pressure near the sole's edge puts 350+ N on one vertical beam of
+    # the 40 kg robot, so 1800 N (450 N per beam, ~4.6x body weight, 88% of the 512 N ADC
+    # span of a channel) leaves walking unclipped and stops landings that hit much harder.
     overload_stop: true
-    overload_fz: 600.0
+    overload_fz: 1800.0
   gyro:
     # SPEC I4: the DUS gimbal turns by alpha = K w* and senses the rotor-axis rate.
     cross_axis: true

@@ -45,8 +45,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs import robot
+from envs.correction_stage import CorrectionConfig, CorrectionStage, Mode
+from envs.disturbances import Disturbance
 from envs.gait import GaitConfig, PlanSample, WalkingPlan, plan_walk, preview_gains, run_preview
 from envs.kinematics import LegGeometry, geometry_from_model, leg_ik_clipped
+from envs.sensing import Estimates, Sensing, SensingConfig
 from estimation.checks import finite_array
 from estimation.rotations import exp_so3, heading_of, rot_z, tilt_between
 
@@ -68,7 +71,8 @@ class TruthRecord:
     torso_pos (3,), torso_rot (3, 3) world <- torso; com (3,) whole-robot CoM;
     foot_pos (2, 3), foot_rot (2, 3, 3) true sole-centre poses [left, right];
     contact_wrench (2, 6) ground on foot from the contact solver, sensor frame, about the
-    sensor centre; fts_wrench (2, 6) what an ideal FTS reads (same frame and point).
+    sensor centre; fts_wrench (2, 6) what an ideal FTS reads (same frame and point), as the
+    mean over the tick that the sensors' anti-aliasing front end delivers.
     """
 
     time: float
@@ -88,6 +92,9 @@ class TickResult:
 
     index: int
     sample: PlanSample
+    estimates: Estimates  # what the sensing stage knew at the start of the tick
+    analytic_correction: FloatArray  # (2, 6) the mode's analytic ΔS (zeros open loop)
+    applied_correction: FloatArray  # (2, 6) ΔS the IK got (analytic, action, disturbance)
     foot_target_pos: FloatArray  # (2, 3) world, correction included
     torso_target_pos: FloatArray  # (3,) world
     joint_targets: FloatArray  # (2, 6) rad
@@ -128,6 +135,13 @@ class Controller:
     internal_model : the controller's own model of the robot, used for the CoM mapping and
         the servo deflection feed-forward (default: ``model`` itself). Pass the nominal model
         when ``model`` carries mass/CoM disturbances the controller must not know about.
+    sensing : the sensor hardware and estimators (default: realistic sensors).
+    mode : who fills the foot correction (``envs.correction_stage``): ``open-loop``,
+        ``paper``, ``kajita``, ``learned`` or ``hybrid``.
+    correction : the correctors' settings (default: the embedded defaults).
+    disturbance : what acts on the simulated robot and the controller does not know: pushes
+        (before the substeps), landing errors (added to the commanded foot poses). Model-level
+        disturbances (terrain, mass, drives) are already compiled into ``model``.
     """
 
     def __init__(
@@ -137,6 +151,11 @@ class Controller:
         gait_cfg: GaitConfig,
         plan: WalkingPlan | None = None,
         internal_model: mujoco.MjModel | None = None,
+        *,
+        sensing: SensingConfig | None = None,
+        mode: Mode = "open-loop",
+        correction: CorrectionConfig | None = None,
+        disturbance: Disturbance | None = None,
     ) -> None:
         self.model = model
         self.internal_model = internal_model if internal_model is not None else model
@@ -169,6 +188,12 @@ class Controller:
         self._previous_q: FloatArray | None = None
         self._lead = (self._kv_nominal / self._kp_nominal).ravel()  # kv / kp, s
         self.com_offset = self._dynamics_filter()
+        self.sensing = Sensing(model, self.ids, sensing or SensingConfig(), self.geometry)
+        self.correction = CorrectionStage(mode, correction or CorrectionConfig())
+        self.disturbance = disturbance if disturbance is not None else Disturbance()
+        self._observed: tuple[int, Estimates, FloatArray] | None = None
+        self._sensor_mean = np.zeros(model.nsensordata)
+        self._joint_targets = np.zeros((2, 6))
 
     # ------------------------------------------------------------------ properties
 
@@ -226,10 +251,20 @@ class Controller:
         mujoco.mj_forward(model, data)
         for _ in range(round(self.cfg.settle_s / model.opt.timestep)):
             mujoco.mj_step(model, data)
+        rest = np.empty((self.cfg.calibration_ticks, model.nsensordata))
+        for k in range(self.cfg.calibration_ticks):  # standing still: I3 bias, I6 vertical
+            self.step_physics()
+            rest[k] = self._sensor_mean
+        self.sensing.reset(data, rng, self.plan.dt, rest)
         data.qvel[ids.root_qvel : ids.root_qvel + 3] += rng.uniform(
             -self.cfg.torso_vel_noise, self.cfg.torso_vel_noise, 3
         )
         mujoco.mj_forward(model, data)
+        self._sensor_mean[:] = data.sensordata
+        self._joint_targets = q.copy()
+        self._observed = None
+        self.correction.reset()
+        self.disturbance.reset(model, data, rng)
         return self.truth()
 
     def _set_pose(
@@ -244,26 +279,49 @@ class Controller:
 
     # ------------------------------------------------------------------ the tick
 
-    def tick(self, foot_correction: FloatArray | None = None) -> TickResult:
-        """One 100 Hz tick: plan -> foot and torso targets -> IK -> servos -> physics -> grade.
+    def observe(self) -> tuple[PlanSample, Estimates, FloatArray]:
+        """The sensing and analytic-correction stages of this tick (computed once per tick).
+
+        Returns the plan sample, the estimates (from the sensors' raw codes, never simulator
+        truth) and the mode's analytic ΔS (2, 6). A policy reads these before it acts.
+        """
+        sample = self.plan_stage()
+        if self._observed is None or self._observed[0] != self._state.tick:
+            estimates = self.sensing.read(self._sensor_mean, self._joint_targets)
+            analytic = self.correction.analytic(sample, estimates, self.plan.dt)
+            self._observed = (self._state.tick, estimates, analytic)
+        return sample, self._observed[1], self._observed[2]
+
+    def tick(
+        self, foot_correction: FloatArray | None = None, *, action: FloatArray | None = None
+    ) -> TickResult:
+        """One 100 Hz tick: sense -> correct -> foot and torso targets -> IK -> servos -> physics.
 
         Parameters
         ----------
-        foot_correction : (2, 6) optional ΔS per foot [left, right] = (Δx, Δy, Δz, Δα, Δβ, Δγ),
-            world frame (rotation vector about the sole centre), added to the planned pose.
+        foot_correction : (2, 6) optional extra ΔS per foot [left, right] = (Δx, Δy, Δz, Δα,
+            Δβ, Δγ), world frame (rotation vector about the sole centre), added to the
+            planned pose on top of the mode's correction (tests, experiments).
+        action : (2, 6) policy action in [-1, 1] (``learned``/``hybrid`` modes only).
         """
-        correction = (
+        extra = (
             None
             if foot_correction is None
             else finite_array(foot_correction, "foot_correction", (2, 6))
         )
-        sample = self.plan_stage()
+        sample, estimates, analytic = self.observe()
+        correction = self.correction.combine(analytic, action)
+        correction = correction + self.disturbance.foot_offset(sample)
+        if extra is not None:
+            correction = correction + extra
         foot_pos, foot_rot = self.foot_targets(sample, correction)
         torso_rot = np.asarray(sample.torso_rot)
         torso_pos, q = self.torso_target(sample, torso_rot, foot_pos, foot_rot)
         q, clipped = self.joint_targets(torso_pos, torso_rot, foot_pos, foot_rot)
         torque = self.servo_feedforward(sample, torso_pos, torso_rot, q)
         self.actuate(q, torque)
+        self._joint_targets = q
+        self.disturbance.before_substeps(self.data, sample.t)
         self.step_physics()
         truth = self.truth()
         self.grade(sample, truth)
@@ -271,6 +329,9 @@ class Controller:
         return TickResult(
             index=self._state.tick - 1,
             sample=sample,
+            estimates=estimates,
+            analytic_correction=analytic,
+            applied_correction=correction,
             foot_target_pos=foot_pos,
             torso_target_pos=torso_pos,
             joint_targets=q,
@@ -521,8 +582,19 @@ class Controller:
         self.data.ctrl[self.ids.actuator_ids.ravel()] = target + offset
 
     def step_physics(self) -> None:
+        """``control_substeps`` physics steps; keeps the tick mean of the sensor signals.
+
+        The hardware samples its sensors once per tick behind analog anti-aliasing filters;
+        the tick mean stands for them (a single 1 kHz sample would alias the contact and
+        servo vibration into the 100 Hz codes, and into R_n's integration).
+        """
+        model, data = self.model, self.data
+        total = self._sensor_mean
+        total[:] = 0.0
         for _ in range(self.cfg.control_substeps):
-            mujoco.mj_step(self.model, self.data)
+            mujoco.mj_step(model, data)
+            total += data.sensordata
+        total /= self.cfg.control_substeps
 
     def truth(self) -> TruthRecord:
         model, data, ids = self.model, self.data, self.ids
@@ -538,7 +610,9 @@ class Controller:
             contact_wrench=np.stack(
                 [robot.contact_wrench(model, data, ids, s) for s in robot.SIDES]
             ),
-            fts_wrench=np.stack([robot.fts_true_wrench(data, ids, s) for s in robot.SIDES]),
+            fts_wrench=np.stack(
+                [robot.fts_true_wrench(self._sensor_mean, ids, s) for s in robot.SIDES]
+            ),
         )
 
     def grade(self, sample: PlanSample, truth: TruthRecord) -> None:

@@ -229,8 +229,11 @@ class ControllerConfig(Config):
     """Open-loop controller loop (envs/controller.py): init, CoM mapping, grading thresholds."""
 
     control_substeps: int = Field(default=10, ge=1, description="physics steps per 100 Hz tick")
+    calibration_ticks: int = Field(
+        default=100, ge=1, description="ticks standing still after settling: I3 bias, I6 level"
+    )
     settle_s: float = Field(
-        default=0.5, ge=0.0, description="settling at reset, before the plan starts"
+        default=2.0, ge=0.0, description="settling at reset: the set-down sway dies out before I3"
     )
     joint_noise_rad: float = Field(
         default=0.0087, ge=0.0, description="uniform ± initial joint noise"
@@ -452,22 +455,23 @@ class RobotIds:
 # --------------------------------------------------------------------------- true wrenches
 
 
-def fts_true_wrench(data: mujoco.MjData, ids: RobotIds, side: str) -> FloatArray:
+def fts_true_wrench(sensordata: FloatArray, ids: RobotIds, side: str) -> FloatArray:
     """Wrench an ideal foot FTS measures: ground on foot, sensor frame D_j, about its centre.
 
     This is the wrench the sole transmits to the ankle through the sensor (SPEC F3's ᴰF_j):
     the ground's wrench on the sole minus the sole's own weight and inertia (0.5 kg). MuJoCo's
     force/torque sensors on the sole-body site report the parent's (ankle side's) action on
-    the sole, so the ground-on-foot reading is their negative. Needs ``mj_forward`` /
-    ``mj_step`` (sensor stage) to have run on ``data``.
+    the sole, so the ground-on-foot reading is their negative. ``sensordata`` is MuJoCo's
+    sensor vector after ``mj_forward``/``mj_step`` (``data.sensordata``) or its mean over a
+    control tick.
 
     Returns
     -------
     (6,) array ``(Fx, Fy, Fz, Mx, My, Mz)`` in N and N·m.
     """
     j = _check_side(side)
-    force = data.sensordata[ids.fts_force_adr[j] : ids.fts_force_adr[j] + 3]
-    torque = data.sensordata[ids.fts_torque_adr[j] : ids.fts_torque_adr[j] + 3]
+    force = sensordata[ids.fts_force_adr[j] : ids.fts_force_adr[j] + 3]
+    torque = sensordata[ids.fts_torque_adr[j] : ids.fts_torque_adr[j] + 3]
     return -np.concatenate([force, torque])
 
 

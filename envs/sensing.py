@@ -13,8 +13,9 @@ controller (and a policy) sees afterwards is what ``estimation/`` makes of those
   of SPEC D), which is what the lmn corrector and the Kajita stabiliser consume.
 
 Calibration at reset, as on the real robot before a run: zero codes of each foot sensor
-are read with the feet unloaded (F1's zero codes), the gyro bias is averaged over the first
-second of standing still (I3), and R_n is levelled from the accelerometer (I6).
+are read with the feet unloaded (F1's zero codes), the gyro bias is averaged over the ticks
+of standing still before the walk (I3), and R_n is levelled from the accelerometer mean over
+the same ticks (I6).
 """
 
 from __future__ import annotations
@@ -47,11 +48,17 @@ class SensingConfig(Config):
     imu: ImuCalibration = Field(default_factory=ImuCalibration)
     attitude: AttitudeConfig = Field(default_factory=AttitudeConfig)
     zero_calibration_samples: int = Field(default=50, ge=1, description="F1 zero codes, unloaded")
-    bias_calibration_ticks: int = Field(default=100, ge=1, description="I3 at-rest gyro samples")
 
     @property
     def sensor_errors(self) -> SensorErrors:
         return SensorErrors.ideal() if self.ideal else self.errors
+
+    @property
+    def effective_attitude(self) -> AttitudeConfig:
+        """The estimator settings; ideal gyros have no cross-axis error for I4 to undo."""
+        if self.ideal:
+            return self.attitude.model_copy(update={"cross_axis_correction": False})
+        return self.attitude
 
 
 @dataclass(frozen=True)
@@ -108,16 +115,19 @@ class Sensing:
         )
         self._imu_in_torso = np.asarray(model.site_pos[ids.imu_site], dtype=np.float64)
         self._feet = [FootSensorProcessor(cfg.fts) for _ in robot.SIDES]
-        self.attitude = AttitudeEstimator(cfg.imu, cfg.attitude)
+        self.attitude = AttitudeEstimator(cfg.imu, cfg.effective_attitude)
         self._fts_models: list[FootSensorModel] = []
         self._gyro: GyroModel | None = None
         self._accel: AccelModel | None = None
 
-    def reset(self, data: mujoco.MjData, rng: np.random.Generator, tick_dt: float) -> None:
-        """New episode: draw the hardware's errors, calibrate, level R_n (robot standing still).
+    def reset(
+        self, data: mujoco.MjData, rng: np.random.Generator, tick_dt: float, rest: FloatArray
+    ) -> None:
+        """New episode: draw the hardware's errors, calibrate, level R_n.
 
-        ``data`` must hold the robot standing at rest with its sensors computed
-        (``mj_forward``).
+        ``rest`` (n, nsensordata) holds the tick means of MuJoCo's sensor vector over the
+        robot's standing still before the walk: the at-rest samples of I3 and the vertical
+        of I6. ``data`` is the state after them.
         """
         errors = self.cfg.sensor_errors
         self._dt = tick_dt
@@ -125,46 +135,40 @@ class Sensing:
         self._gyro = GyroModel(self.cfg.imu, errors.gyro, rng)
         self._accel = AccelModel(self.cfg.imu, errors.accel, rng)
         zero_wrench = np.zeros(6)
-        for j, processor in enumerate(self._feet):
+        samples = self.cfg.zero_calibration_samples
+        for j, model in enumerate(self._fts_models):
             # F1 zero codes, read with the feet in the air before the robot is set down
-            unloaded = np.mean(
-                [
-                    self._fts_models[j].codes(zero_wrench)
-                    for _ in range(self.cfg.zero_calibration_samples)
-                ],
-                axis=0,
-            )
+            unloaded = np.mean([model.codes(zero_wrench) for _ in range(samples)], axis=0)
             calibration = self.cfg.fts.model_copy(update={"zero_codes": tuple(unloaded)})
-            self._feet[j] = processor = FootSensorProcessor(calibration)
-            processor.reset(self._fts_models[j].codes(self._true_fts(data, j)))
-        omega, specific_force = self._true_imu(data)
-        at_rest = np.array(
-            [self._gyro.codes(omega, tick_dt) for _ in range(self.cfg.bias_calibration_ticks)]
-        )
-        self.attitude.calibrate_bias(at_rest)
-        accel_codes = np.mean([self._accel.codes(specific_force) for _ in range(20)], axis=0)
+            self._feet[j] = FootSensorProcessor(calibration)
+            self._feet[j].reset(model.codes(self._true_fts(rest[-1], j)))
+        imu = [self._true_imu(row) for row in rest]
+        self.attitude.calibrate_bias(np.array([self._gyro.codes(w, tick_dt) for w, _ in imu]))
+        accel_codes = np.mean([self._accel.codes(f) for _, f in imu], axis=0)
         self.attitude.reset_level(specific_force_of(accel_codes, self.cfg.imu), heading=0.0)
 
-    def _true_fts(self, data: mujoco.MjData, j: int) -> FloatArray:
-        return robot.fts_true_wrench(data, self._ids, robot.SIDES[j])
+    def _true_fts(self, sensordata: FloatArray, j: int) -> FloatArray:
+        return robot.fts_true_wrench(sensordata, self._ids, robot.SIDES[j])
 
-    def _true_imu(self, data: mujoco.MjData) -> tuple[FloatArray, FloatArray]:
+    def _true_imu(self, sensordata: FloatArray) -> tuple[FloatArray, FloatArray]:
         gyro, accel = self._ids.gyro_adr, self._ids.accel_adr
-        return data.sensordata[gyro : gyro + 3].copy(), data.sensordata[accel : accel + 3].copy()
+        return sensordata[gyro : gyro + 3].copy(), sensordata[accel : accel + 3].copy()
 
-    def read(self, data: mujoco.MjData, joint_targets: FloatArray) -> Estimates:
-        """One tick: codes from the simulator's state, then the paper's processing of them.
+    def read(self, sensordata: FloatArray, joint_targets: FloatArray) -> Estimates:
+        """One tick: codes from the true sensor signals, then the paper's processing of them.
 
-        ``joint_targets`` (2, 6) are the joint angles the controller commanded last tick.
+        ``sensordata`` is MuJoCo's sensor vector averaged over the last tick (the analog
+        front end's anti-aliasing, see ``Controller.step_physics``); ``joint_targets``
+        (2, 6) are the joint angles the controller commanded last tick.
         """
         if self._gyro is None or self._accel is None:
             raise RuntimeError("Sensing.read() before reset()")
-        omega, specific_force = self._true_imu(data)
+        omega, specific_force = self._true_imu(sensordata)
         attitude = self.attitude.update(
             self._gyro.codes(omega, self._dt), self._accel.codes(specific_force), self._dt
         )
         feet = tuple(
-            self._feet[j].update(self._fts_models[j].codes(self._true_fts(data, j)))
+            self._feet[j].update(self._fts_models[j].codes(self._true_fts(sensordata, j)))
             for j in range(2)
         )
         r_n = attitude.rotation

@@ -54,7 +54,7 @@ class FtsErrors(Config):
     # F5 mechanical stop on vertical load
     overload_stop: bool = Field(default=True)
     # vertical load (N) that closes the gap; each vertical beam stops at 1/4
-    overload_fz: float = Field(default=600.0, gt=0.0)
+    overload_fz: float = Field(default=1800.0, gt=0.0)
 
     @classmethod
     def ideal(cls) -> FtsErrors:

@@ -142,7 +142,7 @@ def test_standing_weight_on_the_feet_and_sensor_sign(
     data = _standing_data(model, ids, torso_height=0.77, seconds=1.0)
     weight = mujoco.mj_getTotalmass(model) * GRAVITY
     sole_weight = float(model.body_mass[ids.sole_bodies].sum()) * GRAVITY
-    fts = [robot.fts_true_wrench(data, ids, s) for s in robot.SIDES]
+    fts = [robot.fts_true_wrench(data.sensordata, ids, s) for s in robot.SIDES]
     contact = [robot.contact_wrench(model, data, ids, s) for s in robot.SIDES]
     # the sensors carry everything above the soles, pushing up on the ankle (ground on foot)
     assert fts[0][2] + fts[1][2] == pytest.approx(weight - sole_weight, rel=2e-3)

@@ -128,10 +128,12 @@ def test_sensor_and_contact_wrenches_agree_while_walking(
     loaded_ticks = 0
     for _ in range(len(controller.plan)):
         truth = controller.tick().truth
-        for j in range(2):
+        for j, side in enumerate(robot.SIDES):
             if truth.contact_wrench[j, 2] > 50.0:
                 loaded_ticks += 1
-                gap = truth.contact_wrench[j] - truth.fts_wrench[j]
+                # both at the last substep's instant (truth.fts_wrench is the tick mean)
+                fts_now = robot.fts_true_wrench(controller.data.sensordata, controller.ids, side)
+                gap = truth.contact_wrench[j] - fts_now
                 gap[2] -= sole_weight
                 worst = np.maximum(worst, np.abs(gap))
     assert loaded_ticks > len(controller.plan)  # both feet loaded most of the time
