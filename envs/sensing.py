@@ -62,6 +62,15 @@ class SensingConfig(Config):
 
 
 @dataclass(frozen=True)
+class RawCodes:
+    """One tick of the hardware's ADC codes: what the paper's processing starts from."""
+
+    gyro: FloatArray  # (3,)
+    accel: FloatArray  # (3,)
+    fts: FloatArray  # (2, 8) [left, right]
+
+
+@dataclass(frozen=True)
 class Estimates:
     """What the controller knows after the sensing stage of one tick (no simulator truth).
 
@@ -161,16 +170,25 @@ class Sensing:
         front end's anti-aliasing, see ``Controller.step_physics``); ``joint_targets``
         (2, 6) are the joint angles the controller commanded last tick.
         """
+        return self.estimate(self.sample_codes(sensordata), joint_targets)
+
+    def sample_codes(self, sensordata: FloatArray) -> RawCodes:
+        """The hardware: true signals -> raw ADC codes (``envs/sensors.py`` forward models)."""
         if self._gyro is None or self._accel is None:
-            raise RuntimeError("Sensing.read() before reset()")
+            raise RuntimeError("Sensing.sample_codes() before reset()")
         omega, specific_force = self._true_imu(sensordata)
-        attitude = self.attitude.update(
-            self._gyro.codes(omega, self._dt), self._accel.codes(specific_force), self._dt
+        return RawCodes(
+            gyro=self._gyro.codes(omega, self._dt),
+            accel=self._accel.codes(specific_force),
+            fts=np.stack(
+                [self._fts_models[j].codes(self._true_fts(sensordata, j)) for j in range(2)]
+            ),
         )
-        feet = tuple(
-            self._feet[j].update(self._fts_models[j].codes(self._true_fts(sensordata, j)))
-            for j in range(2)
-        )
+
+    def estimate(self, codes: RawCodes, joint_targets: FloatArray) -> Estimates:
+        """The paper's processing of one tick's codes (F1-F5, I1-I8), then the frame changes."""
+        attitude = self.attitude.update(codes.gyro, codes.accel, self._dt)
+        feet = (self._feet[0].update(codes.fts[0]), self._feet[1].update(codes.fts[1]))
         r_n = attitude.rotation
         sole_pos = np.empty((2, 3))
         sole_rot = np.empty((2, 3, 3))
@@ -186,7 +204,7 @@ class Sensing:
             wrench_world[j] = shift_wrench(in_world, sole_rot[j] @ self._sensor_offset[j], _ORIGIN)
         return Estimates(
             attitude=attitude,
-            feet=(feet[0], feet[1]),
+            feet=feet,
             sole_pos=sole_pos,
             sole_rot=sole_rot,
             wrench_world=wrench_world,
