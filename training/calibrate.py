@@ -1,0 +1,296 @@
+"""``biped calibrate foot``: identify the foot stiffness C of SPEC D9 from the simulated robot.
+
+Loads one foot of the robot on a test rig (:mod:`envs.foot_calibration`) with known wrenches
+about the sole centre, measures the sole's deflection, fits the 6x6 tangent stiffness in the
+sensor (= sole) frame at the standing load per foot (half the robot's weight) and, for
+comparison, at the full weight; prints how diagonal it is, as the paper assumes, and the
+fit residuals. Directions that slide (MuJoCo's friction is viscous: x, y, yaw creep) are
+regularised as ``C = ω D`` with ω the corrector's time-law gain read from ``--config``.
+
+``--write`` replaces the ``matrix:`` entry of the ``foot_stiffness`` section of
+``--config`` *textually*: only that key's lines (and the ``# [calibrated]`` comment lines
+this command wrote before) change; every other line, comment and section is kept byte for
+byte. The result is re-read with PyYAML and validated with
+:class:`correction.lmn.FootStiffnessConfig` (symmetric positive definite) before the file
+is replaced, and every other section is checked to load unchanged.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from numpy.typing import ArrayLike, NDArray
+
+from correction.lmn import CorrectorConfig, FootStiffnessConfig
+from envs import foot_calibration as fc
+from envs.robot import SIDES, RobotConfig
+
+SECTION = "foot_stiffness"
+CALIBRATED_TAG = "# [calibrated]"
+# a fresh load on the static DOFs (z, alpha, beta), unlike any calibration increment
+FRESH_LOAD = (0.0, 0.0, 7.0, -0.3, 0.6, 0.0)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("target", choices=["foot"], help="what to calibrate")
+    parser.add_argument(
+        "--preload", type=float, help="vertical preload, N (default: half the robot's weight)"
+    )
+    parser.add_argument("--side", choices=SIDES, default="left", help="foot (mirror images)")
+    parser.add_argument("--robot", default="configs/robot.yaml", help="RobotConfig YAML")
+    parser.add_argument(
+        "--config", default="configs/corrector.yaml", help="corrector YAML (foot_stiffness)"
+    )
+    parser.add_argument(
+        "--bandwidth",
+        type=float,
+        help="ω (1/s) regularising sliding DOFs as C = ω D (default: lmn.time_law.gain)",
+    )
+    parser.add_argument(
+        "--write", action="store_true", help="write foot_stiffness.matrix into --config"
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead")
+
+
+# --------------------------------------------------------------------------------------
+# YAML: textual edit of one key
+# --------------------------------------------------------------------------------------
+
+
+def _number(value: float) -> str:
+    # '%e' always has a dot and a signed exponent: PyYAML reads it as a float ('1e5' is a str)
+    return "0.0" if value == 0.0 else f"{value:.6e}"
+
+
+def format_matrix(matrix: ArrayLike, indent: str = "  ") -> list[str]:
+    """``matrix:`` as YAML lines, one flow-style row per line."""
+    m = np.asarray(matrix, dtype=np.float64)
+    lines = [f"{indent}matrix:"]
+    lines += [f"{indent}  - [{', '.join(_number(v) for v in row)}]" for row in m]
+    return lines
+
+
+def replace_matrix(text: str, matrix: ArrayLike, comments: list[str]) -> str:
+    """``text`` with ``foot_stiffness.matrix`` set to ``matrix`` and ``comments`` above it.
+
+    Only the lines of the ``matrix`` key (its value may span indented lines) and the
+    ``# [calibrated]`` lines of the section change. ``ValueError`` if there is no
+    ``foot_stiffness`` section.
+    """
+    lines = text.splitlines()
+    try:
+        start = next(i for i, line in enumerate(lines) if re.match(rf"{SECTION}:\s*(#.*)?$", line))
+    except StopIteration:
+        raise ValueError(f"config has no top-level {SECTION!r} section") from None
+    end = next(
+        (i for i in range(start + 1, len(lines)) if re.match(r"[^\s#]", lines[i])), len(lines)
+    )
+    body = lines[start + 1 : end]
+    indents = [match.group(0) for ln in body if (match := re.match(r"(\s+)(?=\S)", ln))]
+    indent = indents[0] if indents else "  "
+    kept: list[str] = []
+    insert_at: int | None = None
+    i = 0
+    while i < len(body):
+        line = body[i]
+        if line.strip().startswith(CALIBRATED_TAG):
+            i += 1
+            continue
+        if re.match(rf"{indent}matrix:", line):
+            insert_at = len(kept)
+            i += 1
+            # the value's continuation: deeper-indented lines (blank lines end it)
+            while i < len(body) and re.match(rf"{indent}\s+\S", body[i]):
+                i += 1
+            continue
+        kept.append(line)
+        i += 1
+    if insert_at is None:
+        # no matrix key yet: after the last key line of the section
+        keys = [k for k, ln in enumerate(kept) if re.match(rf"{indent}\w", ln)]
+        insert_at = keys[-1] + 1 if keys else 0
+    block = [f"{indent}{CALIBRATED_TAG} {c}".rstrip() for c in comments]
+    block += format_matrix(matrix, indent)
+    new_body = kept[:insert_at] + block + kept[insert_at:]
+    out = [*lines[: start + 1], *new_body, *lines[end:]]
+    return "\n".join(out) + ("\n" if text.endswith("\n") else "")
+
+
+def write_matrix(path: Path, matrix: ArrayLike, comments: list[str]) -> FootStiffnessConfig:
+    """Replace ``foot_stiffness.matrix`` in ``path``; validate before writing (module doc)."""
+    old_text = path.read_text()
+    new_text = replace_matrix(old_text, matrix, comments)
+    old, new = yaml.safe_load(old_text) or {}, yaml.safe_load(new_text) or {}
+    changed = {k for k in set(old) | set(new) if old.get(k) != new.get(k)} - {SECTION}
+    if changed:
+        raise ValueError(f"editing {SECTION} would change other sections: {sorted(changed)}")
+    others = {k: v for k, v in (old.get(SECTION) or {}).items() if k != "matrix"}
+    if others != {k: v for k, v in new[SECTION].items() if k != "matrix"}:
+        raise ValueError(f"editing {SECTION}.matrix would change other keys of {SECTION}")
+    written = np.array(new[SECTION]["matrix"], dtype=np.float64)
+    if not np.allclose(written, np.asarray(matrix), rtol=1e-6, atol=0.0):
+        raise ValueError("the written matrix does not read back equal")
+    config = FootStiffnessConfig.from_mapping(new[SECTION], source=f"{path} [{SECTION}]")
+    path.write_text(new_text)
+    return config
+
+
+# --------------------------------------------------------------------------------------
+# Report
+# --------------------------------------------------------------------------------------
+
+
+def _summary(cal: fc.StiffnessCalibration) -> dict[str, Any]:
+    return {
+        "preload_n": cal.preload_n,
+        "preload_sink_m": cal.preload_sink_m,
+        "stiffness": cal.stiffness.tolist(),
+        "diagonal": np.diag(cal.stiffness).tolist(),
+        "units": list(fc.DOF_UNITS),
+        "static_dofs": [fc.DOF_NAMES[d] for d in cal.static_dofs],
+        "sliding_dofs": [fc.DOF_NAMES[d] for d in cal.sliding_dofs],
+        "creep_damping": {fc.DOF_NAMES[d]: float(cal.damping[d, d]) for d in cal.sliding_dofs},
+        "bandwidth_per_s": cal.bandwidth,
+        "fit_residual": cal.fit_residual,
+        "damping_residual": cal.damping_residual,
+        "asymmetry": cal.asymmetry,
+        "condition_number": cal.condition_number,
+        "off_diagonal_ratio": cal.off_diagonal_ratio,
+        "static_off_diagonal_ratio": cal.static_off_diagonal_ratio,
+        "cross_coupling": cal.cross_coupling,
+        "nonlinearity": cal.nonlinearity,
+    }
+
+
+def _checks(rig: fc.Rig, cal: fc.StiffnessCalibration, step_n: float) -> dict[str, Any]:
+    """Independent checks: a fresh load's deflection, a direct vertical force/deflection."""
+    predicted, measured = fc.predict_and_measure(rig, cal, FRESH_LOAD)
+    static = list(cal.static_dofs)
+    errors = np.abs(measured[static] - predicted[static]) / np.abs(predicted[static])
+    low = fc.vertical_sink(rig, cal.preload_n - step_n)
+    high = fc.vertical_sink(rig, cal.preload_n + step_n)
+    direct = 2.0 * step_n / (high - low)
+    return {
+        "fresh_load": list(FRESH_LOAD),
+        "fresh_predicted": predicted.tolist(),
+        "fresh_measured": measured.tolist(),
+        "fresh_max_relative_error": float(np.max(errors)),
+        "direct_vertical_tangent_n_per_m": direct,
+        "direct_vertical_secant_n_per_m": cal.preload_n / cal.preload_sink_m,
+        "vertical_fit_vs_direct": float(cal.stiffness[2, 2] / direct - 1.0),
+    }
+
+
+def _matrix_text(m: NDArray[np.float64]) -> str:
+    names = "".join(f"{n:>12}" for n in fc.DOF_NAMES)
+    rows = [f"{'':>6}{names}"]
+    for name, row in zip(fc.DOF_NAMES, m, strict=True):
+        rows.append(f"{name:>6}" + "".join(f"{v:12.4g}" for v in row))
+    return "\n".join(rows)
+
+
+def _print_report(report: dict[str, Any]) -> None:
+    st, full, checks = report["standing"], report["full_weight"], report["checks"]
+    print(f"foot rig: {report['rig']}; robot mass {report['robot_mass_kg']:.2f} kg")
+    print(
+        f"tangent stiffness C at {st['preload_n']:.1f} N per foot (half the weight), about the "
+        f"sole centre, sensor axes; rows/cols x y z (N/m) alpha beta gamma (N·m/rad):"
+    )
+    print(_matrix_text(np.array(st["stiffness"])))
+    print(f"sink under the preload: {st['preload_sink_m'] * 1e3:.4f} mm")
+    if st["sliding_dofs"]:
+        damping = ", ".join(f"{k} {v:.4g}" for k, v in st["creep_damping"].items())
+        print(
+            f"sliding (no static equilibrium, viscous creep): {', '.join(st['sliding_dofs'])}; "
+            f"creep damping D: {damping} (N·s/m, N·m·s/rad); regularised C = ω D, "
+            f"ω = {st['bandwidth_per_s']:g} 1/s"
+        )
+    print(
+        f"diagonality: off-diagonal ratio {st['off_diagonal_ratio']:.2e} (static block, raw: "
+        f"{st['static_off_diagonal_ratio']:.2e}); cross coupling sliding->static "
+        f"{st['cross_coupling']:.2e}"
+    )
+    print(
+        f"fit: residual {st['fit_residual']:.2e} (energy norm), asymmetry before "
+        f"symmetrising {st['asymmetry']:.2e}, ± nonlinearity {st['nonlinearity']:.2e}, "
+        f"creep-fit residual {st['damping_residual']:.2e}; condition number "
+        f"{st['condition_number']:.4g}"
+    )
+    print(
+        f"checks: fresh load {checks['fresh_load']} predicted within "
+        f"{checks['fresh_max_relative_error'] * 100:.2f} %; vertical tangent direct "
+        f"{checks['direct_vertical_tangent_n_per_m']:.5g} N/m vs fit "
+        f"({checks['vertical_fit_vs_direct'] * 100:+.3f} %); secant "
+        f"{checks['direct_vertical_secant_n_per_m']:.5g} N/m"
+    )
+    ratio = np.array(full["diagonal"]) / np.array(st["diagonal"]) - 1.0
+    print(
+        f"at the full weight ({full['preload_n']:.1f} N) the diagonal changes by "
+        + ", ".join(f"{n} {r * 100:+.1f} %" for n, r in zip(fc.DOF_NAMES, ratio, strict=True))
+    )
+    placeholder = np.array(report["placeholder_diagonal"])
+    print(
+        "identified / placeholder diagonal: "
+        + ", ".join(
+            f"{n} {r:.2f}"
+            for n, r in zip(fc.DOF_NAMES, np.array(st["diagonal"]) / placeholder, strict=True)
+        )
+    )
+    if report.get("written"):
+        print(f"wrote {report['written']} [{SECTION}].matrix (textual edit, comments kept)")
+
+
+def _comments(report: dict[str, Any]) -> list[str]:
+    st = report["standing"]
+    diag = ", ".join(f"{v:.4g}" for v in st["diagonal"])
+    sliding = ", ".join(st["sliding_dofs"]) or "none"
+    return [
+        f"written by `biped calibrate foot --write` ({report['side']} foot rig,",
+        f"envs/foot_calibration.py): tangent stiffness at {st['preload_n']:.1f} N (half the",
+        f"{report['robot_mass_kg']:.1f} kg weight), about the sole centre, sensor axes.",
+        f"diag {diag};",
+        f"off-diagonal ratio {st['off_diagonal_ratio']:.1e} (entries below 1e-9 of sqrt(Cii Cjj)",
+        f"written as 0), fit residual {st['fit_residual']:.1e}, condition number "
+        f"{st['condition_number']:.0f}.",
+        f"Sliding DOFs ({sliding}) creep (MuJoCo friction is viscous): C = w D with",
+        f"w = {st['bandwidth_per_s']:g} 1/s (lmn.time_law.gain) and the measured creep damping D.",
+    ]
+
+
+def run(args: argparse.Namespace) -> int:
+    config_path = Path(args.config)
+    if not config_path.exists():
+        raise FileNotFoundError(f"corrector config not found: {config_path}")
+    robot_path = Path(args.robot)
+    robot_cfg = RobotConfig.from_yaml(robot_path) if robot_path.exists() else RobotConfig()
+    bandwidth = args.bandwidth
+    if bandwidth is None:
+        bandwidth = CorrectorConfig.from_yaml(config_path, "lmn").time_law.gain
+    settings = fc.CalibrationConfig(preload_n=args.preload, bandwidth=bandwidth)
+    rig = fc.build_foot_rig(robot_cfg, args.side)
+    standing = fc.calibrate(rig, settings)
+    full = fc.calibrate(rig, settings, preload_n=2.0 * fc.default_preload(rig))
+    report: dict[str, Any] = {
+        "rig": rig.description,
+        "side": args.side,
+        "robot_mass_kg": rig.robot_mass,
+        "standing": _summary(standing),
+        "full_weight": _summary(full),
+        "checks": _checks(rig, standing, settings.force_step_n),
+        "placeholder_diagonal": list(FootStiffnessConfig().diagonal),
+    }
+    if args.write:
+        loaded = write_matrix(config_path, standing.stiffness, _comments(report))
+        np.linalg.cholesky(loaded.stiffness())
+        report["written"] = str(config_path)
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        _print_report(report)
+    return 0
