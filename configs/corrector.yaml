@@ -18,7 +18,21 @@ foot_stiffness:
   #   C_beta  = k_z * sum(x^2) = 4.0e3 N m/rad  (about y)
   #   C_gamma = k_s * sum(x^2 + y^2) = 1.67e3 N m/rad
   diagonal: [1.33e5, 1.33e5, 4.0e5, 1.0e3, 4.0e3, 1.67e3]
-  matrix: null
+  # [calibrated] written by `biped calibrate foot --write` (left foot rig,
+  # [calibrated] envs/foot_calibration.py): tangent stiffness at 196.2 N (half the
+  # [calibrated] 40.0 kg weight), about the sole centre, sensor axes.
+  # [calibrated] diag 7.883e+04, 7.883e+04, 6.017e+05, 1354, 5566, 906.5;
+  # [calibrated] off-diagonal ratio 1.4e-13 (entries below 1e-9 of sqrt(Cii Cjj)
+  # [calibrated] written as 0), fit residual 5.1e-03, condition number 664.
+  # [calibrated] Sliding DOFs (x, y, gamma) creep (MuJoCo friction is viscous): C = w D with
+  # [calibrated] w = 10 1/s (lmn.time_law.gain) and the measured creep damping D.
+  matrix:
+    - [7.882731e+04, 0.0, 0.0, 0.0, 0.0, 0.0]
+    - [0.0, 7.882731e+04, 0.0, 0.0, 0.0, 0.0]
+    - [0.0, 0.0, 6.016906e+05, 0.0, 0.0, 0.0]
+    - [0.0, 0.0, 0.0, 1.354071e+03, 0.0, 0.0]
+    - [0.0, 0.0, 0.0, 0.0, 5.566375e+03, 0.0]
+    - [0.0, 0.0, 0.0, 0.0, 0.0, 9.065140e+02]
 
 lmn:
   # D7/D8 safety margins k_o,max, k_n,max: the paper gives no value. Above 0.8 of the planned
