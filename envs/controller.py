@@ -28,16 +28,12 @@ Truth is read after the last substep without an extra ``mj_forward``: every posi
 dependent quantity (``xpos``, ``sensordata``, contacts) is then that of the last substep's
 forward pass, i.e. consistent with itself and 1 ms old.
 
-``python -m envs.controller --seeds 0 1 2 3 4`` walks the nominal robot and prints the table
-of steps completed, fall, distance, mean speed and torso tilt RMS per seed
-(:func:`run_episode` is the function behind it).
+``envs.episode.run_episode`` runs and grades whole episodes of this loop (``biped walk``).
 """
 
 from __future__ import annotations
 
-import argparse
 import hashlib
-import time
 from dataclasses import dataclass, field
 
 import mujoco
@@ -51,7 +47,7 @@ from envs.gait import GaitConfig, PlanSample, WalkingPlan, plan_walk, preview_ga
 from envs.kinematics import LegGeometry, geometry_from_model, leg_ik_clipped
 from envs.sensing import Estimates, Sensing, SensingConfig
 from estimation.checks import finite_array
-from estimation.rotations import exp_so3, heading_of, rot_z, tilt_between
+from estimation.rotations import exp_so3, rot_z, tilt_between
 
 FloatArray = NDArray[np.float64]
 
@@ -654,125 +650,3 @@ def _relative_step(foot_pos: FloatArray, other_yaw: float, side: int) -> FloatAr
     delta = foot_pos[side, :2] - foot_pos[1 - side, :2]
     c, s = np.cos(other_yaw), np.sin(other_yaw)
     return np.array([c * delta[0] + s * delta[1], -s * delta[0] + c * delta[1]])
-
-
-# ---------------------------------------------------------------------------------------------
-# One graded episode
-# ---------------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class EpisodeResult:
-    """Figures of one open-loop walk (truth-graded)."""
-
-    seed: int
-    steps_completed: int
-    steps_planned: int
-    fell: bool
-    fall_time: float  # s into the plan, nan if it did not fall
-    distance: float  # m, CoM forward (x) displacement from the plan start to the end
-    mean_speed: float  # m/s, CoM forward displacement over the stepping phase / its duration
-    tilt_rms_deg: float  # torso tilt RMS over the episode
-    tilt_max_deg: float
-    heading_deg: float  # final torso heading (the plan walks along +x: 0)
-    lateral_drift: float  # m, final CoM y minus the plan's final CoM y
-    ik_clipped_ticks: int
-    sim_time: float  # s simulated (plan ticks)
-    wall_time: float  # s
-    tick_cost_ms: float  # wall time per tick
-
-
-def run_episode(
-    robot_cfg: robot.RobotConfig,
-    gait_cfg: GaitConfig,
-    seed: int,
-    model: mujoco.MjModel | None = None,
-    stop_on_fall: bool = True,
-) -> EpisodeResult:
-    """Walk the plan open loop from a seeded reset and grade it on truth."""
-    model = model if model is not None else robot.load_model(robot_cfg)
-    controller = Controller(model, robot_cfg, gait_cfg)
-    data = mujoco.MjData(model)
-    rng = np.random.default_rng(seed)
-    start = controller.reset(data, rng)
-    plan = controller.plan
-    swinging = np.asarray(~np.all(plan.contact, axis=1), dtype=bool)
-    first_swing = int(np.argmax(swinging))
-    last_swing = len(plan) - 1 - int(np.argmax(swinging[::-1]))
-    com_x = np.full(len(plan), np.nan)
-    last = start
-    tilts = []
-    clipped = 0
-    fall_time = float("nan")
-    wall = time.perf_counter()
-    ticks = 0
-    for i in range(len(plan)):
-        result = controller.tick()
-        ticks += 1
-        com_x[i] = result.truth.com[0]
-        last = result.truth
-        tilts.append(tilt_between(result.truth.torso_rot, _UP))
-        clipped += int(result.ik_clipped)
-        if result.fell and np.isnan(fall_time):
-            fall_time = result.sample.t
-            if stop_on_fall:
-                break
-    wall = time.perf_counter() - wall
-    end = ticks - 1
-    distance = float(com_x[end] - start.com[0])
-    stepping_end = min(last_swing, end)
-    duration = (stepping_end - first_swing) * plan.dt
-    speed = float((com_x[stepping_end] - com_x[first_swing]) / duration) if duration > 0 else 0.0
-    tilt = np.degrees(np.asarray(tilts))
-    return EpisodeResult(
-        seed=seed,
-        steps_completed=controller.steps_completed,
-        steps_planned=gait_cfg.n_steps,
-        fell=controller.fell,
-        fall_time=fall_time,
-        distance=distance,
-        mean_speed=speed,
-        tilt_rms_deg=float(np.sqrt(np.mean(tilt**2))),
-        tilt_max_deg=float(tilt.max()),
-        heading_deg=float(np.degrees(heading_of(last.torso_rot))),
-        lateral_drift=float(last.com[1] - plan.com[min(end, len(plan) - 1), 1]),
-        ik_clipped_ticks=clipped,
-        sim_time=ticks * plan.dt,
-        wall_time=wall,
-        tick_cost_ms=1e3 * wall / max(ticks, 1),
-    )
-
-
-def format_table(results: list[EpisodeResult]) -> str:
-    header = (
-        f"{'seed':>4} {'steps':>7} {'fell':>5} {'dist m':>7} {'speed m/s':>9} "
-        f"{'tilt rms°':>9} {'tilt max°':>9} {'heading°':>8} {'drift y m':>9} {'clipped':>7} "
-        f"{'tick ms':>7}"
-    )
-    rows = [header]
-    for r in results:
-        rows.append(
-            f"{r.seed:>4} {r.steps_completed:>3}/{r.steps_planned:<3} {r.fell!s:>5} "
-            f"{r.distance:>7.3f} {r.mean_speed:>9.3f} {r.tilt_rms_deg:>9.2f} "
-            f"{r.tilt_max_deg:>9.2f} {r.heading_deg:>8.2f} {r.lateral_drift:>9.3f} "
-            f"{r.ik_clipped_ticks:>7} {r.tick_cost_ms:>7.3f}"
-        )
-    return "\n".join(rows)
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description="Open-loop walk of the nominal biped.")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
-    parser.add_argument("--robot", default="configs/robot.yaml")
-    parser.add_argument("--gait", default="configs/gait.yaml")
-    args = parser.parse_args(argv)
-    robot_cfg = robot.RobotConfig.from_yaml(args.robot)
-    gait_cfg = GaitConfig.from_yaml(args.gait)
-    model = robot.load_model(robot_cfg)
-    results = [run_episode(robot_cfg, gait_cfg, seed, model) for seed in args.seeds]
-    print(format_table(results))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -165,6 +165,7 @@ class EpisodeReport:
     attitude_error_max_deg: float
     foot_force_error_rms_pct: float  # |F_est - F_true| RMS, % of body weight
     quality: dict[str, float]
+    phases: list[dict[str, float]]  # the quality figures of each double-support phase
     ticks: int
     wall_time: float
     description: str
@@ -267,6 +268,7 @@ class _Grader:
                 100.0 * np.sqrt(np.mean(self.force_errors)) / self.weight
             ),
             quality=self.quality.summary(),
+            phases=[asdict(phase) for phase in self.quality.phases],
             ticks=ticks,
             wall_time=wall,
             description=controller.disturbance.describe(),

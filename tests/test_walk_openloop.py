@@ -7,9 +7,11 @@ import numpy as np
 import pytest
 
 from envs import robot
-from envs.controller import Controller, run_episode
+from envs.controller import Controller
+from envs.episode import RunConfig, run_episode
 from envs.gait import GaitConfig
 from envs.kinematics import leg_fk
+from envs.sensing import SensingConfig
 from estimation.rotations import tilt_between
 
 # A plan that stands for its first 2 s: the preview (1.6 s) only starts the weight shift
@@ -145,11 +147,20 @@ def test_sensor_and_contact_wrenches_agree_while_walking(
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
-def test_open_loop_walk_completes_twenty_steps(
-    robot_cfg: robot.RobotConfig, model: mujoco.MjModel, seed: int
-) -> None:
-    result = run_episode(robot_cfg, GaitConfig(), seed, model)
+def test_open_loop_walk_completes_twenty_steps(seed: int) -> None:
+    """Issue must-show: nominal model, ideal sensors, flat ground, seeds 0-4."""
+    result = run_episode(RunConfig(sensing=SensingConfig(ideal=True)), "open-loop", seed)
     assert not result.fell
     assert result.steps_completed >= 20
     assert result.mean_speed >= 0.2
     assert result.distance > 3.0  # (24 − 2) × 0.15 m planned
+
+
+@pytest.mark.slow
+def test_realistic_sensors_estimate_within_the_bounds() -> None:
+    """Issue must-show: with realistic sensors the same walk gives R_n tilt error RMS < 1°
+    and foot force error RMS < 5 % of body weight (both against simulator truth)."""
+    result = run_episode(RunConfig(), "open-loop", 0)
+    assert not result.fell
+    assert result.attitude_error_rms_deg < 1.0
+    assert result.foot_force_error_rms_pct < 5.0
