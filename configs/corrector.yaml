@@ -8,9 +8,9 @@
 # along the excess ground-on-foot wrench: dS = C^-1 dF (see correction/lmn.py).
 
 foot_stiffness:
-  # 6x6 foot stiffness C in the sole frame about the sole centre (D9). PLACEHOLDER until the
-  # calibration command identifies it and writes `matrix:` (a full symmetric 6x6 overrides
-  # `diagonal`). Reasoning: four rubber cubes under the sole corners, 0.2 m apart along x and
+  # 6x6 foot stiffness C in the sole frame about the sole centre (D9). `matrix:` below is the
+  # one `biped calibrate foot` identified on the model, and it overrides `diagonal`, the
+  # embedded a-priori estimate kept for reference. Its reasoning: four rubber cubes under the sole corners, 0.2 m apart along x and
   # 0.1 m along y (x = +-0.1, y = +-0.05), each k_z = 1e5 N/m, shear k_s = k_z/3 (rubber is
   # near-incompressible, G = E/3):
   #   C_x = C_y = 4 k_s = 1.33e5 N/m       C_z = 4 k_z = 4.0e5 N/m

@@ -390,7 +390,10 @@ def test_d9_validation_names_argument() -> None:
 
 
 def test_yaml_writes_out_the_embedded_defaults() -> None:
-    assert FootStiffnessConfig.from_yaml(YAML, "foot_stiffness") == FootStiffnessConfig()
+    # the file's `matrix:` is the identified C (biped calibrate foot); the rest is the default
+    from_file = FootStiffnessConfig.from_yaml(YAML, "foot_stiffness")
+    assert from_file.model_copy(update={"matrix": None}) == FootStiffnessConfig()
+    assert from_file.matrix is not None
     assert CorrectorConfig.from_yaml(YAML, "lmn") == CorrectorConfig()
 
 
