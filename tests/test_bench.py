@@ -1,0 +1,76 @@
+"""Smoke test of ``biped bench sim --quick --json``: every field present, rates sane."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+from typing import Any
+
+import pytest
+
+from training import bench
+from training.cli import main
+
+
+@pytest.fixture(scope="module")
+def result() -> dict[str, Any]:
+    """One ``biped bench sim --quick --json`` through the CLI (the few-second version)."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["bench", "sim", "--quick", "--json"]) == 0
+    parsed: dict[str, Any] = json.loads(out.getvalue())
+    return parsed
+
+
+def _positive_finite(value: float) -> bool:
+    return math.isfinite(value) and value > 0.0
+
+
+def test_cli_prints_one_json_object(result: dict[str, Any]) -> None:
+    assert set(result) >= {"physics", "modes", "humanoid_v5", "overhead_goal_met", "wall_s"}
+    assert set(result["modes"]) == set(bench.MODES)
+    assert result["overhead_goal_met"] == all(
+        m["overhead_goal_met"] for m in result["modes"].values()
+    )
+
+
+def test_every_field_is_there_and_positive(result: dict[str, Any]) -> None:
+    physics = result["physics"]
+    for key in ("mj_step_us", "mj_step_per_s", "tick_limit_per_s", "realtime_factor"):
+        assert _positive_finite(physics[key]), key
+    assert physics["tick_limit_per_s"] == pytest.approx(
+        physics["mj_step_per_s"] / physics["substeps"]
+    )
+    for mode in bench.MODES:
+        m = result["modes"][mode]
+        assert set(m["stages_us"]) == set(bench.STAGES)
+        for key in ("tick_us", "ticks_per_s", "ratio_to_physics_limit", "physics_us"):
+            assert _positive_finite(m[key]), (mode, key)
+        assert math.isfinite(m["overhead"]) and isinstance(m["overhead_goal_met"], bool)
+        # every measured stage ran; the untimed "rest" may be tiny but the total adds up
+        for stage in bench.STAGES[:-1]:
+            assert _positive_finite(m["stages_us"][stage]), (mode, stage)
+        assert sum(m["stages_share"].values()) == pytest.approx(1.0, rel=1e-6)
+        # a tick does 10 physics steps and more: it cannot beat the physics-only limit
+        assert m["ratio_to_physics_limit"] < 1.5
+        assert m["overhead_goal_met"] == (m["overhead"] < bench.OVERHEAD_GOAL)
+        assert not m["fell"]
+    humanoid = result["humanoid_v5"]
+    for key in ("env_step_us", "env_steps_per_s", "mj_step_per_s"):
+        assert _positive_finite(humanoid[key]), key
+    assert humanoid["frame_skip"] == 5
+
+
+def test_stage_timers_are_removed_after_the_bench() -> None:
+    from envs.episode import RunConfig, build_controller
+
+    controller, _, _ = build_controller(RunConfig.load(), "paper", 0)
+    timers = bench.StageTimers()
+    with timers.installed(controller):
+        assert "torso_target" in vars(controller)
+        controller.tick()
+    assert "torso_target" not in vars(controller)
+    assert "sample_codes" not in vars(controller.sensing)
+    assert timers.seconds["physics"] > 0.0 and timers.seconds["sensors"] > 0.0

@@ -1,0 +1,433 @@
+"""``biped bench sim``: how fast the simulated robot runs, and where a control tick's time goes.
+
+One run measures, side by side (``time.perf_counter``, warm-up first, the median of several
+repetitions):
+
+1. **physics limit** - the raw ``mj_step`` rate of this model while the robot walks: a
+   mid-walk state (after the first lift-off) is snapshotted, the controller's actuator
+   targets of the following ticks are recorded, and the physics alone is replayed from the
+   snapshot with those targets (``control_substeps`` steps per tick, nothing else);
+2. **the tick's cost by stage**, for the modes ``open-loop`` and ``paper``: the stages of
+   ``Controller.tick`` are timed by wrapping the controller's stage methods *on the bench's
+   instance only* (the production code path is untouched):
+
+   - sensors: ``Sensing.sample_codes`` (the hardware forward models);
+   - estimation: ``Sensing.estimate`` (F1-F5, I1-I8 and the frame changes);
+   - correction: ``CorrectionStage.analytic`` and ``combine``;
+   - plan+targets+IK: ``plan_stage``, ``foot_targets``, ``torso_target`` (the CoM fixed
+     point, each round an IK and an ``mj_kinematics``) and ``joint_targets``;
+   - servo feed-forward: ``servo_feedforward`` (``mj_rne`` + Jacobians) and ``actuate``;
+   - physics: ``step_physics`` (the substeps and the tick mean of the sensor vector);
+   - truth+grade: ``truth`` and ``grade``;
+   - rest: everything else in ``tick`` (disturbance hooks, result records, validation);
+
+3. **ticks per second** (timed unwrapped), their ratio to the physics limit
+   ``(ticks/s) / (mj_step/s / substeps)``, and the tick's own overhead
+   ``(tick time - physics time) / physics time`` with the issue's goal: under 30 %;
+4. **Gymnasium's Humanoid-v5** (``gymnasium.make("Humanoid-v5")``, seeded random actions)
+   env steps per second as a reference, with its own physics-only rate and overhead.
+
+``--quick`` is a few-second version (the smoke test); ``--json`` prints one JSON object.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import json
+import math
+import statistics
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from envs.controller import Controller
+from envs.correction_stage import Mode
+from envs.episode import RunConfig, build_controller
+
+TARGETS = ("sim",)
+MODES: tuple[Mode, ...] = ("open-loop", "paper")
+OVERHEAD_GOAL = 0.30  # the issue's goal: the tick's own work under 30 % of its physics time
+STAGES = (
+    "sensors",
+    "estimation",
+    "correction",
+    "plan+targets+IK",
+    "servo feed-forward",
+    "physics",
+    "truth+grade",
+    "rest",
+)
+# stage -> (object attribute path on the controller, method names)
+_WRAPPED: dict[str, tuple[tuple[str, tuple[str, ...]], ...]] = {
+    "sensors": (("sensing", ("sample_codes",)),),
+    "estimation": (("sensing", ("estimate",)),),
+    "correction": (("correction", ("analytic", "combine")),),
+    "plan+targets+IK": (("", ("plan_stage", "foot_targets", "torso_target", "joint_targets")),),
+    "servo feed-forward": (("", ("servo_feedforward", "actuate")),),
+    "physics": (("", ("step_physics",)),),
+    "truth+grade": (("", ("truth", "grade")),),
+}
+
+
+@dataclass(frozen=True)
+class BenchSettings:
+    """How much to measure (``--quick`` shrinks everything to a few seconds)."""
+
+    repetitions: int = 5
+    ticks_per_repetition: int = 150
+    replay_ticks: int = 200
+    humanoid_steps: int = 1000
+    walk_in: bool = True  # start timing after the plan's first lift-off (mid-walk)
+    seed: int = 0
+
+    @classmethod
+    def quick(cls) -> BenchSettings:
+        return cls(
+            repetitions=3, ticks_per_repetition=15, replay_ticks=20, humanoid_steps=100,
+            walk_in=False,
+        )  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------------
+# stage timers (bench instance only)
+# ---------------------------------------------------------------------------------------------
+
+
+class StageTimers:
+    """Accumulated wall time per stage of the ticks run while :meth:`installed` is active."""
+
+    def __init__(self) -> None:
+        self.seconds = dict.fromkeys(STAGES, 0.0)
+
+    def clear(self) -> None:
+        self.seconds = dict.fromkeys(STAGES, 0.0)
+
+    def _timed(self, stage: str, method: Callable[..., Any]) -> Callable[..., Any]:
+        clock = time.perf_counter
+
+        @functools.wraps(method)
+        def timed(*args: Any, **kwargs: Any) -> Any:
+            start = clock()
+            try:
+                return method(*args, **kwargs)
+            finally:
+                self.seconds[stage] += clock() - start
+
+        return timed
+
+    @contextmanager
+    def installed(self, controller: Controller) -> Iterator[None]:
+        """Shadow the stage methods with timed ones on these instances, then remove them.
+
+        Instance attributes shadow the class's methods, so ``self.sample_codes(...)`` inside
+        ``Sensing.read`` and ``self.torso_target(...)`` inside ``tick`` find the timed ones;
+        no stage calls another wrapped stage, so nothing is counted twice.
+        """
+        patched: list[tuple[object, str]] = []
+        try:
+            for stage, groups in _WRAPPED.items():
+                for path, names in groups:
+                    owner = getattr(controller, path) if path else controller
+                    for name in names:
+                        setattr(owner, name, self._timed(stage, getattr(owner, name)))
+                        patched.append((owner, name))
+            yield
+        finally:
+            for owner, name in patched:
+                delattr(owner, name)
+
+
+# ---------------------------------------------------------------------------------------------
+# measurements
+# ---------------------------------------------------------------------------------------------
+
+
+def _walk_in(controller: Controller, settings: BenchSettings) -> None:
+    """Tick to the plan's first lift-off (the robot walking), or a few ticks with --quick."""
+    plan = controller.plan
+    swinging = ~np.all(np.asarray(plan.contact), axis=1)
+    ticks = int(np.argmax(swinging)) + 5 if settings.walk_in else 5
+    for _ in range(ticks):
+        controller.tick()
+
+
+def measure_physics(settings: BenchSettings, run: RunConfig) -> dict[str, float]:
+    """Raw ``mj_step`` rate replaying a walk segment's actuator targets from its start state."""
+    controller, data, _ = build_controller(run, "open-loop", settings.seed)
+    _walk_in(controller, settings)
+    model = controller.model
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    state = np.empty(mujoco.mj_stateSize(model, spec))
+    mujoco.mj_getState(model, data, state, spec)
+    ctrl = np.empty((settings.replay_ticks, model.nu))
+    for k in range(settings.replay_ticks):
+        controller.tick()
+        ctrl[k] = data.ctrl
+    substeps = controller.cfg.control_substeps
+    replay = mujoco.MjData(model)
+    per_step: list[float] = []
+    for repetition in range(settings.repetitions + 1):  # the first is the warm-up
+        mujoco.mj_setState(model, replay, state, spec)
+        mujoco.mj_forward(model, replay)
+        start = time.perf_counter()
+        for k in range(settings.replay_ticks):
+            replay.ctrl[:] = ctrl[k]
+            for _ in range(substeps):
+                mujoco.mj_step(model, replay)
+        elapsed = time.perf_counter() - start
+        if repetition:
+            per_step.append(elapsed / (settings.replay_ticks * substeps))
+    step_s = statistics.median(per_step)
+    return {
+        "mj_step_us": 1e6 * step_s,
+        "mj_step_per_s": 1.0 / step_s,
+        "substeps": float(substeps),
+        "timestep_s": float(model.opt.timestep),
+        "tick_limit_per_s": 1.0 / (step_s * substeps),
+        "realtime_factor": float(model.opt.timestep) / step_s,
+    }
+
+
+def measure_mode(mode: Mode, settings: BenchSettings, run: RunConfig) -> dict[str, Any]:
+    """Unwrapped tick time and the per-stage split (wrapped), interleaved per repetition."""
+    controller, _, _ = build_controller(run, mode, settings.seed)
+    _walk_in(controller, settings)
+    timers = StageTimers()
+    n = settings.ticks_per_repetition
+    tick_s: list[float] = []
+    wrapped_s: list[float] = []
+    stage_s: dict[str, list[float]] = {stage: [] for stage in STAGES}
+    for repetition in range(settings.repetitions + 1):  # the first is the warm-up
+        start = time.perf_counter()
+        for _ in range(n):
+            controller.tick()
+        plain = (time.perf_counter() - start) / n
+        timers.clear()
+        with timers.installed(controller):
+            start = time.perf_counter()
+            for _ in range(n):
+                controller.tick()
+            wrapped = (time.perf_counter() - start) / n
+        if not repetition:
+            continue
+        tick_s.append(plain)
+        wrapped_s.append(wrapped)
+        timed = 0.0
+        for stage in STAGES[:-1]:
+            stage_s[stage].append(timers.seconds[stage] / n)
+            timed += timers.seconds[stage] / n
+        stage_s["rest"].append(wrapped - timed)
+    tick = statistics.median(tick_s)
+    wrapped_tick = statistics.median(wrapped_s)
+    stages_us = {stage: 1e6 * statistics.median(values) for stage, values in stage_s.items()}
+    physics_us = stages_us["physics"]
+    return {
+        "tick_us": 1e6 * tick,
+        "ticks_per_s": 1.0 / tick,
+        "wrapped_tick_us": 1e6 * wrapped_tick,
+        "stages_us": stages_us,
+        # per-stage medians; shares of their sum (the median total is another repetition's)
+        "stages_share": {stage: us / sum(stages_us.values()) for stage, us in stages_us.items()},
+        "physics_us": physics_us,
+        "overhead": (1e6 * tick - physics_us) / physics_us,
+        "fell": controller.fell,
+        "ticks_run": controller.tick_index,
+    }
+
+
+def measure_humanoid(settings: BenchSettings) -> dict[str, float]:
+    """Gymnasium Humanoid-v5 env steps/s (seeded uniform actions), and its physics alone."""
+    import gymnasium as gym
+
+    env = gym.make("Humanoid-v5")
+    try:
+        env.reset(seed=settings.seed)
+        space = env.action_space
+        if not isinstance(space, gym.spaces.Box):
+            raise TypeError(f"Humanoid-v5 action space is not a Box: {space}")
+        rng = np.random.default_rng(settings.seed)
+        low = np.asarray(space.low, dtype=np.float64)
+        high = np.asarray(space.high, dtype=np.float64)
+        actions = rng.uniform(low, high, (settings.humanoid_steps, low.size)).astype(np.float32)
+        per_step: list[float] = []
+        for repetition in range(settings.repetitions + 1):
+            elapsed = 0.0
+            for action in actions:  # only env.step is timed (resets after a fall are not)
+                start = time.perf_counter()
+                _, _, terminated, truncated, _ = env.step(action)
+                elapsed += time.perf_counter() - start
+                if terminated or truncated:
+                    env.reset()
+            if repetition:
+                per_step.append(elapsed / len(actions))
+        inner: Any = env.unwrapped
+        model, data, frame_skip = inner.model, inner.data, int(inner.frame_skip)
+        physics: list[float] = []
+        steps = settings.humanoid_steps * frame_skip
+        for repetition in range(settings.repetitions + 1):
+            env.reset()
+            start = time.perf_counter()
+            for _ in range(steps):
+                mujoco.mj_step(model, data)
+            if repetition:
+                physics.append((time.perf_counter() - start) / steps)
+    finally:
+        env.close()
+    step_s = statistics.median(per_step)
+    physics_s = statistics.median(physics) * frame_skip
+    return {
+        "env_step_us": 1e6 * step_s,
+        "env_steps_per_s": 1.0 / step_s,
+        "frame_skip": float(frame_skip),
+        "mj_step_per_s": frame_skip / physics_s,
+        "overhead": (step_s - physics_s) / physics_s,
+    }
+
+
+def bench_sim(settings: BenchSettings, run: RunConfig | None = None) -> dict[str, Any]:
+    """Everything of ``biped bench sim`` as one JSON-ready dictionary."""
+    run = run if run is not None else RunConfig.load()
+    wall = time.perf_counter()
+    physics = measure_physics(settings, run)
+    modes: dict[str, Any] = {}
+    for mode in MODES:
+        result = measure_mode(mode, settings, run)
+        result["ratio_to_physics_limit"] = result["ticks_per_s"] / physics["tick_limit_per_s"]
+        result["overhead_vs_raw_physics"] = (
+            result["tick_us"] - physics["mj_step_us"] * physics["substeps"]
+        ) / (physics["mj_step_us"] * physics["substeps"])
+        result["overhead_goal_met"] = bool(result["overhead"] < OVERHEAD_GOAL)
+        modes[mode] = result
+    humanoid = measure_humanoid(settings)
+    return {
+        "target": "sim",
+        "settings": {
+            "repetitions": settings.repetitions,
+            "ticks_per_repetition": settings.ticks_per_repetition,
+            "replay_ticks": settings.replay_ticks,
+            "humanoid_steps": settings.humanoid_steps,
+            "mid_walk": settings.walk_in,
+            "seed": settings.seed,
+        },
+        "physics": physics,
+        "modes": modes,
+        "humanoid_v5": humanoid,
+        "overhead_goal": OVERHEAD_GOAL,
+        "overhead_goal_met": all(m["overhead_goal_met"] for m in modes.values()),
+        "wall_s": time.perf_counter() - wall,
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# report
+# ---------------------------------------------------------------------------------------------
+
+
+def print_report(result: dict[str, Any], console: Console) -> None:
+    physics, modes, humanoid = result["physics"], result["modes"], result["humanoid_v5"]
+    substeps = int(physics["substeps"])
+    rates = Table(title="biped bench sim: rates (median of repetitions)")
+    rates.add_column("what")
+    rates.add_column("µs each", justify="right")
+    rates.add_column("per s", justify="right")
+    rates.add_column("× real time", justify="right")
+    rates.add_column("vs physics limit", justify="right")
+    rates.add_row(
+        "mj_step, this robot walking (replay)",
+        f"{physics['mj_step_us']:.1f}",
+        f"{physics['mj_step_per_s']:,.0f}",
+        f"{physics['realtime_factor']:.1f}",
+        "",
+    )
+    rates.add_row(
+        f"physics limit, ticks ({substeps} substeps)",
+        f"{1e6 / physics['tick_limit_per_s']:.0f}",
+        f"{physics['tick_limit_per_s']:,.0f}",
+        f"{physics['tick_limit_per_s'] * physics['timestep_s'] * substeps:.1f}",
+        "1.00",
+    )
+    for mode, m in modes.items():
+        rates.add_row(
+            f"controller tick, {mode}",
+            f"{m['tick_us']:.0f}",
+            f"{m['ticks_per_s']:,.0f}",
+            f"{m['ticks_per_s'] * physics['timestep_s'] * substeps:.1f}",
+            f"{m['ratio_to_physics_limit']:.3f}",
+        )
+    rates.add_row(
+        f"Humanoid-v5 env step (frame_skip {int(humanoid['frame_skip'])})",
+        f"{humanoid['env_step_us']:.0f}",
+        f"{humanoid['env_steps_per_s']:,.0f}",
+        "",
+        f"{1.0 / (1.0 + humanoid['overhead']):.3f}",
+    )
+    rates.add_row(
+        "Humanoid-v5 mj_step", "", f"{humanoid['mj_step_per_s']:,.0f}", "", ""
+    )  # fmt: skip
+    console.print(rates)
+
+    stages = Table(title="tick cost by stage: µs per tick (share of the tick)")
+    stages.add_column("stage")
+    for mode in modes:
+        stages.add_column(mode, justify="right")
+    for stage in STAGES:
+        stages.add_row(
+            stage,
+            *(
+                f"{m['stages_us'][stage]:.0f} ({100 * m['stages_share'][stage]:.1f} %)"
+                for m in modes.values()
+            ),
+        )
+    stages.add_row("total (timed)", *(f"{m['wrapped_tick_us']:.0f}" for m in modes.values()))
+    stages.add_row("total (untimed)", *(f"{m['tick_us']:.0f}" for m in modes.values()))
+    console.print(stages)
+
+    goal = 100 * result["overhead_goal"]
+    for mode, m in modes.items():
+        verdict = "[green]holds[/]" if m["overhead_goal_met"] else "[red]fails[/]"
+        console.print(
+            f"{mode}: overhead (tick - physics) / physics = {100 * m['overhead']:.0f} % "
+            f"(vs raw replay physics {100 * m['overhead_vs_raw_physics']:.0f} %); "
+            f"goal < {goal:.0f} %: {verdict}"
+        )
+    console.print(
+        f"Humanoid-v5 overhead (env step - physics) / physics = {100 * humanoid['overhead']:.0f} %"
+        f"; bench wall time {result['wall_s']:.1f} s"
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# command
+# ---------------------------------------------------------------------------------------------
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("target", choices=TARGETS, help="what to benchmark")
+    parser.add_argument("--json", action="store_true", help="print one JSON object instead")
+    parser.add_argument("--quick", action="store_true", help="a few-second version (smoke)")
+    parser.add_argument("--seed", type=int, default=0, help="episode seed")
+    parser.add_argument("--repetitions", type=int, help="timed repetitions (median reported)")
+
+
+def run(args: argparse.Namespace) -> int:
+    settings = BenchSettings.quick() if args.quick else BenchSettings()
+    overrides: dict[str, Any] = {"seed": args.seed}
+    if args.repetitions is not None:
+        if args.repetitions < 1:
+            raise ValueError(f"--repetitions must be >= 1, got {args.repetitions}")
+        overrides["repetitions"] = args.repetitions
+    settings = BenchSettings(**{**settings.__dict__, **overrides})
+    result = bench_sim(settings)
+    if args.json:
+        print(json.dumps(result, allow_nan=False))
+    else:
+        print_report(result, Console(width=max(Console().width, 110)))
+    return 0 if all(math.isfinite(m["tick_us"]) for m in result["modes"].values()) else 1
