@@ -244,10 +244,25 @@ def measure_mode(mode: Mode, settings: BenchSettings, run: RunConfig) -> dict[st
 
 
 def measure_humanoid(settings: BenchSettings) -> dict[str, float]:
-    """Gymnasium Humanoid-v5 env steps/s (seeded uniform actions), and its physics alone."""
+    """Gymnasium Humanoid-v5 env steps/s (seeded uniform actions), and its physics share.
+
+    The env's physics (``_step_mujoco_simulation``: ``frame_skip`` ``mj_step`` and the
+    ``mj_rnePostConstraint`` it does) is timed inside the same steps by the same kind of
+    instance-only wrapper as the controller's stages.
+    """
     import gymnasium as gym
 
     env = gym.make("Humanoid-v5")
+    inner: Any = env.unwrapped
+    physics_s = [0.0]
+    simulate = inner._step_mujoco_simulation
+
+    def timed_simulation(*args: Any) -> None:
+        start = time.perf_counter()
+        simulate(*args)
+        physics_s[0] += time.perf_counter() - start
+
+    inner._step_mujoco_simulation = timed_simulation
     try:
         env.reset(seed=settings.seed)
         space = env.action_space
@@ -258,8 +273,10 @@ def measure_humanoid(settings: BenchSettings) -> dict[str, float]:
         high = np.asarray(space.high, dtype=np.float64)
         actions = rng.uniform(low, high, (settings.humanoid_steps, low.size)).astype(np.float32)
         per_step: list[float] = []
-        for repetition in range(settings.repetitions + 1):
+        physics: list[float] = []
+        for repetition in range(settings.repetitions + 1):  # the first is the warm-up
             elapsed = 0.0
+            physics_s[0] = 0.0
             for action in actions:  # only env.step is timed (resets after a fall are not)
                 start = time.perf_counter()
                 _, _, terminated, truncated, _ = env.step(action)
@@ -268,27 +285,20 @@ def measure_humanoid(settings: BenchSettings) -> dict[str, float]:
                     env.reset()
             if repetition:
                 per_step.append(elapsed / len(actions))
-        inner: Any = env.unwrapped
-        model, data, frame_skip = inner.model, inner.data, int(inner.frame_skip)
-        physics: list[float] = []
-        steps = settings.humanoid_steps * frame_skip
-        for repetition in range(settings.repetitions + 1):
-            env.reset()
-            start = time.perf_counter()
-            for _ in range(steps):
-                mujoco.mj_step(model, data)
-            if repetition:
-                physics.append((time.perf_counter() - start) / steps)
+                physics.append(physics_s[0] / len(actions))
+        frame_skip = int(inner.frame_skip)
     finally:
+        del inner._step_mujoco_simulation
         env.close()
     step_s = statistics.median(per_step)
-    physics_s = statistics.median(physics) * frame_skip
+    physics_step_s = statistics.median(physics)
     return {
         "env_step_us": 1e6 * step_s,
         "env_steps_per_s": 1.0 / step_s,
         "frame_skip": float(frame_skip),
-        "mj_step_per_s": frame_skip / physics_s,
-        "overhead": (step_s - physics_s) / physics_s,
+        "physics_us": 1e6 * physics_step_s,
+        "mj_step_per_s": frame_skip / physics_step_s,
+        "overhead": (step_s - physics_step_s) / physics_step_s,
     }
 
 
