@@ -38,7 +38,7 @@ def _format(value: Any) -> str:
 
 def print_table(title: str, rows: Sequence[dict[str, Any]], console: Console | None = None) -> None:
     """One rich table; the first row's keys are the columns."""
-    console = console or Console()
+    console = console or Console(width=max(Console().width, 160))
     table = Table(title=title)
     if not rows:
         console.print(f"{title}: (nothing)")

@@ -1,0 +1,244 @@
+"""``biped evaluate``: a scenario suite walked in one or more modes, aggregated per scenario.
+
+Every (mode, scenario, seed) episode is graded by ``envs.episode.run_episode`` and appended
+to ``OUT/episodes.jsonl`` the moment it ends, with the run's configuration and suite saved
+beside it first: an interrupted evaluation loses nothing it had finished, and ``--resume``
+runs only what is missing. Episodes run in ``--jobs`` worker processes (2 on a 2-core
+laptop); the result does not depend on the number of jobs (each episode is seeded by its
+scenario's seed alone).
+
+Aggregates per scenario and mode: fall rate, and mean ± std over episodes of steps
+completed, torso tilt RMS, R_n tilt error and the paper's double-support figures (mutual
+force along l, twist about l, moment about n, rocking, slip).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from collections.abc import Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from envs.correction_stage import Mode
+from envs.episode import CONFIG_DIR, RunConfig, run_episode
+from envs.scenarios import Scenario, Suite, dump_suite, load_suite
+from training.report import print_table
+from training.walk import ANALYTIC_MODES
+
+DEFAULT_SUITE = CONFIG_DIR / "scenarios" / "suite.yaml"
+
+# (column, how to read it from an episode record)
+FIGURES: tuple[str, ...] = (
+    "steps_completed",
+    "tilt_rms_deg",
+    "attitude_error_rms_deg",
+    "mutual_force_l_rms",
+    "mutual_force_l_peak",
+    "twist_l_rms",
+    "moment_n_rms",
+    "rocking_rms_deg",
+    "slip_m",
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--mode", nargs="+", choices=ANALYTIC_MODES, default=["paper"])
+    parser.add_argument("--suite", type=Path, default=DEFAULT_SUITE)
+    parser.add_argument("--only", nargs="*", default=None, help="scenario names to run")
+    parser.add_argument("--episodes", type=int, default=None, help="per scenario (default: file)")
+    parser.add_argument("--seconds", type=float, default=None, help="walk only this long")
+    parser.add_argument("--config-dir", type=Path, default=CONFIG_DIR)
+    parser.add_argument("--ideal-sensors", action="store_true")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=None, help="default: runs/evaluate-<time>")
+    parser.add_argument("--resume", action="store_true", help="skip episodes already in --out")
+    parser.add_argument("--json", action="store_true", help="print the aggregate as JSON")
+    parser.add_argument("--plot", type=Path, default=None, help="bar chart of the aggregate")
+
+
+def episode_list(
+    suite: Suite, modes: Sequence[str], only: Sequence[str] | None, episodes: int | None
+) -> list[tuple[str, Scenario, int]]:
+    """Every (mode, scenario, seed) to run, in a fixed order."""
+    names = {s.name for s in suite.scenarios}
+    unknown = sorted(set(only or ()) - names)
+    if unknown:
+        raise ValueError(f"--only names unknown scenarios {unknown}; the suite has {sorted(names)}")
+    jobs = []
+    for scenario in suite.scenarios:
+        if only and scenario.name not in only:
+            continue
+        count = episodes if episodes is not None else scenario.episodes
+        seeds = [scenario.first_seed + i for i in range(count)]
+        jobs += [(mode, scenario, seed) for mode in modes for seed in seeds]
+    return jobs
+
+
+def _run_one(job: tuple[str, str, bool, float | None, str, dict[str, Any], int]) -> dict[str, Any]:
+    mode, config_dir, ideal, seconds, _, scenario_data, seed = job
+    scenario = Scenario.from_mapping(scenario_data)
+    run = RunConfig.load(config_dir, ideal_sensors=ideal)
+    report = run_episode(run, mode, seed, scenario, seconds=seconds)  # type: ignore[arg-type]
+    record = report.to_dict()
+    record.pop("phases")
+    record.update(record.pop("quality"))
+    return record
+
+
+def _key(record: dict[str, Any]) -> tuple[str, str, int]:
+    return (str(record["mode"]), str(record["scenario"]), int(record["seed"]))
+
+
+def read_records(path: Path) -> list[dict[str, Any]]:
+    """Episode records of a (possibly interrupted) run; a torn last line is ignored."""
+    if not path.exists():
+        return []
+    records = []
+    for line in path.read_text().splitlines():
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:
+            continue
+    return records
+
+
+def _mean_std(values: Iterable[float]) -> tuple[float, float]:
+    array = np.asarray([v for v in values if v is not None and not math.isnan(v)], dtype=float)
+    if array.size == 0:
+        return math.nan, math.nan
+    return float(array.mean()), float(array.std(ddof=1)) if array.size > 1 else 0.0
+
+
+def aggregate(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per (scenario, mode): episodes, fall rate, mean and std of every figure."""
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for record in records:
+        groups.setdefault((record["scenario"], record["mode"]), []).append(record)
+    rows = []
+    for (scenario, mode), group in groups.items():
+        row: dict[str, Any] = {
+            "scenario": scenario,
+            "mode": mode,
+            "episodes": len(group),
+            "fall_rate": float(np.mean([r["fell"] for r in group])),
+        }
+        for figure in FIGURES:
+            mean, std = _mean_std(r[figure] for r in group)
+            row[figure] = mean
+            row[f"{figure}_std"] = std
+        rows.append(row)
+    return rows
+
+
+def _table_rows(rows: Sequence[dict[str, Any]]) -> list[dict[str, str]]:
+    def pm(row: dict[str, Any], name: str, digits: int) -> str:
+        return f"{row[name]:.{digits}f} ± {row[name + '_std']:.{digits}f}"
+
+    return [
+        {
+            "scenario": row["scenario"],
+            "mode": row["mode"],
+            "n": str(row["episodes"]),
+            "falls": f"{row['fall_rate']:.0%}",
+            "steps": pm(row, "steps_completed", 1),
+            "F_l mutual RMS N": pm(row, "mutual_force_l_rms", 1),
+            "twist l N·m": pm(row, "twist_l_rms", 2),
+            "M_n N·m": pm(row, "moment_n_rms", 2),
+            "rocking °": pm(row, "rocking_rms_deg", 2),
+            "slip mm": f"{1e3 * row['slip_m']:.1f}",
+            "tilt RMS °": pm(row, "tilt_rms_deg", 2),
+        }
+        for row in rows
+    ]
+
+
+def plot(rows: Sequence[dict[str, Any]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
+    modes = list(dict.fromkeys(r["mode"] for r in rows))
+    by_key = {(r["scenario"], r["mode"]): r for r in rows}
+    fig, axes = plt.subplots(2, 1, figsize=(max(6, 1.2 * len(scenarios)), 6), sharex=True)
+    width = 0.8 / len(modes)
+    x = np.arange(len(scenarios))
+    for i, mode in enumerate(modes):
+        got = [by_key.get((s, mode)) for s in scenarios]
+        mutual = [r["mutual_force_l_rms"] if r else np.nan for r in got]
+        spread = [r["mutual_force_l_rms_std"] if r else 0.0 for r in got]
+        falls = [100 * r["fall_rate"] if r else np.nan for r in got]
+        axes[0].bar(x + i * width, mutual, width, yerr=spread, label=mode)
+        axes[1].bar(x + i * width, falls, width, label=mode)
+    axes[0].set_ylabel("mutual force along l, RMS (N)")
+    axes[1].set_ylabel("fall rate (%)")
+    axes[1].set_xticks(x + 0.4 - width / 2, scenarios, rotation=30, ha="right")
+    axes[0].legend()
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def run(args: argparse.Namespace) -> int:
+    suite = load_suite(args.suite)
+    modes: list[Mode] = list(args.mode)
+    jobs = episode_list(suite, modes, args.only, args.episodes)
+    if args.jobs < 1:
+        raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
+    RunConfig.load(args.config_dir)  # fail on a bad config before any work starts
+    out: Path = args.out or Path("runs") / time.strftime("evaluate-%Y%m%d-%H%M%S")
+    out.mkdir(parents=True, exist_ok=True)
+    results = out / "episodes.jsonl"
+    if results.exists() and not args.resume:
+        raise ValueError(f"{results} exists: pass --resume to continue it, or another --out")
+    (out / "suite.yaml").write_text(dump_suite(suite))
+    (out / "config.json").write_text(
+        json.dumps(
+            {"run": RunConfig.load(args.config_dir).to_dict(), "args": vars(args)},
+            indent=2,
+            default=str,
+        )
+    )
+    done = {_key(r) for r in read_records(results)}
+    todo = [
+        (
+            mode,
+            str(args.config_dir),
+            args.ideal_sensors,
+            args.seconds,
+            scenario.name,
+            scenario.to_dict(),
+            seed,
+        )
+        for mode, scenario, seed in jobs
+        if (mode, scenario.name, seed) not in done
+    ]
+    print(f"{len(jobs)} episodes, {len(jobs) - len(todo)} already done, writing {results}")
+    with results.open("a") as sink:
+        if args.jobs == 1:
+            finished: Iterable[dict[str, Any]] = map(_run_one, todo)
+            for record in finished:
+                sink.write(json.dumps(record) + "\n")
+                sink.flush()
+        else:
+            with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+                for record in pool.map(_run_one, todo):
+                    sink.write(json.dumps(record) + "\n")
+                    sink.flush()
+    rows = aggregate(read_records(results))
+    (out / "aggregate.json").write_text(json.dumps(rows, indent=2))
+    if args.plot is not None:
+        plot(rows, args.plot)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    else:
+        print_table(f"biped evaluate: {args.suite.name}", _table_rows(rows))
+    return 0
