@@ -20,6 +20,7 @@ forward kinematics in ``tests/test_kinematics.py``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import mujoco
@@ -97,6 +98,22 @@ def _check_side(side: str) -> None:
         raise ValueError(f"side must be one of {robot.SIDES}, got {side!r}")
 
 
+def _checked(value: ArrayLike, name: str, shape: tuple[int, ...]) -> FloatArray:
+    """``finite_array`` with a fast path for what the 100 Hz loop passes (float64 arrays).
+
+    Same acceptance and the same errors: anything else, or a non-finite value, goes through
+    :func:`estimation.checks.finite_array`.
+    """
+    if (
+        type(value) is np.ndarray
+        and value.dtype == np.float64
+        and value.shape == shape
+        and np.isfinite(value).all()
+    ):
+        return value
+    return finite_array(value, name, shape)
+
+
 def leg_fk(
     side: str, q: ArrayLike, geometry: LegGeometry = DEFAULT_GEOMETRY
 ) -> tuple[FloatArray, FloatArray]:
@@ -107,7 +124,7 @@ def leg_fk(
     position (3,), rotation (3, 3) torso <- sole.
     """
     _check_side(side)
-    q1, q2, q3, q4, q5, q6 = finite_array(q, "q", (6,))
+    q1, q2, q3, q4, q5, q6 = _checked(q, "q", (6,))
     r_hip = rot_z(q1) @ rot_x(q2) @ rot_y(q3)
     knee = geometry.hip_position(side) + r_hip @ np.array([0.0, 0.0, -geometry.thigh])
     r_shank = r_hip @ rot_y(q4)
@@ -133,7 +150,7 @@ def _solve(
     ankle = foot_pos + foot_rot @ np.array([0.0, 0.0, geometry.ankle_height])
     # hip centre seen from the ankle, in foot axes
     r = foot_rot.T @ (geometry.hip_position(side) - ankle)
-    distance = float(np.linalg.norm(r))
+    distance = math.sqrt(float(r @ r))  # = np.linalg.norm(r) (sqrt of the dot), cheaper
     reach_clipped = False
     max_reach = geometry.max_reach
     min_reach = abs(thigh - shank) + 1e-6
@@ -145,9 +162,9 @@ def _solve(
             )
         reach_clipped = True
         r = r * (np.clip(distance, min_reach, max_reach) / max(distance, 1e-12))
-        distance = float(np.linalg.norm(r))
+        distance = math.sqrt(float(r @ r))
     cos_knee = (distance**2 - thigh**2 - shank**2) / (2.0 * thigh * shank)
-    knee = float(np.arccos(np.clip(cos_knee, -1.0, 1.0)))
+    knee = float(np.arccos(min(max(cos_knee, -1.0), 1.0)))  # scalar clip (NaN stays NaN)
     # r = Rx(-roll) (u_x, 0, u_z) with |roll| < 90°, so u_z takes the sign of r_z (negative
     # only when the hip is below the ankle in foot axes: a deep-squat, foot-tilted pose)
     flip = 1.0 if r[2] >= 0.0 else -1.0
@@ -164,7 +181,8 @@ def _solve(
     q = np.array([hip_yaw, hip_roll, hip_pitch, knee, ankle_pitch, ankle_roll])
     low, high = geometry.limits[:, 0], geometry.limits[:, 1]
     outside = (q < low) | (q > high)
-    if np.any(outside):
+    any_outside = bool(outside.any())
+    if any_outside:
         if not clip:
             bad = [
                 f"{robot.LEG_JOINTS[i]}={q[i]:.4f} rad not in [{low[i]:.3f}, {high[i]:.3f}]"
@@ -172,7 +190,7 @@ def _solve(
             ]
             raise ValueError(f"{side} leg IK violates joint limits: " + ", ".join(bad))
         q = np.clip(q, low, high)
-    return IkResult(q=q, reach_clipped=reach_clipped, limits_clipped=bool(np.any(outside)))
+    return IkResult(q=q, reach_clipped=reach_clipped, limits_clipped=any_outside)
 
 
 def leg_ik(
@@ -204,6 +222,6 @@ def leg_ik_clipped(
     """Like :func:`leg_ik`, but an out-of-reach target is pulled onto the reach sphere and
     the angles are clipped to the joint limits; the result's flags say which happened."""
     _check_side(side)
-    pos = finite_array(foot_pos_torso, "foot_pos_torso", (3,))
-    rot = finite_array(foot_rot_torso, "foot_rot_torso", (3, 3))
+    pos = _checked(foot_pos_torso, "foot_pos_torso", (3,))
+    rot = _checked(foot_rot_torso, "foot_rot_torso", (3, 3))
     return _solve(side, pos, rot, geometry, clip=True)
