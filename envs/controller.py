@@ -190,6 +190,8 @@ class Controller:
         self._observed: tuple[int, Estimates, FloatArray] | None = None
         self._sensor_mean = np.zeros(model.nsensordata)
         self._joint_targets = np.zeros((2, 6))
+        # the last torso_target's final IK: (its inputs, q, clipped), for joint_targets
+        self._last_ik: tuple[tuple[FloatArray, ...], FloatArray, bool] | None = None
 
     # ------------------------------------------------------------------ properties
 
@@ -371,11 +373,14 @@ class Controller:
         com_planned = np.asarray(sample.com, dtype=np.float64).copy()
         com_planned[:2] += self.com_offset[self.plan.index_at(sample.t)]
         guess = self._state.torso_guess.copy()
-        q = self._ik(guess, torso_rot, foot_pos, foot_rot)[0]
+        q, clipped = self._ik(guess, torso_rot, foot_pos, foot_rot)
         for _ in range(self.cfg.com_iterations):
             guess = guess + (com_planned - self._model_com(guess, torso_rot, q))
-            q = self._ik(guess, torso_rot, foot_pos, foot_rot)[0]
+            q, clipped = self._ik(guess, torso_rot, foot_pos, foot_rot)
         self._state.torso_guess = guess
+        # the tick's joint_targets call has exactly these inputs: keep the answer for it
+        inputs = (guess, torso_rot, foot_pos, foot_rot)
+        self._last_ik = (tuple(np.array(a, dtype=np.float64) for a in inputs), q.copy(), clipped)
         return guess, q
 
     # ------------------------------------------------------------------ dynamics filter
@@ -523,7 +528,17 @@ class Controller:
         foot_pos: FloatArray,
         foot_rot: FloatArray,
     ) -> tuple[FloatArray, bool]:
-        """Leg IK (2, 6) in the planned torso frame; flag if any target had to be clipped."""
+        """Leg IK (2, 6) in the planned torso frame; flag if any target had to be clipped.
+
+        The IK is a pure function of its inputs: when they equal those of the last round of
+        :meth:`torso_target` (always, within a tick) its answer is returned, not recomputed.
+        """
+        last = self._last_ik
+        if last is not None and all(
+            _same(given, kept)
+            for given, kept in zip((torso_pos, torso_rot, foot_pos, foot_rot), last[0], strict=True)
+        ):
+            return last[1].copy(), last[2]
         return self._ik(torso_pos, torso_rot, foot_pos, foot_rot)
 
     def servo_feedforward(
@@ -643,6 +658,12 @@ class Controller:
             ):
                 state.steps_completed += 1
         state.pending = still_pending
+
+
+def _same(given: FloatArray, kept: FloatArray) -> bool:
+    """``given`` has the shape and bit for bit the values of ``kept`` (float64)."""
+    array = np.asarray(given, dtype=np.float64)
+    return array.shape == kept.shape and array.tobytes() == kept.tobytes()
 
 
 def _relative_step(foot_pos: FloatArray, other_yaw: float, side: int) -> FloatArray:
