@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
 
@@ -35,6 +36,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(_usage())
         return 0 if argv else 2
     command, rest = argv[0], argv[1:]
+    # headless rendering (--video, --frame) needs the GL backend chosen before mujoco loads
+    os.environ.setdefault("MUJOCO_GL", "egl")
     if command not in COMMANDS:
         print(f"biped: unknown command {command!r}\n\n{_usage()}", file=sys.stderr)
         return 2

@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 from pathlib import Path
 from typing import Any
 
@@ -55,7 +54,6 @@ class _Recorder:
     """Renders every other tick (50 frames/s) with the model's tracking camera."""
 
     def __init__(self, width: int = 320, height: int = 240) -> None:
-        os.environ.setdefault("MUJOCO_GL", "egl")
         self.frames: list[Any] = []
         self._renderer: Any = None
         self._size = (height, width)

@@ -1,0 +1,58 @@
+"""``biped demo``: the short end-to-end job on the embedded defaults (README's first command).
+
+1. the paper's INS on its test stand, in software (``biped ins-bench``, short profiles);
+2. one programmed walk with the paper's corrector, realistic sensors, a frame saved
+   (``biped walk``);
+3. paper vs Kajita vs open-loop on the same disturbances (``biped evaluate``, a few short
+   episodes of the flat, landing-error and tilted-tile scenarios).
+
+Everything is written under ``--out`` (default ``runs/demo-<time>``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from rich.console import Console
+
+from training import cli
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", type=Path, default=None, help="default: runs/demo-<time>")
+    parser.add_argument("--episodes", type=int, default=2, help="per scenario and mode")
+    parser.add_argument("--seconds", type=float, default=10.0, help="walk length per episode")
+
+
+def run(args: argparse.Namespace) -> int:
+    out: Path = args.out or Path("runs") / time.strftime("demo-%Y%m%d-%H%M%S")
+    out.mkdir(parents=True, exist_ok=True)
+    console = Console()
+    steps = [
+        ("1/3 the INS test stand (I1-I9), 20 s profiles", ["ins-bench", "--seconds", "20"]),
+        (
+            "2/3 one walk, paper mode, realistic sensors",
+            ["walk", "--mode", "paper", "--frame", str(out / "walk.png")],
+        ),
+        (
+            "3/3 paper vs kajita vs open-loop on the same disturbances",
+            [
+                "evaluate",
+                "--mode", "open-loop", "paper", "kajita",
+                "--only", "flat", "landing_errors_mild", "tilted_tiles_mild",
+                "--episodes", str(args.episodes),
+                "--seconds", str(args.seconds),
+                "--out", str(out / "evaluate"),
+                "--plot", str(out / "evaluate.png"),
+            ],
+        ),
+    ]  # fmt: skip
+    for title, command in steps:
+        console.rule(title)
+        code = cli.main(command)
+        if code:
+            return code
+    console.print(f"outputs in {out}")
+    return 0
