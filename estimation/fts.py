@@ -251,7 +251,12 @@ def shift_wrench(
     p_from = finite_array(from_point, "from_point", (3,))
     p_to = finite_array(to_point, "to_point", (3,))
     force = w[:3]
-    return np.concatenate([force, w[3:] + np.cross(p_from - p_to, force)])
+    # (p_from - p_to) x F by hand, in np.cross's own operation order (same bits, ~10x cheaper
+    # than np.cross on one 3-vector: this runs twice per 100 Hz tick)
+    lx, ly, lz = p_from - p_to
+    fx, fy, fz = force
+    lever_moment = np.array([ly * fz - lz * fy, lz * fx - lx * fz, lx * fy - ly * fx])
+    return np.concatenate([force, w[3:] + lever_moment])
 
 
 def total_wrench(
