@@ -25,15 +25,20 @@ family has nothing to do)::
 
     rng = np.random.default_rng(seed)
     disturbance = build_disturbance(scenario, rng)          # envs.scenarios
-    robot_cfg = apply_robot_overrides(robot_cfg, disturbance.robot_overrides())
-    spec = build_spec(robot_cfg)                            # envs.robot
+    real_cfg = apply_robot_overrides(robot_cfg, disturbance.robot_overrides())
+    spec = build_spec(real_cfg)                             # envs.robot
     disturbance.apply_to_spec(spec, rng)                    # terrain, mass errors
     model = spec.compile(); data = mujoco.MjData(model)
+    controller: nominal robot_cfg and nominal model (plan, IK, CoM mapping, feed-forward)
+    controller.reset(data, rng)                             # mj_resetData: before the next
     disturbance.reset(model, data, rng)                     # ids by name; pushes, landings
-    each control tick at time t, with the plan sample s:
+    each control tick at plan time t, with the plan sample s:
         disturbance.before_substeps(data, t)                # pushes set/clear xfrc_applied
         commanded foot poses += disturbance.foot_offset(s)  # (2, 6), world frame
         ... physics substeps ...
+
+(:func:`envs.scenarios.run_open_loop_episode` is this sequence with the open-loop
+``envs.controller.Controller``.)
 
 Randomness comes only from the generator handed down: the same seed gives the same terrain,
 pushes, landing errors and drive values, bit for bit. :class:`CompositeDisturbance` gives each

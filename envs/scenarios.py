@@ -47,18 +47,13 @@ numbers, which makes level comparisons less noisy).
 
 from __future__ import annotations
 
-import argparse
-import math
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Literal
 
-import mujoco
 import numpy as np
 import yaml
 from pydantic import Field, model_validator
 
-from envs import robot
 from envs.disturbances import (
     CompositeDisturbance,
     Disturbance,
@@ -70,9 +65,7 @@ from envs.disturbances import (
     MassErrorsConfig,
     PushConfig,
     Pushes,
-    apply_robot_overrides,
 )
-from envs.gait import GaitConfig
 from envs.terrain import HeightfieldConfig, HeightfieldTerrain, TilesConfig, TileTerrain
 from estimation.config import Config, ConfigError
 
@@ -204,106 +197,3 @@ def build_disturbance(scenario: Scenario, rng: np.random.Generator) -> Composite
 def dump_suite(suite: Suite) -> str:
     """YAML text of ``suite`` (for saving the resolved scenarios beside a run's outputs)."""
     return yaml.safe_dump(suite.to_dict(), sort_keys=False)
-
-
-# --------------------------------------------------------------------------------------------
-# Open-loop runs: the calibration of the levels (python -m envs.scenarios).
-
-
-@dataclass(frozen=True)
-class OpenLoopResult:
-    """One open-loop (uncorrected) walk of a scenario episode, graded on truth."""
-
-    scenario: str
-    seed: int
-    fell: bool
-    fall_time: float  # s of plan time, nan if it did not fall
-    steps_completed: int
-    steps_planned: int
-    description: str
-
-
-def run_open_loop_episode(
-    scenario: Scenario,
-    seed: int,
-    robot_cfg: robot.RobotConfig,
-    gait_cfg: GaitConfig,
-) -> OpenLoopResult:
-    """Walk the programmed motion under one seeded episode of ``scenario``, no corrector.
-
-    The controller (plan, IK, CoM mapping, servo feed-forward) works on the nominal robot
-    config and model on flat ground; the disturbance acts on the simulated robot only. Push
-    times are plan times (``sample.t``); landing errors are added to the commanded foot
-    poses as the controller's foot correction.
-    """
-    from envs.controller import Controller  # the loop imports the envs stack: load on use
-
-    rng = np.random.default_rng(seed)
-    disturbance = build_disturbance(scenario, rng)
-    nominal = robot.load_model(robot_cfg)  # what the plan, the IK and the CoM mapping assume
-    spec = robot.build_spec(apply_robot_overrides(robot_cfg, disturbance.robot_overrides()))
-    disturbance.apply_to_spec(spec, rng)
-    model = spec.compile()
-    # The controller gets the nominal config and model: it must not know the disturbance.
-    controller = Controller(model, robot_cfg, gait_cfg, internal_model=nominal)
-    plan = controller.plan
-    data = mujoco.MjData(model)
-    controller.reset(data, rng)
-    disturbance.reset(model, data, rng)
-    fall_time = math.nan
-    for i in range(len(plan)):
-        sample = plan.sample(i)
-        disturbance.before_substeps(data, sample.t)
-        result = controller.tick(foot_correction=disturbance.foot_offset(sample))
-        if result.fell:
-            fall_time = sample.t
-            break
-    return OpenLoopResult(
-        scenario=scenario.name,
-        seed=seed,
-        fell=controller.fell,
-        fall_time=fall_time,
-        steps_completed=controller.steps_completed,
-        steps_planned=gait_cfg.n_steps,
-        description=disturbance.describe(),
-    )
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Open-loop fall rates per scenario of a suite (the calibration of the levels)."""
-    parser = argparse.ArgumentParser(description=main.__doc__)
-    parser.add_argument("--suite", default="configs/scenarios/suite.yaml")
-    parser.add_argument("--only", nargs="*", default=None, help="scenario names to run")
-    parser.add_argument("--episodes", type=int, default=None, help="override episodes")
-    parser.add_argument("--robot", default="configs/robot.yaml")
-    parser.add_argument("--gait", default="configs/gait.yaml")
-    parser.add_argument("--verbose", action="store_true", help="one line per episode")
-    args = parser.parse_args(argv)
-    suite = load_suite(args.suite)
-    robot_cfg = robot.RobotConfig.from_yaml(args.robot)
-    gait_cfg = GaitConfig.from_yaml(args.gait)
-    print(f"{'scenario':<22} {'level':<8} {'falls':>7} {'steps (mean)':>12} {'fall t (s)':>20}")
-    for scenario in suite.scenarios:
-        if args.only and scenario.name not in args.only:
-            continue
-        seeds = scenario.seeds[: args.episodes] if args.episodes else scenario.seeds
-        if args.episodes and args.episodes > len(seeds):
-            seeds = [scenario.first_seed + i for i in range(args.episodes)]
-        results = [run_open_loop_episode(scenario, s, robot_cfg, gait_cfg) for s in seeds]
-        falls = sum(r.fell for r in results)
-        steps = float(np.mean([r.steps_completed for r in results]))
-        times = " ".join(f"{r.fall_time:.1f}" for r in results if r.fell)
-        print(
-            f"{scenario.name:<22} {scenario.level:<8} {falls:>3}/{len(results):<3} "
-            f"{steps:>7.1f}/{gait_cfg.n_steps:<4} {times:>20}"
-        )
-        if args.verbose:
-            for r in results:
-                print(
-                    f"    seed {r.seed}: fell={r.fell} steps={r.steps_completed}  {r.description}"
-                )
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -157,17 +157,16 @@ def test_nominal_scenario_changes_nothing() -> None:
 
 
 @pytest.mark.slow
-def test_open_loop_runner_is_seeded_on_the_robot() -> None:
-    pytest.importorskip("envs.controller")
+def test_scenario_episodes_are_seeded_on_the_robot() -> None:
+    episode = pytest.importorskip("envs.episode")
     from envs.gait import GaitConfig
-    from envs.robot import RobotConfig
-    from envs.scenarios import run_open_loop_episode
 
     suite = load_suite(SCENARIOS_DIR / "suite.yaml")
-    gait = GaitConfig(n_steps=4)
-    for name in ("flat", "tilted_tiles_hard", "push_hard", "landing_errors_hard"):
-        first = run_open_loop_episode(suite.scenario(name), 0, RobotConfig(), gait)
-        again = run_open_loop_episode(suite.scenario(name), 0, RobotConfig(), gait)
+    run = episode.RunConfig(gait=GaitConfig(n_steps=4))
+    for name in ("tilted_tiles_hard", "push_hard", "landing_errors_hard", "mass_errors_hard"):
+        scenario = suite.scenario(name)
+        first = episode.run_episode(run, "open-loop", 0, scenario)
+        again = episode.run_episode(run, "open-loop", 0, scenario)
         assert (first.fell, first.steps_completed, first.description) == (
             again.fell,
             again.steps_completed,
