@@ -4,6 +4,9 @@ Independent truths: a spring rig whose stiffness follows from its joint springs 
 geometry (C = J⁻ᵀ K J⁻¹); the foot's mirror symmetry (no coupling in the static block); a
 rigid plate on 16 identical corner contacts (moment stiffness = C_z x mean squared lever); a
 direct force/deflection sweep; a fresh load's deflection; the whole robot standing.
+Closed chain (K_eff of the standing robot): the simulator's response to a fresh combined
+offset, the series-compliance invariant against the contact-only C, the sign of a push into
+the ground, the weight shared between the feet, the left/right mirror, determinism.
 """
 
 from __future__ import annotations
@@ -191,12 +194,19 @@ def test_bad_inputs_are_rejected(rig: fc.Rig) -> None:
         fc.off_diagonal_ratio(np.diag([1.0, 0.0]))
 
 
-def test_committed_corrector_config_holds_this_calibration(cal: fc.StiffnessCalibration) -> None:
+@pytest.mark.slow
+def test_committed_corrector_config_holds_the_chain_calibration(
+    chain: fc.ChainCalibration, cal: fc.StiffnessCalibration
+) -> None:
+    # the matrix in force is the closed-chain K_eff (`biped calibrate foot --chain --write`)
     loaded = FootStiffnessConfig.from_yaml(CORRECTOR_YAML, "foot_stiffness")
     assert loaded.matrix is not None
     stiffness = loaded.stiffness()
     np.linalg.cholesky(stiffness)
-    np.testing.assert_allclose(stiffness, cal.stiffness, rtol=1e-5, atol=1e-9)
+    scale = np.sqrt(np.outer(np.diag(chain.for_corrector), np.diag(chain.for_corrector)))
+    error = np.max(np.abs(stiffness - chain.for_corrector) / scale)
+    assert error < 1e-5, "rerun `biped calibrate foot --chain --write` (robot or loop changed)"
+    assert np.all(np.diag(stiffness) < np.diag(cal.stiffness))
 
 
 # --------------------------------------------------------------------------- YAML edit
@@ -245,10 +255,12 @@ def test_cli_writes_a_loadable_matrix(tmp_path: Path, capsys: pytest.CaptureFixt
     parser = argparse.ArgumentParser()
     cli.add_arguments(parser)
     args = parser.parse_args(["foot", "--write", "--json", "--config", str(path)])
+    # without --chain the contact-only C is written, as before
     assert cli.run(args) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["checks"]["fresh_max_relative_error"] < 0.03
     assert abs(report["checks"]["vertical_fit_vs_direct"]) < 0.01
+    assert report["written_matrix"] == "contact" and "chain" not in report
     loaded = FootStiffnessConfig.from_yaml(path, "foot_stiffness").stiffness()
     np.testing.assert_allclose(loaded, report["standing"]["stiffness"], rtol=1e-6, atol=1e-9)
 
@@ -276,3 +288,111 @@ def test_rig_sink_matches_the_standing_robot(rig: fc.Rig) -> None:
         force = float(robot.contact_wrench(model, data, ids, side)[2])
         sink = -float(data.site_xpos[ids.sole_centre_sites[j], 2])
         assert fc.vertical_sink(rig, force) == pytest.approx(sink, rel=0.01)  # measured 0.1 %
+
+
+# --------------------------------------------------------------------------- closed chain
+
+
+def test_scaled_mirror_and_energy_error_by_hand() -> None:
+    k = np.array([[4.0, 2.0], [2.0, 9.0]])
+    np.testing.assert_allclose(fc.scaled(k), [[1.0, 1.0 / 3.0], [1.0 / 3.0, 1.0]])
+    with pytest.raises(ValueError, match="diagonal"):
+        fc.scaled(np.diag([1.0, 0.0]))
+    left = np.diag([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    left[0, 4] = left[4, 0] = 1.0  # x-beta: even under the mirror
+    left[1, 3] = left[3, 1] = -1.0  # y-alpha: both odd, even product
+    left[0, 5] = left[5, 0] = 1.5  # x-gamma: odd, flips sign
+    right = left.copy()
+    right[0, 5] = right[5, 0] = -1.5
+    assert fc.mirror_deviation(left, right) == pytest.approx(0.0)
+    assert fc.mirror_deviation(left, left) == pytest.approx(2 * 1.5 / np.sqrt(6.0))
+    # K = diag(4, 1): e = (0, 1) on p = (2, 0): sqrt((1/1) / (4/4)) = 1
+    assert fc.energy_error(np.diag([4.0, 1.0]), [2.0, 0.0], [2.0, 1.0]) == pytest.approx(1.0)
+
+
+@pytest.fixture(scope="module")
+def chain_rig() -> fc.ChainRig:
+    return fc.ChainRig()
+
+
+@pytest.fixture(scope="module")
+def chain(chain_rig: fc.ChainRig) -> fc.ChainCalibration:
+    return fc.calibrate_chain(chain_rig)
+
+
+@pytest.mark.slow
+def test_chain_stiffness_is_spd_and_softer_than_the_contact(
+    chain: fc.ChainCalibration, cal: fc.StiffnessCalibration
+) -> None:
+    k = chain.stiffness
+    for matrix in (k, chain.for_corrector):
+        np.testing.assert_array_equal(matrix, matrix.T)
+        assert np.all(np.linalg.eigvalsh(matrix) > 0.0)
+    # series compliance: drives and chain add compliance to the cubes', never remove it
+    assert np.all(np.diag(k) < np.diag(cal.stiffness))
+    assert np.all(np.diag(chain.compliance()) >= np.diag(cal.compliance()))
+    np.testing.assert_array_equal(np.diag(chain.for_corrector), np.diag(k))
+    assert np.all(chain.for_corrector[2, [0, 1, 3, 4, 5]] == 0.0)
+    # the leg couples a foot shift with its tilt: x-beta and y-alpha
+    pairs = {(i, j) for i, j, _ in chain.couplings}
+    assert {(0, 4), (1, 3)} <= pairs
+
+
+@pytest.mark.slow
+def test_chain_predicts_a_fresh_combined_offset(
+    chain_rig: fc.ChainRig, chain: fc.ChainCalibration
+) -> None:
+    # every DOF at once, none at a calibration step, signs unlike the CLI's check
+    offset = np.array([-0.4e-3, 0.7e-3, 0.3e-3, -0.004, 0.002, -0.003])
+    predicted, measured = fc.predict_and_measure_chain(chain_rig, chain, offset)
+    assert np.linalg.norm(measured[:3] - predicted[:3]) < 0.15 * np.linalg.norm(measured[:3])
+    assert np.linalg.norm(measured[3:] - predicted[3:]) < 0.15 * np.linalg.norm(measured[3:])
+
+
+@pytest.mark.slow
+def test_pushing_one_foot_down_loads_it_and_unloads_the_other(chain_rig: fc.ChainRig) -> None:
+    series = chain_rig.response([0.0, 0.0, -1e-3, 0.0, 0.0, 0.0], "left")
+    change = chain_rig.measure(series)
+    assert change[0, 2] > 5.0  # N: the ground pushes back harder (dF = -K dS, K > 0)
+    # the weight does not change: what one foot gains the other loses
+    assert abs(change[0, 2] + change[1, 2]) < 0.1 * change[0, 2]
+    with pytest.raises(ValueError, match="side"):
+        chain_rig.response(np.zeros(6), "middle")
+    with pytest.raises(ValueError, match="offset"):
+        chain_rig.response(np.zeros(5))
+
+
+@pytest.mark.slow
+def test_right_foot_mirrors_the_left(chain_rig: fc.ChainRig, chain: fc.ChainCalibration) -> None:
+    right = fc.calibrate_chain(chain_rig, "right")
+    assert fc.mirror_deviation(chain.stiffness, right.stiffness) < 0.05
+
+
+@pytest.mark.slow
+def test_chain_calibration_is_reproducible(chain: fc.ChainCalibration) -> None:
+    again = fc.calibrate_chain(fc.ChainRig(config=fc.ChainCalibrationConfig(seed=0)))
+    np.testing.assert_array_equal(again.stiffness, chain.stiffness)
+    # another reset noise: the same robot, nearly the same stiffness
+    other = fc.calibrate_chain(fc.ChainRig(config=fc.ChainCalibrationConfig(seed=1)))
+    np.testing.assert_allclose(np.diag(other.stiffness), np.diag(chain.stiffness), rtol=0.2)
+
+
+@pytest.mark.slow
+def test_cli_chain_writes_the_chain_matrix(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "corrector.yaml"
+    path.write_text(CORRECTOR_YAML.read_text())
+    parser = argparse.ArgumentParser()
+    cli.add_arguments(parser)
+    args = parser.parse_args(
+        ["foot", "--chain", "--write", "--json", "--config", str(path), "--config-dir", "configs"]
+    )
+    assert cli.run(args) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["written_matrix"] == "chain"
+    loaded = FootStiffnessConfig.from_yaml(path, "foot_stiffness").stiffness()
+    np.linalg.cholesky(loaded)
+    np.testing.assert_allclose(loaded, report["chain"]["for_corrector"], rtol=1e-6, atol=1e-9)
+    assert report["chain_checks"]["fresh_force_error"] < 0.15
+    assert report["chain"]["mirror_deviation"] < 0.05

@@ -7,6 +7,13 @@ comparison, at the full weight; prints how diagonal it is, as the paper assumes,
 fit residuals. Directions that slide (MuJoCo's friction is viscous: x, y, yaw creep) are
 regularised as ``C = ω D`` with ω the corrector's time-law gain read from ``--config``.
 
+``--chain`` adds the closed-chain identification (:class:`envs.foot_calibration.ChainRig`):
+the standing robot in double support, a commanded offset ΔS of one foot's planned pose,
+the change ΔF of its ground-on-foot wrench, ``ΔF = −K_eff ΔS``. On this robot the position
+servos are in series with the rubber cubes and softer than them in shear and rotation, so
+K_eff, not the contact-only C, is the map D9 needs; both are reported, and ``--chain
+--write`` writes K_eff.
+
 ``--write`` replaces the ``matrix:`` entry of the ``foot_stiffness`` section of
 ``--config`` *textually*: only that key's lines (and the ``# [calibrated]`` comment lines
 this command wrote before) change; every other line, comment and section is kept byte for
@@ -20,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import re
+import textwrap
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from correction.lmn import CorrectorConfig, FootStiffnessConfig
 from envs import foot_calibration as fc
+from envs.episode import RunConfig
 from envs.robot import SIDES, RobotConfig
 
 SECTION = "foot_stiffness"
@@ -54,6 +63,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--write", action="store_true", help="write foot_stiffness.matrix into --config"
+    )
+    parser.add_argument(
+        "--chain",
+        action="store_true",
+        help="also identify the closed-chain K_eff on the standing robot (written with --write)",
+    )
+    parser.add_argument(
+        "--hold", type=float, default=0.15, help="--chain: hold time after the ramp, s (≈ a DS)"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="--chain: build_controller seed")
+    parser.add_argument(
+        "--config-dir",
+        default=None,
+        help="--chain: RunConfig directory (default: the directory of --config)",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
 
@@ -263,6 +286,138 @@ def _comments(report: dict[str, Any]) -> list[str]:
     ]
 
 
+# a fresh combined offset (m, rad) unlike any chain trial: every DOF at once, none at its step
+FRESH_OFFSET = (0.5e-3, 0.5e-3, -0.5e-3, 0.003, 0.003, 0.003)
+
+
+def chain_summary(
+    chain: fc.ChainCalibration, contact: NDArray[np.float64], mirror: fc.ChainCalibration | None
+) -> dict[str, Any]:
+    """JSON-ready figures of a closed-chain calibration, compared with the contact-only C."""
+    k = chain.stiffness
+    eigenvalues, eigenvectors = np.linalg.eigh(fc.scaled(k))
+    soft = eigenvectors[:, 0] / np.sqrt(np.diag(k))  # back to physical units (m, rad)
+    soft = soft / np.max(np.abs(soft[:3])) if np.any(soft[:3]) else soft
+    series = np.linalg.eigvalsh(chain.compliance() - np.linalg.inv(contact))
+    own_axis = np.diag(chain.cross) / np.diag(chain.raw)
+    deviation = None
+    if mirror is not None:
+        left, right = (k, mirror.stiffness) if chain.side == "left" else (mirror.stiffness, k)
+        deviation = fc.mirror_deviation(left, right)
+    return {
+        "side": chain.side,
+        "hold_s": chain.hold_s,
+        "average_s": chain.average_s,
+        "stiffness": k.tolist(),
+        "diagonal": np.diag(k).tolist(),
+        "for_corrector": chain.for_corrector.tolist(),
+        "for_corrector_condition_number": float(np.linalg.cond(chain.for_corrector)),
+        "raw": chain.raw.tolist(),
+        "couplings": [
+            {"pair": f"{fc.DOF_NAMES[i]}-{fc.DOF_NAMES[j]}", "ratio": r}
+            for i, j, r in chain.couplings
+        ],
+        "off_diagonal_ratio": chain.off_diagonal_ratio,
+        "condition_number": chain.condition_number,
+        "asymmetry": chain.asymmetry,
+        "fit_residual": chain.fit_residual,
+        "nonlinearity": chain.nonlinearity,
+        "soft_mode": {"scaled_eigenvalue": float(eigenvalues[0]), "direction": soft.tolist()},
+        "contact_diagonal": np.diag(contact).tolist(),
+        "diagonal_over_contact": (np.diag(k) / np.diag(contact)).tolist(),
+        "min_eig_compliance_minus_contact": float(series[0]),
+        "creep": {
+            f"{hold:g}": {name: np.diag(m).tolist() for name, m in maps.items()}
+            for hold, maps in chain.creep.items()
+        },
+        "cross": chain.cross.tolist(),
+        "cross_over_own_diagonal": own_axis.tolist(),
+        "mirror_deviation": deviation,
+    }
+
+
+def _chain_checks(rig: fc.ChainRig, chain: fc.ChainCalibration) -> dict[str, Any]:
+    predicted, measured = fc.predict_and_measure_chain(rig, chain, FRESH_OFFSET)
+    error = measured - predicted
+    return {
+        "fresh_offset": list(FRESH_OFFSET),
+        "fresh_predicted": predicted.tolist(),
+        "fresh_measured": measured.tolist(),
+        "fresh_force_error": float(np.linalg.norm(error[:3]) / np.linalg.norm(predicted[:3])),
+        "fresh_moment_error": float(np.linalg.norm(error[3:]) / np.linalg.norm(predicted[3:])),
+    }
+
+
+def _print_chain(report: dict[str, Any]) -> None:
+    ch, checks = report["chain"], report["chain_checks"]
+    print()
+    print(
+        f"closed-chain K_eff ({ch['side']} foot of the standing robot, double support): "
+        f"dF = -K_eff dS, dS the commanded sole offset; mean over a {ch['hold_s']:g} s hold "
+        f"after a raised-cosine ramp; sole frame, about the sole centre:"
+    )
+    print(_matrix_text(np.array(ch["stiffness"])))
+    print(
+        "for D9 (z decoupled: the z-alpha coupling is the whole robot rolling about the other "
+        f"foot, not the foot; condition number {ch['for_corrector_condition_number']:.4g}):"
+    )
+    print(_matrix_text(np.array(ch["for_corrector"])))
+    print(
+        "K_eff / contact C diagonal: "
+        + ", ".join(
+            f"{n} {r:.3f}" for n, r in zip(fc.DOF_NAMES, ch["diagonal_over_contact"], strict=True)
+        )
+        + f"; min eig(K_eff^-1 - C^-1) {ch['min_eig_compliance_minus_contact']:.3g} "
+        "(>= 0: series compliance)"
+    )
+    couplings = ", ".join(f"{c['pair']} {c['ratio']:+.2f}" for c in ch["couplings"]) or "none"
+    soft = ", ".join(f"{v:+.3g}" for v in ch["soft_mode"]["direction"])
+    print(
+        f"couplings kept (K_ij/sqrt(K_ii K_jj)): {couplings}; condition number "
+        f"{ch['condition_number']:.4g}; softest scaled mode "
+        f"{ch['soft_mode']['scaled_eigenvalue']:.3f} along dS ~ ({soft}) (m, rad)"
+    )
+    print(
+        f"fit: residual {ch['fit_residual']:.2e} (energy norm), asymmetry {ch['asymmetry']:.2e}, "
+        f"± nonlinearity {ch['nonlinearity']:.2e}"
+    )
+    print("creep and sway: K_eff diagonal vs hold time (mean over the hold | last 0.03 s):")
+    for hold, maps in ch["creep"].items():
+        mean = " ".join(f"{v:9.4g}" for v in maps["mean"])
+        instant = " ".join(f"{v:9.4g}" for v in maps["instant"])
+        print(f"  {float(hold):5.2f} s  {mean}  |  {instant}")
+    ratios = ", ".join(
+        f"{n} {r:+.2f}" for n, r in zip(fc.DOF_NAMES, ch["cross_over_own_diagonal"], strict=True)
+    )
+    print(f"other foot: its dF_i / the perturbed foot's dF_i (offset along i): {ratios}")
+    if ch["mirror_deviation"] is not None:
+        print(f"right foot vs mirrored left: max scaled deviation {ch['mirror_deviation']:.2e}")
+    print(
+        f"check: fresh offset {checks['fresh_offset']} predicted within "
+        f"{checks['fresh_force_error'] * 100:.1f} % (force), "
+        f"{checks['fresh_moment_error'] * 100:.1f} % (moment)"
+    )
+
+
+def _chain_comments(report: dict[str, Any]) -> list[str]:
+    ch = report["chain"]
+    diag = ", ".join(f"{v:.4g}" for v in ch["diagonal"])
+    ratio = ", ".join(f"{v:.2f}" for v in ch["diagonal_over_contact"])
+    couplings = ", ".join(f"{c['pair']} {c['ratio']:+.2f}" for c in ch["couplings"])
+    text = (
+        "written by `biped calibrate foot --chain --write` (envs/foot_calibration.py, "
+        f"ChainRig): closed-chain K_eff of the standing robot, {ch['side']} foot: "
+        f"dF = -K_eff dS for a commanded sole offset dS, mean over a {ch['hold_s']:g} s hold, "
+        "sole frame, about the sole centre. The servos are in series with the cubes and "
+        "softer in shear and rotation, so this, not the contact-only C, is what D9 sees. "
+        f"diag {diag}; K_eff/C diag {ratio}; couplings {couplings}; "
+        f"fit residual {ch['fit_residual']:.1e}. The z couplings are zeroed here (z-alpha is "
+        "the whole robot rolling about the other foot, nearly free; kept, the corrector "
+        f"rocks the robot): condition number {ch['for_corrector_condition_number']:.0f}."
+    )
+    return textwrap.wrap(text, width=80, break_on_hyphens=False)
+
+
 def run(args: argparse.Namespace) -> int:
     config_path = Path(args.config)
     if not config_path.exists():
@@ -285,12 +440,29 @@ def run(args: argparse.Namespace) -> int:
         "checks": _checks(rig, standing, settings.force_step_n),
         "placeholder_diagonal": list(FootStiffnessConfig().diagonal),
     }
+    written = standing.stiffness
+    comments = _comments
+    if args.chain:
+        config_dir = Path(args.config_dir) if args.config_dir else config_path.parent
+        chain_cfg = fc.ChainCalibrationConfig(seed=args.seed, hold_s=args.hold, average_s=args.hold)
+        chain_rig = fc.ChainRig(RunConfig.load(config_dir), chain_cfg)
+        chain = fc.calibrate_chain(chain_rig, args.side)
+        other = fc.calibrate_chain(chain_rig, "right" if args.side == "left" else "left")
+        report["chain"] = chain_summary(chain, standing.stiffness, other)
+        report["chain_checks"] = _chain_checks(chain_rig, chain)
+        written = chain.for_corrector
+        comments = _chain_comments
     if args.write:
-        loaded = write_matrix(config_path, standing.stiffness, _comments(report))
+        loaded = write_matrix(config_path, written, comments(report))
         np.linalg.cholesky(loaded.stiffness())
         report["written"] = str(config_path)
+        report["written_matrix"] = "chain" if args.chain else "contact"
     if args.json:
         print(json.dumps(report, indent=2))
     else:
         _print_report(report)
+        if args.chain:
+            _print_chain(report)
+            if args.write:
+                print(f"written: the closed-chain K_eff ({report['written']})")
     return 0
