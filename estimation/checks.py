@@ -1,21 +1,39 @@
 """Input validation shared by every package: a bad input raises ``ValueError`` naming it.
 
-The estimators run on the 100 Hz hot path, so these checks are cheap numpy calls; they turn
-a wrong shape, a NaN or a non-positive time step into a message that names the argument
-instead of a traceback from deep inside the maths.
+The estimators run on the 100 Hz hot path (``finite_array`` is called some thirty times a
+tick), so the common case - a float64 ndarray of the right shape - takes a fast path of
+three attribute checks and one C-level sum; everything else goes through the general path.
+Both turn a wrong shape, a NaN or a non-positive time step into a message that names the
+argument instead of a traceback from deep inside the maths.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+_FLOAT64 = np.dtype(np.float64)
+_sum = np.add.reduce
 
 
 def finite_array(value: ArrayLike, name: str, shape: tuple[int, ...]) -> NDArray[np.float64]:
     """Return ``value`` as a float array of exactly ``shape``; raise ``ValueError`` otherwise.
 
-    A dimension given as ``-1`` in ``shape`` matches any length.
+    A dimension given as ``-1`` in ``shape`` matches any length. A float64 ndarray is
+    returned as it is (no copy), like ``np.asarray`` would.
     """
+    # fast path: the sum of the elements is finite only if every element is (a NaN or an
+    # inf propagates); a sum of finite values that overflows (magnitudes near 1e308; numpy
+    # warns about the overflow) takes the general path, which accepts it
+    if (
+        type(value) is np.ndarray
+        and value.dtype is _FLOAT64
+        and value.shape == shape
+        and math.isfinite(_sum(value, None))
+    ):
+        return value
     array = np.asarray(value, dtype=np.float64)
     if array.ndim != len(shape) or any(
         want not in (-1, got) for want, got in zip(shape, array.shape, strict=True)
@@ -30,6 +48,6 @@ def finite_array(value: ArrayLike, name: str, shape: tuple[int, ...]) -> NDArray
 def positive(value: float, name: str) -> float:
     """Return ``value`` as a float if it is finite and > 0; raise ``ValueError`` otherwise."""
     number = float(value)
-    if not np.isfinite(number) or number <= 0.0:
+    if not math.isfinite(number) or number <= 0.0:
         raise ValueError(f"{name} must be a positive finite number, got {value!r}")
     return number
