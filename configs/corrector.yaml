@@ -8,9 +8,17 @@
 # along the excess ground-on-foot wrench: dS = C^-1 dF (see correction/lmn.py).
 
 foot_stiffness:
-  # 6x6 foot stiffness C in the sole frame about the sole centre (D9). `matrix:` below is the
-  # one `biped calibrate foot` identified on the model, and it overrides `diagonal`, the
-  # embedded a-priori estimate kept for reference. Its reasoning: four rubber cubes under the sole corners, 0.2 m apart along x and
+  # 6x6 foot stiffness C in the sole frame about the sole centre (D9). The matrix in force is
+  # `matrix:` below (it overrides `diagonal`): the closed-chain K_eff written by
+  # `biped calibrate foot --chain --write`, i.e. the change of the ground-on-foot wrench per
+  # commanded sole offset on the standing robot in double support (dF = -K_eff dS). Why not
+  # the contact alone: the position servos (kp 2500-3000 N m/rad) are in series with the
+  # rubber cubes and are the softer element in shear and rotation, the friction creeps
+  # (viscous), and the other foot closes the chain, so K_eff is 3-47 % of the contact-only C
+  # (`biped calibrate foot` without --chain, foot rig: diag 7.88e4, 7.88e4, 6.02e5, 1354,
+  # 5566, 907); with that C, D9's corrections come out 2-30x too small.
+  # `diagonal` is the embedded a-priori contact estimate, kept for reference. Its reasoning:
+  # four rubber cubes under the sole corners, 0.2 m apart along x and
   # 0.1 m along y (x = +-0.1, y = +-0.05), each k_z = 1e5 N/m, shear k_s = k_z/3 (rubber is
   # near-incompressible, G = E/3):
   #   C_x = C_y = 4 k_s = 1.33e5 N/m       C_z = 4 k_z = 4.0e5 N/m
@@ -18,21 +26,23 @@ foot_stiffness:
   #   C_beta  = k_z * sum(x^2) = 4.0e3 N m/rad  (about y)
   #   C_gamma = k_s * sum(x^2 + y^2) = 1.67e3 N m/rad
   diagonal: [1.33e5, 1.33e5, 4.0e5, 1.0e3, 4.0e3, 1.67e3]
-  # [calibrated] written by `biped calibrate foot --write` (left foot rig,
-  # [calibrated] envs/foot_calibration.py): tangent stiffness at 196.2 N (half the
-  # [calibrated] 40.0 kg weight), about the sole centre, sensor axes.
-  # [calibrated] diag 7.883e+04, 7.883e+04, 6.017e+05, 1354, 5566, 906.5;
-  # [calibrated] off-diagonal ratio 1.4e-13 (entries below 1e-9 of sqrt(Cii Cjj)
-  # [calibrated] written as 0), fit residual 5.1e-03, condition number 664.
-  # [calibrated] Sliding DOFs (x, y, gamma) creep (MuJoCo friction is viscous): C = w D with
-  # [calibrated] w = 10 1/s (lmn.time_law.gain) and the measured creep damping D.
+  # [calibrated] written by `biped calibrate foot --chain --write` (envs/foot_calibration.py,
+  # [calibrated] ChainRig): closed-chain K_eff of the standing robot, left foot: dF = -K_eff dS
+  # [calibrated] for a commanded sole offset dS, mean over a 0.15 s hold, sole frame, about the
+  # [calibrated] sole centre. The servos are in series with the cubes and softer in shear and
+  # [calibrated] rotation, so this, not the contact-only C, is what D9 sees. diag 3993, 3329,
+  # [calibrated] 1.922e+04, 638.1, 765.5, 150.3; K_eff/C diag 0.05, 0.04, 0.03, 0.47, 0.14, 0.17;
+  # [calibrated] couplings x-beta +0.70, x-gamma +0.46, y-z +0.28, y-alpha -0.36, z-alpha -0.96,
+  # [calibrated] z-beta -0.13, alpha-beta +0.11, beta-gamma +0.30; fit residual 4.1e-01. The z
+  # [calibrated] couplings are zeroed here (z-alpha is the whole robot rolling about the other
+  # [calibrated] foot, nearly free; kept, the corrector rocks the robot): condition number 165.
   matrix:
-    - [7.882731e+04, 0.0, 0.0, 0.0, 0.0, 0.0]
-    - [0.0, 7.882731e+04, 0.0, 0.0, 0.0, 0.0]
-    - [0.0, 0.0, 6.016906e+05, 0.0, 0.0, 0.0]
-    - [0.0, 0.0, 0.0, 1.354071e+03, 0.0, 0.0]
-    - [0.0, 0.0, 0.0, 0.0, 5.566375e+03, 0.0]
-    - [0.0, 0.0, 0.0, 0.0, 0.0, 9.065140e+02]
+    - [3.993226e+03, 0.0, 0.0, 0.0, 1.225258e+03, 3.583172e+02]
+    - [0.0, 3.329094e+03, 0.0, -5.230936e+02, 0.0, 0.0]
+    - [0.0, 0.0, 1.921769e+04, 0.0, 0.0, 0.0]
+    - [0.0, -5.230936e+02, 0.0, 6.380875e+02, 7.759389e+01, 0.0]
+    - [1.225258e+03, 0.0, 0.0, 7.759389e+01, 7.654653e+02, 1.026585e+02]
+    - [3.583172e+02, 0.0, 0.0, 0.0, 1.026585e+02, 1.502922e+02]
 
 lmn:
   # D7/D8 safety margins k_o,max, k_n,max: the paper gives no value. Above 0.8 of the planned
