@@ -34,6 +34,7 @@ forward pass, i.e. consistent with itself and 1 ms old.
 from __future__ import annotations
 
 import hashlib
+import math
 from dataclasses import dataclass, field
 
 import mujoco
@@ -47,11 +48,9 @@ from envs.gait import GaitConfig, PlanSample, WalkingPlan, plan_walk, preview_ga
 from envs.kinematics import LegGeometry, geometry_from_model, leg_ik_clipped
 from envs.sensing import Estimates, Sensing, SensingConfig
 from estimation.checks import finite_array
-from estimation.rotations import exp_so3, rot_z, tilt_between
+from estimation.rotations import exp_so3, rot_z
 
 FloatArray = NDArray[np.float64]
-
-_UP = np.eye(3)
 
 
 # Dynamics-filter results by digest of their inputs: an episode loop that builds a Controller
@@ -189,6 +188,15 @@ class Controller:
         self.disturbance = disturbance if disturbance is not None else Disturbance()
         self._observed: tuple[int, Estimates, FloatArray] | None = None
         self._sensor_mean = np.zeros(model.nsensordata)
+        # sensordata indices of each ideal FTS (force; torque), as robot.fts_true_wrench reads
+        self._fts_index = np.array(
+            [
+                [*range(force, force + 3), *range(torque, torque + 3)]
+                for force, torque in zip(
+                    self.ids.fts_force_adr, self.ids.fts_torque_adr, strict=True
+                )
+            ]
+        )
         self._joint_targets = np.zeros((2, 6))
         # the last torso_target's final IK: (its inputs, q, clipped), for joint_targets
         self._last_ik: tuple[tuple[FloatArray, ...], FloatArray, bool] | None = None
@@ -618,18 +626,14 @@ class Controller:
             com=data.subtree_com[torso].copy(),
             foot_pos=data.site_xpos[ids.sole_centre_sites].copy(),
             foot_rot=data.site_xmat[ids.sole_centre_sites].reshape(2, 3, 3).copy(),
-            contact_wrench=np.stack(
-                [robot.contact_wrench(model, data, ids, s) for s in robot.SIDES]
-            ),
-            fts_wrench=np.stack(
-                [robot.fts_true_wrench(self._sensor_mean, ids, s) for s in robot.SIDES]
-            ),
+            contact_wrench=robot.contact_wrenches(model, data, ids),
+            fts_wrench=-self._sensor_mean[self._fts_index],  # = robot.fts_true_wrench per foot
         )
 
     def grade(self, sample: PlanSample, truth: TruthRecord) -> None:
         """Fall detection and the count of completed steps (module docstring, stage 6)."""
         state, cfg = self._state, self.cfg
-        tilt = tilt_between(truth.torso_rot, _UP)
+        tilt = _tilt(truth.torso_rot)
         if truth.torso_pos[2] < cfg.fall_height or tilt > cfg.fall_tilt:
             state.fell = True
         contact = np.asarray(sample.contact)
@@ -658,6 +662,12 @@ class Controller:
             ):
                 state.steps_completed += 1
         state.pending = still_pending
+
+
+def _tilt(rotation: FloatArray) -> float:
+    """``tilt_between(rotation, I)`` in scalars: the angle of the body's world-up from its z."""
+    up_x, up_y, up_z = rotation[2].tolist()
+    return math.atan2(math.sqrt(up_x * up_x + up_y * up_y), up_z)
 
 
 def _same(given: FloatArray, kept: FloatArray) -> bool:

@@ -378,6 +378,7 @@ class RobotIds:
     sole_bodies, fts_bodies, fts_sites, sole_centre_sites : (2,) int arrays
     cube_geoms : (2, 4) int array
     foot_geoms : tuple of two frozensets, every geom of each sole body (cubes and plate)
+    foot_of_geom : (ngeom,) int array, 0 / 1 for a geom of the left / right sole body, else -1
     gyro_adr, accel_adr : int, sensordata addresses (3 values each)
     fts_force_adr, fts_torque_adr : (2,) int arrays, sensordata addresses (3 values each)
     """
@@ -397,6 +398,7 @@ class RobotIds:
     sole_centre_sites: IntArray
     cube_geoms: IntArray
     foot_geoms: tuple[frozenset[int], frozenset[int]]
+    foot_of_geom: IntArray
     gyro_adr: int
     accel_adr: int
     fts_force_adr: IntArray
@@ -417,6 +419,9 @@ class RobotIds:
         foot_geoms = tuple(
             frozenset(int(g) for g in np.flatnonzero(model.geom_bodyid == b)) for b in sole_bodies
         )
+        foot_of_geom = np.full(model.ngeom, -1, dtype=np.int64)
+        for j, geoms in enumerate(foot_geoms):
+            foot_of_geom[sorted(geoms)] = j
         return cls(
             torso_body=_id(model, obj.mjOBJ_BODY, TORSO_BODY),
             imu_site=_id(model, obj.mjOBJ_SITE, IMU_SITE),
@@ -445,6 +450,7 @@ class RobotIds:
                 ]
             ),
             foot_geoms=(foot_geoms[0], foot_geoms[1]),
+            foot_of_geom=foot_of_geom,
             gyro_adr=sensor_adr(GYRO_SENSOR),
             accel_adr=sensor_adr(ACCEL_SENSOR),
             fts_force_adr=np.array([sensor_adr(fts_force_sensor(s)) for s in SIDES]),
@@ -482,18 +488,56 @@ def _cross_sum(levers: FloatArray, forces: FloatArray) -> FloatArray:
     return np.array([float(y @ fz - z @ fy), float(z @ fx - x @ fz), float(x @ fy - y @ fx)])
 
 
-def contact_wrench(
+def contact_local_forces(model: mujoco.MjModel, data: mujoco.MjData, rows: IntArray) -> FloatArray:
+    """``mj_contactForce`` of the contacts ``rows`` at once: (n, 6) in each contact's frame.
+
+    The decoding ``mj_contactForce`` does, vectorised over contacts (``tests/
+    test_contact_wrenches.py`` compares it with MuJoCo's): an excluded contact
+    (``efc_address < 0``) has no force; a pyramidal cone's ``2 (dim - 1)`` edge forces f give
+    the normal ``Σ f`` and tangential ``(f_2i − f_2i+1) μ_i``; an elliptic cone's ``dim`` rows
+    are the force itself. Unused components are zero.
+    """
+    contact = data.contact
+    local = np.zeros((rows.size, 6))
+    address = contact.efc_address[rows]
+    dims = contact.dim[rows]
+    efc = data.efc_force
+    pyramidal = model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
+    first = int(dims[0])
+    if address.min() >= 0 and dims.max() == first == dims.min():
+        groups: list[tuple[int, NDArray[np.intp] | slice]] = [(first, slice(None))]  # usual
+    else:
+        active = address >= 0
+        groups = [
+            (dim, np.flatnonzero(active & (dims == dim)))
+            for dim in sorted(set(dims[active].tolist()))
+        ]
+    for dim, group in groups:
+        start = address[group]
+        if not pyramidal:
+            local[group, :dim] = efc[start[:, None] + np.arange(dim)]
+        elif dim == 1:
+            local[group, 0] = efc[start]
+        else:
+            edges = efc[start[:, None] + np.arange(2 * (dim - 1))]
+            local[group, 0] = edges.sum(axis=1)
+            friction = contact.friction[rows[group], : dim - 1]
+            local[group, 1:dim] = (edges[:, 0::2] - edges[:, 1::2]) * friction
+    return local
+
+
+def contact_wrenches(
     model: mujoco.MjModel,
     data: mujoco.MjData,
     ids: RobotIds,
-    side: str,
     about: Literal["fts", "sole_centre"] = "fts",
     frame: Literal["sensor", "world"] = "sensor",
 ) -> FloatArray:
-    """True ground-on-foot wrench from the contact solver, summed over the sole's contacts.
+    """True ground-on-foot wrenches (2, 6) [left, right] from the contact solver.
 
-    Sums ``mj_contactForce`` over every contact of a geom of the sole body (the four cubes,
-    and the plate if it ever touches), as a force on the foot.
+    Sums the contact forces of every contact of a geom of each sole body (the four cubes,
+    and the plate if it ever touches), as a force on the foot: one vectorised pass over the
+    contacts for both feet (:func:`contact_wrench` for one foot).
 
     Parameters
     ----------
@@ -503,37 +547,64 @@ def contact_wrench(
 
     Returns
     -------
+    (2, 6) array, rows (force; moment about the chosen point) in the chosen frame; a foot
+    without contacts has a zero row.
+    """
+    if about not in ("fts", "sole_centre") or frame not in ("sensor", "world"):
+        raise ValueError(f"about/frame must be fts|sole_centre / sensor|world: {about}, {frame}")
+    out = np.zeros((2, 6))
+    if data.ncon == 0:
+        return out
+    contact = data.contact
+    owner = ids.foot_of_geom[contact.geom]  # (ncon, 2): side of geom1 / geom2, -1 if none
+    rows = np.flatnonzero((owner[:, 0] >= 0) | (owner[:, 1] >= 0))
+    if rows.size == 0:
+        return out
+    owner = owner[rows]
+    # sign[j, k]: contact k's force counted on foot j, as ground on foot; the force is
+    # geom1's on geom2, so it is flipped where the foot is geom1 (set last: it wins)
+    sign = np.zeros((2, rows.size))
+    columns = np.arange(rows.size)
+    for end, flip in ((1, 1.0), (0, -1.0)):
+        on_foot = owner[:, end] >= 0
+        sign[owner[on_foot, end], columns[on_foot]] = flip
+    local = contact_local_forces(model, data, rows)
+    axes = contact.frame[rows].reshape(-1, 3, 3)  # rows: normal, tangent 1, tangent 2 (world)
+    forces = np.einsum("ni,nij->nj", local[:, :3], axes)
+    torsions = np.einsum("ni,nij->nj", local[:, 3:], axes)
+    # Σ s (p − c) × f = Σ s (p × f) − c × Σ s f, with c the point of each foot
+    px, py, pz = contact.pos[rows].T
+    fx, fy, fz = forces.T
+    torsions[:, 0] += py * fz - pz * fy
+    torsions[:, 1] += pz * fx - px * fz
+    torsions[:, 2] += px * fy - py * fx
+    out[:, :3] = sign @ forces
+    out[:, 3:] = sign @ torsions
+    sites = ids.fts_sites if about == "fts" else ids.sole_centre_sites
+    for j in range(2):
+        cx, cy, cz = data.site_xpos[sites[j]].tolist()
+        sx, sy, sz = out[j, :3].tolist()
+        out[j, 3:] -= (cy * sz - cz * sy, cz * sx - cx * sz, cx * sy - cy * sx)
+        if frame == "sensor":
+            rot = data.site_xmat[ids.fts_sites[j]].reshape(3, 3)
+            out[j, :3] = rot.T @ out[j, :3]
+            out[j, 3:] = rot.T @ out[j, 3:]
+    return out
+
+
+def contact_wrench(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    ids: RobotIds,
+    side: str,
+    about: Literal["fts", "sole_centre"] = "fts",
+    frame: Literal["sensor", "world"] = "sensor",
+) -> FloatArray:
+    """True ground-on-foot wrench of one foot from the contact solver (:func:`contact_wrenches`).
+
+    Returns
+    -------
     (6,) array (force; moment about the chosen point) in the chosen frame.
     """
     j = _check_side(side)
-    site = ids.fts_sites[j] if about == "fts" else ids.sole_centre_sites[j]
-    pole = data.site_xpos[site]
-    foot = ids.foot_geoms[j]
-    forces = []
-    points = []
-    torsions = []
-    local = np.zeros(6)
-    for i in range(data.ncon):
-        con = data.contact[i]
-        if con.geom1 in foot:
-            sign = -1.0  # the force is geom1's on geom2: the foot is geom1, flip it
-        elif con.geom2 in foot:
-            sign = 1.0
-        else:
-            continue
-        mujoco.mj_contactForce(model, data, i, local)
-        axes = con.frame.reshape(3, 3)  # rows: normal, tangent 1, tangent 2 (world)
-        forces.append(sign * (local[:3] @ axes))
-        torsions.append(sign * (local[3:] @ axes))
-        points.append(con.pos)
-    if not forces:
-        return np.zeros(6)
-    f_world = np.asarray(forces)
-    force = f_world.sum(axis=0)
-    levers = np.asarray(points) - pole
-    moment = np.asarray(torsions).sum(axis=0) + _cross_sum(levers, f_world)
-    if frame == "sensor":
-        rot = data.site_xmat[ids.fts_sites[j]].reshape(3, 3)
-        force = rot.T @ force
-        moment = rot.T @ moment
-    return np.concatenate([force, moment])
+    return contact_wrenches(model, data, ids, about, frame)[j].copy()
