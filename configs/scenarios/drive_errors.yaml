@@ -6,7 +6,7 @@ scenarios:
     episodes: 6
     families:
       - family: drive_errors
-        servo_lag_s: 0.01
+        servo_lag_s: 0.05
         kp_scale: 0.8
         spread_fraction: 0.1
   - name: drive_errors_hard
@@ -14,6 +14,6 @@ scenarios:
     episodes: 6
     families:
       - family: drive_errors
-        servo_lag_s: 0.03
-        kp_scale: 0.5
+        servo_lag_s: 0.08
+        kp_scale: 0.8
         spread_fraction: 0.1

@@ -6,10 +6,10 @@ scenarios:
     episodes: 6
     families:
       - family: heightfield
-        amplitude_m: 0.005
+        amplitude_m: 0.001
   - name: heightfield_hard
     level: hard
     episodes: 6
     families:
       - family: heightfield
-        amplitude_m: 0.015
+        amplitude_m: 0.002

@@ -7,16 +7,16 @@ scenarios:
     episodes: 6
     families:
       - family: landing_errors
-        position_m: 0.005
-        height_m: 0.002
-        tilt_deg: 1.0
-        yaw_deg: 1.0
+        position_m: 0.0015
+        height_m: 0.0005
+        tilt_deg: 0.25
+        yaw_deg: 0.25
   - name: landing_errors_hard
     level: hard
     episodes: 6
     families:
       - family: landing_errors
-        position_m: 0.015
-        height_m: 0.006
-        tilt_deg: 3.0
-        yaw_deg: 3.0
+        position_m: 0.0025
+        height_m: 0.001
+        tilt_deg: 0.5
+        yaw_deg: 0.5

@@ -15,6 +15,6 @@ scenarios:
     episodes: 6
     families:
       - family: mass_errors
-        added_mass_kg: 5.0
-        com_offset_m: 0.03
-        inertia_fraction: 0.3
+        added_mass_kg: 8.0
+        com_offset_m: 0.05
+        inertia_fraction: 0.4

@@ -15,6 +15,6 @@ scenarios:
     episodes: 6
     families:
       - family: push
-        force_n: 150.0
+        force_n: 120.0
         duration_s: 0.1
         start_window_s: [3.0, 12.0]

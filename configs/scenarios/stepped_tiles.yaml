@@ -6,10 +6,10 @@ scenarios:
     episodes: 6
     families:
       - family: tiles
-        max_step_m: 0.005
+        max_step_m: 0.001
   - name: stepped_tiles_hard
     level: hard
     episodes: 6
     families:
       - family: tiles
-        max_step_m: 0.015
+        max_step_m: 0.002

@@ -1,5 +1,36 @@
-# The paper's disturbance list (SPEC intro) x levels. UNCALIBRATED: magnitudes from
-# /work/shared/REFERENCES.md ranges, to be replaced by measured open-loop fall rates.
+# The paper's disturbance list (SPEC intro) x levels: nominal + each family, mild and hard.
+#
+# CALIBRATION (open-loop walk, no corrector; 24-step walk of configs/gait.yaml, 6 seeds
+# 0-5 per level; target: "hard" falls in about 1/3 to 2/3 of the episodes). Measured at
+# commit 18af7b3 (controller ee190d7..5cc1442) with
+#   .venv/bin/biped evaluate --mode open-loop --suite configs/scenarios/suite.yaml --jobs 2
+#
+#   scenario              magnitude                              falls  steps done /24
+#   flat                  -                                      0/6    24.0
+#   tilted_tiles_mild     tilt <= 0.5 deg                        1/6    18.2
+#   tilted_tiles_hard     tilt <= 0.875 deg                      2/6     9.5
+#   stepped_tiles_mild    step <= 1 mm                           1/6    21.7
+#   stepped_tiles_hard    step <= 2 mm                           2/6    11.0
+#   heightfield_mild      bumps <= 1 mm                          0/6    23.0
+#   heightfield_hard      bumps <= 2 mm                          4/6    13.2
+#   push_mild             60 N x 0.1 s, random dir, t in 3-12 s  0/6    19.7
+#   push_hard             120 N x 0.1 s                          4/6    12.2
+#   mass_errors_mild      2 kg, CoM 1 cm, inertia 10 %           1/6    18.5
+#   mass_errors_hard      8 kg, CoM 5 cm, inertia 40 %           3/6     7.7
+#   drive_errors_mild     lag 50 ms, kp x0.8 (+-10 %)            0/6    24.0
+#   drive_errors_hard     lag 80 ms, kp x0.8 (+-10 %)            4/6    14.3
+#   landing_errors_mild   1.5 mm xy, 0.5 mm z, 0.25 deg          1/6    13.5
+#   landing_errors_hard   2.5 mm xy, 1 mm z, 0.5 deg             2/6    11.3
+#
+# Sweeps behind the choice (same seeds, falls/6): tilt 0.25: 0, 0.5: 1, 0.75: 0, 0.875: 2,
+# 1.0: 5, 1.25: 6; step 1 mm: 1, 2 mm: 2, 2.5 mm: 6, 3 mm: 5; bumps 1 mm: 0, 2 mm: 3-4,
+# 3 mm: 3; push 60 N: 0, 80 N: 0, 100 N: 1, 120 N: 4, 150 N: 5; mass (5 kg, 3 cm, 30 %): 1;
+# drives: lag 60 ms / kp 0.3: 0, 100 ms / 0.3: 0 (but 5 steps: it shuffles, does not fall),
+# 80 ms / 1.0: 3, 100 ms / 1.0: 6, 150 ms / 1.0: 5.
+# The open-loop walk is stiff (position servos, rigid plan): sub-degree tilts and
+# millimetre steps already make it fall, far below the "few degrees, mm to cm" of the
+# paper's wording. With 6 seeds a fall rate is known to about +-20 %, and falls are not
+# monotonic in magnitude at this sample size. Re-measure when the controller changes.
 name: paper_disturbances
 description: "nominal + each family of the paper's list at a mild and a hard level"
 include:

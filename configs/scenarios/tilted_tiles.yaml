@@ -6,10 +6,10 @@ scenarios:
     episodes: 6
     families:
       - family: tiles
-        max_tilt_deg: 2.0
+        max_tilt_deg: 0.5
   - name: tilted_tiles_hard
     level: hard
     episodes: 6
     families:
       - family: tiles
-        max_tilt_deg: 5.0
+        max_tilt_deg: 0.875
