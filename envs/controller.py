@@ -53,6 +53,10 @@ from estimation.rotations import exp_so3, rot_z
 FloatArray = NDArray[np.float64]
 
 
+# Quasi-Newton rounds of the CoM mapping from a cold start (the CoM itself, ~0.1 m from the
+# torso origin) at reset: 2 mm after one round, 1 µm after two, 1e-13 m after three.
+_COLD_START_ROUNDS = 4
+
 # Dynamics-filter results by digest of their inputs: an episode loop that builds a Controller
 # per episode on the same plan and model pays the ~1-2 s precomputation once.
 _FILTER_CACHE: dict[str, FloatArray] = {}
@@ -182,6 +186,7 @@ class Controller:
         self._data: mujoco.MjData | None = None
         self._previous_q: FloatArray | None = None
         self._lead = (self._kv_nominal / self._kp_nominal).ravel()  # kv / kp, s
+        self._com_gain = self._com_gain_at_start()  # before the filter: it maps CoMs too
         self.com_offset = self._dynamics_filter()
         self.sensing = Sensing(model, self.ids, sensing or SensingConfig(), self.geometry)
         self.correction = CorrectionStage(mode, correction or CorrectionConfig())
@@ -241,7 +246,11 @@ class Controller:
         sample = self.plan.sample(0)
         foot_pos, foot_rot = self.foot_targets(sample, None)
         torso_rot = np.asarray(sample.torso_rot)
-        self._state.torso_guess = np.asarray(sample.com, dtype=np.float64).copy()
+        # cold start from the CoM itself (~0.1 m off): converge before the per-tick rounds
+        com = self._planned_com(sample)
+        self._state.torso_guess = self._com_fixed_point(
+            com, com, torso_rot, foot_pos, foot_rot, _COLD_START_ROUNDS, self._com_gain
+        )[0]
         torso_pos, q = self.torso_target(sample, torso_rot, foot_pos, foot_rot)
         noise = rng.uniform(-self.cfg.joint_noise_rad, self.cfg.joint_noise_rad, q.shape)
         self._set_pose(data, torso_pos, torso_rot, q + noise)
@@ -374,17 +383,18 @@ class Controller:
     ) -> tuple[FloatArray, FloatArray]:
         """Torso position putting the whole-body CoM at the planned CoM, and the leg angles.
 
-        Fixed point ``p ← p + (c_planned − c_model(p))`` with the legs at the IK solution for
-        each guess, started from the last tick's answer (``com_iterations`` rounds; the map
-        is a contraction because moving the torso moves 60 % of the mass rigidly).
+        Quasi-Newton iteration ``p ← p + G (c_planned − c_model(p))`` with the legs at the IK
+        solution for each guess, started from the last tick's answer (``com_iterations``
+        rounds). ``G`` is the inverse of ``∂c_model/∂p`` (legs re-solved, feet held) at the
+        plan's first pose (:meth:`_com_gain_at_start`): the map is nearly linear (moving the
+        torso moves 60 % of the mass rigidly and the legs partly), so one round lands within
+        0.06 mm of the converged answer on the walk, where the plain fixed point ``G = I``
+        (error ×0.2 per round) needed three rounds for 0.03 mm.
         """
-        com_planned = np.asarray(sample.com, dtype=np.float64).copy()
-        com_planned[:2] += self.com_offset[self.plan.index_at(sample.t)]
-        guess = self._state.torso_guess.copy()
-        q, clipped = self._ik(guess, torso_rot, foot_pos, foot_rot)
-        for _ in range(self.cfg.com_iterations):
-            guess = guess + (com_planned - self._model_com(guess, torso_rot, q))
-            q, clipped = self._ik(guess, torso_rot, foot_pos, foot_rot)
+        guess, q, clipped = self._com_fixed_point(
+            self._planned_com(sample), self._state.torso_guess, torso_rot, foot_pos, foot_rot,
+            self.cfg.com_iterations, self._com_gain,
+        )  # fmt: skip
         self._state.torso_guess = guess
         # the tick's joint_targets call has exactly these inputs: keep the answer for it
         inputs = (guess, torso_rot, foot_pos, foot_rot)
@@ -414,10 +424,10 @@ class Controller:
             torso_rot = np.asarray(sample.torso_rot)
             target = np.asarray(sample.com, dtype=np.float64).copy()
             target[:2] += com_offset[i]
-            q = self._ik(guess, torso_rot, foot_pos, foot_rot)[0]
-            for _ in range(max(self.cfg.com_iterations, 1)):
-                guess = guess + (target - self._model_com(guess, torso_rot, q))
-                q = self._ik(guess, torso_rot, foot_pos, foot_rot)[0]
+            guess, q, _ = self._com_fixed_point(
+                target, guess, torso_rot, foot_pos, foot_rot,
+                max(self.cfg.com_iterations, 1), self._com_gain,
+            )  # fmt: skip
             self._set_pose(data, guess, torso_rot, q)
             qpos[i] = data.qpos
             com[i] = target
@@ -502,6 +512,58 @@ class Controller:
             repr((plan.dt, self.cfg.com_iterations, self.cfg.dynamics_filter_iterations)).encode()
         )
         return digest.hexdigest()
+
+    def _planned_com(self, sample: PlanSample) -> FloatArray:
+        """The plan's CoM plus the dynamics filter's offset at this sample."""
+        com = np.asarray(sample.com, dtype=np.float64).copy()
+        com[:2] += self.com_offset[self.plan.index_at(sample.t)]
+        return com
+
+    def _com_fixed_point(
+        self,
+        com_target: FloatArray,
+        guess: FloatArray,
+        torso_rot: FloatArray,
+        foot_pos: FloatArray,
+        foot_rot: FloatArray,
+        rounds: int,
+        gain: FloatArray,
+    ) -> tuple[FloatArray, FloatArray, bool]:
+        """``rounds`` rounds ``p ← p + gain (c_target − c_model(p))`` from ``guess``.
+
+        Returns the torso position, the leg IK (2, 6) at it and the IK's clipped flag.
+        """
+        q, clipped = self._ik(guess, torso_rot, foot_pos, foot_rot)
+        for _ in range(rounds):
+            guess = guess + gain @ (com_target - self._model_com(guess, torso_rot, q))
+            q, clipped = self._ik(guess, torso_rot, foot_pos, foot_rot)
+        return guess, q, clipped
+
+    def _com_gain_at_start(self) -> FloatArray:
+        """``G`` (3, 3): inverse of ``∂c_model/∂p_torso`` at the plan's first pose.
+
+        Central differences (±0.1 mm) of the model CoM with the legs re-solved for the
+        planned feet, at the converged torso position (plain fixed point from the planned
+        CoM). The derivative barely changes along a walk (the legs' share of the CoM moves
+        with their pose, by a few % of the 60 % torso share), so one matrix serves the episode.
+        """
+        sample = self.plan.sample(0)
+        foot_pos, foot_rot = self.foot_targets(sample, None)
+        torso_rot = np.asarray(sample.torso_rot)
+        target = np.asarray(sample.com, dtype=np.float64)
+        plain = np.eye(3)  # error x0.2 a round
+        pos = self._com_fixed_point(target, target, torso_rot, foot_pos, foot_rot, 12, plain)[0]
+        step = 1e-4
+        jacobian = np.empty((3, 3))
+        for axis in range(3):
+            delta = np.zeros(3)
+            delta[axis] = step
+            com_plus, com_minus = (
+                self._model_com(p, torso_rot, self._ik(p, torso_rot, foot_pos, foot_rot)[0])
+                for p in (pos + delta, pos - delta)
+            )
+            jacobian[:, axis] = (com_plus - com_minus) / (2.0 * step)
+        return np.asarray(np.linalg.inv(jacobian))
 
     def _model_com(self, torso_pos: FloatArray, torso_rot: FloatArray, q: FloatArray) -> FloatArray:
         scratch = self._scratch

@@ -251,7 +251,7 @@ class ControllerConfig(Config):
         default=1, ge=0, description="multibody-ZMP correction rounds of the planned CoM"
     )
     com_iterations: int = Field(
-        default=3, ge=0, description="torso-from-CoM fixed-point iterations"
+        default=1, ge=0, description="torso-from-CoM quasi-Newton rounds (0.06 mm at 1)"
     )
     fall_height: float = Field(
         default=0.45, gt=0.0, description="torso origin below this: fallen, m"
