@@ -70,7 +70,7 @@ controller:                # open-loop controller loop (envs/controller.py)
   velocity_feedforward: true     # lead servo targets by (kv/kp) x target velocity
   deflection_compensation: true  # offset servo targets by planned static torque / nominal kp
   dynamics_filter_iterations: 1  # multibody-ZMP correction rounds of the planned CoM (0 = off)
-  com_iterations: 3        # fixed-point iterations mapping planned CoM to the torso position
+  com_iterations: 1        # quasi-Newton rounds mapping planned CoM to torso position (0.06 mm)
   fall_height: 0.45        # m; torso origin below this height: fallen
   fall_tilt: 0.785         # rad; torso tilt above this: fallen
   touchdown_tolerance: 0.05   # m; horizontal landing error for a step to count
