@@ -37,6 +37,7 @@ from estimation.ins import (
 from estimation.rotations import exp_so3, heading_of, orthonormalize, rot_x, rot_z
 
 WORLD_UP = np.array([0.0, 0.0, 1.0])
+_EYE3 = np.eye(3)
 #: Tolerance on ``RᵀR = I`` and ``det R = 1`` for a rotation handed to :meth:`reset`.
 ROTATION_TOLERANCE = 1e-6
 
@@ -104,6 +105,16 @@ class AttitudeEstimate:
     bias: NDArray[np.float64]
 
 
+def _renormalise(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
+    """One Newton step of the polar decomposition, ``R (3 I − RᵀR) / 2``.
+
+    For a product of exact rotations (``RᵀR − I`` of order 1e-15 per tick) this is the SVD's
+    nearest rotation (:func:`~estimation.rotations.orthonormalize`) to rounding: the step
+    squares the orthogonality error, at a fifth of the SVD's cost.
+    """
+    return 0.5 * rotation @ (3.0 * _EYE3 - rotation.T @ rotation)
+
+
 def _wrap_angle(angle: float) -> float:
     return float((angle + math.pi) % (2.0 * math.pi) - math.pi)
 
@@ -139,7 +150,8 @@ class AttitudeEstimator:
     """SPEC (I1-I9): strapdown attitude R_n of the torso from gyro and accelerometer codes.
 
     I7 integration: ``R_n <- R_n exp(Ω(ω dt))`` (exact exponential map for a rate held over
-    the tick), then re-orthonormalised (SVD polar projection).
+    the tick), then re-orthonormalised (one Newton step of the polar decomposition: the
+    SVD's nearest rotation to rounding for a matrix this close to orthonormal).
 
     I8 vertical correction, each tick with q̄ the low-passed specific force (body frame)::
 
@@ -285,7 +297,7 @@ class AttitudeEstimator:
             rotation = self._correct_vertical(rotation, dt)
         if heading is not None:
             rotation = self._correct_heading(rotation, float(heading), dt)
-        self._rotation = orthonormalize(rotation)
+        self._rotation = _renormalise(rotation)
         return AttitudeEstimate(
             rotation=self._rotation.copy(),
             omega=rate,
@@ -299,7 +311,8 @@ class AttitudeEstimator:
         if norm < 1e-6:  # free fall: no vertical to correct on
             return rotation
         implied_up = rotation @ self._q_bar / norm
-        error_world = np.cross(implied_up, WORLD_UP)
+        # u × e_z = (u_y, −u_x, 0) (np.cross costs ~20 µs on one pair of 3-vectors)
+        error_world = np.array([implied_up[1], -implied_up[0], 0.0])
         rotation = exp_so3(min(self.cfg.vertical_gain * dt, 1.0) * error_world) @ rotation
         if self.cfg.online_bias_gain > 0.0:
             error_body = rotation.T @ error_world
