@@ -76,6 +76,7 @@ lmn:
     max_angular_rate: 0.5
 
 attitude:
+  enabled: true      # false: the lmn corrector alone (ablation of S1-S2)
   # tau = -(kp * tilt + kd * tilt_rate) on the support foot/feet, shared by k (D2), turned into a
   # foot rotation by C^-1 (S2). Project's choice for a ~40 kg robot: 0.1 rad of tilt asks 10 N m,
   # a 25 mm CoP shift under 400 N; kd/kp = 0.1 s damps the sway. With C_beta = 4e3 N m/rad

@@ -46,6 +46,7 @@ _COEFFICIENT_SLACK = 1e-6
 class AttitudeStabiliserConfig(Config):
     """Gains and limits of :class:`AttitudeStabiliser` (project's choices, see YAML)."""
 
+    enabled: bool = Field(default=True, description="S1-S2 act in paper/hybrid mode")
     kp: float = Field(default=100.0, ge=0.0, description="moment per tilt error (N·m/rad)")
     kd: float = Field(default=10.0, ge=0.0, description="moment per tilt rate (N·m·s/rad)")
     max_moment: float = Field(default=40.0, gt=0.0, description="norm limit on τ (N·m)")

@@ -53,7 +53,6 @@ class CorrectionConfig(Config):
     foot_stiffness: FootStiffnessConfig = Field(default_factory=FootStiffnessConfig)
     lmn: CorrectorConfig = Field(default_factory=CorrectorConfig)
     attitude: AttitudeStabiliserConfig = Field(default_factory=AttitudeStabiliserConfig)
-    attitude_stabiliser: bool = Field(default=True, description="S1-S2 on in paper/hybrid mode")
     kajita: KajitaConfig = Field(default_factory=KajitaConfig)
     residual: ResidualConfig = Field(default_factory=ResidualConfig)
 
@@ -140,7 +139,7 @@ class CorrectionStage:
                 dt,
             )
         out = np.stack([lmn.dS_left, lmn.dS_right])
-        if self.cfg.attitude_stabiliser:
+        if self.cfg.attitude.enabled:
             k_left, k_right = _shares(sample)
             att_left, att_right = self._attitude.update(
                 est.attitude.rotation,

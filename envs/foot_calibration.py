@@ -646,6 +646,11 @@ class ChainCalibrationConfig(Config):
         default=True,
         description="the corrector's matrix drops the z row/column couplings (ChainCalibration)",
     )
+    diagonal: bool = Field(
+        default=True,
+        description="the corrector's matrix is K_eff's diagonal (SPEC D9: C diagonal in the "
+        "sensor frame, as the paper assumes)",
+    )
 
 
 def standing_run(run: RunConfig | None = None) -> RunConfig:
@@ -791,13 +796,15 @@ class ChainCalibration:
     condition_number : of ``stiffness`` (2-norm, SI units).
     creep : {hold_s: {"mean": (6, 6), "instant": (6, 6)}} the central-difference map at
         other hold times, averaged over the whole hold or over its last 0.03 s.
-    for_corrector : (6, 6) the matrix D9 is given (SPD): ``stiffness`` with the couplings of
-        z to the other DOFs zeroed when ``decouple_vertical``. Why: the strongest coupling,
-        z-α (≈ −0.96), is not the foot's: raising one foot by w·θ while rolling it by θ
-        (w the step width) rolls the whole robot about the other foot, nearly free (gravity
-        against the other foot's roll stiffness). With it, K⁻¹ answers every moment-about-l
-        request by a large roll-and-lift along that mode, to hold an F_z that D5 never asks
-        to hold; measured, the corrector then rocks the robot (flat: 5 of 24 steps lost).
+    for_corrector : (6, 6) the matrix D9 is given (SPD): the diagonal of ``stiffness`` when
+        ``diagonal`` (the default, the paper's assumption), else ``stiffness`` with the
+        couplings of z to the other DOFs zeroed when ``decouple_vertical``. Why the latter:
+        the strongest coupling, z-α (≈ −0.96), is not the foot's: raising one foot by w·θ
+        while rolling it by θ (w the step width) rolls the whole robot about the other
+        foot, nearly free (gravity against the other foot's roll stiffness). With it, K⁻¹
+        answers every moment-about-l request by a large roll-and-lift along that mode, to
+        hold an F_z that D5 never asks to hold; measured, the corrector then rocks the robot
+        (flat: 5 of 24 steps lost).
     offsets : (12, 6) the trials' ΔS; responses : (12, 2, 6) their ΔF [perturbed, other].
     """
 
@@ -873,7 +880,12 @@ def calibrate_chain(rig: ChainRig, side: str = "left") -> ChainCalibration:
         (i, j, float(ratios[i, j])) for i in range(6) for j in range(i + 1, 6) if keep[i, j]
     )
     for_corrector = stiffness.copy()
-    if cfg.decouple_vertical:
+    if cfg.diagonal:
+        # measured: the leg's x-β, y-α, x-γ couplings make the corrector answer a moment
+        # request with sole shifts that raise the yaw moment and the slip; the diagonal
+        # cuts F_l as much and twist and M_n more (see the README's corrector section)
+        for_corrector = np.diag(np.diag(stiffness))
+    elif cfg.decouple_vertical:
         vertical = DOF_NAMES.index("z")
         others = [d for d in range(6) if d != vertical]
         for_corrector[vertical, others] = 0.0
