@@ -31,18 +31,19 @@ foot_stiffness:
   # [calibrated] for a commanded sole offset dS, mean over a 0.15 s hold, sole frame, about the
   # [calibrated] sole centre. The servos are in series with the cubes and softer in shear and
   # [calibrated] rotation, so this, not the contact-only C, is what D9 sees. diag 3993, 3329,
-  # [calibrated] 1.922e+04, 638.1, 765.5, 150.3; K_eff/C diag 0.05, 0.04, 0.03, 0.47, 0.14, 0.17;
+  # [calibrated] 1.923e+04, 638.9, 765.5, 150.3; K_eff/C diag 0.05, 0.04, 0.03, 0.47, 0.14, 0.17;
   # [calibrated] couplings x-beta +0.70, x-gamma +0.46, y-z +0.28, y-alpha -0.36, z-alpha -0.96,
-  # [calibrated] z-beta -0.13, alpha-beta +0.11, beta-gamma +0.30; fit residual 4.1e-01. The z
-  # [calibrated] couplings are zeroed here (z-alpha is the whole robot rolling about the other
-  # [calibrated] foot, nearly free; kept, the corrector rocks the robot): condition number 165.
+  # [calibrated] z-beta -0.13, alpha-beta +0.11, beta-gamma +0.30; fit residual 4.0e-01. Written:
+  # [calibrated] its diagonal, as the paper takes C diagonal in the sensor frame (kept, the leg's
+  # [calibrated] couplings raised the yaw moment and the slip; the z-alpha one, the whole robot
+  # [calibrated] rolling about the other foot, rocked it).
   matrix:
-    - [3.993226e+03, 0.0, 0.0, 0.0, 1.225258e+03, 3.583172e+02]
-    - [0.0, 3.329094e+03, 0.0, -5.230936e+02, 0.0, 0.0]
-    - [0.0, 0.0, 1.921769e+04, 0.0, 0.0, 0.0]
-    - [0.0, -5.230936e+02, 0.0, 6.380875e+02, 7.759389e+01, 0.0]
-    - [1.225258e+03, 0.0, 0.0, 7.759389e+01, 7.654653e+02, 1.026585e+02]
-    - [3.583172e+02, 0.0, 0.0, 0.0, 1.026585e+02, 1.502922e+02]
+    - [3.992976e+03, 0.0, 0.0, 0.0, 0.0, 0.0]
+    - [0.0, 3.328795e+03, 0.0, 0.0, 0.0, 0.0]
+    - [0.0, 0.0, 1.922566e+04, 0.0, 0.0, 0.0]
+    - [0.0, 0.0, 0.0, 6.388800e+02, 0.0, 0.0]
+    - [0.0, 0.0, 0.0, 0.0, 7.654836e+02, 0.0]
+    - [0.0, 0.0, 0.0, 0.0, 0.0, 1.502841e+02]
 
 lmn:
   # D7/D8 safety margins k_o,max, k_n,max: the paper gives no value. Above 0.8 of the planned

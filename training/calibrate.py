@@ -358,8 +358,9 @@ def _print_chain(report: dict[str, Any]) -> None:
     )
     print(_matrix_text(np.array(ch["stiffness"])))
     print(
-        "for D9 (z decoupled: the z-alpha coupling is the whole robot rolling about the other "
-        f"foot, not the foot; condition number {ch['for_corrector_condition_number']:.4g}):"
+        "for D9 (K_eff's diagonal, as the paper takes C diagonal in the sensor frame; the "
+        "leg's couplings raised the yaw moment and slip in closed loop; condition number "
+        f"{ch['for_corrector_condition_number']:.4g}):"
     )
     print(_matrix_text(np.array(ch["for_corrector"])))
     print(
@@ -411,9 +412,9 @@ def _chain_comments(report: dict[str, Any]) -> list[str]:
         "sole frame, about the sole centre. The servos are in series with the cubes and "
         "softer in shear and rotation, so this, not the contact-only C, is what D9 sees. "
         f"diag {diag}; K_eff/C diag {ratio}; couplings {couplings}; "
-        f"fit residual {ch['fit_residual']:.1e}. The z couplings are zeroed here (z-alpha is "
-        "the whole robot rolling about the other foot, nearly free; kept, the corrector "
-        f"rocks the robot): condition number {ch['for_corrector_condition_number']:.0f}."
+        f"fit residual {ch['fit_residual']:.1e}. Written: its diagonal, as the paper takes C "
+        "diagonal in the sensor frame (kept, the leg's couplings raised the yaw moment and "
+        "the slip; the z-alpha one, the whole robot rolling about the other foot, rocked it)."
     )
     return textwrap.wrap(text, width=80, break_on_hyphens=False)
 
