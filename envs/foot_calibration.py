@@ -400,13 +400,9 @@ class StiffnessCalibration:
 
 def off_diagonal_ratio(matrix: ArrayLike) -> float:
     """max_{i≠j} |M_ij| / sqrt(M_ii M_jj): 0 for a diagonal matrix (needs M_ii > 0)."""
-    m = np.asarray(matrix, dtype=np.float64)
-    diag = np.diag(m)
-    if np.any(diag <= 0.0):
-        raise ValueError("matrix must have a positive diagonal")
-    scaled = np.abs(m) / np.sqrt(np.outer(diag, diag))
-    np.fill_diagonal(scaled, 0.0)
-    return float(scaled.max()) if m.shape[0] > 1 else 0.0
+    ratios = np.abs(scaled(matrix))
+    np.fill_diagonal(ratios, 0.0)
+    return float(ratios.max()) if ratios.shape[0] > 1 else 0.0
 
 
 def _lstsq_map(loads: FloatArray, responses: FloatArray) -> FloatArray:

@@ -20,6 +20,20 @@ class ConfigError(ValueError):
     """A configuration file or mapping that does not validate; the message names the field."""
 
 
+def read_yaml_mapping(path: str | Path) -> dict[str, Any]:
+    """The mapping at the top of a YAML file; :class:`ConfigError` naming the file otherwise."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except FileNotFoundError:
+        raise ConfigError(f"config file not found: {path}") from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path} is not valid YAML: {err}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path} must hold a mapping at the top level")
+    return data
+
+
 class Config(BaseModel):
     """Base of every config model: immutable, unknown keys rejected, defaults validated."""
 
@@ -43,14 +57,7 @@ class Config(BaseModel):
     def from_yaml(cls: type[ConfigT], path: str | Path, section: str | None = None) -> ConfigT:
         """Load ``path`` (optionally one top-level ``section`` of it) and validate it."""
         path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text()) or {}
-        except FileNotFoundError:
-            raise ConfigError(f"config file not found: {path}") from None
-        except yaml.YAMLError as err:
-            raise ConfigError(f"{path} is not valid YAML: {err}") from None
-        if not isinstance(data, dict):
-            raise ConfigError(f"{path} must hold a mapping at the top level")
+        data = read_yaml_mapping(path)
         if section is not None:
             data = data.get(section) or {}
             if not isinstance(data, dict):

@@ -10,11 +10,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import Field
 
 from envs.sensors import SensorErrors
-from estimation.config import Config, ConfigError
+from estimation.config import Config, ConfigError, read_yaml_mapping
 from estimation.ins import ImuCalibration
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -155,24 +154,14 @@ def merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
     return merged
 
 
-def _read(path: Path) -> dict[str, Any]:
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except FileNotFoundError:
-        raise ConfigError(f"config file not found: {path}") from None
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{path} is not valid YAML: {err}") from None
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path} must hold a mapping at the top level")
-    return data
-
-
 def load_config(path: str | Path | None = None) -> BenchConfig:
     """configs/ins_bench.yaml (if present) with ``path`` merged over it, validated."""
-    data: dict[str, Any] = _read(DEFAULT_CONFIG_PATH) if DEFAULT_CONFIG_PATH.exists() else {}
+    data: dict[str, Any] = (
+        read_yaml_mapping(DEFAULT_CONFIG_PATH) if DEFAULT_CONFIG_PATH.exists() else {}
+    )
     source = str(DEFAULT_CONFIG_PATH)
     if path is not None:
-        data = merge(data, _read(Path(path)))
+        data = merge(data, read_yaml_mapping(path))
         source = f"{source} + {path}"
     config = BenchConfig.from_mapping(data, source=source)
     if not config.profiles:
