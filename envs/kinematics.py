@@ -20,6 +20,7 @@ forward kinematics in ``tests/test_kinematics.py``).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -29,7 +30,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from envs import robot
 from estimation.checks import finite_array
-from estimation.rotations import rot_x, rot_y, rot_z
 
 FloatArray = NDArray[np.float64]
 
@@ -52,6 +52,28 @@ class LegGeometry:
     ankle_height: float = 0.09
     limits: FloatArray = field(default_factory=_default_limits)
 
+    def __post_init__(self) -> None:
+        # read-only (a private copy): the scalar constants below are read from it once
+        limits = np.array(self.limits, dtype=np.float64)
+        limits.setflags(write=False)
+        object.__setattr__(self, "limits", limits)
+
+    @functools.cached_property
+    def _constants(self) -> _Constants:
+        """The scalars the IK/FK use on every call, computed once per geometry."""
+        x, y, z = (float(v) for v in self.hip_offset)
+        low, high = self.limits[:, 0].tolist(), self.limits[:, 1].tolist()
+        return _Constants(
+            hip={"left": (x, y, z), "right": (x, -y, z)},
+            thigh=float(self.thigh),
+            shank=float(self.shank),
+            ankle_height=float(self.ankle_height),
+            max_reach=self.max_reach,
+            min_reach=abs(self.thigh - self.shank) + 1e-6,
+            low=tuple(low),
+            high=tuple(high),
+        )
+
     def hip_position(self, side: str) -> FloatArray:
         """Hip centre in the torso frame (the right hip mirrors the left in y)."""
         x, y, z = self.hip_offset
@@ -65,6 +87,20 @@ class LegGeometry:
 
 def _hip_ankle_distance(thigh: float, shank: float, knee: float) -> float:
     return float(np.sqrt(thigh**2 + shank**2 + 2.0 * thigh * shank * np.cos(knee)))
+
+
+@dataclass(frozen=True)
+class _Constants:
+    """Per-geometry scalars of the IK/FK (:attr:`LegGeometry._constants`)."""
+
+    hip: dict[str, tuple[float, float, float]]  # hip centre in the torso frame, per side
+    thigh: float
+    shank: float
+    ankle_height: float
+    max_reach: float
+    min_reach: float
+    low: tuple[float, ...]
+    high: tuple[float, ...]
 
 
 def geometry_from_model(model: mujoco.MjModel) -> LegGeometry:
@@ -98,20 +134,41 @@ def _check_side(side: str) -> None:
         raise ValueError(f"side must be one of {robot.SIDES}, got {side!r}")
 
 
-def _checked(value: ArrayLike, name: str, shape: tuple[int, ...]) -> FloatArray:
-    """``finite_array`` with a fast path for what the 100 Hz loop passes (float64 arrays).
+Matrix9 = tuple[float, float, float, float, float, float, float, float, float]
 
-    Same acceptance and the same errors: anything else, or a non-finite value, goes through
-    :func:`estimation.checks.finite_array`.
+
+def _scalars(value: ArrayLike, name: str, shape: tuple[int, ...]) -> list[float]:
+    """``finite_array(value, name, shape)`` flattened to Python floats (row-major).
+
+    Fast path for what the 100 Hz loop passes (float64 arrays of the right shape): the sum
+    of the elements is finite only if every element is; anything else (or a sum that
+    overflows) goes through :func:`estimation.checks.finite_array`, with its errors.
     """
-    if (
-        type(value) is np.ndarray
-        and value.dtype == np.float64
-        and value.shape == shape
-        and np.isfinite(value).all()
-    ):
-        return value
-    return finite_array(value, name, shape)
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape:
+        values: list[float] = value.ravel().tolist()
+        if math.isfinite(sum(values)):
+            return values
+    return finite_array(value, name, shape).ravel().tolist()
+
+
+def _times_ry(m: Matrix9, c: float, s: float) -> Matrix9:
+    """``m @ rot_y(angle)`` with ``c, s = cos, sin(angle)`` (columns 0 and 2 change)."""
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = m
+    return (
+        c * m00 - s * m02, m01, s * m00 + c * m02,
+        c * m10 - s * m12, m11, s * m10 + c * m12,
+        c * m20 - s * m22, m21, s * m20 + c * m22,
+    )  # fmt: skip
+
+
+def _times_rx(m: Matrix9, c: float, s: float) -> Matrix9:
+    """``m @ rot_x(angle)`` with ``c, s = cos, sin(angle)`` (columns 1 and 2 change)."""
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = m
+    return (
+        m00, c * m01 + s * m02, c * m02 - s * m01,
+        m10, c * m11 + s * m12, c * m12 - s * m11,
+        m20, c * m21 + s * m22, c * m22 - s * m21,
+    )  # fmt: skip
 
 
 def leg_fk(
@@ -119,19 +176,30 @@ def leg_fk(
 ) -> tuple[FloatArray, FloatArray]:
     """Sole-centre pose in the torso frame for leg joint angles ``q`` (6,).
 
+    ``Rz(q1) Rx(q2) Ry(q3)`` at the hip, ``Ry(q4)`` at the knee, ``Ry(q5) Rx(q6)`` at the
+    ankle, the links along each frame's -z (module docstring); scalar arithmetic.
+
     Returns
     -------
     position (3,), rotation (3, 3) torso <- sole.
     """
     _check_side(side)
-    q1, q2, q3, q4, q5, q6 = _checked(q, "q", (6,))
-    r_hip = rot_z(q1) @ rot_x(q2) @ rot_y(q3)
-    knee = geometry.hip_position(side) + r_hip @ np.array([0.0, 0.0, -geometry.thigh])
-    r_shank = r_hip @ rot_y(q4)
-    ankle = knee + r_shank @ np.array([0.0, 0.0, -geometry.shank])
-    r_foot = r_shank @ rot_y(q5) @ rot_x(q6)
-    sole = ankle + r_foot @ np.array([0.0, 0.0, -geometry.ankle_height])
-    return sole, r_foot
+    q1, q2, q3, q4, q5, q6 = _scalars(q, "q", (6,))
+    k = geometry._constants
+    hx, hy, hz = k.hip[side]
+    ca, sa, cb, sb = math.cos(q1), math.sin(q1), math.cos(q2), math.sin(q2)
+    # rot_z(q1) @ rot_x(q2), then the hip pitch
+    r_hip = _times_ry(
+        (ca, -sa * cb, sa * sb, sa, ca * cb, -ca * sb, 0.0, sb, cb), math.cos(q3), math.sin(q3)
+    )
+    r_shank = _times_ry(r_hip, math.cos(q4), math.sin(q4))
+    r_foot = _times_rx(_times_ry(r_shank, math.cos(q5), math.sin(q5)), math.cos(q6), math.sin(q6))
+    thigh, shank, height = k.thigh, k.shank, k.ankle_height
+    # each link hangs along its frame's -z: subtract length x the frame's third column
+    x = hx - thigh * r_hip[2] - shank * r_shank[2] - height * r_foot[2]
+    y = hy - thigh * r_hip[5] - shank * r_shank[5] - height * r_foot[5]
+    z = hz - thigh * r_hip[8] - shank * r_shank[8] - height * r_foot[8]
+    return np.array((x, y, z)), np.array(r_foot).reshape(3, 3)
 
 
 @dataclass(frozen=True)
@@ -144,16 +212,24 @@ class IkResult:
 
 
 def _solve(
-    side: str, foot_pos: FloatArray, foot_rot: FloatArray, geometry: LegGeometry, clip: bool
+    side: str, p: list[float], rot: list[float], geometry: LegGeometry, clip: bool
 ) -> IkResult:
-    thigh, shank = geometry.thigh, geometry.shank
-    ankle = foot_pos + foot_rot @ np.array([0.0, 0.0, geometry.ankle_height])
-    # hip centre seen from the ankle, in foot axes
-    r = foot_rot.T @ (geometry.hip_position(side) - ankle)
-    distance = math.sqrt(float(r @ r))  # = np.linalg.norm(r) (sqrt of the dot), cheaper
+    """The closed-form IK on scalars: ``p`` (3,) and ``rot`` (9, row-major) torso <- sole."""
+    k = geometry._constants
+    thigh, shank, height = k.thigh, k.shank, k.ankle_height
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
+    hx, hy, hz = k.hip[side]
+    # hip centre seen from the ankle centre (height above the sole along the foot z), in
+    # foot axes: rot.T @ (hip - ankle)
+    dx = hx - (p[0] + height * r02)
+    dy = hy - (p[1] + height * r12)
+    dz = hz - (p[2] + height * r22)
+    rx = r00 * dx + r10 * dy + r20 * dz
+    ry = r01 * dx + r11 * dy + r21 * dz
+    rz = r02 * dx + r12 * dy + r22 * dz
+    distance = math.sqrt(rx * rx + ry * ry + rz * rz)
     reach_clipped = False
-    max_reach = geometry.max_reach
-    min_reach = abs(thigh - shank) + 1e-6
+    max_reach, min_reach = k.max_reach, k.min_reach
     if distance > max_reach or distance < min_reach:
         if not clip:
             raise ValueError(
@@ -161,36 +237,44 @@ def _solve(
                 f"outside [{min_reach:.4f}, {max_reach:.4f}] m"
             )
         reach_clipped = True
-        r = r * (np.clip(distance, min_reach, max_reach) / max(distance, 1e-12))
-        distance = math.sqrt(float(r @ r))
-    cos_knee = (distance**2 - thigh**2 - shank**2) / (2.0 * thigh * shank)
-    knee = float(np.arccos(min(max(cos_knee, -1.0), 1.0)))  # scalar clip (NaN stays NaN)
+        scale = min(max(distance, min_reach), max_reach) / max(distance, 1e-12)
+        rx, ry, rz = rx * scale, ry * scale, rz * scale
+        distance = math.sqrt(rx * rx + ry * ry + rz * rz)
+    cos_knee = (distance * distance - thigh * thigh - shank * shank) / (2.0 * thigh * shank)
+    knee = math.acos(min(max(cos_knee, -1.0), 1.0))
     # r = Rx(-roll) (u_x, 0, u_z) with |roll| < 90°, so u_z takes the sign of r_z (negative
     # only when the hip is below the ankle in foot axes: a deep-squat, foot-tilted pose)
-    flip = 1.0 if r[2] >= 0.0 else -1.0
-    ankle_roll = float(np.arctan2(flip * r[1], flip * r[2]))
-    u_z = flip * float(np.hypot(r[1], r[2]))
-    ankle_pitch = float(
-        np.arctan2(-thigh * np.sin(knee), thigh * np.cos(knee) + shank) - np.arctan2(r[0], u_z)
+    flip = 1.0 if rz >= 0.0 else -1.0
+    ankle_roll = math.atan2(flip * ry, flip * rz)
+    u_z = flip * math.hypot(ry, rz)
+    ankle_pitch = math.atan2(-thigh * math.sin(knee), thigh * math.cos(knee) + shank) - math.atan2(
+        rx, u_z
     )
-    # hip rotation = Rz(yaw) Rx(roll) Ry(pitch)
-    r_hip = foot_rot @ rot_x(-ankle_roll) @ rot_y(-(knee + ankle_pitch))
-    hip_yaw = float(np.arctan2(-r_hip[0, 1], r_hip[1, 1]))
-    hip_roll = float(np.arctan2(r_hip[2, 1], np.hypot(r_hip[0, 1], r_hip[1, 1])))
-    hip_pitch = float(np.arctan2(-r_hip[2, 0], r_hip[2, 2]))
-    q = np.array([hip_yaw, hip_roll, hip_pitch, knee, ankle_pitch, ankle_roll])
-    low, high = geometry.limits[:, 0], geometry.limits[:, 1]
-    outside = (q < low) | (q > high)
-    any_outside = bool(outside.any())
-    if any_outside:
+    # hip rotation = rot @ Rx(-ankle_roll) @ Ry(-(knee + ankle_pitch)) = Rz(yaw) Rx(roll)
+    # Ry(pitch); only its column 1 and its row 2 are needed
+    c, s = math.cos(ankle_roll), -math.sin(ankle_roll)
+    m01, m11, m21 = c * r01 + s * r02, c * r11 + s * r12, c * r21 + s * r22
+    m22 = c * r22 - s * r21
+    bend = -(knee + ankle_pitch)
+    c, s = math.cos(bend), math.sin(bend)
+    h20 = c * r20 - s * m22
+    h22 = s * r20 + c * m22
+    hip_yaw = math.atan2(-m01, m11)
+    hip_roll = math.atan2(m21, math.hypot(m01, m11))
+    hip_pitch = math.atan2(-h20, h22)
+    q = [hip_yaw, hip_roll, hip_pitch, knee, ankle_pitch, ankle_roll]
+    low, high = k.low, k.high
+    outside = [i for i in range(6) if q[i] < low[i] or q[i] > high[i]]
+    if outside:
         if not clip:
             bad = [
                 f"{robot.LEG_JOINTS[i]}={q[i]:.4f} rad not in [{low[i]:.3f}, {high[i]:.3f}]"
-                for i in np.flatnonzero(outside)
+                for i in outside
             ]
             raise ValueError(f"{side} leg IK violates joint limits: " + ", ".join(bad))
-        q = np.clip(q, low, high)
-    return IkResult(q=q, reach_clipped=reach_clipped, limits_clipped=any_outside)
+        for i in outside:
+            q[i] = min(max(q[i], low[i]), high[i])
+    return IkResult(q=np.array(q), reach_clipped=reach_clipped, limits_clipped=bool(outside))
 
 
 def leg_ik(
@@ -208,8 +292,8 @@ def leg_ik(
         beyond the knee at ``MIN_KNEE_RAD``), or naming the joint if a joint limit is violated.
     """
     _check_side(side)
-    pos = finite_array(foot_pos_torso, "foot_pos_torso", (3,))
-    rot = finite_array(foot_rot_torso, "foot_rot_torso", (3, 3))
+    pos = _scalars(foot_pos_torso, "foot_pos_torso", (3,))
+    rot = _scalars(foot_rot_torso, "foot_rot_torso", (3, 3))
     return _solve(side, pos, rot, geometry, clip=False).q
 
 
@@ -222,6 +306,6 @@ def leg_ik_clipped(
     """Like :func:`leg_ik`, but an out-of-reach target is pulled onto the reach sphere and
     the angles are clipped to the joint limits; the result's flags say which happened."""
     _check_side(side)
-    pos = _checked(foot_pos_torso, "foot_pos_torso", (3,))
-    rot = _checked(foot_rot_torso, "foot_rot_torso", (3, 3))
+    pos = _scalars(foot_pos_torso, "foot_pos_torso", (3,))
+    rot = _scalars(foot_rot_torso, "foot_rot_torso", (3, 3))
     return _solve(side, pos, rot, geometry, clip=True)
