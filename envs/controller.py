@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import weakref
 from dataclasses import dataclass, field
 
 import mujoco
@@ -63,6 +64,53 @@ _FILTER_CACHE: dict[str, FloatArray] = {}
 _FILTER_CACHE_SIZE = 8
 
 
+class _ContactWrenches:
+    """The true contact wrenches of one instant, computed from the simulation when first read.
+
+    ``robot.contact_wrenches`` costs about as much as the rest of the truth together, and
+    most ticks nobody reads it (the bench; the grader between touchdown checks). It reads
+    ``data`` as it is, so it is only valid until the simulation moves on: the controller
+    settles (computes) every still-referenced pending value before it steps or resets
+    (:meth:`Controller._settle_truth`), and a value read after ``data`` was stepped by
+    someone else is refused. Copies and pickles carry the computed value, never ``data``.
+    """
+
+    __slots__ = ("__weakref__", "_source", "_time", "_value")
+
+    def __init__(
+        self,
+        source: tuple[mujoco.MjModel, mujoco.MjData, robot.RobotIds] | None,
+        value: FloatArray | None = None,
+    ) -> None:
+        self._source = source
+        self._time = float(source[1].time) if source is not None else math.nan
+        self._value = value
+
+    @property
+    def pending(self) -> bool:
+        return self._value is None
+
+    def data_is(self, data: mujoco.MjData) -> bool:
+        return self._source is not None and self._source[1] is data
+
+    def value(self) -> FloatArray:
+        if self._value is None:
+            if self._source is None:  # pragma: no cover - a value or a source is always set
+                raise RuntimeError("contact wrenches without a source")
+            model, data, ids = self._source
+            if float(data.time) != self._time:
+                raise RuntimeError(
+                    f"TruthRecord.contact_wrench of t={self._time} s read after the "
+                    f"simulation moved on to t={float(data.time)} s: read it before stepping"
+                )
+            self._value = robot.contact_wrenches(model, data, ids)
+            self._source = None
+        return self._value
+
+    def __getstate__(self) -> tuple[None, dict[str, object]]:
+        return None, {"_source": None, "_time": self._time, "_value": self.value()}
+
+
 @dataclass(frozen=True)
 class TruthRecord:
     """Simulator truth at the end of a tick, for grading only (never an observation).
@@ -70,8 +118,9 @@ class TruthRecord:
     torso_pos (3,), torso_rot (3, 3) world <- torso; com (3,) whole-robot CoM;
     foot_pos (2, 3), foot_rot (2, 3, 3) true sole-centre poses [left, right];
     contact_wrench (2, 6) ground on foot from the contact solver, sensor frame, about the
-    sensor centre; fts_wrench (2, 6) what an ideal FTS reads (same frame and point), as the
-    mean over the tick that the sensors' anti-aliasing front end delivers.
+    sensor centre (computed when first read, :class:`_ContactWrenches`); fts_wrench (2, 6)
+    what an ideal FTS reads (same frame and point), as the mean over the tick that the
+    sensors' anti-aliasing front end delivers.
     """
 
     time: float
@@ -81,8 +130,13 @@ class TruthRecord:
     com: FloatArray
     foot_pos: FloatArray
     foot_rot: FloatArray
-    contact_wrench: FloatArray
     fts_wrench: FloatArray
+    _contact: _ContactWrenches = field(repr=False, compare=False)
+
+    @property
+    def contact_wrench(self) -> FloatArray:
+        """(2, 6) true ground-on-foot wrenches [left, right], sensor frame, about its centre."""
+        return self._contact.value()
 
 
 @dataclass(frozen=True)
@@ -205,6 +259,8 @@ class Controller:
         self._joint_targets = np.zeros((2, 6))
         # the last torso_target's final IK: (its inputs, q, clipped), for joint_targets
         self._last_ik: tuple[tuple[FloatArray, ...], FloatArray, bool] | None = None
+        # contact wrenches of the truth records handed out since the last step (weakly held)
+        self._pending_truth: list[weakref.ref[_ContactWrenches]] = []
 
     # ------------------------------------------------------------------ properties
 
@@ -239,6 +295,7 @@ class Controller:
         after settling would shove the loaded feet across the floor in one millisecond.)
         """
         model, ids = self.model, self.ids
+        self._settle_truth()
         mujoco.mj_resetData(model, data)
         self._data = data
         self._state = _LoopState()
@@ -670,6 +727,8 @@ class Controller:
         servo vibration into the 100 Hz codes, and into R_n's integration).
         """
         model, data = self.model, self.data
+        if self._pending_truth:
+            self._settle_truth()
         total = self._sensor_mean
         total[:] = 0.0
         for _ in range(self.cfg.control_substeps):
@@ -678,8 +737,11 @@ class Controller:
         total /= self.cfg.control_substeps
 
     def truth(self) -> TruthRecord:
+        """Simulator truth now; its contact wrenches are computed when first read."""
         model, data, ids = self.model, self.data, self.ids
         torso = ids.torso_body
+        contact = _ContactWrenches((model, data, ids))
+        self._pending_truth.append(weakref.ref(contact))
         return TruthRecord(
             time=float(data.time),
             torso_pos=data.xpos[torso].copy(),
@@ -688,9 +750,27 @@ class Controller:
             com=data.subtree_com[torso].copy(),
             foot_pos=data.site_xpos[ids.sole_centre_sites].copy(),
             foot_rot=data.site_xmat[ids.sole_centre_sites].reshape(2, 3, 3).copy(),
-            contact_wrench=robot.contact_wrenches(model, data, ids),
             fts_wrench=-self._sensor_mean[self._fts_index],  # = robot.fts_true_wrench per foot
+            _contact=contact,
         )
+
+    def _settle_truth(self) -> None:
+        """Compute the contact wrenches of the truth records still held, before ``data`` moves.
+
+        A record nobody holds any more (the bench, a loop that drops its tick results) is
+        gone from the weak references and costs nothing.
+        """
+        data = self._data
+        for ref in self._pending_truth:
+            contact = ref()
+            if (
+                contact is not None
+                and contact.pending
+                and data is not None
+                and contact.data_is(data)
+            ):
+                contact.value()
+        self._pending_truth.clear()
 
     def grade(self, sample: PlanSample, truth: TruthRecord) -> None:
         """Fall detection and the count of completed steps (module docstring, stage 6)."""

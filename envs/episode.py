@@ -55,6 +55,8 @@ FloatArray = NDArray[np.float64]
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
 Policy = Callable[[Controller], FloatArray]
 _UP = np.eye(3)
+_NO_WRENCHES = np.zeros((2, 6))
+_NO_WRENCHES.setflags(write=False)
 
 
 def _section(cls: type[ConfigT], path: Path, section: str | None = None) -> ConfigT:
@@ -188,8 +190,11 @@ class _Grader:
             ]
         )
         self.quality = QualityMeter()
-        self.previous = start
-        self.start = start
+        # what later ticks need of the truth, not the records (a held record has its
+        # contact wrenches computed before the next step, :class:`envs.controller.TruthRecord`)
+        self.previous_torso_rot = start.torso_rot
+        self.previous_fts_wrench = start.fts_wrench
+        self.start_com_x = float(start.com[0])
         self.com_x: list[float] = []
         self.tilts: list[float] = []
         self.attitude_errors: list[float] = []
@@ -209,10 +214,10 @@ class _Grader:
     def add(self, result: TickResult) -> None:
         truth, est = result.truth, result.estimates
         # the estimates were made from the sensors sampled at the end of the previous tick
-        self.attitude_errors.append(tilt_between(est.attitude.rotation, self.previous.torso_rot))
-        errors = [est.feet[j].wrench[:3] - self.previous.fts_wrench[j, :3] for j in range(2)]
+        self.attitude_errors.append(tilt_between(est.attitude.rotation, self.previous_torso_rot))
+        errors = [est.feet[j].wrench[:3] - self.previous_fts_wrench[j, :3] for j in range(2)]
         self.force_errors.append(float(np.mean([e @ e for e in errors])))
-        self.previous = truth
+        self.previous_torso_rot, self.previous_fts_wrench = truth.torso_rot, truth.fts_wrench
         self.com_x.append(float(truth.com[0]))
         self.tilts.append(tilt_between(truth.torso_rot, _UP))
         sample = result.sample
@@ -220,11 +225,14 @@ class _Grader:
         normals = np.array(
             [disturbance.ground_normal(*truth.foot_pos[j, :2]) for j in range(2)], dtype=float
         )
+        # the meter reads the wrenches only in double support (an old foot): outside it,
+        # skip the contact solver's decoding (zeros stand in, unread)
+        wrenches = _NO_WRENCHES if sample.old_foot is None else self._world_wrenches(truth)
         self.quality.update(
             sample.old_foot,
             sample.step_index,
             np.asarray(sample.normal_force_pred),
-            self._world_wrenches(truth),
+            wrenches,
             truth.foot_pos,
             truth.foot_rot,
             normals,
@@ -257,11 +265,11 @@ class _Grader:
             steps_planned=controller.gait_cfg.n_steps,
             fell=controller.fell,
             fall_time=fall_time,
-            distance=float(self.com_x[end] - self.start.com[0]),
+            distance=float(self.com_x[end] - self.start_com_x),
             mean_speed=float(speed),
             tilt_rms_deg=float(np.sqrt(np.mean(tilt**2))),
             tilt_max_deg=float(tilt.max()),
-            heading_deg=float(np.degrees(heading_of(self.previous.torso_rot))),
+            heading_deg=float(np.degrees(heading_of(self.previous_torso_rot))),
             attitude_error_rms_deg=float(np.sqrt(np.mean(attitude**2))),
             attitude_error_max_deg=float(attitude.max()),
             foot_force_error_rms_pct=float(
@@ -309,6 +317,7 @@ def run_episode(
             fall_time = result.sample.t
             if stop_on_fall:
                 break
+        del result  # held through the next tick, its truth's contact wrenches would be computed
     wall = time.perf_counter() - wall
     name = scenario.name if scenario is not None else "flat"
     return grader.report(mode, name, seed, fall_time, wall)

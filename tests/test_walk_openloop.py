@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import mujoco
 import numpy as np
 import pytest
@@ -85,6 +87,23 @@ def test_joint_targets_put_the_soles_on_the_corrected_targets(standing: Controll
         pos, _ = leg_fk(side, result.joint_targets[j], standing.geometry)
         world = result.torso_target_pos + torso_rot @ pos
         np.testing.assert_allclose(world, result.foot_target_pos[j], atol=1e-9)
+
+
+def test_truth_contact_wrenches_are_those_of_their_tick(standing: Controller) -> None:
+    """Computed on first read, but a record held across later ticks keeps its own tick's
+    wrenches (the solver's, at that instant); one read after an outside step is refused."""
+    data = mujoco.MjData(standing.model)
+    standing.reset(data, np.random.default_rng(3))
+    held = standing.tick().truth
+    at_tick = robot.contact_wrenches(standing.model, data, standing.ids)
+    standing.tick()
+    standing.tick()
+    np.testing.assert_array_equal(held.contact_wrench, at_tick)
+    np.testing.assert_array_equal(copy.deepcopy(held).contact_wrench, at_tick)
+    late = standing.tick().truth
+    mujoco.mj_step(standing.model, data)
+    with pytest.raises(RuntimeError, match=r"contact_wrench.*read after the simulation moved on"):
+        _ = late.contact_wrench
 
 
 def test_bad_correction_is_named(standing: Controller) -> None:
