@@ -31,11 +31,14 @@ through the integrator of :mod:`correction.time_law`.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import Field
 
-from correction.lmn import _cross3, _displacement, _rotation, compliance_of
+from correction.lmn import _Compliance, _rotation, _yield, compliance_of
 from estimation.checks import finite_array, positive
 from estimation.config import Config
 
@@ -63,16 +66,19 @@ def tilt_error(R_n: ArrayLike, R_planned: ArrayLike) -> NDArray[np.float64]:
     """
     r_n = _rotation(R_n, "R_n")
     r_p = _rotation(R_planned, "R_planned")
-    return _tilt(r_n[:, 2], r_p[:, 2])
+    return np.array(_tilt(r_n[:, 2].tolist(), r_p[:, 2].tolist()))
 
 
-def _tilt(up_estimated: NDArray[np.float64], up_planned: NDArray[np.float64]) -> NDArray:
-    axis = _cross3(up_planned, up_estimated)
-    sine = float(np.linalg.norm(axis))
-    angle = float(np.arctan2(sine, float(up_planned @ up_estimated)))
-    error = axis * (angle / sine) if sine > 1e-12 else np.zeros(3)
-    error[2] = 0.0
-    return error
+def _tilt(up_estimated: Sequence[float], up_planned: Sequence[float]) -> list[float]:
+    """:func:`tilt_error` from the two up-axes, on Python floats."""
+    ex, ey, ez = up_estimated
+    px, py, pz = up_planned
+    ax, ay, az = py * ez - pz * ey, pz * ex - px * ez, px * ey - py * ex  # planned x estimated
+    sine = math.sqrt(ax * ax + ay * ay + az * az)
+    if not sine > 1e-12:
+        return [0.0, 0.0, 0.0]
+    scale = math.atan2(sine, px * ex + py * ey + pz * ez) / sine
+    return [ax * scale, ay * scale, 0.0]
 
 
 class AttitudeStabiliser:
@@ -81,12 +87,13 @@ class AttitudeStabiliser:
     def __init__(self, cfg: AttitudeStabiliserConfig, stiffness: ArrayLike) -> None:
         self.cfg = cfg
         self._compliance = compliance_of(stiffness, "stiffness")
+        self._c = _Compliance(self._compliance)
         self.reset()
 
     def reset(self) -> None:
         """Forget the previous error (finite-difference rate) and outputs (rate limit)."""
-        self._previous_error: NDArray[np.float64] | None = None
-        self._previous = {"left": np.zeros(6), "right": np.zeros(6)}
+        self._previous_error: list[float] | None = None
+        self._previous = {"left": [0.0] * 6, "right": [0.0] * 6}
         self.last_moment = np.zeros(3)
 
     def update(
@@ -129,38 +136,73 @@ class AttitudeStabiliser:
                 raise ValueError(f"k_{side} must lie in [0, 1], got {share!r}")
         if shares["left"] + shares["right"] > 1.0 + _COEFFICIENT_SLACK:
             raise ValueError("k_left + k_right must not exceed 1")
-        feet = {
-            "left": _IDENTITY if R_left is None else _rotation(R_left, "R_left"),
-            "right": _IDENTITY if R_right is None else _rotation(R_right, "R_right"),
-        }
+        feet = [
+            _IDENTITY if rotation is None else _rotation(rotation, name)
+            for rotation, name in ((R_left, "R_left"), (R_right, "R_right"))
+        ]
+        rate = None if omega is None else finite_array(omega, "omega", (3,)).tolist()
+        left, right = self._step(
+            r_n.ravel().tolist(),
+            r_p.ravel().tolist(),
+            rate,
+            shares["left"],
+            shares["right"],
+            dt,
+            feet[0].ravel().tolist(),
+            feet[1].ravel().tolist(),
+        )
+        return np.array(left), np.array(right)
 
-        error = _tilt(r_n[:, 2], r_p[:, 2])
+    def _step(
+        self,
+        r_n: Sequence[float],
+        r_p: Sequence[float],
+        omega: Sequence[float] | None,
+        k_left: float,
+        k_right: float,
+        dt: float,
+        r_left: Sequence[float],
+        r_right: Sequence[float],
+    ) -> tuple[list[float], list[float]]:
+        """:meth:`update` on Python floats, without validating (rotations flat, row-major).
+
+        The control loop's own path (``envs/correction_stage.py``): R_n, the plan's torso
+        rotation and the feet's are proper rotations, ω finite, the shares D2's.
+        """
+        error = _tilt((r_n[2], r_n[5], r_n[8]), (r_p[2], r_p[5], r_p[8]))
         if omega is not None:
-            rate = r_n @ finite_array(omega, "omega", (3,))
-            rate[2] = 0.0
+            wx, wy, wz = omega
+            rate = [
+                r_n[0] * wx + r_n[1] * wy + r_n[2] * wz,
+                r_n[3] * wx + r_n[4] * wy + r_n[5] * wz,
+                0.0,
+            ]
         elif self._previous_error is not None:
-            rate = (error - self._previous_error) / dt
+            rate = [(e - p) / dt for e, p in zip(error, self._previous_error, strict=True)]
         else:
-            rate = np.zeros(3)
+            rate = [0.0, 0.0, 0.0]
         self._previous_error = error
 
         cfg = self.cfg
-        moment = -(cfg.kp * error + cfg.kd * rate)
-        norm = float(np.linalg.norm(moment))
+        kp, kd = cfg.kp, cfg.kd
+        moment = [-(kp * e + kd * r) for e, r in zip(error, rate, strict=True)]
+        norm = math.sqrt(moment[0] ** 2 + moment[1] ** 2 + moment[2] ** 2)
         if norm > cfg.max_moment:
-            moment *= cfg.max_moment / norm
-        self.last_moment = moment
+            scale = cfg.max_moment / norm
+            moment = [m * scale for m in moment]
+        self.last_moment = np.array(moment)
 
-        out = {}
-        max_step = cfg.max_rate * dt
-        for side, share in shares.items():
-            excess = np.concatenate([np.zeros(3), -share * moment])  # S2: wanted +τ = excess −τ
-            target = _displacement(excess, _IDENTITY, feet[side], self._compliance)
-            target[:3] = 0.0
-            target[5] = 0.0
-            target = np.clip(target, -cfg.max_rotation, cfg.max_rotation)
+        out = []
+        max_step, max_rotation = cfg.max_rate * dt, cfg.max_rotation
+        for side, share, rotation in (("left", k_left, r_left), ("right", k_right, r_right)):
+            # S2: wanted +τ = excess −τ; only the rotation part is kept, its world z zeroed
+            excess = (0.0, 0.0, 0.0, -share * moment[0], -share * moment[1], -share * moment[2])
+            target = _yield(excess, rotation, self._c)
             previous = self._previous[side]
-            limited = previous + np.clip(target - previous, -max_step, max_step)
+            limited = [0.0] * 6
+            for i in (3, 4):
+                goal = min(max(target[i], -max_rotation), max_rotation)
+                limited[i] = previous[i] + min(max(goal - previous[i], -max_step), max_step)
             self._previous[side] = limited
-            out[side] = limited.copy()
-        return out["left"], out["right"]
+            out.append(list(limited))
+        return out[0], out[1]

@@ -25,6 +25,8 @@ Sign convention (used by every module in ``correction/``)
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -33,10 +35,11 @@ from numpy.typing import ArrayLike, NDArray
 from pydantic import Field, model_validator
 
 from correction.time_law import CorrectionIntegrator, TimeLawConfig
-from estimation.checks import finite_array
+from estimation.checks import finite_array, positive
 from estimation.config import Config
 
 Vector6 = NDArray[np.float64]
+Vec3 = tuple[float, float, float]
 Side = Literal["left", "right"]
 
 # Below this the two poles are "coincident" (m) or l is "vertical" (norm of its horizontal
@@ -167,17 +170,23 @@ def lmn_frame(p_old: ArrayLike, p_new: ArrayLike) -> NDArray[np.float64]:
     """
     po = finite_array(p_old, "p_old", (3,))
     pn = finite_array(p_new, "p_new", (3,))
-    d = pn - po
-    distance = float(np.linalg.norm(d))
+    l_axis, m_axis, n_axis = _lmn_axes(po.tolist(), pn.tolist())
+    return np.column_stack([l_axis, m_axis, n_axis])
+
+
+def _lmn_axes(po: Sequence[float], pn: Sequence[float]) -> tuple[Vec3, Vec3, Vec3]:
+    """The axes l, m, n of :func:`lmn_frame` on Python floats (its errors, no validation)."""
+    dx, dy, dz = pn[0] - po[0], pn[1] - po[1], pn[2] - po[2]
+    distance = math.sqrt(dx * dx + dy * dy + dz * dz)
     if distance < MIN_POLE_DISTANCE_M:
         raise ValueError(f"p_old and p_new coincide (distance {distance:.3g} m): no l axis")
-    l_axis = d / distance
-    horizontal = float(np.hypot(l_axis[0], l_axis[1]))
+    lx, ly, lz = dx / distance, dy / distance, dz / distance
+    horizontal = math.hypot(lx, ly)
     if horizontal < MIN_HORIZONTAL_L:
         raise ValueError("p_new - p_old is vertical: the m axis of D1 is undefined")
-    m_axis = np.array([-l_axis[1], l_axis[0], 0.0]) / horizontal + 0.0  # + 0.0: no -0.0
-    n_axis = _cross3(l_axis, m_axis)
-    return np.column_stack([l_axis, m_axis, n_axis])
+    mx, my = -ly / horizontal + 0.0, lx / horizontal + 0.0  # + 0.0: no -0.0
+    # n = l x m with m_z = 0
+    return (lx, ly, lz), (mx, my, 0.0), (ly * 0.0 - lz * my, lz * mx - lx * 0.0, lx * my - ly * mx)
 
 
 def loading_coefficients(f_old_pred: float, f_new_pred: float) -> tuple[float, float]:
@@ -272,9 +281,25 @@ def compensated_wrenches(
         raise ValueError(f"k_old + k_new must equal 1 (D2), got {ko + kn!r}")
     ko_max = _coefficient(k_old_max, "k_old_max")
     kn_max = _coefficient(k_new_max, "k_new_max")
+    dw_old, dw_new = _compensate(
+        wo.tolist(), wn.tolist(), ko, kn, ko_max, kn_max, (force_l, moment_l, moment_m, moment_n)
+    )
+    return np.array(dw_old), np.array(dw_new)
 
-    dw_old = np.zeros(6)
-    dw_new = np.zeros(6)
+
+def _compensate(
+    wo: Sequence[float],
+    wn: Sequence[float],
+    ko: float,
+    kn: float,
+    ko_max: float,
+    kn_max: float,
+    switches: tuple[bool, bool, bool, bool],
+) -> tuple[list[float], list[float]]:
+    """D4-D8 of :func:`compensated_wrenches` on Python floats (no validation)."""
+    force_l, moment_l, moment_m, moment_n = switches
+    dw_old = [0.0] * 6
+    dw_new = [0.0] * 6
     if force_l:  # D4: each foot takes the other foot's share, the loaded foot moves less
         delta_f_l = wn[0] - wo[0]
         dw_old[0] = -kn * delta_f_l
@@ -299,9 +324,62 @@ def compensated_wrenches(
 # --------------------------------------------------------------------------------------
 
 
-def _rotate6(rotation: NDArray[np.float64], vector: Vector6) -> Vector6:
-    """Block-diagonal rotation of a 6-vector (both halves about the same point)."""
-    return np.concatenate([rotation @ vector[:3], rotation @ vector[3:]])
+class _Compliance:
+    """C⁻¹ (6, 6) as Python floats for the per-tick D9 (diagonal ones take a shortcut)."""
+
+    __slots__ = ("diagonal", "rows")
+
+    def __init__(self, compliance: NDArray[np.float64]) -> None:
+        self.rows: tuple[tuple[float, ...], ...] = tuple(tuple(row) for row in compliance.tolist())
+        off = compliance - np.diag(np.diag(compliance))
+        self.diagonal: tuple[float, ...] | None = (
+            tuple(np.diag(compliance).tolist()) if not off.any() else None
+        )
+
+    def times(self, u: Sequence[float]) -> list[float]:
+        """C⁻¹ u."""
+        if self.diagonal is not None:
+            return [c * x for c, x in zip(self.diagonal, u, strict=True)]
+        return [sum(c * x for c, x in zip(row, u, strict=True)) for row in self.rows]
+
+
+def _yield(dw_world: Sequence[float], r: Sequence[float], compliance: _Compliance) -> list[float]:
+    """D9 from a world-frame excess: ``blockdiag(R) C⁻¹ blockdiag(Rᵀ) ΔF`` (R flat, row-major)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
+    fx, fy, fz, mx, my, mz = dw_world
+    s = compliance.times(
+        (
+            r00 * fx + r10 * fy + r20 * fz,
+            r01 * fx + r11 * fy + r21 * fz,
+            r02 * fx + r12 * fy + r22 * fz,
+            r00 * mx + r10 * my + r20 * mz,
+            r01 * mx + r11 * my + r21 * mz,
+            r02 * mx + r12 * my + r22 * mz,
+        )
+    )
+    a, b, c, d, e, f = s
+    return [
+        r00 * a + r01 * b + r02 * c,
+        r10 * a + r11 * b + r12 * c,
+        r20 * a + r21 * b + r22 * c,
+        r00 * d + r01 * e + r02 * f,
+        r10 * d + r11 * e + r12 * f,
+        r20 * d + r21 * e + r22 * f,
+    ]
+
+
+def _from_lmn(dw: Sequence[float], axes: tuple[Vec3, Vec3, Vec3]) -> list[float]:
+    """``blockdiag(R_lmn) ΔF`` with R_lmn = [l | m | n] given by its columns."""
+    (lx, ly, lz), (mx, my, mz), (nx, ny, nz) = axes
+    a, b, c, d, e, f = dw
+    return [
+        lx * a + mx * b + nx * c,
+        ly * a + my * b + ny * c,
+        lz * a + mz * b + nz * c,
+        lx * d + mx * e + nx * f,
+        ly * d + my * e + ny * f,
+        lz * d + mz * e + nz * f,
+    ]
 
 
 def _displacement(
@@ -310,9 +388,11 @@ def _displacement(
     R_foot: NDArray[np.float64],
     compliance: NDArray[np.float64],
 ) -> Vector6:
-    """D9 without validation, for the per-tick path (compliance = C⁻¹ precomputed)."""
-    in_foot = R_foot.T @ R_lmn
-    return _rotate6(R_foot, compliance @ _rotate6(in_foot, dw_lmn))
+    """D9 without validation (compliance = C⁻¹ precomputed)."""
+    r = R_lmn.T.tolist()
+    axes = ((r[0][0], r[0][1], r[0][2]), (r[1][0], r[1][1], r[1][2]), (r[2][0], r[2][1], r[2][2]))
+    world = _from_lmn(dw_lmn.tolist(), axes)
+    return np.array(_yield(world, R_foot.ravel().tolist(), _Compliance(compliance)))
 
 
 def foot_displacement(
@@ -378,6 +458,8 @@ class LmnCorrector:
     def __init__(self, cfg: CorrectorConfig, stiffness: ArrayLike) -> None:
         self.cfg = cfg
         self._compliance = compliance_of(stiffness, "stiffness")
+        self._c = _Compliance(self._compliance)
+        self._switches = (cfg.force_l, cfg.moment_l, cfg.moment_m, cfg.moment_n)
         self._integrators = {
             "left": CorrectionIntegrator(cfg.time_law),
             "right": CorrectionIntegrator(cfg.time_law),
@@ -420,38 +502,92 @@ class LmnCorrector:
         dt
             Tick length (s).
         """
-        zero = np.zeros(6)
+        dt = positive(dt, "dt")
         if old_side is None:
-            left = self._integrators["left"].update(zero, dt, active=False)
-            right = self._integrators["right"].update(zero, dt, active=False)
-            return LmnCorrection(left, right, zero, zero, float("nan"), float("nan"))
+            left, right, _, _, k_old, k_new = self._step(None, [], [], [], [], [], [], 0.0, 0.0, dt)
+            zero = np.zeros(6)
+            return LmnCorrection(np.array(left), np.array(right), zero, zero, k_old, k_new)
         if old_side not in ("left", "right"):
             raise ValueError(f"old_side must be 'left', 'right' or None, got {old_side!r}")
-        new_side: Side = "right" if old_side == "left" else "left"
-        r_lmn = lmn_frame(p_old, p_new)
-        k_old, k_new = loading_coefficients(f_old_pred, f_new_pred)
-        w_old = to_lmn(w_old_world, r_lmn)
-        w_new = to_lmn(w_new_world, r_lmn)
-        cfg = self.cfg
-        dw_old, dw_new = compensated_wrenches(
-            w_old,
-            w_new,
+        lmn_frame(p_old, p_new)  # its errors, named after the arguments
+        loading_coefficients(f_old_pred, f_new_pred)
+        values = [
+            finite_array(value, name, (6,)).tolist()
+            for value, name in ((w_old_world, "wrench_world"), (w_new_world, "wrench_world"))
+        ]
+        rotations = [_rotation(R_old, "R_old").ravel().tolist()]
+        rotations.append(_rotation(R_new, "R_new").ravel().tolist())
+        left, right, target_left, target_right, k_old, k_new = self._step(
+            old_side,
+            finite_array(p_old, "p_old", (3,)).tolist(),
+            finite_array(p_new, "p_new", (3,)).tolist(),
+            values[0],
+            values[1],
+            rotations[0],
+            rotations[1],
+            float(f_old_pred),
+            float(f_new_pred),
+            dt,
+        )
+        return LmnCorrection(
+            np.array(left),
+            np.array(right),
+            np.array(target_left),
+            np.array(target_right),
             k_old,
             k_new,
-            cfg.k_old_max,
-            cfg.k_new_max,
-            force_l=cfg.force_l,
-            moment_l=cfg.moment_l,
-            moment_m=cfg.moment_m,
-            moment_n=cfg.moment_n,
         )
-        targets = {
-            old_side: _displacement(dw_old, r_lmn, _rotation(R_old, "R_old"), self._compliance),
-            new_side: _displacement(dw_new, r_lmn, _rotation(R_new, "R_new"), self._compliance),
-        }
-        out = {
-            side: self._integrators[side].update(targets[side], dt, active=True) for side in targets
-        }
-        return LmnCorrection(
-            out["left"], out["right"], targets["left"], targets["right"], k_old, k_new
+
+    def _step(
+        self,
+        old_side: Side | None,
+        p_old: Sequence[float],
+        p_new: Sequence[float],
+        w_old: Sequence[float],
+        w_new: Sequence[float],
+        r_old: Sequence[float],
+        r_new: Sequence[float],
+        f_old_pred: float,
+        f_new_pred: float,
+        dt: float,
+    ) -> tuple[list[float], list[float], list[float], list[float], float, float]:
+        """:meth:`update` on Python floats, without validating (rotations flat, row-major).
+
+        The control loop's own path (``envs/correction_stage.py``): its inputs are the
+        estimators' finite arrays and proper rotations; D1's and D2's errors still apply.
+        Returns (dS_left, dS_right, target_left, target_right, k_old, k_new).
+        """
+        zero = [0.0] * 6
+        if old_side is None:
+            left = self._integrators["left"]._advance(None, dt)
+            right = self._integrators["right"]._advance(None, dt)
+            return left, right, zero, zero, math.nan, math.nan
+        axes = _lmn_axes(p_old, p_new)
+        k_old, k_new = loading_coefficients(f_old_pred, f_new_pred)
+        (lx, ly, lz), (mx, my, mz), (nx, ny, nz) = axes
+        lmn = []
+        for w in (w_old, w_new):  # D3: R_lmnᵀ on both halves
+            fx, fy, fz, tx, ty, tz = w
+            lmn.append(
+                (
+                    lx * fx + ly * fy + lz * fz,
+                    mx * fx + my * fy + mz * fz,
+                    nx * fx + ny * fy + nz * fz,
+                    lx * tx + ly * ty + lz * tz,
+                    mx * tx + my * ty + mz * tz,
+                    nx * tx + ny * ty + nz * tz,
+                )
+            )
+        cfg = self.cfg
+        dw_old, dw_new = _compensate(
+            lmn[0], lmn[1], k_old, k_new, cfg.k_old_max, cfg.k_new_max, self._switches
         )
+        target_old = _yield(_from_lmn(dw_old, axes), r_old, self._c)
+        target_new = _yield(_from_lmn(dw_new, axes), r_new, self._c)
+        if old_side == "left":
+            target_left, target_right = target_old, target_new
+        else:
+            target_left, target_right = target_new, target_old
+        left = self._integrators["left"]._advance(target_left, dt)
+        right = self._integrators["right"]._advance(target_right, dt)
+        return left, right, target_left, target_right, k_old, k_new

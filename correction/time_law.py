@@ -31,6 +31,8 @@ applied after it.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from typing import Literal
 
 import numpy as np
@@ -63,18 +65,20 @@ class CorrectionIntegrator:
 
     def __init__(self, cfg: TimeLawConfig) -> None:
         self.cfg = cfg
-        self._limit = np.repeat([cfg.max_displacement, cfg.max_rotation], 3)
-        self._rate = np.repeat([cfg.max_rate, cfg.max_angular_rate], 3)
-        self._state = np.zeros(6)
+        self._limit = (cfg.max_displacement,) * 3 + (cfg.max_rotation,) * 3
+        self._rate = (cfg.max_rate,) * 3 + (cfg.max_angular_rate,) * 3
+        self._state = [0.0] * 6
+        # (dt, exp(-dt/T_leak), gain T_leak (1 - exp(-dt/T_leak)), exp(-dt/T_release))
+        self._factors = (math.nan, 0.0, 0.0, 0.0)
 
     @property
     def state(self) -> NDArray[np.float64]:
         """Current correction S (a copy)."""
-        return self._state.copy()
+        return np.array(self._state)
 
     def reset(self) -> None:
         """S = 0."""
-        self._state = np.zeros(6)
+        self._state = [0.0] * 6
 
     def update(self, target: ArrayLike, dt: float, active: bool) -> NDArray[np.float64]:
         """Advance one tick and return the new S (6,), the ΔS to add to the planned pose.
@@ -90,17 +94,36 @@ class CorrectionIntegrator:
             The foot is in double support (the target is valid).
         """
         dt = positive(dt, "dt")
+        goal = finite_array(target, "target", (6,)).tolist() if active else None
+        return np.array(self._advance(goal, dt))
+
+    def _advance(self, goal: Sequence[float] | None, dt: float) -> list[float]:
+        """:meth:`update` on Python floats (``goal`` None: inactive), without validating."""
         cfg = self.cfg
-        if active:
-            goal = finite_array(target, "target", (6,))
-            decay = np.exp(-dt / cfg.leak_time)
-            unlimited = decay * self._state + cfg.gain * cfg.leak_time * (1.0 - decay) * goal
-        elif cfg.inactive == "reset":
-            self._state = np.zeros(6)
-            return self._state.copy()
+        if goal is None and cfg.inactive == "reset":
+            self._state = [0.0] * 6
+            return [0.0] * 6
+        factors = self._factors
+        if factors[0] != dt:
+            decay = math.exp(-dt / cfg.leak_time)
+            factors = (
+                dt,
+                decay,
+                cfg.gain * cfg.leak_time * (1.0 - decay),
+                math.exp(-dt / cfg.release_time),
+            )
+            self._factors = factors
+        state = self._state
+        if goal is not None:
+            decay, drive = factors[1], factors[2]
+            unlimited = [decay * x + drive * g for x, g in zip(state, goal, strict=True)]
         else:
-            unlimited = np.exp(-dt / cfg.release_time) * self._state
-        max_step = self._rate * dt
-        step = np.clip(unlimited - self._state, -max_step, max_step)
-        self._state = np.clip(self._state + step, -self._limit, self._limit)
-        return self._state.copy()
+            release = factors[3]
+            unlimited = [release * x for x in state]
+        new = []
+        for x, u, rate, limit in zip(state, unlimited, self._rate, self._limit, strict=True):
+            max_step = rate * dt
+            step = min(max(u - x, -max_step), max_step)
+            new.append(min(max(x + step, -limit), limit))
+        self._state = new
+        return list(new)

@@ -23,7 +23,7 @@ from pydantic import Field
 
 from correction.attitude import AttitudeStabiliser, AttitudeStabiliserConfig
 from correction.kajita import KajitaConfig, KajitaStabiliser, wanted_moment_from_cop
-from correction.lmn import CorrectorConfig, FootStiffnessConfig, LmnCorrector
+from correction.lmn import CorrectorConfig, FootStiffnessConfig, LmnCorrector, Side
 from envs.gait import PlanSample
 from envs.sensing import Estimates
 from estimation.checks import finite_array
@@ -118,41 +118,43 @@ class CorrectionStage:
         return residual if self.mode == "learned" else analytic + residual
 
     def _paper(self, sample: PlanSample, est: Estimates, dt: float) -> FloatArray:
+        """D1-D9 + time law, plus S1-S2, on the loop's own inputs (the correctors' unvalidated
+        float paths: the estimates are the estimators' finite arrays, their rotations proper)."""
         old = sample.old_foot
+        forces = sample.normal_force_pred
         if old is None:
             # outside double support both corrections decay; the poses are not read
-            z3, z6, eye = np.zeros(3), np.zeros(6), np.eye(3)
-            lmn = self._lmn.update(None, z3, z3, z6, z6, eye, eye, 0.0, 0.0, dt)
+            lmn_left, lmn_right = self._lmn._step(None, [], [], [], [], [], [], 0.0, 0.0, dt)[:2]
+            feet: list[list[float]] | None = None
         else:
             o = 0 if old == "left" else 1
             n = 1 - o
-            lmn = self._lmn.update(
-                "left" if o == 0 else "right",
-                est.sole_pos[o],
-                est.sole_pos[n],
-                est.wrench_world[o],
-                est.wrench_world[n],
-                est.sole_rot[o],
-                est.sole_rot[n],
-                float(sample.normal_force_pred[o]),
-                float(sample.normal_force_pred[n]),
-                dt,
-            )
-        out = np.stack([lmn.dS_left, lmn.dS_right])
-        if self.cfg.attitude.enabled:
-            k_left, k_right = _shares(sample)
-            att_left, att_right = self._attitude.update(
-                est.attitude.rotation,
-                sample.torso_rot,
-                est.attitude.omega,
-                k_left,
-                k_right,
-                dt,
-                R_left=est.sole_rot[0],
-                R_right=est.sole_rot[1],
-            )
-            out = out + np.stack([att_left, att_right])
-        return out
+            side: Side = "left" if o == 0 else "right"
+            pos = est.sole_pos.tolist()
+            wrench = est.wrench_world.tolist()
+            feet = est.sole_rot.reshape(2, 9).tolist()
+            lmn_left, lmn_right = self._lmn._step(
+                side, pos[o], pos[n], wrench[o], wrench[n], feet[o], feet[n],
+                float(forces[o]), float(forces[n]), dt,
+            )[:2]  # fmt: skip
+        if not self.cfg.attitude.enabled:
+            return np.array([lmn_left, lmn_right])
+        k_left, k_right = _shares(sample)
+        if feet is None:
+            feet = est.sole_rot.reshape(2, 9).tolist()
+        omega = est.attitude.omega
+        att_left, att_right = self._attitude._step(
+            est.attitude.rotation.ravel().tolist(),
+            np.asarray(sample.torso_rot, dtype=np.float64).ravel().tolist(),
+            None if omega is None else omega.tolist(),
+            k_left, k_right, dt, feet[0], feet[1],
+        )  # fmt: skip
+        return np.array(
+            [
+                [a + b for a, b in zip(lmn_left, att_left, strict=True)],
+                [a + b for a, b in zip(lmn_right, att_right, strict=True)],
+            ]
+        )
 
     def _kajita_correction(self, sample: PlanSample, est: Estimates, dt: float) -> FloatArray:
         in_foot = [
