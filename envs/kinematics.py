@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import mujoco
@@ -184,7 +185,15 @@ def leg_fk(
     position (3,), rotation (3, 3) torso <- sole.
     """
     _check_side(side)
-    q1, q2, q3, q4, q5, q6 = _scalars(q, "q", (6,))
+    pos, rot = _fk(side, _scalars(q, "q", (6,)), geometry)
+    return np.array(pos), np.array(rot).reshape(3, 3)
+
+
+def _fk(
+    side: str, q: Sequence[float], geometry: LegGeometry
+) -> tuple[tuple[float, float, float], Matrix9]:
+    """:func:`leg_fk` on Python floats (no validation): position, rotation row-major."""
+    q1, q2, q3, q4, q5, q6 = q
     k = geometry._constants
     hx, hy, hz = k.hip[side]
     ca, sa, cb, sb = math.cos(q1), math.sin(q1), math.cos(q2), math.sin(q2)
@@ -199,7 +208,7 @@ def leg_fk(
     x = hx - thigh * r_hip[2] - shank * r_shank[2] - height * r_foot[2]
     y = hy - thigh * r_hip[5] - shank * r_shank[5] - height * r_foot[5]
     z = hz - thigh * r_hip[8] - shank * r_shank[8] - height * r_foot[8]
-    return np.array((x, y, z)), np.array(r_foot).reshape(3, 3)
+    return (x, y, z), r_foot
 
 
 @dataclass(frozen=True)

@@ -30,13 +30,13 @@ from pydantic import Field
 from envs import kinematics, robot
 from envs.sensors import AccelModel, FootSensorModel, GyroModel, SensorErrors
 from estimation.attitude import AttitudeConfig, AttitudeEstimate, AttitudeEstimator
+from estimation.checks import finite_array
 from estimation.config import Config
-from estimation.fts import FootSensorProcessor, FootWrench, FtsCalibration, shift_wrench
+from estimation.fts import FootSensorProcessor, FootWrench, FtsCalibration
 from estimation.ins import ImuCalibration
 from estimation.ins import specific_force as specific_force_of
 
 FloatArray = NDArray[np.float64]
-_ORIGIN = np.zeros(3)
 
 
 class SensingConfig(Config):
@@ -123,6 +123,15 @@ class Sensing:
             ]
         )
         self._imu_in_torso = np.asarray(model.site_pos[ids.imu_site], dtype=np.float64)
+        self._imu_in_torso_list: list[float] = self._imu_in_torso.tolist()
+        # sensordata indices of each ideal FTS (force; torque), as robot.fts_true_wrench reads
+        self._fts_index = np.array(
+            [
+                [*range(force, force + 3), *range(torque, torque + 3)]
+                for force, torque in zip(ids.fts_force_adr, ids.fts_torque_adr, strict=True)
+            ]
+        )
+        self._sensor_offset_list: list[list[float]] = self._sensor_offset.tolist()
         self._feet = [FootSensorProcessor(cfg.fts) for _ in robot.SIDES]
         self.attitude = AttitudeEstimator(cfg.imu, cfg.effective_attitude)
         self._fts_models: list[FootSensorModel] = []
@@ -176,36 +185,69 @@ class Sensing:
         """The hardware: true signals -> raw ADC codes (``envs/sensors.py`` forward models)."""
         if self._gyro is None or self._accel is None:
             raise RuntimeError("Sensing.sample_codes() before reset()")
-        omega, specific_force = self._true_imu(sensordata)
-        return RawCodes(
-            gyro=self._gyro.codes(omega, self._dt),
-            accel=self._accel.codes(specific_force),
-            fts=np.stack(
-                [self._fts_models[j].codes(self._true_fts(sensordata, j)) for j in range(2)]
-            ),
-        )
+        gyro, accel = self._ids.gyro_adr, self._ids.accel_adr
+        wrenches = -sensordata[self._fts_index]  # (2, 6) = robot.fts_true_wrench per foot
+        gyro_codes = self._gyro.codes(sensordata[gyro : gyro + 3], self._dt)
+        accel_codes = self._accel.codes(sensordata[accel : accel + 3])
+        fts = np.empty((2, 8))
+        fts[0] = self._fts_models[0].codes(wrenches[0])
+        fts[1] = self._fts_models[1].codes(wrenches[1])
+        return RawCodes(gyro=gyro_codes, accel=accel_codes, fts=fts)
 
     def estimate(self, codes: RawCodes, joint_targets: FloatArray) -> Estimates:
         """The paper's processing of one tick's codes (F1-F5, I1-I8), then the frame changes."""
         attitude = self.attitude.update(codes.gyro, codes.accel, self._dt)
         feet = (self._feet[0].update(codes.fts[0]), self._feet[1].update(codes.fts[1]))
-        r_n = attitude.rotation
-        sole_pos = np.empty((2, 3))
-        sole_rot = np.empty((2, 3, 3))
-        wrench_world = np.empty((2, 6))
-        for j, side in enumerate(robot.SIDES):
-            pos_torso, rot_torso = kinematics.leg_fk(side, joint_targets[j], self._geometry)
-            sole_rot[j] = r_n @ rot_torso
-            sole_pos[j] = r_n @ (pos_torso - self._imu_in_torso)
-            in_world = np.concatenate(
-                [sole_rot[j] @ feet[j].wrench[:3], sole_rot[j] @ feet[j].wrench[3:]]
+        # the frame changes on Python floats (``joint_targets`` is the loop's own finite
+        # (2, 6) array): FK of each leg, R_n times it, the wrench rotated into the world and
+        # its moment carried from the sensor centre down to the sole centre (shift_wrench)
+        n00, n01, n02, n10, n11, n12, n20, n21, n22 = attitude.rotation.ravel().tolist()
+        ix, iy, iz = self._imu_in_torso_list
+        sole_pos, sole_rot, wrench_world = [], [], []
+        for j, q in enumerate(finite_array(joint_targets, "joint_targets", (2, 6)).tolist()):
+            (px, py, pz), t = kinematics._fk(robot.SIDES[j], q, self._geometry)
+            px, py, pz = px - ix, py - iy, pz - iz
+            sole_pos.append(
+                (
+                    n00 * px + n01 * py + n02 * pz,
+                    n10 * px + n11 * py + n12 * pz,
+                    n20 * px + n21 * py + n22 * pz,
+                )
             )
-            # same load, moment carried from the sensor centre down to the sole centre
-            wrench_world[j] = shift_wrench(in_world, sole_rot[j] @ self._sensor_offset[j], _ORIGIN)
+            r = (
+                n00 * t[0] + n01 * t[3] + n02 * t[6],
+                n00 * t[1] + n01 * t[4] + n02 * t[7],
+                n00 * t[2] + n01 * t[5] + n02 * t[8],
+                n10 * t[0] + n11 * t[3] + n12 * t[6],
+                n10 * t[1] + n11 * t[4] + n12 * t[7],
+                n10 * t[2] + n11 * t[5] + n12 * t[8],
+                n20 * t[0] + n21 * t[3] + n22 * t[6],
+                n20 * t[1] + n21 * t[4] + n22 * t[7],
+                n20 * t[2] + n21 * t[5] + n22 * t[8],
+            )
+            sole_rot.append(r)
+            fx, fy, fz, mx, my, mz = feet[j].wrench.tolist()
+            ox, oy, oz = self._sensor_offset_list[j]
+            wx = r[0] * fx + r[1] * fy + r[2] * fz
+            wy = r[3] * fx + r[4] * fy + r[5] * fz
+            wz = r[6] * fx + r[7] * fy + r[8] * fz
+            lx = r[0] * ox + r[1] * oy + r[2] * oz
+            ly = r[3] * ox + r[4] * oy + r[5] * oz
+            lz = r[6] * ox + r[7] * oy + r[8] * oz
+            wrench_world.append(
+                (
+                    wx,
+                    wy,
+                    wz,
+                    (r[0] * mx + r[1] * my + r[2] * mz) + (ly * wz - lz * wy),
+                    (r[3] * mx + r[4] * my + r[5] * mz) + (lz * wx - lx * wz),
+                    (r[6] * mx + r[7] * my + r[8] * mz) + (lx * wy - ly * wx),
+                )
+            )
         return Estimates(
             attitude=attitude,
             feet=feet,
-            sole_pos=sole_pos,
-            sole_rot=sole_rot,
-            wrench_world=wrench_world,
+            sole_pos=np.array(sole_pos),
+            sole_rot=np.array(sole_rot).reshape(2, 3, 3),
+            wrench_world=np.array(wrench_world),
         )

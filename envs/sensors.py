@@ -24,6 +24,9 @@ gives the same codes bit for bit.
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import Field
@@ -144,15 +147,23 @@ def cross_axis_forward(omega_true: ArrayLike, k_alpha: ArrayLike) -> FloatArray:
     """
     omega = finite_array(omega_true, "omega_true", (3,))
     k = finite_array(k_alpha, "k_alpha", (3,))
-    denominator = 1.0 + np.array([k[0] * omega[2], k[1] * omega[2], k[2] * omega[1]])
-    if np.any(np.abs(denominator) < 1e-9):
+    return _cross_axis_forward(omega, k)
+
+
+def _cross_axis_forward(omega: FloatArray, k: FloatArray) -> FloatArray:
+    """:func:`cross_axis_forward` without validating the (finite, (3,)) arrays."""
+    w = omega.tolist()
+    kx, ky, kz = k.tolist()
+    denominator = (1.0 + kx * w[2], 1.0 + ky * w[2], 1.0 + kz * w[1])
+    if min(abs(d) for d in denominator) < 1e-9:
         raise ValueError(f"omega_true {omega} is outside the I4 model (1 + K w = 0)")
-    return omega / denominator
+    return omega / np.array(denominator)
 
 
 def _adc_quantise(codes: FloatArray, adc_bits: int) -> FloatArray:
     """Nearest integer code, clipped to the ADC range [0, 2**bits - 1] (saturation)."""
-    return np.clip(np.rint(codes), 0.0, float(2**adc_bits - 1))
+    # = np.clip(np.rint(codes), 0, top), without np.clip's Python-level dispatch
+    return np.minimum(np.maximum(np.rint(codes), 0.0), float(2**adc_bits - 1))
 
 
 # --------------------------------------------------------------------------- foot sensor
@@ -183,6 +194,7 @@ class FootSensorModel:
         self._rng = rng
         unit = sensor_matrix(np.ones(8), cal.arm_length)
         self._split = np.linalg.pinv(unit)  # (8, 6): wrench -> beam forces, minimum norm
+        self._vertical = np.array(VERTICAL_CHANNELS)
         self._gains_cal = np.asarray(cal.gains, dtype=np.float64)
         self._zero_cal = np.asarray(cal.zero_codes, dtype=np.float64)
         self.true_gains = self._gains_cal.copy()
@@ -202,19 +214,23 @@ class FootSensorModel:
 
     def codes(self, wrench_sensor: ArrayLike) -> FloatArray:
         """ADC codes (8,) (float array of integers) for the sensor-frame ``wrench_sensor``."""
-        forces = self.beam_forces(wrench_sensor)
-        on_stop = np.zeros(8, dtype=bool)
+        forces = self._split @ finite_array(wrench_sensor, "wrench_sensor", (6,))
+        on_stop = None
         if self.errors.overload_stop:
             limit = self.errors.overload_fz / 4.0
-            vertical = np.array(VERTICAL_CHANNELS)
-            on_stop[vertical] = forces[vertical] > limit
-            forces[vertical] = np.minimum(forces[vertical], limit)
+            vertical = self._vertical
+            loads = forces[vertical]
+            if float(loads.max()) > limit:
+                on_stop = np.zeros(8, dtype=bool)
+                on_stop[vertical] = loads > limit
+                forces[vertical] = np.minimum(loads, limit)
         raw = forces / self.true_gains + self.true_zero_codes
         if self.errors.noise_codes > 0.0:
             raw = raw + self.errors.noise_codes * self._rng.standard_normal(8)
         codes = _adc_quantise(raw, self.cal.adc_bits)
-        rail = np.where(self.true_gains > 0.0, float(2**self.cal.adc_bits - 1), 0.0)
-        codes[on_stop] = rail[on_stop]
+        if on_stop is not None:
+            rail = np.where(self.true_gains > 0.0, float(2**self.cal.adc_bits - 1), 0.0)
+            codes[on_stop] = rail[on_stop]
         return codes
 
 
@@ -246,6 +262,8 @@ class GyroModel:
         self.true_gain_neg = self._gain_neg_cal.copy()
         self.bias = np.zeros(3)
         self.drift = np.zeros(3)
+        # (dt, drift decay, drift step std, noise per sample) of the last dt
+        self._factors: tuple[float, Any, Any, Any] = (math.nan, 0.0, 0.0, 0.0)
         self.reset()
 
     def reset(self) -> None:
@@ -265,16 +283,19 @@ class GyroModel:
         omega = finite_array(omega_true_body, "omega_true_body", (3,))
         dt = positive(dt, "dt")
         e = self.errors
-        sensed = cross_axis_forward(omega, self._k_alpha) if e.cross_axis else omega.copy()
+        sensed = _cross_axis_forward(omega, self._k_alpha) if e.cross_axis else omega.copy()
         if e.gimbal_stop:
-            sensed = np.clip(sensed, -self._omega_max, self._omega_max)
-        if e.drift_rate_rw > 0.0:
+            sensed = np.minimum(np.maximum(sensed, -self._omega_max), self._omega_max)
+        if self._factors[0] != dt:  # the same numpy expressions, once per dt
             decay = np.exp(-dt / e.drift_tau_s)
             step_std = e.drift_rate_rw * np.sqrt(0.5 * e.drift_tau_s * (1.0 - decay**2))
+            self._factors = (dt, decay, step_std, e.noise_density / np.sqrt(dt))
+        _, decay, step_std, noise = self._factors
+        if e.drift_rate_rw > 0.0:
             self.drift = decay * self.drift + step_std * self._rng.standard_normal(3)
         sensed = sensed + self.bias + self.drift
         if e.noise_density > 0.0:
-            sensed = sensed + (e.noise_density / np.sqrt(dt)) * self._rng.standard_normal(3)
+            sensed = sensed + noise * self._rng.standard_normal(3)
         return sensed
 
     def codes(self, omega_true_body: ArrayLike, dt: float) -> FloatArray:
@@ -318,5 +339,5 @@ class AccelModel:
         measured = force * self.scale + self.offset
         if e.noise_std > 0.0:
             measured = measured + e.noise_std * self._rng.standard_normal(3)
-        measured = np.clip(measured, -e.range_m_s2, e.range_m_s2)
+        measured = np.minimum(np.maximum(measured, -e.range_m_s2), e.range_m_s2)
         return _adc_quantise(self._zero + measured / self._gains, self.cal.adc_bits)
