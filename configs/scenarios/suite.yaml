@@ -31,6 +31,26 @@
 # millimetre steps already make it fall, far below the "few degrees, mm to cm" of the
 # paper's wording. With 6 seeds a fall rate is known to about +-20 %, and falls are not
 # monotonic in magnitude at this sample size. Re-measure when the controller changes.
+#
+# RE-MEASURED on the final loop (main after the speed-ups; the README's suite table):
+#   .venv/bin/biped evaluate --mode open-loop paper kajita --out runs/final
+#   open-loop falls/6 (steps done /24):
+#   flat                  0/6    24.0
+#   tilted_tiles_mild     0/6    17.7
+#   tilted_tiles_hard     3/6    12.3
+#   stepped_tiles_mild    1/6    22.0
+#   stepped_tiles_hard    4/6    11.8
+#   heightfield_mild      0/6    20.7
+#   heightfield_hard      5/6    12.0
+#   push_mild             0/6    19.3
+#   push_hard             3/6    12.5
+#   mass_errors_mild      1/6    20.2
+#   mass_errors_hard      3/6    7.8
+#   drive_errors_mild     0/6    24.0
+#   drive_errors_hard     4/6    14.2
+#   landing_errors_mild   1/6    12.8
+#   landing_errors_hard   3/6    8.5
+# The hard levels stay in 3/6 to 5/6 (heightfield_hard 5/6, a little above 2/3).
 name: paper_disturbances
 description: "nominal + each family of the paper's list at a mild and a hard level"
 include:
