@@ -166,6 +166,7 @@ class EpisodeReport:
     attitude_error_rms_deg: float  # R_n tilt error
     attitude_error_max_deg: float
     foot_force_error_rms_pct: float  # |F_est - F_true| RMS, % of body weight
+    foot_moment_error_rms: float  # |M_est - M_true| RMS about the sensor centre, N·m
     quality: dict[str, float]
     phases: list[dict[str, float]]  # the quality figures of each double-support phase
     ticks: int
@@ -199,6 +200,7 @@ class _Grader:
         self.tilts: list[float] = []
         self.attitude_errors: list[float] = []
         self.force_errors: list[float] = []
+        self.moment_errors: list[float] = []
 
     def _world_wrenches(self, truth: TruthRecord) -> FloatArray:
         """True ground-on-foot wrenches, world axes, about each sole centre."""
@@ -215,8 +217,9 @@ class _Grader:
         truth, est = result.truth, result.estimates
         # the estimates were made from the sensors sampled at the end of the previous tick
         self.attitude_errors.append(tilt_between(est.attitude.rotation, self.previous_torso_rot))
-        errors = [est.feet[j].wrench[:3] - self.previous_fts_wrench[j, :3] for j in range(2)]
-        self.force_errors.append(float(np.mean([e @ e for e in errors])))
+        errors = [est.feet[j].wrench - self.previous_fts_wrench[j] for j in range(2)]
+        self.force_errors.append(float(np.mean([e[:3] @ e[:3] for e in errors])))
+        self.moment_errors.append(float(np.mean([e[3:] @ e[3:] for e in errors])))
         self.previous_torso_rot, self.previous_fts_wrench = truth.torso_rot, truth.fts_wrench
         self.com_x.append(float(truth.com[0]))
         self.tilts.append(tilt_between(truth.torso_rot, _UP))
@@ -275,6 +278,7 @@ class _Grader:
             foot_force_error_rms_pct=float(
                 100.0 * np.sqrt(np.mean(self.force_errors)) / self.weight
             ),
+            foot_moment_error_rms=float(np.sqrt(np.mean(self.moment_errors))),
             quality=self.quality.summary(),
             phases=[asdict(phase) for phase in self.quality.phases],
             ticks=ticks,

@@ -20,6 +20,7 @@ WALK_FIGURES: tuple[tuple[str, str, str], ...] = (
     ("torso tilt RMS / max, deg", "tilt", "{}"),
     ("R_n tilt error RMS / max, deg", "attitude", "{}"),
     ("foot force error RMS, % body weight", "foot_force_error_rms_pct", "{:.2f}"),
+    ("foot moment error RMS, N·m", "foot_moment_error_rms", "{:.2f}"),
     ("mutual force along l RMS / peak, N", "mutual", "{}"),
     ("twist about l RMS, N·m", "twist_l_rms", "{:.2f}"),
     ("moment about n RMS, N·m", "moment_n_rms", "{:.2f}"),
@@ -61,6 +62,7 @@ def walk_rows(report: EpisodeReport) -> list[dict[str, str]]:
         "tilt": f"{report.tilt_rms_deg:.2f} / {report.tilt_max_deg:.2f}",
         "attitude": f"{report.attitude_error_rms_deg:.2f} / {report.attitude_error_max_deg:.2f}",
         "foot_force_error_rms_pct": report.foot_force_error_rms_pct,
+        "foot_moment_error_rms": report.foot_moment_error_rms,
         "mutual": f"{q['mutual_force_l_rms']:.1f} / {q['mutual_force_l_peak']:.1f}",
         **{k: q[k] for k in ("twist_l_rms", "moment_n_rms", "rocking_rms_deg", "slip_m")},
     }
