@@ -48,6 +48,7 @@ from envs.disturbances import Disturbance
 from envs.gait import GaitConfig, PlanSample, WalkingPlan, plan_walk, preview_gains, run_preview
 from envs.kinematics import LegGeometry, geometry_from_model, leg_ik_clipped
 from envs.sensing import Estimates, Sensing, SensingConfig
+from envs.truth import ContactWrenches, TruthRecord
 from estimation.checks import finite_array
 from estimation.rotations import exp_so3, rot_z
 
@@ -62,81 +63,6 @@ _COLD_START_ROUNDS = 4
 # per episode on the same plan and model pays the ~1-2 s precomputation once.
 _FILTER_CACHE: dict[str, FloatArray] = {}
 _FILTER_CACHE_SIZE = 8
-
-
-class _ContactWrenches:
-    """The true contact wrenches of one instant, computed from the simulation when first read.
-
-    ``robot.contact_wrenches`` costs about as much as the rest of the truth together, and
-    most ticks nobody reads it (the bench; the grader between touchdown checks). It reads
-    ``data`` as it is, so it is only valid until the simulation moves on: the controller
-    settles (computes) every still-referenced pending value before it steps or resets
-    (:meth:`Controller._settle_truth`), and a value read after ``data`` was stepped by
-    someone else is refused. Copies and pickles carry the computed value, never ``data``.
-    """
-
-    __slots__ = ("__weakref__", "_source", "_time", "_value")
-
-    def __init__(
-        self,
-        source: tuple[mujoco.MjModel, mujoco.MjData, robot.RobotIds] | None,
-        value: FloatArray | None = None,
-    ) -> None:
-        self._source = source
-        self._time = float(source[1].time) if source is not None else math.nan
-        self._value = value
-
-    @property
-    def pending(self) -> bool:
-        return self._value is None
-
-    def data_is(self, data: mujoco.MjData) -> bool:
-        return self._source is not None and self._source[1] is data
-
-    def value(self) -> FloatArray:
-        if self._value is None:
-            if self._source is None:  # pragma: no cover - a value or a source is always set
-                raise RuntimeError("contact wrenches without a source")
-            model, data, ids = self._source
-            if float(data.time) != self._time:
-                raise RuntimeError(
-                    f"TruthRecord.contact_wrench of t={self._time} s read after the "
-                    f"simulation moved on to t={float(data.time)} s: read it before stepping"
-                )
-            self._value = robot.contact_wrenches(model, data, ids)
-            self._source = None
-        return self._value
-
-    def __getstate__(self) -> tuple[None, dict[str, object]]:
-        return None, {"_source": None, "_time": self._time, "_value": self.value()}
-
-
-@dataclass(frozen=True)
-class TruthRecord:
-    """Simulator truth at the end of a tick, for grading only (never an observation).
-
-    torso_pos (3,), torso_rot (3, 3) world <- torso; com (3,) whole-robot CoM;
-    foot_pos (2, 3), foot_rot (2, 3, 3) true sole-centre poses [left, right];
-    contact_wrench (2, 6) ground on foot from the contact solver, sensor frame, about the
-    sensor centre (computed when first read, :class:`_ContactWrenches`); fts_wrench (2, 6)
-    what an ideal FTS reads (same frame and point), as the mean over the tick that the
-    sensors' anti-aliasing front end delivers.
-    """
-
-    time: float
-    torso_pos: FloatArray
-    torso_rot: FloatArray
-    torso_vel: FloatArray
-    com: FloatArray
-    foot_pos: FloatArray
-    foot_rot: FloatArray
-    fts_wrench: FloatArray
-    _contact: _ContactWrenches = field(repr=False, compare=False)
-
-    @property
-    def contact_wrench(self) -> FloatArray:
-        """(2, 6) true ground-on-foot wrenches [left, right], sensor frame, about its centre."""
-        return self._contact.value()
 
 
 @dataclass(frozen=True)
@@ -260,7 +186,7 @@ class Controller:
         # the last torso_target's final IK: (its inputs, q, clipped), for joint_targets
         self._last_ik: tuple[tuple[FloatArray, ...], FloatArray, bool] | None = None
         # contact wrenches of the truth records handed out since the last step (weakly held)
-        self._pending_truth: list[weakref.ref[_ContactWrenches]] = []
+        self._pending_truth: list[weakref.ref[ContactWrenches]] = []
 
     # ------------------------------------------------------------------ properties
 
@@ -740,7 +666,7 @@ class Controller:
         """Simulator truth now; its contact wrenches are computed when first read."""
         model, data, ids = self.model, self.data, self.ids
         torso = ids.torso_body
-        contact = _ContactWrenches((model, data, ids))
+        contact = ContactWrenches((model, data, ids))
         self._pending_truth.append(weakref.ref(contact))
         return TruthRecord(
             time=float(data.time),

@@ -37,7 +37,7 @@ from correction.attitude import AttitudeStabiliserConfig
 from correction.kajita import KajitaConfig
 from correction.lmn import CorrectorConfig, FootStiffnessConfig
 from envs import robot
-from envs.controller import Controller, TickResult, TruthRecord
+from envs.controller import Controller, TickResult
 from envs.correction_stage import CorrectionConfig, Mode
 from envs.disturbances import Disturbance, apply_robot_overrides
 from envs.gait import GaitConfig
@@ -45,6 +45,7 @@ from envs.metrics import QualityMeter
 from envs.scenarios import Scenario, build_disturbance
 from envs.sensing import SensingConfig
 from envs.sensors import SensorErrors
+from envs.truth import TruthRecord
 from estimation.attitude import AttitudeConfig
 from estimation.config import ConfigT
 from estimation.fts import FtsCalibration
@@ -192,7 +193,7 @@ class _Grader:
         )
         self.quality = QualityMeter()
         # what later ticks need of the truth, not the records (a held record has its
-        # contact wrenches computed before the next step, :class:`envs.controller.TruthRecord`)
+        # contact wrenches computed before the next step, :class:`envs.truth.TruthRecord`)
         self.previous_torso_rot = start.torso_rot
         self.previous_fts_wrench = start.fts_wrench
         self.start_com_x = float(start.com[0])

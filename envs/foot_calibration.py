@@ -58,10 +58,11 @@ from numpy.typing import ArrayLike, NDArray
 from pydantic import Field
 
 from envs import robot
-from envs.controller import Controller, TruthRecord
+from envs.controller import Controller
 from envs.episode import RunConfig, build_controller
 from envs.gait import GaitConfig
 from envs.sensing import SensingConfig
+from envs.truth import TruthRecord
 from estimation.checks import finite_array
 from estimation.config import Config
 from estimation.rotations import log_so3
