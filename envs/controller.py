@@ -1,32 +1,39 @@
-"""The 100 Hz controller loop of the programmed (open-loop) walk.
+"""The 100 Hz controller loop: sense, correct, and play the programmed walk.
 
-One :class:`Controller` runs the loop of DESIGN "One control tick"; each stage is a method so
-the sensor / estimator / corrector stages can be inserted between them later:
+One :class:`Controller` runs the loop of DESIGN "One control tick". The env, ``biped walk``
+and ``biped evaluate`` all drive this one loop; the modes differ only in who fills the foot
+correction. Each stage is a method:
 
-1. :meth:`Controller.plan_stage` - the plan sample of this tick (``envs/gait.py``).
-2. :meth:`Controller.foot_targets` - planned sole-centre poses (world) plus the optional
-   per-foot correction ΔS = (Δx, Δy, Δz, Δα, Δβ, Δγ) (world frame, SPEC D9 / S2).
-3. :meth:`Controller.torso_target` - the torso pose whose whole-body CoM, with the legs at the
-   IK solution, is the planned CoM (fixed-point iteration on a scratch ``MjData``: the legs
-   are 40 % of the mass, so a fixed torso-CoM offset would be wrong whenever a leg swings);
+1. :meth:`Controller.observe` - this tick's plan sample (``envs/gait.py``), the sensing
+   stage (``envs/sensing.py``: the tick mean of the true signals -> raw codes -> the paper's
+   estimates; never simulator truth) and the mode's analytic ΔS
+   (``envs/correction_stage.py``). Computed once per tick; a policy reads it before acting.
+2. :meth:`Controller.tick` merges the policy action (learned/hybrid), the disturbance's
+   landing offset and any extra correction into ΔS = (Δx, Δy, Δz, Δα, Δβ, Δγ) per foot
+   (world frame, SPEC D9 / S2), then :meth:`Controller.foot_targets` adds it to the planned
+   sole-centre poses.
+3. :meth:`Controller.torso_target` - the torso pose whose whole-body CoM, with the legs at
+   the IK solution, is the planned CoM (on the controller's own, nominal model: the legs are
+   40 % of the mass, so a fixed torso-CoM offset would be wrong whenever a leg swings);
    the orientation is the PLANNED one (``sample.torso_rot``), never the measured one.
 4. :meth:`Controller.joint_targets` - leg IK in the planned torso frame
    (:func:`envs.kinematics.leg_ik_clipped`: out-of-reach / out-of-limit targets are clipped
-   and flagged, so a disturbed episode does not crash).
+   and flagged, so a disturbed episode does not crash), then
+   :meth:`Controller.servo_feedforward` (static deflection of the finite-stiffness servos).
 5. :meth:`Controller.actuate` and :meth:`Controller.step_physics` - position-servo targets,
-   then ``control_substeps`` physics steps.
+   the disturbance's pushes, then ``control_substeps`` physics steps (keeping the tick mean
+   of the sensor signals).
 6. :meth:`Controller.truth` and :meth:`Controller.grade` - simulator truth for grading only
-   (torso pose, CoM, true sole poses, true contact wrenches), fall detection and the count
-   of steps completed: a planned touchdown counts when, ``touchdown_check_s`` after it, the
-   robot has not fallen, the landed foot carries ``touchdown_min_force`` and its position
-   relative to the other foot (in that foot's yaw axes) is within ``touchdown_tolerance`` of
-   the planned relative position. Relative, because open loop nothing holds the heading:
-   a 1° heading error drifts the absolute footholds by 5 cm in 3 m while every step is
-   still the planned step; the absolute drift is reported separately (:class:`EpisodeResult`).
+   (``envs/truth.py``), fall detection and the count of steps completed: a planned
+   touchdown counts when, ``touchdown_check_s`` after it, the robot has not fallen, the
+   landed foot carries ``touchdown_min_force`` and its position relative to the other foot
+   (in that foot's yaw axes) is within ``touchdown_tolerance`` of the planned relative
+   position. Relative, because open loop nothing holds the heading: a 1° heading error
+   drifts the absolute footholds by 5 cm in 3 m while every step is still the planned step.
 
 Truth is read after the last substep without an extra ``mj_forward``: every position-
-dependent quantity (``xpos``, ``sensordata``, contacts) is then that of the last substep's
-forward pass, i.e. consistent with itself and 1 ms old.
+dependent quantity (``xpos``, contacts) is then that of the last substep's forward pass,
+i.e. consistent with itself and 1 ms old.
 
 ``envs.episode.run_episode`` runs and grades whole episodes of this loop (``biped walk``).
 """
