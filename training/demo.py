@@ -4,7 +4,7 @@
 2. one programmed walk with the paper's corrector, realistic sensors, a frame saved
    (``biped walk``);
 3. paper vs Kajita vs open-loop on the same disturbances (``biped evaluate``, a few short
-   episodes of the flat, landing-error and tilted-tile scenarios).
+   episodes of the flat scenario and the hard landing-error and tilted-tile levels).
 
 Everything is written under ``--out`` (default ``runs/demo-<time>``).
 """
@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
             [
                 "evaluate",
                 "--mode", "open-loop", "paper", "kajita",
-                "--only", "flat", "landing_errors_mild", "tilted_tiles_mild",
+                "--only", "flat", "landing_errors_hard", "tilted_tiles_hard",
                 "--episodes", str(args.episodes),
                 "--seconds", str(args.seconds),
                 "--out", str(out / "evaluate"),
