@@ -117,3 +117,13 @@ def test_evaluate_resume_does_no_work_twice(tmp_path: Path, capsys) -> None:
     assert "1 already done" in out
     assert json.loads(out.split("\n", 1)[1]) == first
     assert len(read_records(tmp_path / "episodes.jsonl")) == 1
+
+
+@pytest.mark.slow
+def test_demo_runs_end_to_end(tmp_path: Path) -> None:
+    """The README's first command, shortened: every stage runs and leaves its outputs."""
+    args = ["demo", "--out", str(tmp_path), "--episodes", "1", "--seconds", "2"]
+    assert cli.main(args) == 0
+    assert (tmp_path / "walk.png").stat().st_size > 1000
+    assert (tmp_path / "evaluate.png").exists()
+    assert len(read_records(tmp_path / "evaluate" / "episodes.jsonl")) == 9
