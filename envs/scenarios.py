@@ -136,12 +136,12 @@ class Suite(Config):
         return self
 
     def scenario(self, name: str) -> Scenario:
-        """The scenario called ``name``; ``KeyError`` listing the known names otherwise."""
+        """The scenario called ``name``; ``ValueError`` listing the known names otherwise."""
         for scenario in self.scenarios:
             if scenario.name == name:
                 return scenario
         known = ", ".join(s.name for s in self.scenarios)
-        raise KeyError(f"no scenario {name!r} in suite {self.name!r} (known: {known})")
+        raise ValueError(f"no scenario {name!r} in suite {self.name!r} (known: {known})")
 
 
 def load_suite(path: str | Path) -> Suite:

@@ -127,3 +127,10 @@ def test_demo_runs_end_to_end(tmp_path: Path) -> None:
     assert (tmp_path / "walk.png").stat().st_size > 1000
     assert (tmp_path / "evaluate.png").exists()
     assert len(read_records(tmp_path / "evaluate" / "episodes.jsonl")) == 9
+
+
+def test_unknown_scenario_name_is_a_clear_cli_error(capsys) -> None:
+    args = ["walk", "--scenario", str(SUITE), "--name", "no_such_scenario"]
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err
+    assert "no_such_scenario" in err and "known:" in err
