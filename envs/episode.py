@@ -47,6 +47,7 @@ from envs.sensing import SensingConfig
 from envs.sensors import SensorErrors
 from envs.truth import TruthRecord
 from estimation.attitude import AttitudeConfig
+from estimation.checks import positive
 from estimation.config import ConfigT
 from estimation.fts import FtsCalibration
 from estimation.ins import ImuCalibration
@@ -304,6 +305,8 @@ def run_episode(
     ``policy`` gives the action of the ``learned``/``hybrid`` modes from the controller's
     observable state (``controller.observe()``); ``on_tick`` sees every tick (video frames).
     """
+    if seconds is not None:
+        positive(seconds, "seconds")
     controller, _, _ = build_controller(run, mode, seed, scenario)
     if controller.correction.needs_action and policy is None:
         raise ValueError(f"mode {mode!r} needs a policy")

@@ -193,6 +193,8 @@ def run(args: argparse.Namespace) -> int:
     jobs = episode_list(suite, modes, args.only, args.episodes)
     if args.jobs < 1:
         raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
+    if args.episodes is not None and args.episodes < 1:
+        raise ValueError(f"--episodes must be at least 1, got {args.episodes}")
     RunConfig.load(args.config_dir)  # fail on a bad config before any work starts
     out: Path = args.out or Path("runs") / time.strftime("evaluate-%Y%m%d-%H%M%S")
     out.mkdir(parents=True, exist_ok=True)
