@@ -134,3 +134,33 @@ def test_unknown_scenario_name_is_a_clear_cli_error(capsys) -> None:
     assert cli.main(args) == 2
     err = capsys.readouterr().err
     assert "no_such_scenario" in err and "known:" in err
+
+
+@pytest.mark.slow
+def test_evaluation_does_not_depend_on_the_number_of_jobs(tmp_path: Path, capsys) -> None:
+    def aggregate_with(jobs: int) -> list:
+        out = tmp_path / f"jobs{jobs}"
+        args = [
+            "evaluate",
+            "--mode",
+            "paper",
+            "--only",
+            "push_mild",
+            "landing_errors_hard",
+            "--episodes",
+            "2",
+            "--seconds",
+            "3",
+            "--jobs",
+            str(jobs),
+            "--out",
+            str(out),
+        ]
+        assert cli.main(args) == 0
+        capsys.readouterr()
+        records = read_records(out / "episodes.jsonl")
+        for record in records:
+            record.pop("wall_time")
+        return sorted(records, key=lambda r: (r["scenario"], r["seed"]))
+
+    assert aggregate_with(1) == aggregate_with(2)
