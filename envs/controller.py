@@ -275,7 +275,8 @@ class Controller:
     def _set_pose(
         self, data: mujoco.MjData, torso_pos: FloatArray, torso_rot: FloatArray, q: FloatArray
     ) -> None:
-        ids = self.ids
+        # the simulated model's ids for its data, the internal model's for the scratch data
+        ids = self._internal_ids if data is self._scratch else self.ids
         quat = np.zeros(4)
         mujoco.mju_mat2Quat(quat, np.ascontiguousarray(torso_rot).ravel())
         data.qpos[ids.root_qpos : ids.root_qpos + 3] = torso_pos

@@ -33,36 +33,41 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from correction.attitude import AttitudeStabiliserConfig
-from correction.kajita import KajitaConfig
-from correction.lmn import CorrectorConfig, FootStiffnessConfig
 from envs import robot
 from envs.controller import Controller, TickResult
 from envs.correction_stage import CorrectionConfig, Mode
 from envs.disturbances import Disturbance, apply_robot_overrides
-from envs.gait import GaitConfig
+from envs.gait import GaitConfig, PlanSample
 from envs.metrics import QualityMeter
 from envs.scenarios import Scenario, build_disturbance
-from envs.sensing import SensingConfig
-from envs.sensors import SensorErrors
+from envs.sensing import Estimates, SensingConfig
 from envs.truth import TruthRecord
-from estimation.attitude import AttitudeConfig
 from estimation.checks import positive
-from estimation.config import ConfigT
-from estimation.fts import FtsCalibration
-from estimation.ins import ImuCalibration
+from estimation.config import ConfigError, ConfigT, read_yaml_mapping
 from estimation.rotations import heading_of, tilt_between
 
 FloatArray = NDArray[np.float64]
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
-Policy = Callable[[Controller], FloatArray]
+# a policy sees only what the controller observes: the plan sample, the estimates, the analytic ΔS
+Policy = Callable[[PlanSample, Estimates, FloatArray], FloatArray]
 _UP = np.eye(3)
 _NO_WRENCHES = np.zeros((2, 6))
 _NO_WRENCHES.setflags(write=False)
 
 
-def _section(cls: type[ConfigT], path: Path, section: str | None = None) -> ConfigT:
-    return cls.from_yaml(path, section) if path.exists() else cls()
+def _whole(cls: type[ConfigT], path: Path) -> ConfigT:
+    return cls.from_yaml(path) if path.exists() else cls()
+
+
+def _sections(path: Path, known: tuple[str, ...]) -> dict[str, Any]:
+    """The top-level sections of a sectioned file; an unknown (misspelt) one is an error."""
+    if not path.exists():
+        return {}
+    data = read_yaml_mapping(path)
+    unknown = sorted(set(data) - set(known))
+    if unknown:
+        raise ConfigError(f"{path}: unknown section(s) {unknown}; known: {list(known)}")
+    return data
 
 
 @dataclass(frozen=True)
@@ -80,24 +85,22 @@ class RunConfig:
         d = Path(config_dir)
         if not d.is_dir():
             raise FileNotFoundError(f"config directory not found: {d}")
-        estimation_file = d / "estimation.yaml"
-        corrector_file = d / "corrector.yaml"
-        sensing = SensingConfig(
-            ideal=ideal_sensors,
-            errors=_section(SensorErrors, d / "sensors.yaml", "errors"),
-            fts=_section(FtsCalibration, estimation_file, "fts"),
-            imu=_section(ImuCalibration, estimation_file, "imu"),
-            attitude=_section(AttitudeConfig, estimation_file, "attitude"),
+        sensing = SensingConfig.from_mapping(
+            {
+                "ideal": ideal_sensors,
+                **_sections(d / "estimation.yaml", ("fts", "imu", "attitude")),
+                **_sections(d / "sensors.yaml", ("errors",)),
+            },
+            source=f"{d / 'estimation.yaml'} + {d / 'sensors.yaml'}",
         )
-        correction = CorrectionConfig(
-            foot_stiffness=_section(FootStiffnessConfig, corrector_file, "foot_stiffness"),
-            lmn=_section(CorrectorConfig, corrector_file, "lmn"),
-            attitude=_section(AttitudeStabiliserConfig, corrector_file, "attitude"),
-            kajita=_section(KajitaConfig, corrector_file, "kajita"),
+        corrector_file = d / "corrector.yaml"
+        correction = CorrectionConfig.from_mapping(
+            _sections(corrector_file, tuple(CorrectionConfig.model_fields)),
+            source=str(corrector_file),
         )
         return cls(
-            robot=_section(robot.RobotConfig, d / "robot.yaml"),
-            gait=_section(GaitConfig, d / "gait.yaml"),
+            robot=_whole(robot.RobotConfig, d / "robot.yaml"),
+            gait=_whole(GaitConfig, d / "gait.yaml"),
             sensing=sensing,
             correction=correction,
         )
@@ -302,8 +305,9 @@ def run_episode(
 ) -> EpisodeReport:
     """Walk one seeded episode in ``mode`` (the whole plan, or ``seconds`` of it) and grade it.
 
-    ``policy`` gives the action of the ``learned``/``hybrid`` modes from the controller's
-    observable state (``controller.observe()``); ``on_tick`` sees every tick (video frames).
+    ``policy`` gives the action of the ``learned``/``hybrid`` modes from what the controller
+    observes (``controller.observe()``: plan sample, estimates, analytic ΔS — never truth);
+    ``on_tick`` sees every tick (video frames).
     """
     if seconds is not None:
         positive(seconds, "seconds")
@@ -316,7 +320,7 @@ def run_episode(
     fall_time = math.nan
     wall = time.perf_counter()
     for _ in range(ticks):
-        action = policy(controller) if policy is not None else None
+        action = policy(*controller.observe()) if policy is not None else None
         result = controller.tick(action=action)
         grader.add(result)
         if on_tick is not None:

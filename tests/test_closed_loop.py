@@ -105,3 +105,29 @@ def test_observe_is_computed_once_per_tick(ideal: Controller) -> None:
     assert first[1] is again[1]
     ideal.tick()
     assert ideal.observe()[1] is not first[1]
+
+
+def test_observation_carries_no_simulator_truth() -> None:
+    """Scrambling every piece of simulator state the sensors do not measure (positions,
+    velocities, contacts, body poses) right before observe() changes nothing the controller
+    or a policy sees: the estimates and the analytic ΔS come from the raw codes alone."""
+    import mujoco
+
+    outputs = []
+    for scramble in (False, True):
+        controller = _standing(ideal=False, mode="paper")
+        for _ in range(30):
+            controller.tick()
+        data = controller.data
+        if scramble:
+            rng = np.random.default_rng(7)
+            data.qpos[:] += rng.normal(size=data.qpos.shape)
+            data.qvel[:] += rng.normal(size=data.qvel.shape)
+            mujoco.mj_forward(controller.model, data)  # new poses, contacts, sensordata
+        _, estimates, analytic = controller.observe()
+        outputs.append((estimates, analytic))
+    (a, da), (b, db) = outputs
+    np.testing.assert_array_equal(a.attitude.rotation, b.attitude.rotation)
+    np.testing.assert_array_equal(a.wrench_world, b.wrench_world)
+    np.testing.assert_array_equal(a.sole_pos, b.sole_pos)
+    np.testing.assert_array_equal(da, db)
