@@ -29,10 +29,11 @@ from estimation.ins import (
     STANDARD_GRAVITY,
     GyroBiasEstimator,
     ImuCalibration,
-    correct_cross_axis,
+    _correct_cross_axis,
+    _gyro_rates,
+    _specific_force,
     gyro_rates,
     rates_out_of_range,
-    specific_force,
 )
 from estimation.rotations import exp_so3, heading_of, orthonormalize, rot_x, rot_z
 
@@ -175,7 +176,9 @@ class AttitudeEstimator:
         self._static_bias = np.zeros(3)
         self._online_bias = np.zeros(3)
         self._omega_max = cal.omega_max
+        self._omega_max_list: list[float] = self._omega_max.tolist()
         self._k_alpha = np.asarray(cal.k_alpha, dtype=np.float64)
+        self._k_alpha_list: list[float] = self._k_alpha.tolist()
         self._full_scale = float(cal.full_scale_code)
         self._rotation = np.eye(3)
         self._q_bar = WORLD_UP * STANDARD_GRAVITY
@@ -244,19 +247,32 @@ class AttitudeEstimator:
         dt: float,
         heading: float | None = None,
     ) -> AttitudeEstimate:
-        """One tick from raw codes: I1-I4, then :meth:`update_rates` (I7-I9)."""
-        gyro = finite_array(gyro_codes, "gyro_codes", (3,))
-        accel = finite_array(accel_codes, "accel_codes", (3,))
+        """One tick from raw codes: I1-I4, then :meth:`update_rates` (I7-I9).
+
+        The 3-vector steps run on Python floats (validated once here): per component the
+        same operations as numpy's elementwise form, so the same bits, at a fraction of the
+        cost of a ufunc call on three numbers. The matrix products stay numpy's (its BLAS
+        kernels fuse multiply-adds, which float arithmetic cannot reproduce).
+        """
+        gyro = finite_array(gyro_codes, "gyro_codes", (3,)).tolist()
+        accel = finite_array(accel_codes, "accel_codes", (3,)).tolist()
         step = positive(dt, "dt")
-        q = self._accel_filter.update(specific_force(accel, self.cal))
-        rate = gyro_rates(gyro, self.cal)
+        cal = self.cal
+        q = self._accel_filter.update(
+            np.array(_specific_force(accel, cal.accel_zero_codes, cal.accel_gains))
+        ).tolist()
+        rate = _gyro_rates(gyro, cal.gyro_zero_codes, cal.gyro_gain_pos, cal.gyro_gain_neg)
         if self.cfg.bias_compensation:
-            rate = rate - self._static_bias
-        saturated = (
-            (gyro <= 0.0) | (gyro >= self._full_scale) | rates_out_of_range(rate, self._omega_max)
+            rate = [r - b for r, b in zip(rate, self._static_bias.tolist(), strict=True)]
+        full_scale = self._full_scale
+        saturated = np.array(
+            [
+                c <= 0.0 or c >= full_scale or abs(r) > limit
+                for c, r, limit in zip(gyro, rate, self._omega_max_list, strict=True)
+            ]
         )
         if self.cfg.cross_axis_correction:
-            rate = correct_cross_axis(rate, self._k_alpha)
+            rate = list(_correct_cross_axis(rate, self._k_alpha_list))
         return self._step(rate, q, step, heading, saturated)
 
     def update_rates(
@@ -274,25 +290,27 @@ class AttitudeEstimator:
         rate = finite_array(omega, "omega", (3,))
         q = finite_array(specific_force, "specific_force", (3,))
         step = positive(dt, "dt")
-        return self._step(rate, q, step, heading, rates_out_of_range(rate, self._omega_max))
+        saturated = rates_out_of_range(rate, self._omega_max)
+        return self._step(rate.tolist(), q.tolist(), step, heading, saturated)
 
     def _step(
         self,
-        omega: NDArray[np.float64],
-        q: NDArray[np.float64],
+        omega: list[float],
+        q: list[float],
         dt: float,
         heading: float | None,
         saturated: NDArray[np.bool_],
     ) -> AttitudeEstimate:
-        rate = omega - self._online_bias
+        bias_x, bias_y, bias_z = self._online_bias.tolist()
+        rate = (omega[0] - bias_x, omega[1] - bias_y, omega[2] - bias_z)
         # I7: exact rotation for the rate held over the tick.
-        increment = exp_so3(rate * dt)
+        increment = exp_so3((rate[0] * dt, rate[1] * dt, rate[2] * dt))
         rotation = self._rotation @ increment
         # I8 average: carry q̄ with the body (so R_n q̄ stays a world-frame average), then
         # first-order low-pass with time constant vertical_window_s.
-        self._q_bar = increment.T @ self._q_bar
+        carried = (increment.T @ self._q_bar).tolist()
         blend = 1.0 - math.exp(-dt / self.cfg.vertical_window_s)
-        self._q_bar = self._q_bar + blend * (q - self._q_bar)
+        self._q_bar = np.array([b + blend * (a - b) for a, b in zip(q, carried, strict=True)])
         if self.cfg.vertical_correction:
             rotation = self._correct_vertical(rotation, dt)
         if heading is not None:
@@ -300,21 +318,26 @@ class AttitudeEstimator:
         self._rotation = _renormalise(rotation)
         return AttitudeEstimate(
             rotation=self._rotation.copy(),
-            omega=rate,
-            specific_force=q.copy(),
+            omega=np.array(rate),
+            specific_force=np.array(q),
             rate_saturated=np.asarray(saturated, dtype=bool),
             bias=self.bias,
         )
 
     def _correct_vertical(self, rotation: NDArray[np.float64], dt: float) -> NDArray[np.float64]:
-        norm = float(np.linalg.norm(self._q_bar))
+        q_bar = self._q_bar
+        # = np.linalg.norm(q_bar), which for a float vector is sqrt(q_bar.dot(q_bar))
+        norm = math.sqrt(q_bar.dot(q_bar))
         if norm < 1e-6:  # free fall: no vertical to correct on
             return rotation
-        implied_up = rotation @ self._q_bar / norm
-        # u × e_z = (u_y, −u_x, 0) (np.cross costs ~20 µs on one pair of 3-vectors)
-        error_world = np.array([implied_up[1], -implied_up[0], 0.0])
-        rotation = exp_so3(min(self.cfg.vertical_gain * dt, 1.0) * error_world) @ rotation
+        up_x, up_y, _ = (rotation @ q_bar).tolist()
+        implied_x, implied_y = up_x / norm, up_y / norm  # the vertical R_n implies, u
+        # e = u × e_z = (u_y, −u_x, 0)
+        gain = min(self.cfg.vertical_gain * dt, 1.0)
+        turn = exp_so3((gain * implied_y, gain * -implied_x, gain * 0.0))
+        rotation = turn @ rotation
         if self.cfg.online_bias_gain > 0.0:
+            error_world = np.array([implied_y, -implied_x, 0.0])
             error_body = rotation.T @ error_world
             limit = self.cfg.online_bias_limit
             self._online_bias = np.clip(

@@ -18,6 +18,7 @@ measuring range ω_max = α_max/|K_αω| ~ 0.60 rad/s of I4).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -134,7 +135,7 @@ def specific_force(codes: ArrayLike, cal: ImuCalibration) -> NDArray[np.float64]
     At rest the result is ``+9.81`` m/s^2 along the world up axis seen in the body frame.
     """
     raw = finite_array(codes, "accel_codes", (3,))
-    return (raw - np.asarray(cal.accel_zero_codes)) * np.asarray(cal.accel_gains)
+    return np.array(_specific_force(raw.tolist(), cal.accel_zero_codes, cal.accel_gains))
 
 
 def gyro_rates(codes: ArrayLike, cal: ImuCalibration) -> NDArray[np.float64]:
@@ -143,9 +144,44 @@ def gyro_rates(codes: ArrayLike, cal: ImuCalibration) -> NDArray[np.float64]:
     ``gyro_gain_pos`` applies to ``C - C0 >= 0``, ``gyro_gain_neg`` to ``C - C0 < 0``.
     """
     raw = finite_array(codes, "gyro_codes", (3,))
-    offset = raw - np.asarray(cal.gyro_zero_codes)
-    gain = np.where(offset >= 0.0, np.asarray(cal.gyro_gain_pos), np.asarray(cal.gyro_gain_neg))
-    return offset * gain
+    return np.array(
+        _gyro_rates(raw.tolist(), cal.gyro_zero_codes, cal.gyro_gain_pos, cal.gyro_gain_neg)
+    )
+
+
+# The unvalidated float forms of I1, I2 and I4 (the 100 Hz attitude tick calls them on
+# codes it has validated): per component exactly the operations numpy's elementwise form
+# does, so the results are the same bits.
+
+
+def _specific_force(raw: Sequence[float], zero: Vector3, gain: Vector3) -> list[float]:
+    return [(c - c0) * k for c, c0, k in zip(raw, zero, gain, strict=True)]
+
+
+def _gyro_rates(
+    raw: Sequence[float], zero: Vector3, gain_pos: Vector3, gain_neg: Vector3
+) -> list[float]:
+    rates = []
+    for c, c0, k_pos, k_neg in zip(raw, zero, gain_pos, gain_neg, strict=True):
+        offset = c - c0
+        rates.append(offset * (k_pos if offset >= 0.0 else k_neg))
+    return rates
+
+
+def _correct_cross_axis(
+    measured: Sequence[float], k: Sequence[float]
+) -> tuple[float, float, float]:
+    """:func:`correct_cross_axis` on finite floats (no validation of the inputs)."""
+    m_x, m_y, m_z = measured
+    k_x, k_y, k_z = k
+    alpha_x, alpha_y, alpha_z = k_x * m_x, k_y * m_y, k_z * m_z
+    denominator = 1.0 - alpha_y * alpha_z
+    if abs(denominator) < 1e-9:
+        raise ValueError(
+            f"omega_measured={list(measured)} makes the I4 correction singular (1 - α_y α_z ~ 0)"
+        )
+    omega_z = m_z * (1.0 + k_z * m_y) / denominator
+    return (m_x + alpha_x * omega_z, m_y + alpha_y * omega_z, omega_z)
 
 
 class GyroBiasEstimator:
@@ -208,14 +244,7 @@ def correct_cross_axis(
     """
     measured = finite_array(omega_measured, "omega_measured", (3,))
     k = finite_array(k_alpha, "k_alpha", (3,))
-    alpha = k * measured
-    denominator = 1.0 - alpha[1] * alpha[2]
-    if abs(denominator) < 1e-9:
-        raise ValueError(
-            f"omega_measured={measured} makes the I4 correction singular (1 - α_y α_z ~ 0)"
-        )
-    omega_z = measured[2] * (1.0 + k[2] * measured[1]) / denominator
-    return np.array([measured[0] + alpha[0] * omega_z, measured[1] + alpha[1] * omega_z, omega_z])
+    return np.array(_correct_cross_axis(measured.tolist(), k.tolist()))
 
 
 def rates_out_of_range(omega_measured: ArrayLike, omega_max: ArrayLike) -> NDArray[np.bool_]:

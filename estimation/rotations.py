@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,11 +18,12 @@ def skew(v: NDArray[np.float64]) -> Matrix3:
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
-def exp_so3(rotation_vector: NDArray[np.float64]) -> Matrix3:
+def exp_so3(rotation_vector: NDArray[np.float64] | Sequence[float]) -> Matrix3:
     """Rotation matrix of a rotation vector (axis × angle): the exact exponential map.
 
     Rodrigues' formula on scalars: this runs several times per 100 Hz tick, where scipy's
-    ``Rotation`` object costs about ten times as much.
+    ``Rotation`` object costs about ten times as much. A sequence of three floats is taken
+    as it is (the hot path's float math), an array component by component.
     """
     x, y, z = float(rotation_vector[0]), float(rotation_vector[1]), float(rotation_vector[2])
     angle_sq = x * x + y * y + z * z
