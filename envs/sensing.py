@@ -197,7 +197,8 @@ class Sensing:
     def estimate(self, codes: RawCodes, joint_targets: FloatArray) -> Estimates:
         """The paper's processing of one tick's codes (F1-F5, I1-I8), then the frame changes."""
         attitude = self.attitude.update(codes.gyro, codes.accel, self._dt)
-        feet = (self._feet[0].update(codes.fts[0]), self._feet[1].update(codes.fts[1]))
+        fts = finite_array(codes.fts, "fts codes", (2, 8))  # once for both feet
+        feet = (self._feet[0]._update(fts[0]), self._feet[1]._update(fts[1]))
         # the frame changes on Python floats (``joint_targets`` is the loop's own finite
         # (2, 6) array): FK of each leg, R_n times it, the wrench rotated into the world and
         # its moment carried from the sensor centre down to the sole centre (shift_wrench)

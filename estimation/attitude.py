@@ -258,9 +258,9 @@ class AttitudeEstimator:
         accel = finite_array(accel_codes, "accel_codes", (3,)).tolist()
         step = positive(dt, "dt")
         cal = self.cal
-        q = self._accel_filter.update(
-            np.array(_specific_force(accel, cal.accel_zero_codes, cal.accel_gains))
-        ).tolist()
+        q = self._accel_filter._update(
+            _specific_force(accel, cal.accel_zero_codes, cal.accel_gains)
+        )
         rate = _gyro_rates(gyro, cal.gyro_zero_codes, cal.gyro_gain_pos, cal.gyro_gain_neg)
         if self.cfg.bias_compensation:
             rate = [r - b for r, b in zip(rate, self._static_bias.tolist(), strict=True)]

@@ -5,9 +5,9 @@ natural reading is a low-pass biquad, here a second-order Butterworth designed b
 ``scipy.signal.butter(2, cutoff_hz, fs=sample_hz, output="sos")``. The same filter serves
 the accelerometers (I1, "after first filtering").
 
-The per-sample step is hand-written in direct form II transposed, vectorised over channels,
-because it runs at 100 Hz for several filters per tick and calling ``sosfilt`` on one sample
-costs far more than the arithmetic.
+The per-sample step is hand-written in direct form II transposed, on Python floats channel
+by channel, because it runs at 100 Hz for several filters per tick and calling ``sosfilt``
+(or even a few ufuncs) on one sample costs far more than the arithmetic.
 """
 
 from __future__ import annotations
@@ -72,14 +72,16 @@ class LowPassBiquad:
         self.cutoff_hz = float(cutoff_hz)
         self.sample_hz = float(sample_hz)
         self.sos = butterworth_sos(cutoff_hz, sample_hz)
-        # Coefficients as columns (n_sections, 1) so they broadcast over channels.
-        self._b0, self._b1, self._b2 = (self.sos[:, i : i + 1] for i in range(3))
-        self._a1, self._a2 = self.sos[:, 4:5], self.sos[:, 5:6]
+        # Per section (b0, b1, b2, a1, a2) as floats, and its two delays per channel as float
+        # lists: the per-sample step runs on Python floats (see :meth:`update`).
+        self._sections: list[tuple[float, float, float, float, float]] = [
+            (b0, b1, b2, a1, a2) for b0, b1, b2, _, a1, a2 in self.sos.tolist()
+        ]
         # Unit-step steady state of each section's two delays (n_sections, 2).
         self._zi_unit = np.asarray(signal.sosfilt_zi(self.sos), dtype=np.float64)
         n_sections = self.sos.shape[0]
-        self._z1 = np.zeros((n_sections, self.n_channels))
-        self._z2 = np.zeros((n_sections, self.n_channels))
+        self._z1: list[list[float]] = [[0.0] * self.n_channels for _ in range(n_sections)]
+        self._z2: list[list[float]] = [[0.0] * self.n_channels for _ in range(n_sections)]
 
     def reset(self, steady: ArrayLike) -> None:
         """Set the state so that a constant input ``steady`` gives output ``steady`` at once.
@@ -91,17 +93,27 @@ class LowPassBiquad:
         if level.ndim == 0:
             level = np.full(self.n_channels, float(level))
         level = finite_array(level, "steady", (self.n_channels,))
-        self._z1 = self._zi_unit[:, 0:1] * level[np.newaxis, :]
-        self._z2 = self._zi_unit[:, 1:2] * level[np.newaxis, :]
+        self._z1 = (self._zi_unit[:, 0:1] * level[np.newaxis, :]).tolist()
+        self._z2 = (self._zi_unit[:, 1:2] * level[np.newaxis, :]).tolist()
 
     def update(self, x: ArrayLike) -> NDArray[np.float64]:
         """Filter one sample of every channel; return the outputs, shape ``(n_channels,)``."""
         value = finite_array(x, "x", (self.n_channels,))
-        for s in range(self.sos.shape[0]):
-            b0, b1, b2 = self._b0[s, 0], self._b1[s, 0], self._b2[s, 0]
-            a1, a2 = self._a1[s, 0], self._a2[s, 0]
-            y = b0 * value + self._z1[s]
-            self._z1[s] = b1 * value - a1 * y + self._z2[s]
-            self._z2[s] = b2 * value - a2 * y
-            value = y
-        return value
+        return np.array(self._update(value.tolist()))
+
+    def _update(self, values: list[float]) -> list[float]:
+        """:meth:`update` on ``n_channels`` finite floats, unvalidated (the 100 Hz path).
+
+        Per channel the same float operations, in the same order, as numpy's elementwise
+        form of the step, so the same bits; on a handful of channels Python floats cost a
+        fraction of the ufunc calls.
+        """
+        for (b0, b1, b2, a1, a2), z1, z2 in zip(self._sections, self._z1, self._z2, strict=True):
+            out = []
+            for i, x in enumerate(values):
+                y = b0 * x + z1[i]
+                z1[i] = b1 * x - a1 * y + z2[i]
+                z2[i] = b2 * x - a2 * y
+                out.append(y)
+            values = out
+        return values

@@ -195,6 +195,7 @@ class FootSensorProcessor:
         self.cal = cal
         self._gains = np.asarray(cal.gains, dtype=np.float64)
         self._zero = np.asarray(cal.zero_codes, dtype=np.float64)
+        self._zero_list: list[float] = self._zero.tolist()
         self._matrix = cal.matrix()
         self._filter = LowPassBiquad(N_CHANNELS, cal.cutoff_hz, cal.sample_hz)
         self._full_scale = float(cal.full_scale_code)
@@ -217,10 +218,22 @@ class FootSensorProcessor:
 
     def update(self, codes: ArrayLike) -> FootWrench:
         """Process one tick of 8 raw codes (F1 -> F2 -> F3, F5 flags)."""
-        raw = finite_array(codes, "codes", (N_CHANNELS,))
-        saturated = (raw <= 0.0) | (raw >= self._full_scale)
+        return self._update(finite_array(codes, "codes", (N_CHANNELS,)))
+
+    def _update(self, raw: NDArray[np.float64]) -> FootWrench:
+        """:meth:`update` on 8 finite float64 codes, unvalidated (the sensing stage's path).
+
+        The flags and the offsets ``C - C0`` on Python floats (the same operations as
+        numpy's elementwise form, so the same bits) and the F1 filter's float step; the
+        F3 product stays numpy's.
+        """
+        codes = raw.tolist()
+        full_scale = self._full_scale
+        saturated = np.array([c <= 0.0 or c >= full_scale for c in codes])
         stuck = self._update_stuck(raw)
-        offsets = self._filter.update(raw - self._zero)
+        offsets = np.array(
+            self._filter._update([c - c0 for c, c0 in zip(codes, self._zero_list, strict=True)])
+        )
         return FootWrench(
             wrench=self._matrix @ offsets,
             beam_forces=self._gains * offsets,
