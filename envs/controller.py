@@ -664,9 +664,13 @@ class Controller:
             self._settle_truth()
         total = self._sensor_mean
         total[:] = 0.0
+        # one view of MjData's sensor buffer (mj_step writes into it in place; each
+        # ``data.sensordata`` read builds a new view), and the accumulation in place
+        sensordata = data.sensordata
+        step, add = mujoco.mj_step, np.add
         for _ in range(self.cfg.control_substeps):
-            mujoco.mj_step(model, data)
-            total += data.sensordata
+            step(model, data)
+            add(total, sensordata, out=total)
         total /= self.cfg.control_substeps
 
     def truth(self) -> TruthRecord:
