@@ -228,6 +228,11 @@ class WalkingPlan:
     mass: float
     config: GaitConfig
     gains: PreviewGains
+    # samples handed out, by tick index: the plan is immutable (its arrays read-only), so a
+    # tick's sample is built once (the 100 Hz loop asks for one every tick)
+    _samples: dict[int, PlanSample] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
 
     def __post_init__(self) -> None:
         for value in self.__dict__.values():
@@ -244,16 +249,28 @@ class WalkingPlan:
 
     def index_at(self, t: float) -> int:
         """Tick index nearest to time ``t``, clamped to the plan (holds the final stance)."""
-        return int(np.clip(round(float(t) / self.dt), 0, len(self) - 1))
+        # min/max on the int, not np.clip (a scalar np.clip costs a few µs per tick)
+        return min(max(round(float(t) / self.dt), 0), len(self) - 1)
 
     def sample_at(self, t: float) -> PlanSample:
         """:meth:`sample` at the tick nearest ``t`` (clamped: after the end, the final stance)."""
         return self.sample(self.index_at(t))
 
     def sample(self, i: int) -> PlanSample:
-        """The plan at tick ``i`` (0 ≤ i < len(plan)); cheap enough for the 100 Hz loop."""
+        """The plan at tick ``i`` (0 ≤ i < len(plan)); cheap enough for the 100 Hz loop.
+
+        The sample of a tick is built once and then handed out again (it is frozen and its
+        arrays are read-only views into the plan).
+        """
+        cached = self._samples.get(i)
+        if cached is not None:
+            return cached
         if not 0 <= i < len(self):
             raise IndexError(f"tick index i={i} outside the plan [0, {len(self)})")
+        sample = self._samples[int(i)] = self._build_sample(int(i))
+        return sample
+
+    def _build_sample(self, i: int) -> PlanSample:
         old = int(self.old_foot[i])
         return PlanSample(
             t=float(self.t[i]),
