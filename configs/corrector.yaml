@@ -89,7 +89,7 @@ attitude:
   max_rate: 1.0      # rad/s per component
 
 kajita:
-  # Kajita et al. 2010 (IROS) as in hrpsys-base rtc/Stabilizer (REFERENCES.md).
+  # Kajita et al. 2010 (IROS) as in hrpsys-base rtc/Stabilizer (../shared/REFERENCES.md).
   rot_damping: [100.0, 100.0]  # N m s/rad about foot x, y (hrpsys default)
   rot_time_constant: 1.5       # s (hrpsys)
   rot_limit: 0.17453292519943295  # rad = 10 deg (hrpsys)

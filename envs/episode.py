@@ -1,8 +1,8 @@
 """One graded episode of the walking loop: build the (disturbed) robot, walk, grade on truth.
 
-Every command that walks — ``biped walk``, ``biped evaluate``, the demo, the Gymnasium env's
-evaluation — goes through :func:`build_controller` and :func:`run_episode`, so a figure
-printed by one means the same as the figure printed by another.
+Every command that walks — ``biped walk``, ``biped evaluate``, the demo (and, next, the
+Gymnasium env's evaluation) — goes through :func:`build_controller` and :func:`run_episode`,
+so a figure printed by one means the same as the figure printed by another.
 
 The run's configuration (:class:`RunConfig`) is read fresh from ``configs/`` (or any
 directory with the same files): ``robot.yaml``, ``gait.yaml``, ``sensors.yaml`` (section

@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from correction.lmn import CorrectorConfig, FootStiffnessConfig
 from envs import foot_calibration as fc
-from envs.episode import RunConfig
+from envs.episode import CONFIG_DIR, RunConfig
 from envs.robot import SIDES, RobotConfig
 
 SECTION = "foot_stiffness"
@@ -52,9 +52,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--preload", type=float, help="vertical preload, N (default: half the robot's weight)"
     )
     parser.add_argument("--side", choices=SIDES, default="left", help="foot (mirror images)")
-    parser.add_argument("--robot", default="configs/robot.yaml", help="RobotConfig YAML")
+    parser.add_argument("--robot", default=str(CONFIG_DIR / "robot.yaml"), help="RobotConfig YAML")
     parser.add_argument(
-        "--config", default="configs/corrector.yaml", help="corrector YAML (foot_stiffness)"
+        "--config",
+        default=str(CONFIG_DIR / "corrector.yaml"),
+        help="corrector YAML (foot_stiffness)",
     )
     parser.add_argument(
         "--bandwidth",

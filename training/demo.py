@@ -1,4 +1,4 @@
-"""``biped demo``: the short end-to-end job on the embedded defaults (README's first command).
+"""``biped demo``: the short end-to-end job on the shipped configs (README's first command).
 
 1. the paper's INS on its test stand, in software (``biped ins-bench``, short profiles);
 2. one programmed walk with the paper's corrector, realistic sensors, a frame saved
@@ -18,12 +18,15 @@ from pathlib import Path
 from rich.console import Console
 
 from training import cli
+from training.args import positive_float, positive_int
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=None, help="default: runs/demo-<time>")
-    parser.add_argument("--episodes", type=int, default=2, help="per scenario and mode")
-    parser.add_argument("--seconds", type=float, default=10.0, help="walk length per episode")
+    parser.add_argument("--episodes", type=positive_int, default=2, help="per scenario and mode")
+    parser.add_argument(
+        "--seconds", type=positive_float, default=10.0, help="walk length per episode"
+    )
 
 
 def run(args: argparse.Namespace) -> int:

@@ -28,6 +28,7 @@ import numpy as np
 from envs.correction_stage import Mode
 from envs.episode import CONFIG_DIR, RunConfig, run_episode
 from envs.scenarios import Scenario, Suite, dump_suite, load_suite
+from training.args import positive_float, positive_int
 from training.report import print_table
 from training.walk import ANALYTIC_MODES
 
@@ -51,11 +52,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mode", nargs="+", choices=ANALYTIC_MODES, default=["paper"])
     parser.add_argument("--suite", type=Path, default=DEFAULT_SUITE)
     parser.add_argument("--only", nargs="*", default=None, help="scenario names to run")
-    parser.add_argument("--episodes", type=int, default=None, help="per scenario (default: file)")
-    parser.add_argument("--seconds", type=float, default=None, help="walk only this long")
+    parser.add_argument(
+        "--episodes", type=positive_int, default=None, help="per scenario (default: file)"
+    )
+    parser.add_argument("--seconds", type=positive_float, default=None, help="walk only this long")
     parser.add_argument("--config-dir", type=Path, default=CONFIG_DIR)
     parser.add_argument("--ideal-sensors", action="store_true")
-    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--jobs", type=positive_int, default=2)
     parser.add_argument("--out", type=Path, default=None, help="default: runs/evaluate-<time>")
     parser.add_argument("--resume", action="store_true", help="skip episodes already in --out")
     parser.add_argument("--json", action="store_true", help="print the aggregate as JSON")

@@ -19,6 +19,7 @@ from typing import Any
 from envs.correction_stage import MODES
 from envs.episode import CONFIG_DIR, EpisodeReport, RunConfig, run_episode
 from envs.scenarios import Scenario, load_suite
+from training.args import nonnegative_int, positive_float
 from training.report import print_table, walk_rows
 
 ANALYTIC_MODES = tuple(m for m in MODES if m not in ("learned", "hybrid"))
@@ -26,8 +27,10 @@ ANALYTIC_MODES = tuple(m for m in MODES if m not in ("learned", "hybrid"))
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mode", choices=ANALYTIC_MODES, default="open-loop")
-    parser.add_argument("--seconds", type=float, default=None, help="default: the whole plan")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--seconds", type=positive_float, default=None, help="default: the whole plan"
+    )
+    parser.add_argument("--seed", type=nonnegative_int, default=0)
     parser.add_argument("--scenario", type=Path, default=None, help="scenario or suite file")
     parser.add_argument("--name", default=None, help="scenario name in the file (default: first)")
     parser.add_argument("--config-dir", type=Path, default=CONFIG_DIR)

@@ -19,6 +19,7 @@ from typing import Any
 from rich.console import Console
 
 from envs.sensors import GyroErrors, SensorErrors
+from training.args import nonnegative_int, positive_int
 from training.ins_bench.bench import run_bench
 from training.ins_bench.config import BenchConfig, load_config
 from training.ins_bench.report import plot, print_tables, to_json
@@ -28,7 +29,7 @@ SENSOR_ERROR_MODES = ("config", "ideal", "cross_axis_only")
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", help="YAML merged over configs/ins_bench.yaml")
-    parser.add_argument("--seed", type=int, help="seed of the sensor errors and noise")
+    parser.add_argument("--seed", type=nonnegative_int, help="seed of the sensor errors and noise")
     parser.add_argument("--seconds", type=float, help="motion seconds of every profile")
     parser.add_argument("--profile", action="append", help="run only this profile (repeatable)")
     parser.add_argument(
@@ -39,7 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
     parser.add_argument("--plot", metavar="FILE.png", help="plot tilt error over time")
-    parser.add_argument("--jobs", type=int, default=min(4, os.cpu_count() or 1))
+    parser.add_argument("--jobs", type=positive_int, default=min(4, os.cpu_count() or 1))
     parser.add_argument("--tune", action="store_true", help="run the gain grids and exit")
 
 
