@@ -260,7 +260,7 @@ class Controller:
         for k in range(self.cfg.calibration_ticks):  # standing still: I3 bias, I6 vertical
             self.step_physics()
             rest[k] = self._sensor_mean
-        self.sensing.reset(data, rng, self.plan.dt, rest)
+        self.sensing.reset(rng, self.plan.dt, rest)
         data.qvel[ids.root_qvel : ids.root_qvel + 3] += rng.uniform(
             -self.cfg.torso_vel_noise, self.cfg.torso_vel_noise, 3
         )

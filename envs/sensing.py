@@ -138,14 +138,12 @@ class Sensing:
         self._gyro: GyroModel | None = None
         self._accel: AccelModel | None = None
 
-    def reset(
-        self, data: mujoco.MjData, rng: np.random.Generator, tick_dt: float, rest: FloatArray
-    ) -> None:
+    def reset(self, rng: np.random.Generator, tick_dt: float, rest: FloatArray) -> None:
         """New episode: draw the hardware's errors, calibrate, level R_n.
 
         ``rest`` (n, nsensordata) holds the tick means of MuJoCo's sensor vector over the
         robot's standing still before the walk: the at-rest samples of I3 and the vertical
-        of I6. ``data`` is the state after them.
+        of I6 (its last row also starts the F1 filters).
         """
         errors = self.cfg.sensor_errors
         self._dt = tick_dt

@@ -33,7 +33,7 @@ from pydantic import Field
 
 from estimation.checks import finite_array, positive
 from estimation.config import Config
-from estimation.fts import FtsCalibration, sensor_matrix
+from estimation.fts import FtsCalibration
 from estimation.ins import ImuCalibration
 
 FloatArray = NDArray[np.float64]
@@ -160,6 +160,24 @@ def _cross_axis_forward(omega: FloatArray, k: FloatArray) -> FloatArray:
     return omega / np.array(denominator)
 
 
+# Beam i of the cross-shaped sensor (SPEC F3): its arm's unit position and its measuring
+# direction. Arms at +x, +y, -x, -y; channels 1-4 horizontal (1, 3 along y; 2, 4 along x),
+# 5-8 vertical.
+_BEAM_ARMS = ((1, 0), (0, 1), (-1, 0), (0, -1)) * 2
+_BEAM_AXES = ((0, 1, 0), (1, 0, 0), (0, 1, 0), (1, 0, 0)) + ((0, 0, 1),) * 4
+
+
+def beam_geometry(arm_length: float) -> FloatArray:
+    """(6, 8) wrench of unit beam forces, from the physical layout: column i is the force
+    direction ``d_i`` and its moment ``p_i × d_i`` about the sensor centre."""
+    columns = []
+    for (ax, ay), axis in zip(_BEAM_ARMS, _BEAM_AXES, strict=True):
+        position = arm_length * np.array([ax, ay, 0.0])
+        direction = np.array(axis, dtype=np.float64)
+        columns.append(np.concatenate([direction, np.cross(position, direction)]))
+    return np.array(columns).T
+
+
 def _adc_quantise(codes: FloatArray, adc_bits: int) -> FloatArray:
     """Nearest integer code, clipped to the ADC range [0, 2**bits - 1] (saturation)."""
     # = np.clip(np.rint(codes), 0, top), without np.clip's Python-level dispatch
@@ -174,7 +192,8 @@ class FootSensorModel:
 
     Elastic model: the sensor is statically indeterminate (8 beams, 6 wrench components);
     the beam forces are taken as the minimum-norm split of the wrench,
-    ``P = pinv(A) w`` with ``A = sensor_matrix(ones(8), l)`` the unit-gain F3 matrix, i.e.
+    ``P = pinv(A) w`` with ``A`` the unit-gain map of the cross's beams (:func:`beam_geometry`,
+    built from the beams' positions and directions, not from the processing's F3 matrix), i.e.
     the beams are equally stiff. Then ``c = P / k_true + c0_true + noise``, rounded and
     clipped to the ADC range, where ``k_true = k_cal (1 + e_k)`` and ``c0_true = c0_cal +
     e_c`` carry the per-channel gain and zero errors drawn on :meth:`reset` (so a sensor
@@ -192,8 +211,8 @@ class FootSensorModel:
         self.cal = cal
         self.errors = errors
         self._rng = rng
-        unit = sensor_matrix(np.ones(8), cal.arm_length)
-        self._split = np.linalg.pinv(unit)  # (8, 6): wrench -> beam forces, minimum norm
+        # (8, 6): wrench -> beam forces, minimum norm
+        self._split = np.linalg.pinv(beam_geometry(cal.arm_length))
         self._vertical = np.array(VERTICAL_CHANNELS)
         self._gains_cal = np.asarray(cal.gains, dtype=np.float64)
         self._zero_cal = np.asarray(cal.zero_codes, dtype=np.float64)

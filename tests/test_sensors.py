@@ -312,3 +312,15 @@ def test_sensors_module_does_not_import_mujoco() -> None:
         [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
     )
     assert out.stdout.strip() == "False"
+
+
+def test_beam_layout_reproduces_the_corrected_f3_matrix() -> None:
+    """The simulated sensor's beams (positions × directions) and the processing's F3 matrix
+    (SPEC F3 rows, erratum applied) are built independently; they must agree exactly."""
+    from envs.sensors import beam_geometry
+    from estimation.fts import printed_sensor_matrix, sensor_matrix
+
+    layout = beam_geometry(0.04)
+    np.testing.assert_array_equal(layout, sensor_matrix(np.ones(8), 0.04))
+    assert np.linalg.matrix_rank(layout) == 6
+    assert not np.array_equal(layout, printed_sensor_matrix(np.ones(8), 0.04))
