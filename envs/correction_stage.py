@@ -7,7 +7,9 @@ before the IK (SPEC D9, S2), and every mode reads the same inputs: this tick's e
 hybrid differ only in who fills the correction (DESIGN, "One control tick"):
 
 - ``open-loop``: no correction, the programmed motion alone;
-- ``paper``: the lmn corrector D1-D9 with its time law, plus the attitude stabiliser S1-S2;
+- ``paper``: the lmn corrector D1-D9 with its time law, plus the attitude stabiliser S1-S2
+  (a foot sensor with a saturated or stuck channel, F5, suspends D1-D9: its correction
+  decays instead of following a wrong wrench);
 - ``kajita``: foot damping + foot force difference control (Kajita et al. 2010, hrpsys);
 - ``learned``: the policy's correction alone, ``scale × action``;
 - ``hybrid``: ``paper`` + ``scale × action`` (a residual on top of the analytic ΔS).
@@ -122,8 +124,10 @@ class CorrectionStage:
         float paths: the estimates are the estimators' finite arrays, their rotations proper)."""
         old = sample.old_foot
         forces = sample.normal_force_pred
+        if old is not None and not (est.feet[0].healthy and est.feet[1].healthy):
+            old = None  # F5: a saturated or stuck channel's wrench is not acted on
         if old is None:
-            # outside double support both corrections decay; the poses are not read
+            # outside double support (or on a flagged sensor) both corrections decay
             lmn_left, lmn_right = self._lmn._step(None, [], [], [], [], [], [], 0.0, 0.0, dt)[:2]
             feet: list[list[float]] | None = None
         else:

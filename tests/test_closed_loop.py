@@ -131,3 +131,25 @@ def test_observation_carries_no_simulator_truth() -> None:
     np.testing.assert_array_equal(a.wrench_world, b.wrench_world)
     np.testing.assert_array_equal(a.sole_pos, b.sole_pos)
     np.testing.assert_array_equal(da, db)
+
+
+def test_a_flagged_foot_sensor_suspends_the_lmn_correction() -> None:
+    """F5: a saturated channel's wrench is not acted on. In double support, the same tick with
+    one foot's channel flagged gives no new lmn target: the correction only decays."""
+    import dataclasses
+
+    controller = _standing(ideal=False, mode="paper")
+    stage = CorrectionStage("paper", CorrectionConfig(attitude={"enabled": False}))
+    plan = controller.plan
+    tick = next(i for i in range(len(plan)) if plan.sample(i).old_foot is not None)
+    for _ in range(tick):
+        controller.tick()
+    sample, estimates, _ = controller.observe()
+    assert sample.old_foot is not None
+    healthy = stage.analytic(sample, estimates, 0.01)
+    stage.reset()
+    flagged_foot = dataclasses.replace(estimates.feet[0], saturated=np.array([True] + [False] * 7))
+    flagged = dataclasses.replace(estimates, feet=(flagged_foot, estimates.feet[1]))
+    assert not flagged.feet[0].healthy
+    np.testing.assert_array_equal(stage.analytic(sample, flagged, 0.01), np.zeros((2, 6)))
+    assert np.any(healthy)  # the same tick, healthy, does correct
