@@ -189,12 +189,7 @@ class _Grader:
         self.controller = controller
         self.weight = controller.mass * 9.81
         model, ids = controller.model, controller.ids
-        self._sensor_offset = np.array(
-            [
-                model.site_pos[ids.fts_sites[j]] - model.site_pos[ids.sole_centre_sites[j]]
-                for j in range(2)
-            ]
-        )
+        self._sensor_offset = robot.sensor_offsets(model, ids)
         self.quality = QualityMeter()
         # what later ticks need of the truth, not the records (a held record has its
         # contact wrenches computed before the next step, :class:`envs.truth.TruthRecord`)

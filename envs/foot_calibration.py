@@ -701,12 +701,7 @@ class ChainRig:
             controller.tick()
         self.snapshot: Controller = controller
         model, ids = controller.model, controller.ids
-        self.sensor_offset = np.array(
-            [
-                model.site_pos[ids.fts_sites[j]] - model.site_pos[ids.sole_centre_sites[j]]
-                for j in range(2)
-            ]
-        )
+        self.sensor_offset = robot.sensor_offsets(model, ids)
         truth = controller.truth()
         self.base_rot = truth.foot_rot.copy()
         self.base_wrench = np.array([self._wrench(truth, j) for j in range(2)])

@@ -461,6 +461,17 @@ class RobotIds:
 # --------------------------------------------------------------------------- true wrenches
 
 
+def sensor_offsets(model: mujoco.MjModel, ids: RobotIds) -> FloatArray:
+    """(2, 3) each foot's sensor centre relative to its sole centre, in the sole frame.
+
+    Both sites sit in the sole body, so this is a constant of the model: the lever that
+    carries a sensor-frame moment down to the sole centre (the pole of SPEC D).
+    """
+    return np.asarray(
+        model.site_pos[ids.fts_sites] - model.site_pos[ids.sole_centre_sites], dtype=np.float64
+    )
+
+
 def fts_true_wrench(sensordata: FloatArray, ids: RobotIds, side: str) -> FloatArray:
     """Wrench an ideal foot FTS measures: ground on foot, sensor frame D_j, about its centre.
 

@@ -116,12 +116,7 @@ class Sensing:
         self._geometry = geometry
         self._dt = float(model.opt.timestep)  # replaced by the tick period on reset
         # the FTS site sits in the sole body: its offset from the sole centre is a constant
-        self._sensor_offset = np.array(
-            [
-                model.site_pos[ids.fts_sites[j]] - model.site_pos[ids.sole_centre_sites[j]]
-                for j in range(2)
-            ]
-        )
+        self._sensor_offset = robot.sensor_offsets(model, ids)
         self._imu_in_torso = np.asarray(model.site_pos[ids.imu_site], dtype=np.float64)
         self._imu_in_torso_list: list[float] = self._imu_in_torso.tolist()
         # sensordata indices of each ideal FTS (force; torque), as robot.fts_true_wrench reads
