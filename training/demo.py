@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
         ("1/3 the INS test stand (I1-I9), 20 s profiles", ["ins-bench", "--seconds", "20"]),
         (
             "2/3 one walk, paper mode, realistic sensors",
-            ["walk", "--mode", "paper", "--frame", str(out / "walk.png")],
+            ["walk", "--mode", "paper", "--no-phases", "--frame", str(out / "walk.png")],
         ),
         (
             "3/3 paper vs kajita vs open-loop on the same disturbances",

@@ -3,9 +3,10 @@
 Prints the walk (steps completed, fall and when, distance, mean speed, torso tilt), the
 estimators' errors against simulator truth (R_n tilt error, foot force error in % of body
 weight) and the paper's double-support quality figures (mutual loading along l, twist about
-l, moment about n, foot rocking, slip), over the episode and, with ``--phases``, per
-double-support phase. ``--scenario FILE`` walks under a disturbance scenario
-(``configs/scenarios/``); ``--video FILE.mp4`` renders headless with the tracking camera.
+l, moment about n, foot rocking, slip), over the episode and per double-support phase
+(``--no-phases`` leaves the per-phase table out). ``--scenario FILE`` walks under a
+disturbance scenario (``configs/scenarios/``); ``--video FILE.mp4`` renders headless with
+the tracking camera.
 """
 
 from __future__ import annotations
@@ -35,7 +36,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--name", default=None, help="scenario name in the file (default: first)")
     parser.add_argument("--config-dir", type=Path, default=CONFIG_DIR)
     parser.add_argument("--ideal-sensors", action="store_true", help="all sensor errors off")
-    parser.add_argument("--phases", action="store_true", help="table per double-support phase")
+    parser.add_argument(
+        "--no-phases", action="store_true", help="leave out the table per double-support phase"
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--video", type=Path, default=None, help="render an mp4 (headless)")
     parser.add_argument("--frame", type=Path, default=None, help="save the middle frame (png)")
@@ -113,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
     print_table(
         f"biped walk: {report.mode}, {report.scenario}, seed {report.seed}", walk_rows(report)
     )
-    if args.phases:
+    if not args.no_phases:
         columns = list(report.phases[0]) if report.phases else []
         print_table(
             "double-support phases (truth)",
