@@ -22,7 +22,7 @@ from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from estimation.checks import finite_array
 from estimation.config import Config
@@ -81,25 +81,10 @@ class ImuCalibration(Config):
     accel_cutoff_hz: float = Field(default=5.0, gt=0.0, allow_inf_nan=False)
     bias_window: int = Field(default=200, ge=1)
 
-    @field_validator("accel_gains")
+    @field_validator("accel_gains", "gyro_gain_pos", "gyro_gain_neg", "k_alpha")
     @classmethod
-    def _accel_gains(cls, value: Vector3) -> Vector3:
-        return _finite_nonzero(value, "accel_gains")
-
-    @field_validator("gyro_gain_pos")
-    @classmethod
-    def _gyro_gain_pos(cls, value: Vector3) -> Vector3:
-        return _finite_nonzero(value, "gyro_gain_pos")
-
-    @field_validator("gyro_gain_neg")
-    @classmethod
-    def _gyro_gain_neg(cls, value: Vector3) -> Vector3:
-        return _finite_nonzero(value, "gyro_gain_neg")
-
-    @field_validator("k_alpha")
-    @classmethod
-    def _k_alpha(cls, value: Vector3) -> Vector3:
-        return _finite_nonzero(value, "k_alpha")
+    def _finite_nonzero_gains(cls, value: Vector3, info: ValidationInfo) -> Vector3:
+        return _finite_nonzero(value, str(info.field_name))
 
     @model_validator(mode="after")
     def _consistent(self) -> ImuCalibration:
