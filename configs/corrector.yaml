@@ -99,3 +99,10 @@ kajita:
   pos_damping: 35000.0
   pos_time_constant: 1.5  # s (hrpsys)
   pos_limit: 0.025        # m, on z (the feet move by -+ z/2) (hrpsys)
+
+# One unit of a policy's action (learned and hybrid modes, envs/correction_stage.py
+# ResidualConfig): 3 mm and 0.015 rad (0.86 deg) per unit, the size of the paper's own
+# corrections on the severe levels; 1 cm / 0.05 rad per unit put the feet off their steps.
+residual:
+  max_translation: 0.003
+  max_rotation: 0.015

@@ -141,20 +141,21 @@ class AttitudeStabiliser:
             for rotation, name in ((R_left, "R_left"), (R_right, "R_right"))
         ]
         rate = None if omega is None else finite_array(omega, "omega", (3,)).tolist()
-        left, right = self._step(
-            r_n.ravel().tolist(),
-            r_p.ravel().tolist(),
-            rate,
-            shares["left"],
-            shares["right"],
-            dt,
-            feet[0].ravel().tolist(),
-            feet[1].ravel().tolist(),
+        left, right = self.update_unchecked(
+            r_n=r_n.ravel().tolist(),
+            r_p=r_p.ravel().tolist(),
+            omega=rate,
+            k_left=shares["left"],
+            k_right=shares["right"],
+            dt=dt,
+            r_left=feet[0].ravel().tolist(),
+            r_right=feet[1].ravel().tolist(),
         )
         return np.array(left), np.array(right)
 
-    def _step(
+    def update_unchecked(
         self,
+        *,
         r_n: Sequence[float],
         r_p: Sequence[float],
         omega: Sequence[float] | None,
@@ -167,7 +168,8 @@ class AttitudeStabiliser:
         """:meth:`update` on Python floats, without validating (rotations flat, row-major).
 
         The control loop's own path (``envs/correction_stage.py``): R_n, the plan's torso
-        rotation and the feet's are proper rotations, ω finite, the shares D2's.
+        rotation and the feet's are proper rotations, ω finite, the shares D2's. S1 as
+        :func:`tilt_error` states it (``tests/test_attitude_stabiliser.py`` binds them).
         """
         error = _tilt((r_n[2], r_n[5], r_n[8]), (r_p[2], r_p[5], r_p[8]))
         if omega is not None:

@@ -504,7 +504,10 @@ class LmnCorrector:
         """
         dt = positive(dt, "dt")
         if old_side is None:
-            left, right, _, _, k_old, k_new = self._step(None, [], [], [], [], [], [], 0.0, 0.0, dt)
+            left, right, _, _, k_old, k_new = self.update_unchecked(
+                old_side=None, p_old=[], p_new=[], w_old=[], w_new=[], r_old=[], r_new=[],
+                f_old_pred=0.0, f_new_pred=0.0, dt=dt,
+            )  # fmt: skip
             zero = np.zeros(6)
             return LmnCorrection(np.array(left), np.array(right), zero, zero, k_old, k_new)
         if old_side not in ("left", "right"):
@@ -517,17 +520,17 @@ class LmnCorrector:
         ]
         rotations = [_rotation(R_old, "R_old").ravel().tolist()]
         rotations.append(_rotation(R_new, "R_new").ravel().tolist())
-        left, right, target_left, target_right, k_old, k_new = self._step(
-            old_side,
-            finite_array(p_old, "p_old", (3,)).tolist(),
-            finite_array(p_new, "p_new", (3,)).tolist(),
-            values[0],
-            values[1],
-            rotations[0],
-            rotations[1],
-            float(f_old_pred),
-            float(f_new_pred),
-            dt,
+        left, right, target_left, target_right, k_old, k_new = self.update_unchecked(
+            old_side=old_side,
+            p_old=finite_array(p_old, "p_old", (3,)).tolist(),
+            p_new=finite_array(p_new, "p_new", (3,)).tolist(),
+            w_old=values[0],
+            w_new=values[1],
+            r_old=rotations[0],
+            r_new=rotations[1],
+            f_old_pred=float(f_old_pred),
+            f_new_pred=float(f_new_pred),
+            dt=dt,
         )
         return LmnCorrection(
             np.array(left),
@@ -538,8 +541,9 @@ class LmnCorrector:
             k_new,
         )
 
-    def _step(
+    def update_unchecked(
         self,
+        *,
         old_side: Side | None,
         p_old: Sequence[float],
         p_new: Sequence[float],
@@ -555,6 +559,8 @@ class LmnCorrector:
 
         The control loop's own path (``envs/correction_stage.py``): its inputs are the
         estimators' finite arrays and proper rotations; D1's and D2's errors still apply.
+        The same D1-D9 as the readable :func:`lmn_frame`, :func:`compensated_wrenches` and
+        :func:`foot_displacement` (``tests/test_lmn.py`` binds them).
         Returns (dS_left, dS_right, target_left, target_right, k_old, k_new).
         """
         zero = [0.0] * 6

@@ -27,6 +27,7 @@ from correction.attitude import AttitudeStabiliser, AttitudeStabiliserConfig
 from correction.kajita import KajitaConfig, KajitaStabiliser, wanted_moment_from_cop
 from correction.lmn import CorrectorConfig, FootStiffnessConfig, LmnCorrector, Side
 from envs.gait import PlanSample
+from envs.robot import SIDES
 from envs.sensing import Estimates
 from estimation.checks import finite_array
 from estimation.config import Config
@@ -38,10 +39,15 @@ POLICY_MODES: tuple[Mode, ...] = ("learned", "hybrid")
 
 
 class ResidualConfig(Config):
-    """How a policy's action in [-1, 1]^12 becomes a foot correction (learned, hybrid)."""
+    """How a policy's action in [-1, 1]^12 becomes a foot correction (learned, hybrid).
 
-    max_translation: float = Field(default=0.01, gt=0.0, description="m per unit action")
-    max_rotation: float = Field(default=0.05, gt=0.0, description="rad per unit action")
+    3 mm and 0.015 rad per unit: of the order of the paper's own corrections on the severe
+    levels (a few mm, below a degree); a first trial at 1 cm / 0.05 rad per unit put the
+    feet off their planned steps and fell more often than paper alone.
+    """
+
+    max_translation: float = Field(default=0.003, gt=0.0, description="m per unit action")
+    max_rotation: float = Field(default=0.015, gt=0.0, description="rad per unit action")
 
     @property
     def scale(self) -> FloatArray:
@@ -59,8 +65,9 @@ class CorrectionConfig(Config):
     residual: ResidualConfig = Field(default_factory=ResidualConfig)
 
 
-def _shares(sample: PlanSample) -> tuple[float, float]:
-    """Each foot's planned share of the normal load (D2's k mapped to the sides)."""
+def planned_loading(sample: PlanSample) -> tuple[float, float]:
+    """(k_left, k_right): each foot's planned share of the normal load, D2's k_o/k_n mapped
+    to the sides in double support, (1, 0) or (0, 1) in single support, (0, 0) in flight."""
     forces = np.asarray(sample.normal_force_pred, dtype=np.float64)
     total = float(forces.sum())
     if total <= 0.0:
@@ -128,7 +135,10 @@ class CorrectionStage:
             old = None  # F5: a saturated or stuck channel's wrench is not acted on
         if old is None:
             # outside double support (or on a flagged sensor) both corrections decay
-            lmn_left, lmn_right = self._lmn._step(None, [], [], [], [], [], [], 0.0, 0.0, dt)[:2]
+            lmn_left, lmn_right = self._lmn.update_unchecked(
+                old_side=None, p_old=[], p_new=[], w_old=[], w_new=[], r_old=[], r_new=[],
+                f_old_pred=0.0, f_new_pred=0.0, dt=dt,
+            )[:2]  # fmt: skip
             feet: list[list[float]] | None = None
         else:
             o = 0 if old == "left" else 1
@@ -137,21 +147,22 @@ class CorrectionStage:
             pos = est.sole_pos.tolist()
             wrench = est.wrench_world.tolist()
             feet = est.sole_rot.reshape(2, 9).tolist()
-            lmn_left, lmn_right = self._lmn._step(
-                side, pos[o], pos[n], wrench[o], wrench[n], feet[o], feet[n],
-                float(forces[o]), float(forces[n]), dt,
+            lmn_left, lmn_right = self._lmn.update_unchecked(
+                old_side=side, p_old=pos[o], p_new=pos[n], w_old=wrench[o], w_new=wrench[n],
+                r_old=feet[o], r_new=feet[n], f_old_pred=float(forces[o]),
+                f_new_pred=float(forces[n]), dt=dt,
             )[:2]  # fmt: skip
         if not self.cfg.attitude.enabled:
             return np.array([lmn_left, lmn_right])
-        k_left, k_right = _shares(sample)
+        k_left, k_right = planned_loading(sample)
         if feet is None:
             feet = est.sole_rot.reshape(2, 9).tolist()
         omega = est.attitude.omega
-        att_left, att_right = self._attitude._step(
-            est.attitude.rotation.ravel().tolist(),
-            np.asarray(sample.torso_rot, dtype=np.float64).ravel().tolist(),
-            None if omega is None else omega.tolist(),
-            k_left, k_right, dt, feet[0], feet[1],
+        att_left, att_right = self._attitude.update_unchecked(
+            r_n=est.attitude.rotation.ravel().tolist(),
+            r_p=np.asarray(sample.torso_rot, dtype=np.float64).ravel().tolist(),
+            omega=None if omega is None else omega.tolist(),
+            k_left=k_left, k_right=k_right, dt=dt, r_left=feet[0], r_right=feet[1],
         )  # fmt: skip
         return np.array(
             [
@@ -171,7 +182,7 @@ class CorrectionStage:
             for j in range(2)
         ]
         wanted: list[FloatArray | None] = [None, None]
-        if sample.support in ("left", "right"):
+        if sample.support in SIDES:
             # single support: the planned ZMP is the support foot's wanted centre of pressure
             j = 0 if sample.support == "left" else 1
             offset = np.append(np.asarray(sample.zmp) - sample.foot_pos[j][:2], 0.0)

@@ -10,22 +10,19 @@ directory with the same files): ``robot.yaml``, ``gait.yaml``, ``sensors.yaml`` 
 (``foot_stiffness``, ``lmn``, ``attitude``, ``kajita``). A missing file means the embedded
 defaults for that concern.
 
-Grading (truth, never an observation):
-
-- walk figures: steps completed, fall and its time, distance and mean speed of the CoM, torso
-  tilt RMS and max (:class:`EpisodeReport`);
-- estimator errors: R_n's tilt error against the true torso orientation, and the foot sensor
-  force error against the true ground-on-foot force (% of body weight), both compared at
-  the instant the sensors sampled;
-- the paper's double-support quality figures (:class:`envs.metrics.QualityMeter`).
+Grading (truth, never an observation) is ``envs/grading.py``'s, shared with the env: steps
+taken and steps on plan, fall and its time, distance and mean speed of the CoM, torso tilt,
+the estimators' errors against truth, and the paper's double-support quality figures
+(:class:`envs.grading.EpisodeReport`).
 """
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -34,25 +31,21 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs import robot
-from envs.controller import Controller, TickResult
+from envs.controller import Controller, TickResult, WalkProgram
 from envs.correction_stage import CorrectionConfig, Mode
 from envs.disturbances import Disturbance, apply_robot_overrides
 from envs.gait import GaitConfig, PlanSample
-from envs.metrics import QualityMeter
+from envs.grading import EpisodeGrader, EpisodeReport
 from envs.scenarios import Scenario, build_disturbance
 from envs.sensing import Estimates, SensingConfig
-from envs.truth import TruthRecord
 from estimation.checks import positive
 from estimation.config import ConfigError, ConfigT, read_yaml_mapping
-from estimation.rotations import heading_of, tilt_between
 
 FloatArray = NDArray[np.float64]
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
 # a policy sees only what the controller observes: the plan sample, the estimates, the analytic ΔS
 Policy = Callable[[PlanSample, Estimates, FloatArray], FloatArray]
-_UP = np.eye(3)
-_NO_WRENCHES = np.zeros((2, 6))
-_NO_WRENCHES.setflags(write=False)
+__all__ = ["CONFIG_DIR", "EpisodeReport", "Policy", "RunConfig", "build_controller", "run_episode"]
 
 
 def _whole(cls: type[ConfigT], path: Path) -> ConfigT:
@@ -114,6 +107,25 @@ class RunConfig:
         }
 
 
+def walk_program(run: RunConfig) -> WalkProgram:
+    """The :class:`envs.controller.WalkProgram` of ``run``'s robot and walk, built once.
+
+    Programs hold no episode state, so one per (robot, gait) configuration serves every
+    episode of a process (``biped evaluate``'s workers, the env's resets).
+    """
+    key = json.dumps({"robot": run.robot.to_dict(), "gait": run.gait.to_dict()}, sort_keys=True)
+    program = _PROGRAMS.get(key)
+    if program is None:
+        if len(_PROGRAMS) >= _PROGRAMS_KEPT:
+            _PROGRAMS.pop(next(iter(_PROGRAMS)))
+        program = _PROGRAMS[key] = WalkProgram.build(run.robot, run.gait)
+    return program
+
+
+_PROGRAMS: dict[str, WalkProgram] = {}
+_PROGRAMS_KEPT = 4
+
+
 def build_controller(
     run: RunConfig,
     mode: Mode,
@@ -123,14 +135,14 @@ def build_controller(
     """The robot of this episode (disturbances compiled in) and its controller, reset.
 
     The controller works on the nominal robot configuration and model (plan, IK, CoM
-    mapping, servo feed-forward): it does not know the disturbance. One generator seeded
-    with ``seed`` draws everything, in a fixed order: the disturbance, the model edits, the
-    reset noise, the sensor errors, the disturbance's schedule.
+    mapping, servo feed-forward: :func:`walk_program`): it does not know the disturbance.
+    One generator seeded with ``seed`` draws everything, in a fixed order: the disturbance,
+    the model edits, the reset noise, the sensor errors, the disturbance's schedule.
     """
     rng = np.random.default_rng(seed)
-    nominal = robot.load_model(run.robot)
+    program = walk_program(run)
     disturbance: Disturbance | None = None
-    model = nominal
+    model = program.internal_model
     if scenario is not None and scenario.families:
         disturbance = build_disturbance(scenario, rng)
         disturbed_cfg = apply_robot_overrides(run.robot, disturbance.robot_overrides())
@@ -139,9 +151,7 @@ def build_controller(
         model = spec.compile()
     controller = Controller(
         model,
-        run.robot,
-        run.gait,
-        internal_model=nominal,
+        program,
         sensing=run.sensing,
         mode=mode,
         correction=run.correction,
@@ -152,139 +162,15 @@ def build_controller(
     return controller, data, rng
 
 
-@dataclass(frozen=True)
-class EpisodeReport:
-    """Truth-graded figures of one episode (module docstring)."""
-
-    mode: str
-    scenario: str
-    seed: int
-    steps_completed: int
-    steps_planned: int
-    fell: bool
-    fall_time: float  # s of plan time, nan if it did not fall
-    distance: float  # m, CoM forward displacement from the start to the end
-    mean_speed: float  # m/s, CoM forward displacement over the stepping phase / its duration
-    tilt_rms_deg: float
-    tilt_max_deg: float
-    heading_deg: float
-    attitude_error_rms_deg: float  # R_n tilt error
-    attitude_error_max_deg: float
-    foot_force_error_rms_pct: float  # |F_est - F_true| RMS, % of body weight
-    foot_moment_error_rms: float  # |M_est - M_true| RMS about the sensor centre, N·m
-    quality: dict[str, float]
-    phases: list[dict[str, float]]  # the quality figures of each double-support phase
-    ticks: int
-    wall_time: float
-    description: str
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-
-class _Grader:
-    """Accumulates an episode's truth-graded figures tick by tick."""
-
-    def __init__(self, controller: Controller, start: TruthRecord) -> None:
-        self.controller = controller
-        self.weight = controller.mass * 9.81
-        model, ids = controller.model, controller.ids
-        self._sensor_offset = robot.sensor_offsets(model, ids)
-        self.quality = QualityMeter()
-        # what later ticks need of the truth, not the records (a held record has its
-        # contact wrenches computed before the next step, :class:`envs.truth.TruthRecord`)
-        self.previous_torso_rot = start.torso_rot
-        self.previous_fts_wrench = start.fts_wrench
-        self.start_com_x = float(start.com[0])
-        self.com_x: list[float] = []
-        self.tilts: list[float] = []
-        self.attitude_errors: list[float] = []
-        self.force_errors: list[float] = []
-        self.moment_errors: list[float] = []
-
-    def _world_wrenches(self, truth: TruthRecord) -> FloatArray:
-        """True ground-on-foot wrenches, world axes, about each sole centre."""
-        out = np.empty((2, 6))
-        for j in range(2):
-            rot = truth.foot_rot[j]
-            force = rot @ truth.contact_wrench[j, :3]
-            moment = rot @ truth.contact_wrench[j, 3:]
-            out[j, :3] = force
-            out[j, 3:] = moment + np.cross(rot @ self._sensor_offset[j], force)
-        return out
-
-    def add(self, result: TickResult) -> None:
-        truth, est = result.truth, result.estimates
-        # the estimates were made from the sensors sampled at the end of the previous tick
-        self.attitude_errors.append(tilt_between(est.attitude.rotation, self.previous_torso_rot))
-        errors = [est.feet[j].wrench - self.previous_fts_wrench[j] for j in range(2)]
-        self.force_errors.append(float(np.mean([e[:3] @ e[:3] for e in errors])))
-        self.moment_errors.append(float(np.mean([e[3:] @ e[3:] for e in errors])))
-        self.previous_torso_rot, self.previous_fts_wrench = truth.torso_rot, truth.fts_wrench
-        self.com_x.append(float(truth.com[0]))
-        self.tilts.append(tilt_between(truth.torso_rot, _UP))
-        sample = result.sample
-        disturbance = self.controller.disturbance
-        normals = np.array(
-            [disturbance.ground_normal(*truth.foot_pos[j, :2]) for j in range(2)], dtype=float
-        )
-        # the meter reads the wrenches only in double support (an old foot): outside it,
-        # skip the contact solver's decoding (zeros stand in, unread)
-        wrenches = _NO_WRENCHES if sample.old_foot is None else self._world_wrenches(truth)
-        self.quality.update(
-            sample.old_foot,
-            sample.step_index,
-            np.asarray(sample.normal_force_pred),
-            wrenches,
-            truth.foot_pos,
-            truth.foot_rot,
-            normals,
-        )
-
-    def report(
-        self, mode: str, scenario: str, seed: int, fall_time: float, wall: float
-    ) -> EpisodeReport:
-        controller = self.controller
-        plan = controller.plan
-        ticks = len(self.com_x)
-        swinging = np.asarray(~np.all(plan.contact, axis=1), dtype=bool)
-        first_swing = int(np.argmax(swinging))
-        last_swing = len(plan) - 1 - int(np.argmax(swinging[::-1]))
-        end = ticks - 1
-        stepping_end = min(last_swing, end)
-        duration = (stepping_end - first_swing) * plan.dt
-        speed = (
-            (self.com_x[stepping_end] - self.com_x[first_swing]) / duration
-            if duration > 0 and end >= first_swing
-            else 0.0
-        )
-        tilt = np.degrees(np.asarray(self.tilts))
-        attitude = np.degrees(np.asarray(self.attitude_errors))
-        return EpisodeReport(
-            mode=mode,
-            scenario=scenario,
-            seed=seed,
-            steps_completed=controller.steps_completed,
-            steps_planned=controller.gait_cfg.n_steps,
-            fell=controller.fell,
-            fall_time=fall_time,
-            distance=float(self.com_x[end] - self.start_com_x),
-            mean_speed=float(speed),
-            tilt_rms_deg=float(np.sqrt(np.mean(tilt**2))),
-            tilt_max_deg=float(tilt.max()),
-            heading_deg=float(np.degrees(heading_of(self.previous_torso_rot))),
-            attitude_error_rms_deg=float(np.sqrt(np.mean(attitude**2))),
-            attitude_error_max_deg=float(attitude.max()),
-            foot_force_error_rms_pct=float(
-                100.0 * np.sqrt(np.mean(self.force_errors)) / self.weight
-            ),
-            foot_moment_error_rms=float(np.sqrt(np.mean(self.moment_errors))),
-            quality=self.quality.summary(),
-            phases=[asdict(phase) for phase in self.quality.phases],
-            ticks=ticks,
-            wall_time=wall,
-            description=controller.disturbance.describe(),
-        )
+def episode_grader(controller: Controller) -> EpisodeGrader:
+    """The :class:`envs.grading.EpisodeGrader` of a controller just reset."""
+    return EpisodeGrader(
+        plan=controller.plan,
+        body_weight=controller.mass * 9.81,
+        sensor_offset=robot.sensor_offsets(controller.model, controller.ids),
+        ground_normal=controller.disturbance.ground_normal,
+        start=controller.truth(),
+    )
 
 
 def run_episode(
@@ -311,20 +197,26 @@ def run_episode(
         raise ValueError(f"mode {mode!r} needs a policy")
     plan = controller.plan
     ticks = len(plan) if seconds is None else min(len(plan), max(1, round(seconds / plan.dt)))
-    grader = _Grader(controller, controller.truth())
+    grader = episode_grader(controller)
     fall_time = math.nan
     wall = time.perf_counter()
     for _ in range(ticks):
         action = policy(*controller.observe()) if policy is not None else None
         result = controller.tick(action=action)
-        grader.add(result)
+        grader.add(result.sample, result.estimates, result.truth)
         if on_tick is not None:
             on_tick(controller, result)
         if result.fell and math.isnan(fall_time):
             fall_time = result.sample.t
             if stop_on_fall:
                 break
-        del result  # held through the next tick, its truth's contact wrenches would be computed
-    wall = time.perf_counter() - wall
-    name = scenario.name if scenario is not None else "flat"
-    return grader.report(mode, name, seed, fall_time, wall)
+    return grader.report(
+        mode=mode,
+        scenario=scenario.name if scenario is not None else "flat",
+        seed=seed,
+        walk=controller.walk_grader,
+        steps_planned=controller.gait_cfg.n_steps,
+        fall_time=fall_time,
+        wall_time=time.perf_counter() - wall,
+        description=controller.disturbance.describe(),
+    )

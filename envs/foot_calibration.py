@@ -65,6 +65,7 @@ from envs.sensing import SensingConfig
 from envs.truth import TruthRecord
 from estimation.checks import finite_array
 from estimation.config import Config
+from estimation.fts import wrench_about_sole
 from estimation.rotations import log_so3
 
 FloatArray = NDArray[np.float64]
@@ -709,12 +710,9 @@ class ChainRig:
         self._reference = self._replay(np.zeros((2, 6)), self.max_ticks)
 
     def _wrench(self, truth: TruthRecord, j: int) -> FloatArray:
-        rot = truth.foot_rot[j]
-        local = truth.contact_wrench[j]
-        force = rot @ local[:3]
-        moment = rot @ (local[3:] + np.cross(self.sensor_offset[j], local[:3]))
+        world = wrench_about_sole(truth.foot_rot[j], truth.contact_wrench[j], self.sensor_offset[j])
         base = self.base_rot[j].T
-        return np.concatenate([base @ force, base @ moment])
+        return np.concatenate([base @ world[:3], base @ world[3:]])
 
     def _replay(self, offsets: FloatArray, ticks: int) -> FloatArray:
         controller = copy.deepcopy(self.snapshot)

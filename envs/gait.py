@@ -62,12 +62,12 @@ from pydantic import ConfigDict, Field, model_validator
 from scipy.linalg import solve_discrete_are
 from scipy.spatial import ConvexHull
 
+from envs.robot import SIDES
 from estimation.config import Config
 
 FloatArray = NDArray[np.float64]
 
-SIDES: tuple[str, str] = ("left", "right")
-"""Foot index order used by every (2, ...) array of the plan: 0 = left, 1 = right."""
+# SIDES (envs.robot): the foot order of every (2, ...) array of the plan, 0 = left, 1 = right
 SUPPORT_CODES: tuple[str, str, str] = ("double", "left", "right")
 """``WalkingPlan.support`` holds indices into this tuple."""
 NO_OLD_FOOT = -1
@@ -137,6 +137,12 @@ class GaitConfig(Config):
         if self.preview_time < self.dt:
             raise ValueError(f"preview_time={self.preview_time} shorter than dt={self.dt}")
         return self
+
+    @property
+    def n_ticks(self) -> int:
+        """Ticks of the plan: standing, ``n_steps`` steps, the stop; both ends included."""
+        duration = self.settle_time + self.n_steps * self.step_time + self.stop_time
+        return round(duration / self.dt) + 1
 
     @property
     def double_support_time(self) -> float:
@@ -463,9 +469,7 @@ def plan_walk(cfg: GaitConfig, mass: float) -> WalkingPlan:
     n = cfg.n_steps
     t_ds, t_ss, period = cfg.double_support_time, cfg.single_support_time, cfg.step_time
     t_first = cfg.settle_time
-    t_last_land = t_first + n * period
-    duration = t_last_land + cfg.stop_time
-    n_ticks = round(duration / cfg.dt) + 1
+    n_ticks = cfg.n_ticks
     t = np.arange(n_ticks, dtype=np.float64) * cfg.dt
 
     # Footholds. Side index 0 = left (+y), 1 = right (−y).

@@ -185,11 +185,11 @@ def leg_fk(
     position (3,), rotation (3, 3) torso <- sole.
     """
     _check_side(side)
-    pos, rot = _fk(side, _scalars(q, "q", (6,)), geometry)
+    pos, rot = leg_fk_unchecked(side, _scalars(q, "q", (6,)), geometry)
     return np.array(pos), np.array(rot).reshape(3, 3)
 
 
-def _fk(
+def leg_fk_unchecked(
     side: str, q: Sequence[float], geometry: LegGeometry
 ) -> tuple[tuple[float, float, float], Matrix9]:
     """:func:`leg_fk` on Python floats (no validation): position, rotation row-major."""

@@ -26,10 +26,63 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from correction.lmn import lmn_frame
+from correction.lmn import lmn_frame, loading_coefficients
+from envs.robot import side_index
 
+FloatArray = NDArray[np.float64]
 LOADED_FORCE_N = 20.0  # a sole carrying less than this normal force is not "loaded"
-SIDE_INDEX = {"left": 0, "right": 1}
+_UP = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class DoubleSupportTick:
+    """The quality figures of one double-support tick (module docstring for the units)."""
+
+    mutual_force_l: float  # N
+    twist_l: float  # N·m, signed
+    moment_n: float  # N·m
+    rocking: tuple[float, ...]  # rad, one per loaded sole
+    slip: tuple[float, ...]  # m, this tick's horizontal path of each loaded sole's centre
+
+
+def double_support_tick(
+    old_foot: str,
+    planned_normal_forces: FloatArray,
+    wrenches: FloatArray,
+    sole_positions: FloatArray,
+    sole_rotations: FloatArray,
+    ground_normals: FloatArray,
+    previous_sole_positions: FloatArray | None,
+    loaded_force: float = LOADED_FORCE_N,
+) -> DoubleSupportTick:
+    """The paper's double-support figures of one tick (the quality meter and the reward).
+
+    Arguments as :meth:`QualityMeter.update`; ``previous_sole_positions`` (2, 3) are the
+    sole centres one tick earlier (``None``: no slip counted this tick). The lmn frame is
+    D1's, built on the true sole centres; D6's coefficients are D2's of the planned forces.
+    """
+    o = side_index(old_foot)
+    n = 1 - o
+    r_lmn = lmn_frame(sole_positions[o], sole_positions[n])
+    force_o, moment_o = r_lmn.T @ wrenches[o, :3], r_lmn.T @ wrenches[o, 3:]
+    force_n, moment_n = r_lmn.T @ wrenches[n, :3], r_lmn.T @ wrenches[n, 3:]
+    k_old, _ = loading_coefficients(planned_normal_forces[o], planned_normal_forces[n])
+    rocking = []
+    slip = []
+    loaded = wrenches[:, :3] @ _UP > loaded_force
+    for j in np.flatnonzero(loaded):
+        cos_tilt = np.clip(sole_rotations[j][:, 2] @ ground_normals[j], -1.0, 1.0)
+        rocking.append(float(np.arccos(cos_tilt)))
+        if previous_sole_positions is not None:
+            step = sole_positions[j, :2] - previous_sole_positions[j, :2]
+            slip.append(float(np.linalg.norm(step)))
+    return DoubleSupportTick(
+        mutual_force_l=abs(float(force_n[0] - force_o[0])),
+        twist_l=float((moment_o[0] + moment_n[0]) * k_old - moment_o[0]),
+        moment_n=float(np.hypot(moment_o[2], moment_n[2])),
+        rocking=tuple(rocking),
+        slip=tuple(slip),
+    )
 
 
 @dataclass(frozen=True)
@@ -100,7 +153,7 @@ class QualityMeter:
         old_foot:
             The plan's old foot in double support ("left"/"right"), ``None`` outside it.
         step_index, planned_normal_forces:
-            The plan's step counter and F* [left, right] (N), for D6's coefficients.
+            The plan's step counter and F* [left, right] (N), for D6's coefficients (D2).
         wrenches:
             (2, 6) true ground-on-foot wrenches [left, right], world frame, each about its
             own sole centre.
@@ -116,23 +169,23 @@ class QualityMeter:
         if self._open is None or self._open.step_index != step_index:
             self._close_phase()
             self._open = _PhaseAccumulator(step_index)
+        figures = double_support_tick(
+            old_foot,
+            planned_normal_forces,
+            wrenches,
+            sole_positions,
+            sole_rotations,
+            ground_normals,
+            previous,
+            self._loaded_force,
+        )
         phase = self._open
-        o = SIDE_INDEX[old_foot]
-        n = 1 - o
-        r_lmn = lmn_frame(sole_positions[o], sole_positions[n])
-        force_o, moment_o = r_lmn.T @ wrenches[o, :3], r_lmn.T @ wrenches[o, 3:]
-        force_n, moment_n = r_lmn.T @ wrenches[n, :3], r_lmn.T @ wrenches[n, 3:]
-        f_old, f_new = planned_normal_forces[o], planned_normal_forces[n]
-        k_old = f_old / (f_old + f_new) if f_old + f_new > 0.0 else 0.5
-        phase.mutual.append(abs(float(force_n[0] - force_o[0])))
-        phase.twist.append(float((moment_o[0] + moment_n[0]) * k_old - moment_o[0]))
-        phase.moment_n.append(float(np.hypot(moment_o[2], moment_n[2])))
-        loaded = wrenches[:, :3] @ np.array([0.0, 0.0, 1.0]) > self._loaded_force
-        for j in np.flatnonzero(loaded):
-            cos_tilt = np.clip(sole_rotations[j][:, 2] @ ground_normals[j], -1.0, 1.0)
-            phase.rocking.append(float(np.arccos(cos_tilt)))
-            if previous is not None:
-                phase.slip += float(np.linalg.norm(sole_positions[j, :2] - previous[j, :2]))
+        phase.mutual.append(figures.mutual_force_l)
+        phase.twist.append(figures.twist_l)
+        phase.moment_n.append(figures.moment_n)
+        phase.rocking.extend(figures.rocking)
+        for path in figures.slip:
+            phase.slip += path
 
     def _close_phase(self) -> None:
         if self._open is not None and self._open.mutual:

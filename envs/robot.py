@@ -139,7 +139,7 @@ def sole_plate_geom(side: str) -> str:
     return f"{side}_sole_plate"
 
 
-def _check_side(side: str) -> int:
+def side_index(side: str) -> int:
     if side not in SIDES:
         raise ValueError(f"side must be one of {SIDES}, got {side!r}")
     return SIDES.index(side)
@@ -381,6 +381,7 @@ class RobotIds:
     foot_of_geom : (ngeom,) int array, 0 / 1 for a geom of the left / right sole body, else -1
     gyro_adr, accel_adr : int, sensordata addresses (3 values each)
     fts_force_adr, fts_torque_adr : (2,) int arrays, sensordata addresses (3 values each)
+    fts_index : (2, 6) int array, sensordata indices of each FTS (force; torque)
     """
 
     torso_body: int
@@ -403,6 +404,7 @@ class RobotIds:
     accel_adr: int
     fts_force_adr: IntArray
     fts_torque_adr: IntArray
+    fts_index: IntArray
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel) -> RobotIds:
@@ -419,6 +421,8 @@ class RobotIds:
         foot_geoms = tuple(
             frozenset(int(g) for g in np.flatnonzero(model.geom_bodyid == b)) for b in sole_bodies
         )
+        force_adr = np.array([sensor_adr(fts_force_sensor(s)) for s in SIDES])
+        torque_adr = np.array([sensor_adr(fts_torque_sensor(s)) for s in SIDES])
         foot_of_geom = np.full(model.ngeom, -1, dtype=np.int64)
         for j, geoms in enumerate(foot_geoms):
             foot_of_geom[sorted(geoms)] = j
@@ -453,8 +457,15 @@ class RobotIds:
             foot_of_geom=foot_of_geom,
             gyro_adr=sensor_adr(GYRO_SENSOR),
             accel_adr=sensor_adr(ACCEL_SENSOR),
-            fts_force_adr=np.array([sensor_adr(fts_force_sensor(s)) for s in SIDES]),
-            fts_torque_adr=np.array([sensor_adr(fts_torque_sensor(s)) for s in SIDES]),
+            fts_force_adr=force_adr,
+            fts_torque_adr=torque_adr,
+            fts_index=np.array(
+                [
+                    [*range(force, force + 3), *range(torque, torque + 3)]
+                    for force, torque in zip(force_adr.tolist(), torque_adr.tolist(), strict=True)
+                ],
+                dtype=np.int64,
+            ),
         )
 
 
@@ -486,10 +497,7 @@ def fts_true_wrench(sensordata: FloatArray, ids: RobotIds, side: str) -> FloatAr
     -------
     (6,) array ``(Fx, Fy, Fz, Mx, My, Mz)`` in N and N·m.
     """
-    j = _check_side(side)
-    force = sensordata[ids.fts_force_adr[j] : ids.fts_force_adr[j] + 3]
-    torque = sensordata[ids.fts_torque_adr[j] : ids.fts_torque_adr[j] + 3]
-    return -np.concatenate([force, torque])
+    return -np.asarray(sensordata[ids.fts_index[side_index(side)]], dtype=np.float64)
 
 
 def _cross_sum(levers: FloatArray, forces: FloatArray) -> FloatArray:
@@ -617,5 +625,5 @@ def contact_wrench(
     -------
     (6,) array (force; moment about the chosen point) in the chosen frame.
     """
-    j = _check_side(side)
+    j = side_index(side)
     return contact_wrenches(model, data, ids, about, frame)[j].copy()

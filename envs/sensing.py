@@ -119,13 +119,6 @@ class Sensing:
         self._sensor_offset = robot.sensor_offsets(model, ids)
         self._imu_in_torso = np.asarray(model.site_pos[ids.imu_site], dtype=np.float64)
         self._imu_in_torso_list: list[float] = self._imu_in_torso.tolist()
-        # sensordata indices of each ideal FTS (force; torque), as robot.fts_true_wrench reads
-        self._fts_index = np.array(
-            [
-                [*range(force, force + 3), *range(torque, torque + 3)]
-                for force, torque in zip(ids.fts_force_adr, ids.fts_torque_adr, strict=True)
-            ]
-        )
         self._sensor_offset_list: list[list[float]] = self._sensor_offset.tolist()
         self._feet = [FootSensorProcessor(cfg.fts) for _ in robot.SIDES]
         self.attitude = AttitudeEstimator(cfg.imu, cfg.effective_attitude)
@@ -179,7 +172,7 @@ class Sensing:
         if self._gyro is None or self._accel is None:
             raise RuntimeError("Sensing.sample_codes() before reset()")
         gyro, accel = self._ids.gyro_adr, self._ids.accel_adr
-        wrenches = -sensordata[self._fts_index]  # (2, 6) = robot.fts_true_wrench per foot
+        wrenches = -sensordata[self._ids.fts_index]  # (2, 6) = robot.fts_true_wrench per foot
         gyro_codes = self._gyro.codes(sensordata[gyro : gyro + 3], self._dt)
         accel_codes = self._accel.codes(sensordata[accel : accel + 3])
         fts = np.empty((2, 8))
@@ -191,7 +184,7 @@ class Sensing:
         """The paper's processing of one tick's codes (F1-F5, I1-I8), then the frame changes."""
         attitude = self.attitude.update(codes.gyro, codes.accel, self._dt)
         fts = finite_array(codes.fts, "fts codes", (2, 8))  # once for both feet
-        feet = (self._feet[0]._update(fts[0]), self._feet[1]._update(fts[1]))
+        feet = (self._feet[0].update_unchecked(fts[0]), self._feet[1].update_unchecked(fts[1]))
         # the frame changes on Python floats (``joint_targets`` is the loop's own finite
         # (2, 6) array): FK of each leg, R_n times it, the wrench rotated into the world and
         # its moment carried from the sensor centre down to the sole centre (shift_wrench)
@@ -199,7 +192,7 @@ class Sensing:
         ix, iy, iz = self._imu_in_torso_list
         sole_pos, sole_rot, wrench_world = [], [], []
         for j, q in enumerate(finite_array(joint_targets, "joint_targets", (2, 6)).tolist()):
-            (px, py, pz), t = kinematics._fk(robot.SIDES[j], q, self._geometry)
+            (px, py, pz), t = kinematics.leg_fk_unchecked(robot.SIDES[j], q, self._geometry)
             px, py, pz = px - ix, py - iy, pz - iz
             sole_pos.append(
                 (

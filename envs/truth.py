@@ -1,8 +1,8 @@
 """Simulator truth at the end of a control tick: what grades, never what observes.
 
-:class:`TruthRecord` is built by ``envs.controller.Controller.truth`` every tick; its contact
-wrenches are computed only when read (:class:`ContactWrenches`), since most ticks nobody
-reads them.
+:class:`TruthRecord` is built by ``envs.physics.PhysicsStage.truth`` every tick; its contact
+wrenches are solved only when read (:class:`ContactWrenches`), since most ticks nobody reads
+them. The rule that follows is explicit: read them in the tick that made the record.
 """
 
 from __future__ import annotations
@@ -20,17 +20,17 @@ FloatArray = NDArray[np.float64]
 
 
 class ContactWrenches:
-    """The true contact wrenches of one instant, computed from the simulation when first read.
+    """The true contact wrenches of one instant, solved from the simulation when first read.
 
     ``robot.contact_wrenches`` costs about as much as the rest of the truth together, and
     most ticks nobody reads it (the bench; the grader between touchdown checks). It reads
-    ``data`` as it is, so it is only valid until the simulation moves on: the controller
-    settles (computes) every still-referenced pending value before it steps or resets
-    (``Controller._settle_truth``), and a value read after ``data`` was stepped by someone
-    else is refused. Copies and pickles carry the computed value, never ``data``.
+    ``data`` as it is, so it can only be solved before the simulation moves on: a first read
+    after ``data`` was stepped is refused with an error that says so (read it in the tick
+    that made it, as the graders do). Copies and pickles carry the solved value, never
+    ``data``.
     """
 
-    __slots__ = ("__weakref__", "_source", "_time", "_value")
+    __slots__ = ("_source", "_time", "_value")
 
     def __init__(
         self,
@@ -42,28 +42,28 @@ class ContactWrenches:
         self._value = value
 
     @property
-    def pending(self) -> bool:
-        return self._value is None
-
-    def data_is(self, data: mujoco.MjData) -> bool:
-        return self._source is not None and self._source[1] is data
+    def solvable(self) -> bool:
+        """Solved already, or the simulation is still at the record's instant."""
+        source = self._source
+        return self._value is not None or (
+            source is not None and float(source[1].time) == self._time
+        )
 
     def value(self) -> FloatArray:
         if self._value is None:
-            if self._source is None:  # pragma: no cover - a value or a source is always set
-                raise RuntimeError("contact wrenches without a source")
-            model, data, ids = self._source
-            if float(data.time) != self._time:
+            if not self.solvable or self._source is None:
                 raise RuntimeError(
-                    f"TruthRecord.contact_wrench of t={self._time} s read after the "
-                    f"simulation moved on to t={float(data.time)} s: read it before stepping"
+                    f"TruthRecord.contact_wrench of t={self._time} s was not read before the "
+                    "simulation moved on: read it in the tick that made the record"
                 )
+            model, data, ids = self._source
             self._value = robot.contact_wrenches(model, data, ids)
             self._source = None
         return self._value
 
     def __getstate__(self) -> tuple[None, dict[str, object]]:
-        return None, {"_source": None, "_time": self._time, "_value": self.value()}
+        value = self.value() if self.solvable else None
+        return None, {"_source": None, "_time": self._time, "_value": value}
 
 
 @dataclass(frozen=True)
@@ -73,9 +73,9 @@ class TruthRecord:
     torso_pos (3,), torso_rot (3, 3) world <- torso; com (3,) whole-robot CoM;
     foot_pos (2, 3), foot_rot (2, 3, 3) true sole-centre poses [left, right];
     contact_wrench (2, 6) ground on foot from the contact solver, sensor frame, about the
-    sensor centre (computed when first read, :class:`ContactWrenches`); fts_wrench (2, 6)
-    what an ideal FTS reads (same frame and point), as the mean over the tick that the
-    sensors' anti-aliasing front end delivers.
+    sensor centre (solved when first read, within the tick: :class:`ContactWrenches`);
+    fts_wrench (2, 6) what an ideal FTS reads (same frame and point), as the mean over the
+    tick that the sensors' anti-aliasing front end delivers.
     """
 
     time: float

@@ -218,9 +218,9 @@ class FootSensorProcessor:
 
     def update(self, codes: ArrayLike) -> FootWrench:
         """Process one tick of 8 raw codes (F1 -> F2 -> F3, F5 flags)."""
-        return self._update(finite_array(codes, "codes", (N_CHANNELS,)))
+        return self.update_unchecked(finite_array(codes, "codes", (N_CHANNELS,)))
 
-    def _update(self, raw: NDArray[np.float64]) -> FootWrench:
+    def update_unchecked(self, raw: NDArray[np.float64]) -> FootWrench:
         """:meth:`update` on 8 finite float64 codes, unvalidated (the sensing stage's path).
 
         The flags and the offsets ``C - C0`` on Python floats (the same operations as
@@ -270,6 +270,25 @@ def shift_wrench(
     fx, fy, fz = force
     lever_moment = np.array([ly * fz - lz * fy, lz * fx - lx * fz, lx * fy - ly * fx])
     return np.concatenate([force, w[3:] + lever_moment])
+
+
+def wrench_about_sole(
+    rotation: ArrayLike, wrench: ArrayLike, sensor_offset: ArrayLike
+) -> NDArray[np.float64]:
+    """SPEC F4 for one foot with the pole at its own sole centre (the pole of SPEC D).
+
+    ``F = R ᴰF``, ``M = R ᴰM + (R o) × F``: ``rotation`` R (world <- sensor frame), ``wrench``
+    ᴰF (6,) in the sensor frame about the sensor centre, ``sensor_offset`` o (3,) the sensor
+    centre relative to the sole centre in the sensor frame. Returns (6,) in world axes,
+    about the sole centre. (The sensing stage's float path and the graders use this
+    transfer; tests bind them to it.)
+    """
+    r = finite_array(rotation, "rotation", (3, 3))
+    w = finite_array(wrench, "wrench", (6,))
+    lever = r @ finite_array(sensor_offset, "sensor_offset", (3,))
+    force = r @ w[:3]
+    moment = r @ w[3:]
+    return np.concatenate([force, moment + np.cross(lever, force)])
 
 
 def total_wrench(

@@ -69,8 +69,8 @@ def test_stage_timers_are_removed_after_the_bench() -> None:
     controller, _, _ = build_controller(RunConfig.load(), "paper", 0)
     timers = bench.StageTimers()
     with timers.installed(controller):
-        assert "torso_target" in vars(controller)
+        assert "torso_target" in vars(controller.mapping)
         controller.tick()
-    assert "torso_target" not in vars(controller)
+    assert "torso_target" not in vars(controller.mapping)
     assert "sample_codes" not in vars(controller.sensing)
     assert timers.seconds["physics"] > 0.0 and timers.seconds["sensors"] > 0.0

@@ -18,7 +18,8 @@ SUITE = Path(__file__).resolve().parents[1] / "configs" / "scenarios" / "suite.y
 def _record(scenario: str, mode: str, seed: int, fell: bool, mutual: float) -> dict:
     figures = dict.fromkeys(
         (
-            "steps_completed",
+            "steps_taken",
+            "steps_on_plan",
             "tilt_rms_deg",
             "attitude_error_rms_deg",
             "mutual_force_l_peak",
@@ -79,7 +80,8 @@ def test_walk_json_has_every_figure(capsys) -> None:
     assert cli.main(["walk", "--seconds", "1", "--json", "--mode", "paper"]) == 0
     report = json.loads(capsys.readouterr().out)
     for key in (
-        "steps_completed",
+        "steps_taken",
+        "steps_on_plan",
         "fell",
         "mean_speed",
         "attitude_error_rms_deg",

@@ -167,9 +167,9 @@ def test_scenario_episodes_are_seeded_on_the_robot() -> None:
         scenario = suite.scenario(name)
         first = episode.run_episode(run, "open-loop", 0, scenario)
         again = episode.run_episode(run, "open-loop", 0, scenario)
-        assert (first.fell, first.steps_completed, first.description) == (
+        assert (first.fell, first.steps_on_plan, first.description) == (
             again.fell,
-            again.steps_completed,
+            again.steps_on_plan,
             again.description,
         )
         np.testing.assert_array_equal(first.fall_time, again.fall_time)  # nan == nan here

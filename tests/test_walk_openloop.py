@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from envs import robot
-from envs.controller import Controller
+from envs.controller import Controller, WalkProgram
 from envs.episode import RunConfig, run_episode
 from envs.gait import GaitConfig
 from envs.kinematics import leg_fk
@@ -33,7 +33,7 @@ def model(robot_cfg: robot.RobotConfig) -> mujoco.MjModel:
 
 @pytest.fixture(scope="module")
 def standing(model: mujoco.MjModel, robot_cfg: robot.RobotConfig) -> Controller:
-    return Controller(model, robot_cfg, GaitConfig.from_mapping(STANDING_GAIT))
+    return Controller(model, WalkProgram.build(robot_cfg, GaitConfig.from_mapping(STANDING_GAIT)))
 
 
 @pytest.mark.parametrize("noise", [False, True])
@@ -46,7 +46,9 @@ def test_reset_matches_the_first_plan_sample(
         cfg = robot.RobotConfig.from_mapping(
             {"controller": {"joint_noise_rad": 0.0, "torso_vel_noise": 0.0}}
         )
-        controller = Controller(model, cfg, GaitConfig.from_mapping(STANDING_GAIT))
+        controller = Controller(
+            model, WalkProgram.build(cfg, GaitConfig.from_mapping(STANDING_GAIT))
+        )
     data = mujoco.MjData(model)
     truth = controller.reset(data, np.random.default_rng(0))
     sample = controller.plan.sample(0)
@@ -126,7 +128,9 @@ def test_same_seed_same_episode(standing: Controller) -> None:
 
 def test_a_limp_robot_is_detected_as_fallen() -> None:
     cfg = robot.RobotConfig.from_mapping({"servo": {"kp_scale": 0.02}})
-    controller = Controller(robot.load_model(cfg), cfg, GaitConfig.from_mapping(STANDING_GAIT))
+    controller = Controller(
+        robot.load_model(cfg), WalkProgram.build(cfg, GaitConfig.from_mapping(STANDING_GAIT))
+    )
     controller.reset(mujoco.MjData(controller.model), np.random.default_rng(0))
     fell = False
     for _ in range(300):
@@ -142,7 +146,7 @@ def test_sensor_and_contact_wrenches_agree_while_walking(
     """Ideal FTS (sole -> ankle) vs contact solver (ground -> sole): they differ by the sole's
     weight and inertia only (0.5 kg below the sensor), on a loaded foot, over four steps."""
     gait = GaitConfig.from_mapping({"n_steps": 4, "settle_time": 1.0, "stop_time": 0.5})
-    controller = Controller(model, robot_cfg, gait)
+    controller = Controller(model, WalkProgram.build(robot_cfg, gait))
     controller.reset(mujoco.MjData(model), np.random.default_rng(0))
     sole_weight = float(model.body_mass[controller.ids.sole_bodies[0]]) * 9.81
     worst = np.zeros(6)
@@ -161,7 +165,7 @@ def test_sensor_and_contact_wrenches_agree_while_walking(
     # 0.5 kg at up to ~2 g of foot acceleration, with its CoM 3 cm under the sensor centre
     assert np.all(worst[:3] < 10.0)
     assert np.all(worst[3:] < 0.5)
-    assert controller.steps_completed == 4
+    assert controller.steps_on_plan == 4
 
 
 @pytest.mark.slow
@@ -170,7 +174,7 @@ def test_open_loop_walk_completes_twenty_steps(seed: int) -> None:
     """Issue must-show: nominal model, ideal sensors, flat ground, seeds 0-4."""
     result = run_episode(RunConfig(sensing=SensingConfig(ideal=True)), "open-loop", seed)
     assert not result.fell
-    assert result.steps_completed >= 20
+    assert result.steps_on_plan >= 20
     assert result.mean_speed >= 0.2
     assert result.distance > 3.0  # (24 − 2) × 0.15 m planned
 

@@ -14,11 +14,12 @@ repetitions):
    - sensors: ``Sensing.sample_codes`` (the hardware forward models);
    - estimation: ``Sensing.estimate`` (F1-F5, I1-I8 and the frame changes);
    - correction: ``CorrectionStage.analytic`` and ``combine``;
-   - plan+targets+IK: ``plan_stage``, ``foot_targets``, ``torso_target`` (the CoM fixed
-     point, each round an IK and an ``mj_kinematics``) and ``joint_targets``;
-   - servo feed-forward: ``servo_feedforward`` (``mj_rne`` + Jacobians) and ``actuate``;
-   - physics: ``step_physics`` (the substeps and the tick mean of the sensor vector);
-   - truth+grade: ``truth`` and ``grade``;
+   - plan+targets+IK: ``plan_stage``, the whole-body mapping's ``foot_targets`` and
+     ``torso_target`` (the CoM fixed point, each round an IK and an ``mj_kinematics``);
+   - servo feed-forward: ``WholeBodyMapping.servo_feedforward`` (``mj_rne`` + Jacobians)
+     and ``PhysicsStage.actuate``;
+   - physics: ``PhysicsStage.step`` (the substeps and the tick mean of the sensor vector);
+   - truth+grade: ``PhysicsStage.truth`` and ``WalkGrader.update``;
    - rest: everything else in ``tick`` (disturbance hooks, result records, validation);
 
 3. **ticks per second** (timed unwrapped), their ratio to the physics limit
@@ -70,10 +71,10 @@ _WRAPPED: dict[str, tuple[tuple[str, tuple[str, ...]], ...]] = {
     "sensors": (("sensing", ("sample_codes",)),),
     "estimation": (("sensing", ("estimate",)),),
     "correction": (("correction", ("analytic", "combine")),),
-    "plan+targets+IK": (("", ("plan_stage", "foot_targets", "torso_target", "joint_targets")),),
-    "servo feed-forward": (("", ("servo_feedforward", "actuate")),),
-    "physics": (("", ("step_physics",)),),
-    "truth+grade": (("", ("truth", "grade")),),
+    "plan+targets+IK": (("", ("plan_stage",)), ("mapping", ("foot_targets", "torso_target"))),
+    "servo feed-forward": (("mapping", ("servo_feedforward",)), ("physics", ("actuate",))),
+    "physics": (("physics", ("step",)),),
+    "truth+grade": (("physics", ("truth",)), ("walk_grader", ("update",))),
 }
 
 
@@ -128,7 +129,7 @@ class StageTimers:
         """Shadow the stage methods with timed ones on these instances, then remove them.
 
         Instance attributes shadow the class's methods, so ``self.sample_codes(...)`` inside
-        ``Sensing.read`` and ``self.torso_target(...)`` inside ``tick`` find the timed ones;
+        ``Sensing.read`` and ``mapping.torso_target(...)`` inside ``tick`` find the timed ones;
         no stage calls another wrapped stage, so nothing is counted twice.
         """
         patched: list[tuple[object, str]] = []

@@ -36,7 +36,8 @@ DEFAULT_SUITE = CONFIG_DIR / "scenarios" / "suite.yaml"
 
 # (column, how to read it from an episode record)
 FIGURES: tuple[str, ...] = (
-    "steps_completed",
+    "steps_taken",
+    "steps_on_plan",
     "tilt_rms_deg",
     "attitude_error_rms_deg",
     "mutual_force_l_rms",
@@ -149,7 +150,8 @@ def _table_rows(rows: Sequence[dict[str, Any]]) -> list[dict[str, str]]:
             "mode": row["mode"],
             "n": str(row["episodes"]),
             "falls": f"{row['fall_rate']:.0%}",
-            "steps": pm(row, "steps_completed", 1),
+            "steps taken": pm(row, "steps_taken", 1),
+            "steps on plan": pm(row, "steps_on_plan", 1),
             "F_l mutual RMS N": pm(row, "mutual_force_l_rms", 1),
             "twist l N·m": pm(row, "twist_l_rms", 2),
             "M_n N·m": pm(row, "moment_n_rms", 2),

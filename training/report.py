@@ -9,11 +9,11 @@ from typing import Any
 from rich.console import Console
 from rich.table import Table
 
-from envs.episode import EpisodeReport
+from envs.grading import EpisodeReport
 
 # (label, key in EpisodeReport or its quality dict, format)
 WALK_FIGURES: tuple[tuple[str, str, str], ...] = (
-    ("steps completed", "steps", "{}"),
+    ("steps taken / on plan / planned", "steps", "{}"),
     ("fell (plan time, s)", "fall", "{}"),
     ("distance, m", "distance", "{:.3f}"),
     ("mean speed, m/s", "mean_speed", "{:.3f}"),
@@ -55,7 +55,7 @@ def walk_rows(report: EpisodeReport) -> list[dict[str, str]]:
     """The walk's figures as (figure, value) rows."""
     q = report.quality
     values = {
-        "steps": f"{report.steps_completed}/{report.steps_planned}",
+        "steps": f"{report.steps_taken} / {report.steps_on_plan} / {report.steps_planned}",
         "fall": f"{report.fall_time:.2f}" if report.fell else "no",
         "distance": report.distance,
         "mean_speed": report.mean_speed,

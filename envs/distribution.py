@@ -1,0 +1,105 @@
+"""A distribution of disturbances to train on: scenarios drawn by weight, magnitudes scaled.
+
+A policy must generalise over magnitudes and layouts, not memorise seeds: each episode draws
+one entry (by ``weight``), a magnitude factor uniformly from its ``scale`` range, and runs
+that entry's scenario with every magnitude multiplied by the factor (:func:`scale_scenario`);
+layouts, directions and times are drawn from the episode's seed as in any scenario.
+
+Schema (YAML, validated; unknown keys are errors naming the field)::
+
+    name: training
+    description: "..."
+    entries:
+      - weight: 2.0             # relative probability
+        scale: [0.0, 1.25]      # magnitude factor, uniform in this range
+        scenario:               # a scenario in the schema of configs/scenarios/README.md
+          name: tiles           #   (its episodes/first_seed are not used here)
+          families:
+            - family: tiles
+              max_tilt_deg: 3.0
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from envs.scenarios import FamilyConfig, Scenario
+from estimation.config import Config, read_yaml_mapping
+
+# the magnitude fields of each family: scaled by the factor (drive gain: its error is)
+MAGNITUDES: dict[str, tuple[str, ...]] = {
+    "tiles": ("max_tilt_deg", "max_step_m"),
+    "heightfield": ("amplitude_m",),
+    "push": ("force_n",),
+    "mass_errors": ("added_mass_kg", "com_offset_m", "inertia_fraction"),
+    "drive_errors": ("servo_lag_s", "spread_fraction"),
+    "landing_errors": ("position_m", "height_m", "tilt_deg", "yaw_deg"),
+}
+
+
+def scale_family(family: FamilyConfig, factor: float) -> FamilyConfig:
+    """The family with every magnitude times ``factor`` (a gain error ``kp_scale − 1`` too)."""
+    if not np.isfinite(factor) or factor < 0.0:
+        raise ValueError(f"scale factor must be finite and >= 0, got {factor!r}")
+    values = family.to_dict()
+    for name in MAGNITUDES[family.family]:
+        values[name] = values[name] * factor
+    if family.family == "drive_errors":
+        values["kp_scale"] = 1.0 + (values["kp_scale"] - 1.0) * factor
+    return type(family).from_mapping(values)
+
+
+def scale_scenario(scenario: Scenario, factor: float, name: str | None = None) -> Scenario:
+    """``scenario`` with every family's magnitudes times ``factor`` (module docstring)."""
+    return scenario.model_copy(
+        update={
+            "name": name or scenario.name,
+            "level": "custom",
+            "families": [scale_family(f, factor) for f in scenario.families],
+        }
+    )
+
+
+class DistributionEntry(Config):
+    """One scenario of the distribution, its weight and its magnitude range."""
+
+    weight: float = Field(default=1.0, gt=0.0, description="relative probability")
+    scale: tuple[float, float] = Field(default=(1.0, 1.0), description="magnitude factor range")
+    scenario: Scenario
+
+    @model_validator(mode="after")
+    def _check_scale(self) -> DistributionEntry:
+        low, high = self.scale
+        if not (np.isfinite(low) and np.isfinite(high) and 0.0 <= low <= high <= 5.0):
+            raise ValueError(
+                f"scale must be [low, high] with 0 <= low <= high <= 5, got {self.scale}"
+            )
+        scale_scenario(self.scenario, high)  # the largest draw must be a valid scenario
+        return self
+
+
+class DisturbanceDistribution(Config):
+    """Entries drawn by weight, each with a uniformly drawn magnitude factor."""
+
+    name: str = "distribution"
+    description: str = ""
+    entries: list[DistributionEntry] = Field(min_length=1)
+
+    @classmethod
+    def load(cls, path: str | Path) -> DisturbanceDistribution:
+        """Read and validate a distribution file (errors name the field and the file)."""
+        file = Path(path)
+        data: dict[str, Any] = read_yaml_mapping(file)
+        return cls.from_mapping(data, source=str(file))
+
+    def draw(self, rng: np.random.Generator) -> tuple[Scenario, float]:
+        """One episode's scenario (magnitudes scaled, named ``<entry>_x<factor>``) and factor."""
+        weights = np.array([entry.weight for entry in self.entries])
+        entry = self.entries[int(rng.choice(len(self.entries), p=weights / weights.sum()))]
+        factor = float(rng.uniform(*entry.scale))
+        name = f"{entry.scenario.name}_x{factor:.2f}".replace(".", "p")
+        return scale_scenario(entry.scenario, factor, name), factor

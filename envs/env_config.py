@@ -1,0 +1,98 @@
+"""The Gymnasium env's configuration (``configs/env.yaml``), one validated model.
+
+Every constructor argument of :class:`envs.walk_env.BipedWalkEnv` is a field here, so the
+env's parameters live in one place; ``BipedWalkEnv(mode="hybrid", ...)`` overrides fields of
+the file (or of the embedded defaults).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from pydantic import Field, field_validator
+
+from envs.correction_stage import MODES, Mode, ResidualConfig
+from envs.observations import DEFAULT_GROUPS, GROUPS
+from envs.rewards import RewardWeights
+from estimation.config import Config, read_yaml_mapping
+
+CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
+ENV_FILE = CONFIG_DIR / "env.yaml"
+
+
+class ObservationConfig(Config):
+    """Which observation groups, in order (``envs/observations.py``)."""
+
+    groups: tuple[str, ...] = DEFAULT_GROUPS
+
+    @field_validator("groups")
+    @classmethod
+    def _known(cls, value: tuple[str, ...]) -> tuple[str, ...]:
+        unknown = [g for g in value if g not in GROUPS]
+        if unknown:
+            raise ValueError(f"unknown observation group(s) {unknown}; known: {list(GROUPS)}")
+        if not value or len(set(value)) != len(value):
+            raise ValueError(f"observation groups must be non-empty and distinct, got {value}")
+        return value
+
+
+class EnvConfig(Config):
+    """Everything :class:`envs.walk_env.BipedWalkEnv` is built from.
+
+    ``config_dir``: the robot, gait, sensor, estimator and corrector files (default: the
+    shipped ``configs/``). ``disturbances``: a distribution file (``envs/distribution.py``),
+    relative paths against ``config_dir``; ``null`` = flat ground. ``residual``: one action
+    unit in metres and radians (default: ``corrector.yaml``'s ``residual`` section).
+    """
+
+    mode: Mode = "hybrid"
+    config_dir: str | None = None
+    ideal_sensors: bool = False
+    disturbances: str | None = "disturbances/training.yaml"
+    observation: ObservationConfig = Field(default_factory=ObservationConfig)
+    reward: RewardWeights = Field(default_factory=RewardWeights)
+    residual: ResidualConfig | None = None
+    episode_figures: bool = Field(
+        default=True, description="grade the episode as run_episode does (info at the end)"
+    )
+    render_width: int = Field(default=320, ge=16, le=4096)
+    render_height: int = Field(default=240, ge=16, le=4096)
+
+    @field_validator("mode")
+    @classmethod
+    def _mode(cls, value: str) -> str:
+        if value not in MODES:  # pragma: no cover - the Literal already says so
+            raise ValueError(f"mode must be one of {MODES}")
+        return value
+
+    @property
+    def configs(self) -> Path:
+        return Path(self.config_dir) if self.config_dir else CONFIG_DIR
+
+    @property
+    def disturbance_file(self) -> Path | None:
+        if self.disturbances is None:
+            return None
+        path = Path(self.disturbances)
+        return path if path.is_absolute() else self.configs / path
+
+    @classmethod
+    def resolve(
+        cls, config: EnvConfig | Mapping[str, Any] | str | Path | None, overrides: dict[str, Any]
+    ) -> EnvConfig:
+        """``config`` (a model, a mapping, a YAML path; None: ``configs/env.yaml`` if it
+        exists, else the defaults) with the ``overrides`` fields on top, validated."""
+        source = "BipedWalkEnv arguments"
+        if isinstance(config, EnvConfig):
+            base = config.to_dict()
+        elif config is None:
+            base = read_yaml_mapping(ENV_FILE) if ENV_FILE.is_file() else {}
+            source = f"{ENV_FILE} + arguments"
+        elif isinstance(config, str | Path):
+            base = read_yaml_mapping(config)
+            source = f"{config} + arguments"
+        else:
+            base = dict(config)
+        return cls.from_mapping({**base, **overrides}, source=source)

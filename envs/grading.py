@@ -1,0 +1,282 @@
+"""Grading on simulator truth: falls, steps, and an episode's figures (never an observation).
+
+Two graders, shared by ``run_episode`` (``biped walk``, ``biped evaluate``) and the
+Gymnasium env, so a figure means the same wherever it is printed:
+
+- :class:`WalkGrader`, every tick inside the controller loop: fall detection and the two
+  step counts.
+
+  * **steps taken**: planned touchdowns after which, ``touchdown_check_s`` later, the robot
+    has not fallen and the landed foot carries at least ``touchdown_min_force``;
+  * **steps on plan**: steps taken whose landed foot, seen from the other foot (in that
+    foot's yaw axes), is within ``touchdown_tolerance`` of the planned relative position.
+    Relative, because open loop nothing holds the heading: a 1° heading error drifts the
+    absolute footholds by 5 cm in 3 m while every step is still the planned step.
+
+- :class:`EpisodeGrader`, fed each tick's result: the walk figures (distance, speed, tilt),
+  the estimators' errors against truth, and the paper's double-support quality figures
+  (:class:`envs.metrics.QualityMeter`); :meth:`EpisodeGrader.report` makes the
+  :class:`EpisodeReport`.
+
+Both read a tick's contact wrenches within the tick (``envs/truth.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from envs.gait import PlanSample, WalkingPlan
+from envs.metrics import QualityMeter
+from envs.robot import ControllerConfig
+from envs.sensing import Estimates
+from envs.truth import TruthRecord
+from estimation.fts import wrench_about_sole
+from estimation.rotations import heading_of, tilt_between
+
+FloatArray = NDArray[np.float64]
+GroundNormal = Callable[[float, float], FloatArray]
+_UP = np.eye(3)
+_NO_WRENCHES = np.zeros((2, 6))
+_NO_WRENCHES.setflags(write=False)
+
+
+def torso_tilt(rotation: FloatArray) -> float:
+    """``tilt_between(rotation, I)`` in scalars: the angle of the body's world-up from its z."""
+    up_x, up_y, up_z = rotation[2].tolist()
+    return math.atan2(math.sqrt(up_x * up_x + up_y * up_y), up_z)
+
+
+def relative_step(foot_pos: FloatArray, other_yaw: float, side: int) -> FloatArray:
+    """Horizontal position of foot ``side`` seen from the other foot, in its yaw axes."""
+    delta = foot_pos[side, :2] - foot_pos[1 - side, :2]
+    c, s = np.cos(other_yaw), np.sin(other_yaw)
+    return np.array([c * delta[0] + s * delta[1], -s * delta[0] + c * delta[1]])
+
+
+def sole_wrenches_world(truth: TruthRecord, sensor_offset: FloatArray) -> FloatArray:
+    """True ground-on-foot wrenches (2, 6), world axes, each about its own sole centre."""
+    return np.stack(
+        [
+            wrench_about_sole(truth.foot_rot[j], truth.contact_wrench[j], sensor_offset[j])
+            for j in range(2)
+        ]
+    )
+
+
+@dataclass
+class _PendingTouchdown:
+    side: int
+    check_tick: int
+    planned_step: FloatArray  # landed foot relative to the other foot, other foot's yaw axes
+
+
+@dataclass
+class WalkGrader:
+    """Fall detection and the step counts, tick by tick (module docstring)."""
+
+    cfg: ControllerConfig
+    tick_dt: float
+    fell: bool = False
+    steps_taken: int = 0
+    steps_on_plan: int = 0
+    _pending: list[_PendingTouchdown] = field(default_factory=list)
+    _previous_contact: NDArray[np.bool_] = field(default_factory=lambda: np.ones(2, dtype=bool))
+
+    def reset(self) -> None:
+        self.fell = False
+        self.steps_taken = self.steps_on_plan = 0
+        self._pending = []
+        self._previous_contact = np.ones(2, dtype=bool)
+
+    def update(self, tick: int, sample: PlanSample, truth: TruthRecord) -> None:
+        """Grade tick ``tick`` (its plan sample and the truth at its end)."""
+        cfg = self.cfg
+        if truth.torso_pos[2] < cfg.fall_height or torso_tilt(truth.torso_rot) > cfg.fall_tilt:
+            self.fell = True
+        contact = np.asarray(sample.contact)
+        check_delay = round(cfg.touchdown_check_s / self.tick_dt)
+        for j in range(2):
+            if contact[j] and not self._previous_contact[j]:
+                planned = relative_step(
+                    np.asarray(sample.foot_pos), float(sample.foot_yaw[1 - j]), j
+                )
+                self._pending.append(_PendingTouchdown(j, tick + check_delay, planned))
+        self._previous_contact = contact.copy()
+        still_pending = []
+        for touchdown in self._pending:
+            if tick < touchdown.check_tick:
+                still_pending.append(touchdown)
+                continue
+            j = touchdown.side
+            load = float(truth.contact_wrench[j, 2])
+            if self.fell or load <= cfg.touchdown_min_force:
+                continue
+            self.steps_taken += 1
+            rot = truth.foot_rot[1 - j]
+            other_yaw = float(np.arctan2(rot[1, 0], rot[0, 0]))
+            step = relative_step(truth.foot_pos, other_yaw, j)
+            if float(np.linalg.norm(step - touchdown.planned_step)) < cfg.touchdown_tolerance:
+                self.steps_on_plan += 1
+        self._pending = still_pending
+
+
+@dataclass(frozen=True)
+class EpisodeReport:
+    """Truth-graded figures of one episode (module docstring; units in the field comments)."""
+
+    mode: str
+    scenario: str
+    seed: int
+    steps_taken: int  # touchdowns that carried load, robot standing (module docstring)
+    steps_on_plan: int  # steps taken that landed within touchdown_tolerance of the plan
+    steps_planned: int
+    fell: bool
+    fall_time: float  # s of plan time, nan if it did not fall
+    distance: float  # m, CoM forward displacement from the start to the end
+    mean_speed: float  # m/s, CoM forward displacement over the stepping phase / its duration
+    tilt_rms_deg: float
+    tilt_max_deg: float
+    heading_deg: float
+    attitude_error_rms_deg: float  # R_n tilt error
+    attitude_error_max_deg: float
+    foot_force_error_rms_pct: float  # |F_est - F_true| RMS, % of body weight
+    foot_moment_error_rms: float  # |M_est - M_true| RMS about the sensor centre, N·m
+    quality: dict[str, float]
+    phases: list[dict[str, float]]  # the quality figures of each double-support phase
+    ticks: int
+    ticks_planned: int  # the plan's length: ticks < ticks_planned is a shortened or fallen walk
+    wall_time: float
+    description: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+class EpisodeGrader:
+    """Accumulates an episode's truth-graded figures tick by tick (module docstring).
+
+    Parameters (keywords)
+    ---------------------
+    plan : the walk being played.
+    body_weight : N, the force the foot force errors are expressed in % of.
+    sensor_offset : (2, 3) each FTS centre relative to its sole centre, sole frame
+        (``envs.robot.sensor_offsets``).
+    ground_normal : ``(x, y) -> (3,)`` unit normal of the true ground (the disturbance's).
+    start : the truth record at the start of the walk.
+    """
+
+    def __init__(
+        self,
+        *,
+        plan: WalkingPlan,
+        body_weight: float,
+        sensor_offset: FloatArray,
+        ground_normal: GroundNormal,
+        start: TruthRecord,
+    ) -> None:
+        self.plan = plan
+        self.weight = body_weight
+        self._sensor_offset = sensor_offset
+        self._ground_normal = ground_normal
+        self.quality = QualityMeter()
+        # what later ticks need of the truth, not the records
+        self.previous_torso_rot = start.torso_rot
+        self.previous_fts_wrench = start.fts_wrench
+        self.start_com_x = float(start.com[0])
+        self.com_x: list[float] = []
+        self.tilts: list[float] = []
+        self.attitude_errors: list[float] = []
+        self.force_errors: list[float] = []
+        self.moment_errors: list[float] = []
+
+    def add(self, sample: PlanSample, estimates: Estimates, truth: TruthRecord) -> None:
+        """One tick: its plan sample, what the sensing stage knew, the truth at its end."""
+        est = estimates
+        # the estimates were made from the sensors sampled at the end of the previous tick
+        self.attitude_errors.append(tilt_between(est.attitude.rotation, self.previous_torso_rot))
+        errors = [est.feet[j].wrench - self.previous_fts_wrench[j] for j in range(2)]
+        self.force_errors.append(float(np.mean([e[:3] @ e[:3] for e in errors])))
+        self.moment_errors.append(float(np.mean([e[3:] @ e[3:] for e in errors])))
+        self.previous_torso_rot, self.previous_fts_wrench = truth.torso_rot, truth.fts_wrench
+        self.com_x.append(float(truth.com[0]))
+        self.tilts.append(tilt_between(truth.torso_rot, _UP))
+        normals = np.array(
+            [self._ground_normal(*truth.foot_pos[j, :2]) for j in range(2)], dtype=float
+        )
+        # the meter reads the wrenches only in double support (an old foot): outside it,
+        # skip the contact solver's decoding (zeros stand in, unread)
+        wrenches = (
+            _NO_WRENCHES
+            if sample.old_foot is None
+            else sole_wrenches_world(truth, self._sensor_offset)
+        )
+        self.quality.update(
+            sample.old_foot,
+            sample.step_index,
+            np.asarray(sample.normal_force_pred),
+            wrenches,
+            truth.foot_pos,
+            truth.foot_rot,
+            normals,
+        )
+
+    def report(
+        self,
+        *,
+        mode: str,
+        scenario: str,
+        seed: int,
+        walk: WalkGrader,
+        steps_planned: int,
+        fall_time: float,
+        wall_time: float,
+        description: str,
+    ) -> EpisodeReport:
+        plan = self.plan
+        ticks = len(self.com_x)
+        swinging = np.asarray(~np.all(plan.contact, axis=1), dtype=bool)
+        first_swing = int(np.argmax(swinging))
+        last_swing = len(plan) - 1 - int(np.argmax(swinging[::-1]))
+        end = ticks - 1
+        stepping_end = min(last_swing, end)
+        duration = (stepping_end - first_swing) * plan.dt
+        speed = (
+            (self.com_x[stepping_end] - self.com_x[first_swing]) / duration
+            if duration > 0 and end >= first_swing
+            else 0.0
+        )
+        tilt = np.degrees(np.asarray(self.tilts))
+        attitude = np.degrees(np.asarray(self.attitude_errors))
+        return EpisodeReport(
+            mode=mode,
+            scenario=scenario,
+            seed=seed,
+            steps_taken=walk.steps_taken,
+            steps_on_plan=walk.steps_on_plan,
+            steps_planned=steps_planned,
+            fell=walk.fell,
+            fall_time=fall_time,
+            distance=float(self.com_x[end] - self.start_com_x),
+            mean_speed=float(speed),
+            tilt_rms_deg=float(np.sqrt(np.mean(tilt**2))),
+            tilt_max_deg=float(tilt.max()),
+            heading_deg=float(np.degrees(heading_of(self.previous_torso_rot))),
+            attitude_error_rms_deg=float(np.sqrt(np.mean(attitude**2))),
+            attitude_error_max_deg=float(attitude.max()),
+            foot_force_error_rms_pct=float(
+                100.0 * np.sqrt(np.mean(self.force_errors)) / self.weight
+            ),
+            foot_moment_error_rms=float(np.sqrt(np.mean(self.moment_errors))),
+            quality=self.quality.summary(),
+            phases=[asdict(phase) for phase in self.quality.phases],
+            ticks=ticks,
+            ticks_planned=len(plan),
+            wall_time=wall_time,
+            description=description,
+        )

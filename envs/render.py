@@ -1,0 +1,37 @@
+"""Headless frames of the walking robot from the model's tracking camera (``track``).
+
+Set ``MUJOCO_GL=egl`` (or ``osmesa``) before MuJoCo is imported on a machine without a
+display. The renderer is rebuilt when the model changes (a disturbed episode compiles its
+own model).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+CAMERA = "track"
+
+
+class TrackingRenderer:
+    """RGB frames (height, width, 3) uint8 of ``data`` seen by the tracking camera."""
+
+    def __init__(self, width: int = 320, height: int = 240) -> None:
+        self.width, self.height = width, height
+        self._renderer: mujoco.Renderer | None = None
+        self._model: mujoco.MjModel | None = None
+
+    def render(self, model: mujoco.MjModel, data: mujoco.MjData) -> NDArray[np.uint8]:
+        if self._renderer is None or self._model is not model:
+            self.close()
+            self._renderer = mujoco.Renderer(model, self.height, self.width)
+            self._model = model
+        self._renderer.update_scene(data, camera=CAMERA)
+        return np.asarray(self._renderer.render()).copy()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+        self._renderer = None
+        self._model = None

@@ -1,0 +1,299 @@
+"""``BipedWalk-v0``: the paper's biped as a Gymnasium environment for residual learning.
+
+## Description
+A 1.21 m, 40 kg MuJoCo biped walks a programmed motion (24 steps of 0.15 m; footstep plan,
+ZMP-preview CoM, IK, position servos) on disturbed ground, with the foot force-torque
+sensors, the inertial attitude system and the lmn double-support corrector of Kovalchuk et
+al. (Bauman MSTU, 2012). One env step is one 100 Hz control tick (10 physics substeps). The
+policy fills, or refines, the paper's foot correction ΔS (SPEC D9, S2); everything else is
+the analytic controller (``envs/controller.py``), the same loop ``biped walk`` and
+``biped evaluate`` run.
+
+## Action space
+``Box(-1, 1, (12,), float32)`` in every mode: ΔS for the left foot then the right foot,
+(Δx, Δy, Δz, Δα, Δβ, Δγ), world frame (translations, and a rotation vector about the sole
+centre). One unit is ``residual.max_translation`` m (default 3 mm) and
+``residual.max_rotation`` rad (default 0.015 rad ≈ 0.86°). Values outside [-1, 1] are
+clipped; a NaN or inf is a ``ValueError`` naming ``action``.
+
+- ``hybrid``: ΔS = ΔS_paper + scale · a (a residual on the paper's corrector);
+- ``learned``: ΔS = scale · a (the policy replaces the corrector);
+- ``paper``, ``kajita``, ``open-loop``: analytic modes; the action is ignored (so every mode
+  runs through this one env).
+
+## Observation space
+A float32 Box with finite bounds; groups chosen by ``observation.groups``, by default the
+card's ``attitude`` (R_n, 6), ``foot_wrenches`` (12) and ``loading`` (k_н, 2); optional
+``phase``, ``support``, ``body_rate``, ``analytic_correction``, ``last_action``,
+``sensor_health``. Units, frames and bounds: ``envs/observations.py``;
+``env.observation_structure`` maps each group to its slice. Built only from the paper's
+processed sensor outputs and the plan: never simulator truth.
+
+## Rewards
+``reward = Σ weight_t · term_t`` over ``alive``, ``progress`` (steps on plan), ``upright``,
+``mutual_force``, ``twist``, ``moment_n`` (the paper's double-support objective),
+``rocking``, ``slip``, ``action``, ``smoothness``, ``fall`` (``envs/rewards.py``); every
+weighted term is in ``info`` as ``reward_<term>``. The reward reads simulator truth (it
+grades).
+
+## Starting state
+``reset`` draws a scenario and a magnitude factor from the disturbance distribution
+(``disturbances``, ``envs/distribution.py``), builds that episode's robot (terrain, mass and
+drive errors compiled in), stands it in the plan's first pose with seeded joint and
+velocity noise, settles it and calibrates the sensors (I3, I6, F1 zero codes). Episode
+``i`` after ``reset(seed=s)`` depends only on ``(s, i)``: its seed is drawn from
+``SeedSequence([base, i])``, ``base`` from the env's ``np_random``. ``reset(options=
+{"scenario": Scenario, "seed": int})`` pins both (evaluation): the episode is then exactly
+``envs.episode.run_episode``'s for that mode, seed and scenario. Reset's ``info`` says what
+was drawn (``scenario``, ``scale``, ``episode_seed``, ``description``).
+
+## Episode end
+``terminated`` when the robot falls (torso below ``fall_height`` or tilted beyond
+``fall_tilt``); ``truncated`` at the end of the plan (a time limit: PPO bootstraps there).
+``max_episode_steps`` is the plan's length. At the end ``info["episode_figures"]`` holds the
+episode's graded figures (``envs.grading.EpisodeReport.to_dict()``), equal to
+``run_episode``'s.
+
+## Arguments
+``BipedWalkEnv(config=None, render_mode=None, **fields)``: ``config`` an
+:class:`envs.env_config.EnvConfig`, a mapping or a YAML path (default ``configs/env.yaml``);
+``fields`` override it: ``mode``, ``config_dir``, ``ideal_sensors``, ``disturbances``,
+``observation``, ``reward``, ``residual``, ``episode_figures``, ``render_width``,
+``render_height``. ``render_mode="rgb_array"``: frames from the tracking camera (headless:
+``MUJOCO_GL=egl``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from envs.controller import Controller
+from envs.distribution import DisturbanceDistribution
+from envs.env_config import EnvConfig
+from envs.episode import RunConfig, build_controller, episode_grader, walk_program
+from envs.grading import EpisodeGrader, sole_wrenches_world, torso_tilt
+from envs.metrics import double_support_tick
+from envs.observations import ObservationInputs, Observations
+from envs.render import TrackingRenderer
+from envs.rewards import reward_terms, weighted
+from envs.robot import sensor_offsets
+from envs.scenarios import Scenario
+from estimation.checks import finite_array
+
+FloatArray = NDArray[np.float64]
+ACTION_SIZE = 12
+
+
+class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
+    """The biped walking a programmed motion; the policy fills or refines ΔS (module doc)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 100}  # noqa: RUF012
+
+    def __init__(
+        self,
+        config: EnvConfig | Mapping[str, Any] | str | Path | None = None,
+        render_mode: str | None = None,
+        **fields: Any,
+    ) -> None:
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.cfg = EnvConfig.resolve(config, fields)
+        self.render_mode = render_mode
+        run = RunConfig.load(self.cfg.configs, ideal_sensors=self.cfg.ideal_sensors)
+        if self.cfg.residual is not None:
+            correction = run.correction.model_copy(update={"residual": self.cfg.residual})
+            run = dataclasses.replace(run, correction=correction)
+        self.run = run
+        self.mode = self.cfg.mode
+        self.program = walk_program(run)
+        file = self.cfg.disturbance_file
+        self.distribution = DisturbanceDistribution.load(file) if file is not None else None
+        plan = self.program.plan
+        self.body_weight = self.program.mapping.mass * 9.81
+        self.observations = Observations(
+            self.cfg.observation.groups,
+            plan=plan,
+            body_weight=self.body_weight,
+            residual_scale=run.correction.residual.scale,
+        )
+        self.observation_structure: dict[str, slice] = dict(self.observations.structure)
+        self.observation_units: dict[str, str] = self.observations.units
+        self.observation_space = spaces.Box(
+            self.observations.low, self.observations.high, dtype=np.float32
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, (ACTION_SIZE,), dtype=np.float32)
+        self.max_episode_steps = len(plan)
+        self._base_seed: int | None = None
+        self._episode = 0
+        self._controller: Controller | None = None
+        self._grader: EpisodeGrader | None = None
+        self._sensor_offset = np.zeros((2, 3))
+        self._previous_foot_pos: FloatArray | None = None
+        self._last_action = np.zeros(ACTION_SIZE)
+        self._episode_info: dict[str, Any] = {}
+        self._fall_time = math.nan
+        self._renderer = TrackingRenderer(self.cfg.render_width, self.cfg.render_height)
+
+    # ------------------------------------------------------------------ gymnasium API
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        super().reset(seed=seed)
+        if seed is not None or self._base_seed is None:
+            self._base_seed = int(self.np_random.integers(2**63 - 1))
+            self._episode = 0
+        options = dict(options or {})
+        unknown = sorted(set(options) - {"scenario", "seed"})
+        if unknown:
+            raise ValueError(f"reset options: unknown key(s) {unknown}; known: scenario, seed")
+        episode_seed = options.get("seed")
+        if episode_seed is None:
+            sequence = np.random.SeedSequence([self._base_seed, self._episode])
+            episode_seed = int(sequence.generate_state(1, dtype=np.uint64)[0] >> 1)
+        elif not isinstance(episode_seed, int | np.integer) or episode_seed < 0:
+            raise ValueError(
+                f"reset options: seed must be a non-negative int, got {episode_seed!r}"
+            )
+        self._episode += 1
+        scenario, scale = self._scenario(options.get("scenario"), int(episode_seed))
+        controller, _, _ = build_controller(self.run, self.mode, int(episode_seed), scenario)
+        self._controller = controller
+        self._sensor_offset = sensor_offsets(controller.model, controller.ids)
+        self._grader = episode_grader(controller) if self.cfg.episode_figures else None
+        self._last_action = np.zeros(ACTION_SIZE)
+        self._previous_foot_pos = None
+        self._fall_time = math.nan
+        self._episode_info = {
+            "scenario": scenario.name if scenario is not None else "flat",
+            "scale": scale,
+            "episode_seed": int(episode_seed),
+            "description": controller.disturbance.describe(),
+        }
+        return self._observe(), dict(self._episode_info)
+
+    def step(
+        self, action: NDArray[np.float32]
+    ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        controller = self._require_episode()
+        given = np.clip(finite_array(action, "action", (ACTION_SIZE,)), -1.0, 1.0)
+        # analytic modes ignore the action: its costs and the last-action group see zeros
+        applied = given if controller.correction.needs_action else np.zeros(ACTION_SIZE)
+        steps_before = controller.steps_on_plan
+        was_fallen = controller.fell
+        policy_action = applied.reshape(2, 6) if controller.correction.needs_action else None
+        result = controller.tick(action=policy_action)
+        truth = result.truth
+        if self._grader is not None:
+            self._grader.add(result.sample, result.estimates, truth)
+        double_support = None
+        if result.sample.old_foot is not None:
+            normals = np.array(
+                [controller.disturbance.ground_normal(*truth.foot_pos[j, :2]) for j in range(2)]
+            )
+            double_support = double_support_tick(
+                result.sample.old_foot,
+                np.asarray(result.sample.normal_force_pred),
+                sole_wrenches_world(truth, self._sensor_offset),
+                truth.foot_pos,
+                truth.foot_rot,
+                normals,
+                self._previous_foot_pos,
+            )
+        self._previous_foot_pos = truth.foot_pos
+        terms = reward_terms(
+            fell=result.fell,
+            fell_now=result.fell and not was_fallen,
+            steps_gained=controller.steps_on_plan - steps_before,
+            torso_tilt=torso_tilt(truth.torso_rot),
+            double_support=double_support,
+            body_weight=self.body_weight,
+            action=applied,
+            previous_action=self._last_action,
+        )
+        parts = weighted(terms, self.cfg.reward)
+        reward = float(sum(parts.values()))
+        self._last_action = applied
+        terminated = bool(result.fell)
+        truncated = bool(result.done) and not terminated
+        if result.fell and math.isnan(self._fall_time):
+            self._fall_time = result.sample.t
+        info: dict[str, Any] = {
+            **parts,
+            "steps_taken": controller.steps_taken,
+            "steps_on_plan": controller.steps_on_plan,
+            "tick": result.index,
+            "ik_clipped": result.ik_clipped,
+        }
+        if terminated or truncated:
+            info.update(self._episode_info)
+            if self._grader is not None:
+                info["episode_figures"] = self._report().to_dict()
+        return self._observe(), reward, terminated, truncated, info
+
+    def render(self) -> NDArray[np.uint8] | None:
+        if self.render_mode != "rgb_array":
+            return None
+        controller = self._require_episode()
+        return self._renderer.render(controller.model, controller.data)
+
+    def close(self) -> None:
+        self._renderer.close()
+        self._controller = None
+
+    # ------------------------------------------------------------------ internals
+
+    @property
+    def controller(self) -> Controller:
+        """The running episode's controller (read-only use: tests, video, analysis)."""
+        return self._require_episode()
+
+    def _require_episode(self) -> Controller:
+        if self._controller is None:
+            raise RuntimeError("BipedWalkEnv.reset() must be called before step() or render()")
+        return self._controller
+
+    def _scenario(self, pinned: Scenario | str | None, seed: int) -> tuple[Scenario | None, float]:
+        """The episode's scenario: pinned, or drawn from the distribution with ``seed``."""
+        if isinstance(pinned, Scenario):
+            return pinned, 1.0
+        if pinned is not None:
+            raise ValueError(
+                f"reset options: scenario must be an envs.scenarios.Scenario, got {pinned!r}"
+            )
+        if self.distribution is None:
+            return None, 0.0
+        # a stream of its own: the episode's own draws (build_controller) stay run_episode's
+        scenario, scale = self.distribution.draw(np.random.default_rng([seed, 1]))
+        return scenario, scale
+
+    def _observe(self) -> NDArray[np.float32]:
+        controller = self._require_episode()
+        sample, estimates, analytic = controller.observe()
+        return self.observations.build(
+            ObservationInputs(sample, estimates, analytic, self._last_action)
+        )
+
+    def _report(self) -> Any:
+        controller = self._require_episode()
+        if self._grader is None:  # pragma: no cover - checked by the caller
+            raise RuntimeError("episode_figures is off")
+        return self._grader.report(
+            mode=self.mode,
+            scenario=self._episode_info["scenario"],
+            seed=self._episode_info["episode_seed"],
+            walk=controller.walk_grader,
+            steps_planned=controller.gait_cfg.n_steps,
+            fall_time=self._fall_time,
+            wall_time=0.0,
+            description=self._episode_info["description"],
+        )
