@@ -1,0 +1,275 @@
+"""BipedWalk-v0's properties: spaces, determinism, modes, reward sum, no truth in observations.
+
+Run on a short walk (4 steps, ~3.4 s: a config directory with the shipped files and a
+shorter ``gait.yaml``) so a whole episode takes a few seconds.
+"""
+
+from __future__ import annotations
+
+import shutil
+import warnings
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+import envs
+from envs.correction_stage import MODES
+from envs.distribution import DisturbanceDistribution, scale_scenario
+from envs.episode import CONFIG_DIR, RunConfig, run_episode
+from envs.gait import GaitConfig
+from envs.rewards import TERMS
+from envs.scenarios import Scenario, load_suite
+from envs.walk_env import BipedWalkEnv
+from estimation.config import ConfigError
+
+SHORT_GAIT = {"n_steps": 4, "settle_time": 0.5, "stop_time": 0.6}
+LANDING = Scenario.from_mapping(
+    {
+        "name": "landing_test",
+        "families": [{"family": "landing_errors", "position_m": 0.004, "tilt_deg": 1.0}],
+    }
+)
+
+
+@pytest.fixture(scope="module")
+def short_configs(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The shipped configs with a 4-step walk."""
+    directory = tmp_path_factory.mktemp("configs")
+    for file in CONFIG_DIR.glob("*.yaml"):
+        shutil.copy(file, directory / file.name)
+    shutil.copytree(CONFIG_DIR / "disturbances", directory / "disturbances")
+    gait = yaml.safe_load((CONFIG_DIR / "gait.yaml").read_text())
+    (directory / "gait.yaml").write_text(yaml.safe_dump({**gait, **SHORT_GAIT}))
+    return directory
+
+
+def _env(short_configs: Path, **fields: Any) -> BipedWalkEnv:
+    return BipedWalkEnv(config_dir=str(short_configs), **fields)
+
+
+def _episode(
+    env: BipedWalkEnv, actions: np.ndarray, **reset: Any
+) -> tuple[list[np.ndarray], list[float], list[dict[str, Any]]]:
+    obs, info = env.reset(**reset)
+    observations, rewards, infos = [obs], [], [info]
+    for action in actions:
+        obs, reward, terminated, truncated, info = env.step(action)
+        observations.append(obs)
+        rewards.append(reward)
+        infos.append(info)
+        if terminated or truncated:
+            break
+    return observations, rewards, infos
+
+
+def _actions(n: int, seed: int, size: float = 1.0) -> np.ndarray:
+    return (np.random.default_rng(seed).uniform(-1, 1, (n, 12)) * size).astype(np.float32)
+
+
+def _same_infos(a: list[dict[str, Any]], b: list[dict[str, Any]]) -> None:
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        x = {k: v for k, v in x.items() if k != "episode_figures"}
+        y = {k: v for k, v in y.items() if k != "episode_figures"}
+        assert x == y
+
+
+@pytest.mark.parametrize(
+    "mode", [m if m == "hybrid" else pytest.param(m, marks=pytest.mark.slow) for m in MODES]
+)
+def test_gymnasium_and_sb3_checkers_pass(short_configs: Path, mode: str) -> None:
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    env = _env(short_configs, mode=mode)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+        sb3_check_env(env, warn=True)
+
+
+def test_registered_limit_is_the_shipped_plan_length() -> None:
+    env = gym.make(envs.ENV_ID, disturbances=None)
+    assert env.spec is not None
+    assert env.spec.max_episode_steps == len(env.unwrapped.program.plan)  # type: ignore[attr-defined]
+    assert env.spec.max_episode_steps == GaitConfig.from_yaml(CONFIG_DIR / "gait.yaml").n_ticks
+    env.close()
+
+
+def test_same_seed_same_episode_bit_for_bit(short_configs: Path) -> None:
+    """A whole (disturbed) episode twice from one seed; a second reset(seed) repeats it."""
+    actions = _actions(400, seed=7, size=0.5)
+    env = _env(short_configs)
+    first = _episode(env, actions, seed=11)
+    second = _episode(env, actions, seed=11)
+    other = _episode(_env(short_configs), actions, seed=11)
+    for run in (second, other):
+        assert len(run[0]) == len(first[0]) > 300
+        for a, b in zip(first[0], run[0], strict=True):
+            np.testing.assert_array_equal(a, b)
+        assert run[1] == first[1]
+        _same_infos(first[2], run[2])
+    assert first[2][-1]["episode_figures"] == second[2][-1]["episode_figures"]
+
+
+def test_hybrid_at_zero_is_paper_and_learned_at_zero_is_open_loop(short_configs: Path) -> None:
+    zeros = np.zeros((400, 12), dtype=np.float32)
+    pin = {"seed": 3, "options": {"scenario": LANDING, "seed": 3}}
+    for policy_mode, analytic_mode in (("hybrid", "paper"), ("learned", "open-loop")):
+        learned = _episode(_env(short_configs, mode=policy_mode), zeros, **pin)
+        analytic = _episode(_env(short_configs, mode=analytic_mode), zeros, **pin)
+        assert len(learned[0]) == len(analytic[0])
+        for a, b in zip(learned[0], analytic[0], strict=True):
+            np.testing.assert_array_equal(a, b)
+        assert learned[1] == analytic[1]
+        figures = (learned[2][-1]["episode_figures"], analytic[2][-1]["episode_figures"])
+        assert {**figures[0], "mode": ""} == {**figures[1], "mode": ""}
+
+
+def test_analytic_modes_ignore_the_action(short_configs: Path) -> None:
+    env = _env(short_configs, mode="paper")
+    pin = {"options": {"scenario": LANDING, "seed": 4}}
+    one = _episode(env, _actions(400, seed=1), **pin)
+    two = _episode(env, _actions(400, seed=2), **pin)
+    for a, b in zip(one[0], two[0], strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert one[1] == two[1]
+
+
+def test_reward_is_the_sum_of_its_terms(short_configs: Path) -> None:
+    env = _env(short_configs, mode="hybrid")
+    _, rewards, infos = _episode(env, _actions(150, seed=5, size=0.3), seed=2)
+    seen = set()
+    for reward, info in zip(rewards, infos[1:], strict=True):
+        parts = [info[f"reward_{term}"] for term in TERMS]
+        assert reward == pytest.approx(sum(parts), rel=1e-12, abs=1e-12)
+        seen |= {term for term in TERMS if info[f"reward_{term}"] != 0.0}
+    # the paper's double-support objective and the action costs really act
+    assert {"alive", "mutual_force", "twist", "moment_n", "action", "smoothness"} <= seen
+
+
+def test_episode_figures_equal_run_episode(short_configs: Path) -> None:
+    run = RunConfig.load(short_configs)
+    expected = run_episode(run, "paper", 6, LANDING).to_dict()
+    env = _env(short_configs, mode="paper")
+    *_, infos = _episode(
+        env, np.zeros((500, 12), np.float32), options={"scenario": LANDING, "seed": 6}
+    )
+    got = infos[-1]["episode_figures"]
+    for figures in (expected, got):
+        figures.pop("wall_time")
+    assert got == expected
+
+
+def test_observations_come_from_the_codes_and_the_plan_only(short_configs: Path) -> None:
+    """Feed a second env the first one's raw codes while its sensing reads garbage truth:
+    the observation streams are identical, so nothing but the codes (and the plan and the
+    controller's own commands) reaches them."""
+    pin = {"options": {"scenario": LANDING, "seed": 8}}
+    actions = _actions(120, seed=9, size=0.3)
+    recorded: list[Any] = []
+    source = _env(short_configs, mode="hybrid")
+    source.reset(**pin)
+    sensing = source.controller.sensing
+    original = sensing.sample_codes
+
+    def recording(sensordata: np.ndarray) -> Any:
+        recorded.append(original(sensordata))
+        return recorded[-1]
+
+    sensing.sample_codes = recording  # type: ignore[method-assign]
+    first = [source._observe()]
+    for action in actions:
+        first.append(source.step(action)[0])
+
+    replay = _env(short_configs, mode="hybrid")
+    replay.reset(**pin)
+    codes = iter(recorded)
+    garbage = np.random.default_rng(0)
+
+    def replaying(sensordata: np.ndarray) -> Any:
+        sensordata[:] = garbage.normal(size=sensordata.shape) * 1e3  # truth scrambled
+        return next(codes)
+
+    replay.controller.sensing.sample_codes = replaying  # type: ignore[method-assign]
+    second = [replay._observe()]
+    for action in actions:
+        second.append(replay.step(action)[0])
+    for a, b in zip(first, second, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_episode_draws_depend_only_on_seed_and_index(short_configs: Path) -> None:
+    env = _env(short_configs)
+    draws = []
+    for first_length in (5, 60):
+        env.reset(seed=21)
+        for _ in range(first_length):
+            env.step(np.zeros(12, np.float32))
+        _, info = env.reset()
+        draws.append((info["scenario"], info["scale"], info["episode_seed"]))
+    assert draws[0] == draws[1]
+    _, info = env.reset(seed=22)
+    assert info["episode_seed"] != draws[0][2]
+
+
+def test_observation_structure_and_bounds(short_configs: Path) -> None:
+    groups = ["attitude", "foot_wrenches", "loading", "phase", "support", "body_rate",
+              "analytic_correction", "last_action", "sensor_health"]  # fmt: skip
+    env = _env(short_configs, observation={"groups": groups})
+    obs, _ = env.reset(seed=0)
+    structure = env.observation_structure
+    assert list(structure) == groups
+    assert sum(s.stop - s.start for s in structure.values()) == obs.shape[0]
+    for _ in range(50):
+        obs = env.step(env.action_space.sample())[0]
+        assert env.observation_space.contains(obs)
+    # the attitude group is two unit columns of R_n; loading sums to one on the ground
+    columns = obs[structure["attitude"]].reshape(2, 3)
+    np.testing.assert_allclose(np.linalg.norm(columns, axis=1), 1.0, atol=1e-5)
+    assert obs[structure["loading"]].sum() == pytest.approx(1.0, abs=1e-6)
+
+
+def test_bad_input_is_named(short_configs: Path) -> None:
+    env = _env(short_configs)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.step(np.full(12, np.nan, np.float32))
+    with pytest.raises(ValueError, match="action"):
+        env.step(np.zeros(11, np.float32))
+    with pytest.raises(ConfigError, match="groups"):
+        _env(short_configs, observation={"groups": ["attitude", "torso_truth"]})
+    with pytest.raises(ConfigError, match="mode"):
+        _env(short_configs, mode="magic")
+    with pytest.raises(ValueError, match="unknown key"):
+        env.reset(options={"senario": LANDING})
+
+
+def test_render_rgb_array(short_configs: Path) -> None:
+    env = _env(short_configs, render_mode="rgb_array", render_width=64, render_height=48)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame is not None and frame.shape == (48, 64, 3) and frame.dtype == np.uint8
+    assert frame.std() > 0.0  # not a blank image
+    env.close()
+
+
+def test_distribution_scales_magnitudes_and_validates(tmp_path: Path) -> None:
+    suite = load_suite(CONFIG_DIR / "scenarios" / "drive_errors.yaml")
+    drive = suite.scenarios[-1]
+    half = scale_scenario(drive, 0.5).families[0]
+    original = drive.families[0]
+    assert half.servo_lag_s == pytest.approx(0.5 * original.servo_lag_s)  # type: ignore[union-attr]
+    assert half.kp_scale - 1.0 == pytest.approx(0.5 * (original.kp_scale - 1.0))  # type: ignore[union-attr]
+    training = DisturbanceDistribution.load(CONFIG_DIR / "disturbances" / "training.yaml")
+    rng = np.random.default_rng(0)
+    names = {training.draw(rng)[0].name.split("_x")[0] for _ in range(200)}
+    assert names == {entry.scenario.name for entry in training.entries}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("entries:\n  - weight: -1\n    scenario: {name: flat}\n")
+    with pytest.raises(ConfigError, match="weight"):
+        DisturbanceDistribution.load(bad)
