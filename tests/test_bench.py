@@ -74,3 +74,22 @@ def test_stage_timers_are_removed_after_the_bench() -> None:
     assert "torso_target" not in vars(controller.mapping)
     assert "sample_codes" not in vars(controller.sensing)
     assert timers.seconds["physics"] > 0.0 and timers.seconds["sensors"] > 0.0
+
+
+def test_env_bench_prints_its_ratios() -> None:
+    """``biped bench env --quick --json``: the env beside the bare tick and the physics."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["bench", "env", "--quick", "--json"]) == 0
+    result = json.loads(out.getvalue())
+    for key in ("physics_tick_us", "controller_tick_us", "env_step_us", "reset_flat_s"):
+        assert _positive_finite(result[key]), key
+    assert result["env_overhead"] == pytest.approx(
+        result["env_step_us"] / result["controller_tick_us"] - 1.0
+    )
+    # a tick is ten physics steps and more; the env step is a tick and more
+    assert result["controller_tick_us"] > result["physics_tick_us"]
+    assert 0.0 < result["reset_share_flat"] < 1.0
+    assert result["reset_share_goal_met"] == (
+        max(result["reset_share_flat"], result["reset_share_training"]) <= 0.05
+    )

@@ -53,7 +53,7 @@ from envs.controller import Controller
 from envs.correction_stage import Mode
 from envs.episode import RunConfig, build_controller
 
-TARGETS = ("sim",)
+TARGETS = ("sim", "env")
 MODES: tuple[Mode, ...] = ("open-loop", "paper")
 OVERHEAD_GOAL = 0.30  # the issue's goal: the tick's own work under 30 % of its physics time
 STAGES = (
@@ -436,9 +436,40 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"--repetitions must be >= 1, got {args.repetitions}")
         overrides["repetitions"] = args.repetitions
     settings = BenchSettings(**{**settings.__dict__, **overrides})
+    if args.target == "env":
+        return _run_env(settings, args.json)
     result = bench_sim(settings)
     if args.json:
         print(json.dumps(result, allow_nan=False))
     else:
         print_report(result, Console(width=max(Console().width, 110)))
     return 0 if all(math.isfinite(m["tick_us"]) for m in result["modes"].values()) else 1
+
+
+def bench_env(settings: BenchSettings) -> dict[str, Any]:
+    """``biped bench env`` (``training/bench_env.py``), with this run's physics limit."""
+    from training import bench_env as env_bench
+
+    start = time.perf_counter()
+    physics = measure_physics(settings, RunConfig.load())
+    result = env_bench.measure(
+        repetitions=settings.repetitions,
+        ticks=settings.ticks_per_repetition,
+        resets=max(2, settings.repetitions),
+        walk_in=settings.walk_in,
+        seed=settings.seed,
+        physics_tick_us=1e6 / physics["tick_limit_per_s"],
+    )
+    return {"target": "env", **result, "wall_s": time.perf_counter() - start}
+
+
+def _run_env(settings: BenchSettings, as_json: bool) -> int:
+    from training import bench_env as env_bench
+    from training.report import print_table
+
+    result = bench_env(settings)
+    if as_json:
+        print(json.dumps(result, allow_nan=False))
+    else:
+        print_table("biped bench env", env_bench.report_rows(result))
+    return 0 if math.isfinite(result["env_step_us"]) else 1
