@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any, Literal, TypeVar
 
 import mujoco
@@ -80,6 +81,21 @@ _UP = np.array([0.0, 0.0, 1.0])
 _UP.setflags(write=False)
 
 ConfigT = TypeVar("ConfigT", bound=Config)
+
+
+@dataclass(frozen=True)
+class PushEvent:
+    """One push of an episode's schedule (read-only, for reports): when, how hard, which way.
+
+    The push acts on the control ticks whose plan time lies in
+    ``[start_s, start_s + duration_s)`` (:class:`Pushes`).
+    """
+
+    start_s: float  # s, plan time
+    duration_s: float  # s
+    force_n: float  # N
+    azimuth_deg: float  # world xy direction of the force in [0, 360): 0 = +x (walking), 90 = +y
+    body: str
 
 
 class Disturbance:
@@ -128,6 +144,13 @@ class Disturbance:
     def describe(self) -> str:
         """One line for reports."""
         return "nominal (no disturbance)"
+
+    def push_events(self, until_s: float | None = None) -> list[PushEvent]:
+        """The pushes drawn for this episode starting before ``until_s`` (all: None).
+
+        Empty for families that do not push, and before :meth:`reset` has drawn them.
+        """
+        return []
 
 
 class CompositeDisturbance(Disturbance):
@@ -186,6 +209,10 @@ class CompositeDisturbance(Disturbance):
         if not self.parts:
             return super().describe()
         return "; ".join(part.describe() for part in self.parts)
+
+    def push_events(self, until_s: float | None = None) -> list[PushEvent]:
+        events = [e for part in self.parts for e in part.push_events(until_s)]
+        return sorted(events, key=lambda e: e.start_s)
 
 
 def apply_robot_overrides(robot_cfg: ConfigT, overrides: Mapping[str, float]) -> ConfigT:
@@ -323,6 +350,20 @@ class Pushes(Disturbance):
         return (
             f"push {cfg.force_n:g} N × {cfg.duration_s:g} s on {cfg.body}, {where}, {when}{every}"
         )
+
+    def push_events(self, until_s: float | None = None) -> list[PushEvent]:
+        cfg = self.config
+        return [
+            PushEvent(
+                start_s=float(start),
+                duration_s=cfg.duration_s,
+                force_n=cfg.force_n,
+                azimuth_deg=math.degrees(math.atan2(direction[1], direction[0])) % 360.0,
+                body=cfg.body,
+            )
+            for start, direction in zip(self.starts, self.directions, strict=True)
+            if until_s is None or start < until_s
+        ]
 
 
 # --------------------------------------------------------------------------------------------

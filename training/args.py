@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Callable
 
 
 def nonnegative_int(text: str) -> int:
@@ -25,3 +26,28 @@ def positive_float(text: str) -> float:
     if not math.isfinite(value) or value <= 0.0:
         raise argparse.ArgumentTypeError(f"must be a positive number, got {text}")
     return value
+
+
+def nonnegative_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value) or value < 0.0:
+        raise argparse.ArgumentTypeError(f"must be a number >= 0, got {text}")
+    return value
+
+
+def frame_size(largest: tuple[int, int]) -> Callable[[str], tuple[int, int]]:
+    """A type for ``WxH`` pixel sizes: even (the video codec's chroma), 16 to ``largest``."""
+
+    def parse(text: str) -> tuple[int, int]:
+        parts = text.lower().split("x")
+        if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+            raise argparse.ArgumentTypeError(f"must be WIDTHxHEIGHT such as 640x480, got {text!r}")
+        width, height = (int(p) for p in parts)
+        for name, value, limit in (("width", width, largest[0]), ("height", height, largest[1])):
+            if not 16 <= value <= limit or value % 2:
+                raise argparse.ArgumentTypeError(
+                    f"{name} must be an even number of pixels in [16, {limit}], got {value}"
+                )
+        return width, height
+
+    return parse

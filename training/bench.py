@@ -424,7 +424,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
     parser.add_argument("--quick", action="store_true", help="a few-second version (smoke)")
     parser.add_argument("--seed", type=int, default=0, help="episode seed")
-    parser.add_argument("--repetitions", type=int, help="timed repetitions (median reported)")
+    parser.add_argument(
+        "--repetitions",
+        type=int,
+        help="timed repetitions, median reported (default: 5, 3 with --quick)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:

@@ -2,7 +2,9 @@
 
 Each command module defines ``add_arguments(parser)`` and ``run(args) -> int``; modules are
 imported only when their command runs, so ``biped --help`` stays fast and a command's
-heavy imports (MuJoCo, torch) cost nothing to the others.
+heavy imports (MuJoCo, torch) cost nothing to the others. ``biped --version`` prints the
+installed version; every command's ``--help`` shows each option's default
+(:class:`HelpFormatter`).
 """
 
 from __future__ import annotations
@@ -12,6 +14,34 @@ import importlib
 import os
 import sys
 from collections.abc import Sequence
+
+from training.provenance import package_version
+
+
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Appends ``(default: X)`` to every option that has a default, help text or not.
+
+    Options whose default is ``None`` or ``False`` (a flag) say in their help what leaving
+    them out means, so nothing is added; list defaults are shown as they are typed.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        default = action.default
+        if (
+            "%(default)" in text
+            or not action.option_strings
+            or default is None
+            or default is False
+            or default is argparse.SUPPRESS
+        ):
+            return action.help
+        if isinstance(default, list | tuple):
+            shown = " ".join(str(v) for v in default)
+        else:
+            shown = str(default)
+        return f"{text} (default: {shown.replace('%', '%%')})".lstrip()
+
 
 # command name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -27,6 +57,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
 def _usage() -> str:
     lines = ["usage: biped COMMAND [options]   (biped COMMAND --help for its options)", ""]
     lines += [f"  {name:<10} {help_text}" for name, (_, help_text) in COMMANDS.items()]
+    lines += ["", "  --version  print the installed version and exit"]
     return "\n".join(lines)
 
 
@@ -35,6 +66,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not argv or argv[0] in ("-h", "--help"):
         print(_usage())
         return 0 if argv else 2
+    if argv[0] == "--version":
+        print(f"biped {package_version()}")
+        return 0
     command, rest = argv[0], argv[1:]
     # headless rendering (--video, --frame) needs the GL backend chosen before mujoco loads
     os.environ.setdefault("MUJOCO_GL", "egl")
@@ -43,7 +77,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     module_name, help_text = COMMANDS[command]
     module = importlib.import_module(module_name)
-    parser = argparse.ArgumentParser(prog=f"biped {command}", description=help_text)
+    parser = argparse.ArgumentParser(
+        prog=f"biped {command}", description=help_text, formatter_class=HelpFormatter
+    )
     module.add_arguments(parser)
     args = parser.parse_args(rest)
     try:

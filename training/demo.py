@@ -22,7 +22,9 @@ from training.args import positive_float, positive_int
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", type=Path, default=None, help="default: runs/demo-<time>")
+    parser.add_argument(
+        "--out", type=Path, default=None, help="output directory (default: runs/demo-<time>)"
+    )
     parser.add_argument("--episodes", type=positive_int, default=2, help="per scenario and mode")
     parser.add_argument(
         "--seconds", type=positive_float, default=10.0, help="walk length per episode"

@@ -21,7 +21,7 @@ import time
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -29,40 +29,73 @@ from envs.correction_stage import Mode
 from envs.episode import CONFIG_DIR, RunConfig, run_episode
 from envs.scenarios import Scenario, Suite, dump_suite, load_suite
 from training.args import positive_float, positive_int
-from training.report import print_table
-from training.walk import ANALYTIC_MODES
+from training.progress import Progress
+from training.provenance import provenance, provenance_line
+from training.report import print_table, save_figure, scenario_figure
+from training.walk import ANALYTIC_MODES, MODES_NOT_YET
 
 DEFAULT_SUITE = CONFIG_DIR / "scenarios" / "suite.yaml"
 
-# (column, how to read it from an episode record)
-FIGURES: tuple[str, ...] = (
-    "steps_completed",
-    "tilt_rms_deg",
-    "attitude_error_rms_deg",
-    "mutual_force_l_rms",
-    "mutual_force_l_peak",
-    "twist_l_rms",
-    "moment_n_rms",
-    "rocking_rms_deg",
-    "slip_m",
-)
+# figure of an episode record -> its label (with units) in tables and plots
+FIGURES: dict[str, str] = {
+    "steps_completed": "steps completed",
+    "tilt_rms_deg": "torso tilt RMS (deg)",
+    "attitude_error_rms_deg": "R_n tilt error RMS (deg)",
+    "mutual_force_l_rms": "mutual force along l, RMS (N)",
+    "mutual_force_l_peak": "mutual force along l, peak (N)",
+    "twist_l_rms": "twist about l, RMS (N·m)",
+    "moment_n_rms": "moment about n, RMS (N·m)",
+    "rocking_rms_deg": "foot rocking RMS (deg)",
+    "slip_m": "slip (m)",
+}
+DEFAULT_METRIC = "mutual_force_l_rms"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--mode", nargs="+", choices=ANALYTIC_MODES, default=["paper"])
-    parser.add_argument("--suite", type=Path, default=DEFAULT_SUITE)
-    parser.add_argument("--only", nargs="*", default=None, help="scenario names to run")
     parser.add_argument(
-        "--episodes", type=positive_int, default=None, help="per scenario (default: file)"
+        "--mode",
+        nargs="+",
+        choices=ANALYTIC_MODES,
+        default=["paper"],
+        help=f"correction modes to compare; {MODES_NOT_YET}",
     )
-    parser.add_argument("--seconds", type=positive_float, default=None, help="walk only this long")
-    parser.add_argument("--config-dir", type=Path, default=CONFIG_DIR)
-    parser.add_argument("--ideal-sensors", action="store_true")
-    parser.add_argument("--jobs", type=positive_int, default=2)
-    parser.add_argument("--out", type=Path, default=None, help="default: runs/evaluate-<time>")
+    parser.add_argument("--suite", type=Path, default=DEFAULT_SUITE, help="scenario suite file")
+    parser.add_argument(
+        "--only", nargs="*", default=None, help="scenario names to run (default: all)"
+    )
+    parser.add_argument(
+        "--episodes",
+        type=positive_int,
+        default=None,
+        help="episodes per scenario (default: each scenario's own)",
+    )
+    parser.add_argument(
+        "--seconds",
+        type=positive_float,
+        default=None,
+        help="walk only this long, s (default: the whole plan)",
+    )
+    parser.add_argument(
+        "--config-dir", type=Path, default=CONFIG_DIR, help="directory of the YAML configs"
+    )
+    parser.add_argument("--ideal-sensors", action="store_true", help="all sensor errors off")
+    parser.add_argument("--jobs", type=positive_int, default=2, help="worker processes")
+    parser.add_argument(
+        "--out", type=Path, default=None, help="output directory (default: runs/evaluate-<time>)"
+    )
     parser.add_argument("--resume", action="store_true", help="skip episodes already in --out")
     parser.add_argument("--json", action="store_true", help="print the aggregate as JSON")
-    parser.add_argument("--plot", type=Path, default=None, help="bar chart of the aggregate")
+    parser.add_argument(
+        "--plot", type=Path, default=None, help="bar chart of the aggregate (png, svg, pdf)"
+    )
+    parser.add_argument(
+        "--metric",
+        choices=tuple(FIGURES),
+        default=None,
+        metavar="NAME",
+        help=f"figure in the upper panel of --plot, above the fall rate: one of "
+        f"{', '.join(FIGURES)} (default: {DEFAULT_METRIC})",
+    )
 
 
 def episode_list(
@@ -161,33 +194,11 @@ def _table_rows(rows: Sequence[dict[str, Any]]) -> list[dict[str, str]]:
     ]
 
 
-def plot(rows: Sequence[dict[str, Any]], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
-    modes = list(dict.fromkeys(r["mode"] for r in rows))
-    by_key = {(r["scenario"], r["mode"]): r for r in rows}
-    fig, axes = plt.subplots(2, 1, figsize=(max(6, 1.2 * len(scenarios)), 6), sharex=True)
-    width = 0.8 / len(modes)
-    x = np.arange(len(scenarios))
-    for i, mode in enumerate(modes):
-        got = [by_key.get((s, mode)) for s in scenarios]
-        mutual = [r["mutual_force_l_rms"] if r else np.nan for r in got]
-        spread = [r["mutual_force_l_rms_std"] if r else 0.0 for r in got]
-        falls = [100 * r["fall_rate"] if r else np.nan for r in got]
-        axes[0].bar(x + i * width, mutual, width, yerr=spread, label=mode)
-        axes[1].bar(x + i * width, falls, width, label=mode)
-    axes[0].set_ylabel("mutual force along l, RMS (N)")
-    axes[1].set_ylabel("fall rate (%)")
-    axes[1].set_xticks(x + 0.4 - width / 2, scenarios, rotation=30, ha="right")
-    axes[0].legend()
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+def plot(rows: Sequence[dict[str, Any]], path: Path, metric: str = DEFAULT_METRIC) -> None:
+    """The aggregate as bars per scenario and mode: ``metric`` above, the fall rate below."""
+    if metric not in FIGURES:
+        raise ValueError(f"metric {metric!r} is not one of {list(FIGURES)}")
+    save_figure(scenario_figure(rows, metric, FIGURES[metric]), path)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -198,7 +209,11 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--jobs must be at least 1, got {args.jobs}")
     if args.episodes is not None and args.episodes < 1:
         raise ValueError(f"--episodes must be at least 1, got {args.episodes}")
-    RunConfig.load(args.config_dir)  # fail on a bad config before any work starts
+    if args.metric is not None and args.plot is None:
+        raise ValueError("--metric chooses the figure of --plot FILE: give --plot too")
+    metric = args.metric or DEFAULT_METRIC
+    run_config = RunConfig.load(args.config_dir)  # fail on a bad config before any work starts
+    source = provenance(args.config_dir)
     out: Path = args.out or Path("runs") / time.strftime("evaluate-%Y%m%d-%H%M%S")
     out.mkdir(parents=True, exist_ok=True)
     results = out / "episodes.jsonl"
@@ -207,7 +222,7 @@ def run(args: argparse.Namespace) -> int:
     (out / "suite.yaml").write_text(dump_suite(suite))
     (out / "config.json").write_text(
         json.dumps(
-            {"run": RunConfig.load(args.config_dir).to_dict(), "args": vars(args)},
+            {"provenance": source, "run": run_config.to_dict(), "args": vars(args)},
             indent=2,
             default=str,
         )
@@ -227,23 +242,31 @@ def run(args: argparse.Namespace) -> int:
         if (mode, scenario.name, seed) not in done
     ]
     print(f"{len(jobs)} episodes, {len(jobs) - len(todo)} already done, writing {results}")
+    progress = Progress("episodes", len(todo))
     with results.open("a") as sink:
         if args.jobs == 1:
-            finished: Iterable[dict[str, Any]] = map(_run_one, todo)
-            for record in finished:
-                sink.write(json.dumps(record) + "\n")
-                sink.flush()
+            _write_all(map(_run_one, todo), sink, progress)
         else:
             with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-                for record in pool.map(_run_one, todo):
-                    sink.write(json.dumps(record) + "\n")
-                    sink.flush()
+                _write_all(pool.map(_run_one, todo), sink, progress)
+    progress.close()
     rows = aggregate(read_records(results))
     (out / "aggregate.json").write_text(json.dumps(rows, indent=2))
     if args.plot is not None:
-        plot(rows, args.plot)
+        plot(rows, args.plot, metric)
     if args.json:
         print(json.dumps(rows, indent=2))
-    else:
-        print_table(f"biped evaluate: {args.suite.name}", _table_rows(rows))
+        return 0
+    print_table(f"biped evaluate: {args.suite.name}", _table_rows(rows))
+    print(provenance_line(source))
+    saved = "episodes.jsonl, aggregate.json, config.json, suite.yaml"
+    print(f"results: {out} ({saved})" + (f"; plot: {args.plot}" if args.plot else ""))
     return 0
+
+
+def _write_all(records: Iterable[dict[str, Any]], sink: TextIO, progress: Progress) -> None:
+    """Append each finished episode's record to ``sink`` at once (nothing lost if killed)."""
+    for count, record in enumerate(records, start=1):
+        sink.write(json.dumps(record) + "\n")
+        sink.flush()
+        progress.update(count)

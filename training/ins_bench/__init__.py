@@ -28,10 +28,20 @@ SENSOR_ERROR_MODES = ("config", "ideal", "cross_axis_only")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", help="YAML merged over configs/ins_bench.yaml")
-    parser.add_argument("--seed", type=nonnegative_int, help="seed of the sensor errors and noise")
-    parser.add_argument("--seconds", type=float, help="motion seconds of every profile")
-    parser.add_argument("--profile", action="append", help="run only this profile (repeatable)")
+    parser.add_argument(
+        "--config", help="YAML merged over configs/ins_bench.yaml (default: that file alone)"
+    )
+    parser.add_argument(
+        "--seed",
+        type=nonnegative_int,
+        help="seed of the sensor errors and noise (default: the config's)",
+    )
+    parser.add_argument(
+        "--seconds", type=float, help="motion seconds of every profile (default: each profile's)"
+    )
+    parser.add_argument(
+        "--profile", action="append", help="run only this profile, repeatable (default: all)"
+    )
     parser.add_argument(
         "--sensor-errors",
         choices=SENSOR_ERROR_MODES,
@@ -40,7 +50,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
     parser.add_argument("--plot", metavar="FILE.png", help="plot tilt error over time")
-    parser.add_argument("--jobs", type=positive_int, default=min(4, os.cpu_count() or 1))
+    parser.add_argument(
+        "--jobs",
+        type=positive_int,
+        default=min(4, os.cpu_count() or 1),
+        help="worker processes (default here: the CPU count, at most 4)",
+    )
     parser.add_argument("--tune", action="store_true", help="run the gain grids and exit")
 
 

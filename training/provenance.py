@@ -1,0 +1,77 @@
+"""Where a run's figures came from: the config directory, its repository's commit, the version.
+
+Every command that prints or saves figures records :func:`provenance` with them, so a
+table or a JSON file can be traced back to the configuration and the code that made it.
+The commit is ``git rev-parse --short HEAD`` of the repository holding the configuration,
+with ``+dirty`` when that working tree has uncommitted changes (tracked or untracked files
+outside ``.gitignore``), or ``"unknown"`` when git is absent, fails or the directory is in
+no repository: recording provenance never makes a run fail.
+"""
+
+from __future__ import annotations
+
+import subprocess
+from importlib import metadata
+from pathlib import Path
+
+DISTRIBUTION = "biped-fts-ins"
+UNKNOWN = "unknown"
+GIT_TIMEOUT_S = 10.0
+
+
+def package_version() -> str:
+    """The installed version of the ``biped-fts-ins`` distribution, or ``"unknown"``."""
+    try:
+        return metadata.version(DISTRIBUTION)
+    except metadata.PackageNotFoundError:
+        return UNKNOWN
+
+
+def _git(directory: Path, *args: str) -> str | None:
+    try:
+        done = subprocess.run(
+            ["git", "-C", str(directory), *args],
+            capture_output=True,
+            text=True,
+            timeout=GIT_TIMEOUT_S,
+            check=False,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return done.stdout if done.returncode == 0 else None
+
+
+def git_commit(path: str | Path) -> str:
+    """Short commit of the repository holding ``path`` (``+dirty`` if modified), or unknown."""
+    directory = Path(path)
+    if directory.is_file():
+        directory = directory.parent
+    head = _git(directory, "rev-parse", "--short", "HEAD")
+    if head is None or not head.strip():
+        return UNKNOWN
+    status = _git(directory, "status", "--porcelain")
+    if status is None:
+        return f"{head.strip()}+unknown-status"
+    return head.strip() + ("+dirty" if status.strip() else "")
+
+
+def provenance(config: str | Path) -> dict[str, str]:
+    """``config_dir`` (resolved), ``commit`` of its repository and the package ``version``.
+
+    ``config`` is a configuration directory or file (a file's directory is recorded).
+    """
+    path = Path(config).resolve()
+    directory = path.parent if path.is_file() else path
+    return {
+        "config_dir": str(directory),
+        "commit": git_commit(directory),
+        "version": package_version(),
+    }
+
+
+def provenance_line(record: dict[str, str]) -> str:
+    """One line for the end of a printed report."""
+    return (
+        f"config: {record['config_dir']}, commit {record['commit']}, "
+        f"{DISTRIBUTION} {record['version']}"
+    )
