@@ -97,6 +97,11 @@ class PushEvent:
     azimuth_deg: float  # world xy direction of the force in [0, 360): 0 = +x (walking), 90 = +y
     body: str
 
+    @property
+    def end_s(self) -> float:
+        """s, plan time the push stops acting."""
+        return self.start_s + self.duration_s
+
 
 class Disturbance:
     """Base of every disturbance: each hook does nothing; a family overrides what it needs.

@@ -2,15 +2,24 @@
 
 from __future__ import annotations
 
+import argparse
+import importlib
 import json
 import math
+import re
+import shutil
+import subprocess
+from importlib import metadata
 from pathlib import Path
 
 import pytest
 
+from envs.correction_stage import MODES
+from envs.episode import CONFIG_DIR
 from envs.scenarios import load_suite
 from training import cli
-from training.evaluate import aggregate, episode_list, read_records
+from training.evaluate import FIGURES, aggregate, episode_list, read_records
+from training.report import MODE_COLOURS, scenario_figure
 
 SUITE = Path(__file__).resolve().parents[1] / "configs" / "scenarios" / "suite.yaml"
 
@@ -90,6 +99,19 @@ def test_walk_json_has_every_figure(capsys) -> None:
         assert key in report
     assert report["mode"] == "paper" and report["ticks"] == 100
     assert math.isfinite(report["attitude_error_rms_deg"])
+    # provenance: which configuration and which commit made these figures
+    source = report["provenance"]
+    assert source["config_dir"] == str(CONFIG_DIR.resolve())
+    assert source["version"] == metadata.version("biped-fts-ins")
+    assert re.fullmatch(r"[0-9a-f]{4,40}(\+dirty)?|unknown", source["commit"])
+    if shutil.which("git") and source["commit"] != "unknown":
+        head = subprocess.run(
+            ["git", "-C", str(CONFIG_DIR), "rev-parse", "--short", "HEAD"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+        assert source["commit"].split("+")[0] == head
 
 
 @pytest.mark.slow
@@ -164,3 +186,168 @@ def test_evaluation_does_not_depend_on_the_number_of_jobs(tmp_path: Path, capsys
         return sorted(records, key=lambda r: (r["scenario"], r["seed"]))
 
     assert aggregate_with(1) == aggregate_with(2)
+
+
+PUSH_SCENARIO = """
+name: test_pushes
+scenarios:
+  - name: early_pushes
+    families:
+      - family: push
+        force_n: 40.0
+        duration_s: 0.05
+        azimuth_deg: 90.0
+        start_s: 0.1
+        repeat_period_s: 0.25
+"""
+
+
+def test_walk_reports_push_times_directions_and_provenance(tmp_path: Path, capsys) -> None:
+    """The table says when and toward where each push of the walked time came, and its source."""
+    scenario = tmp_path / "pushes.yaml"
+    scenario.write_text(PUSH_SCENARIO)
+    args = ["walk", "--seconds", "0.5", "--no-phases", "--scenario", str(scenario)]
+    assert cli.main(args) == 0
+    out = capsys.readouterr().out
+    # pushes start at 0.10 and 0.35 s in the 0.5 s walked (0.60 s is after it), toward +y
+    rows = [line for line in out.splitlines() if "left" in line and "torso" in line]
+    assert len(rows) == 2
+    assert "0.10" in rows[0] and "0.15" in rows[0] and "0.35" in rows[1]
+    assert all(" 90 " in row and " 40 " in row for row in rows)
+    assert "0.60" not in out
+    assert str(CONFIG_DIR.resolve()) in out and "commit" in out
+    assert cli.main([*args, "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert [e["start_s"] for e in report["push_events"]] == pytest.approx([0.1, 0.35])
+    assert [e["azimuth_deg"] for e in report["push_events"]] == pytest.approx([90.0, 90.0])
+
+
+def test_walk_frame_at_the_asked_size_and_time(tmp_path: Path, capsys) -> None:
+    import imageio.v2 as imageio
+
+    frame = tmp_path / "frame.png"
+    args = ["walk", "--seconds", "0.3", "--no-phases", "--size", "64x48", "--json"]
+    assert cli.main([*args, "--frame", str(frame), "--frame-time", "0.2"]) == 0
+    captured = capsys.readouterr()
+    assert "30/30 ticks" in captured.err  # the progress line, on stderr (stdout is the JSON)
+    outputs = json.loads(captured.out)["outputs"]
+    assert outputs == {"frame": {"path": str(frame), "plan_time_s": 0.2, "size": "64x48"}}
+    assert imageio.imread(frame).shape[:2] == (48, 64)
+
+
+@pytest.mark.slow
+def test_walk_video_and_frame_paths_are_printed(tmp_path: Path, capsys) -> None:
+    import imageio.v2 as imageio
+
+    video, frame = tmp_path / "walk.mp4", tmp_path / "frame.png"
+    args = ["walk", "--seconds", "0.4", "--no-phases", "--size", "64x48"]
+    args += ["--video", str(video), "--frame", str(frame), "--frame-time", "0.3"]
+    assert cli.main(args) == 0
+    captured = capsys.readouterr()
+    assert "40/40 ticks" in captured.err
+    assert f"video: {video} (20 frames, 0.40 s at 50 fps, 64x48)" in captured.out
+    assert f"frame: {frame} (plan time 0.30 s, 64x48)" in captured.out
+    reader = imageio.get_reader(video)
+    assert reader.count_frames() == 20 and tuple(reader.get_meta_data()["size"]) == (64, 48)
+    reader.close()
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--size", "320x241"], "even"),
+        (["--size", "big"], "WIDTHxHEIGHT"),
+        (["--frame-time", "0.1"], "--frame-time needs --frame"),
+        (["--frame", "x.png", "--frame-time", "5"], "after the end of the walk (0.2 s)"),
+    ],
+)
+def test_walk_rendering_options_are_checked(extra: list[str], message: str, capsys) -> None:
+    try:
+        code = cli.main(["walk", "--seconds", "0.2", *extra])
+    except SystemExit as exit_:  # argparse's own errors
+        code = int(exit_.code or 0)
+    assert code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_version_is_the_installed_distributions(capsys) -> None:
+    assert cli.main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"biped {metadata.version('biped-fts-ins')}"
+
+
+@pytest.mark.parametrize("command", list(cli.COMMANDS))
+def test_help_shows_every_default(command: str, capsys, monkeypatch) -> None:
+    """Every option with a default says it in --help (walk's --mode: open-loop)."""
+    monkeypatch.setenv("COLUMNS", "400")  # no wrapping inside long default paths
+    with pytest.raises(SystemExit) as exit_:
+        cli.main([command, "--help"])
+    assert exit_.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    parser = argparse.ArgumentParser()
+    importlib.import_module(cli.COMMANDS[command][0]).add_arguments(parser)
+    for action in parser._actions:
+        default = action.default
+        if not action.option_strings or default in (None, False, argparse.SUPPRESS):
+            continue
+        shown = " ".join(map(str, default)) if isinstance(default, list) else str(default)
+        if action.type is not None and isinstance(default, str) and action.type is not str:
+            shown = default  # parsed from its text (walk --size 320x240)
+        assert f"(default: {shown})" in text, action.dest
+    if command == "walk":
+        assert "(default: open-loop)" in text
+
+
+def _rows(modes: list[str], falls: bool) -> list[dict]:
+    records = [
+        _record(scenario, mode, seed, falls and seed == 0, 10.0 + seed)
+        for mode in modes
+        for scenario in ("flat", "push_hard")
+        for seed in range(3)
+    ]
+    return aggregate(records)
+
+
+def _bars(fig, panel: int) -> dict[str, tuple]:
+    from matplotlib.container import BarContainer
+
+    containers = [c for c in fig.axes[panel].containers if isinstance(c, BarContainer)]
+    return {c.get_label(): c.patches[0].get_facecolor() for c in containers}
+
+
+def test_a_mode_has_one_colour_whatever_the_mode_order() -> None:
+    from matplotlib.colors import to_rgba
+
+    one = scenario_figure(_rows(["paper", "open-loop", "kajita"], True), "mutual_force_l_rms")
+    two = scenario_figure(_rows(["kajita", "open-loop", "paper"], True), "mutual_force_l_rms")
+    for fig in (one, two):
+        for panel in (0, 1):
+            bars = _bars(fig, panel)
+            assert set(bars) == {"open-loop", "paper", "kajita"}
+            for mode, colour in bars.items():
+                assert colour == to_rgba(MODE_COLOURS[mode])
+    assert [t.get_text() for t in one.axes[0].get_legend().get_texts()] == [
+        t.get_text() for t in two.axes[0].get_legend().get_texts()
+    ]
+    # every mode, including those still to come, has its own colour
+    assert set(MODES) <= set(MODE_COLOURS)
+    assert len({MODE_COLOURS[m] for m in MODES}) == len(MODES)
+
+
+def test_fall_rate_panel_without_falls_has_a_percent_axis() -> None:
+    fig = scenario_figure(_rows(["paper", "open-loop"], False), "twist_l_rms")
+    low, high = fig.axes[1].get_ylim()
+    assert low == 0.0 and high >= 100.0
+    labels = [t.get_text() for t in fig.axes[1].texts]
+    assert labels and set(labels) == {"0/3"}  # each bar says "no falls in 3" instead of nothing
+
+
+def test_bad_metric_names_the_known_metrics(capsys, tmp_path: Path) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["evaluate", "--metric", "no_such", "--plot", str(tmp_path / "p.png")])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert "no_such" in err and all(name in err for name in FIGURES)
+    args = ["evaluate", "--metric", "slip_m", "--out", str(tmp_path / "o"), "--only", "flat"]
+    assert cli.main(args) == 2
+    assert "--plot" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()  # refused before any work

@@ -268,3 +268,31 @@ def test_landing_offsets_are_seeded() -> None:
     first, _ = landing_offsets(1)
     np.testing.assert_array_equal(first, landing_offsets(1)[0])
     assert not np.array_equal(first, landing_offsets(2)[0])
+
+
+def test_push_events_report_when_and_where_the_applied_force_acted() -> None:
+    """The report's push list (time, azimuth) against the force actually put on the body."""
+    random_repeats = PushConfig(force_n=50.0, duration_s=0.05, start_s=0.1, repeat_period_s=0.2)
+    fixed = PushConfig(force_n=30.0, duration_s=0.03, azimuth_deg=270.0, start_s=0.52)
+    both = CompositeDisturbance([Pushes(random_repeats), Pushes(fixed)])
+    model, data, body = box()
+    both.reset(model, data, np.random.default_rng(4))
+    applied = run_ticks(both, model, data, body, ticks=80)
+    events = both.push_events(until_s=0.8)
+    assert [round(e.start_s, 6) for e in events] == [0.1, 0.3, 0.5, 0.52, 0.7]
+    acting: dict[int, list] = {}  # tick -> the events the report says act on it
+    for event in events:
+        for tick in range(round(event.start_s / TICK_S), round(event.end_s / TICK_S)):
+            acting.setdefault(tick, []).append(event)
+    # (two parts adding and removing their own forces leave a float residue ~1e-14 N)
+    assert set(np.flatnonzero(np.linalg.norm(applied, axis=1) > 1e-9)) == set(acting)
+    for tick, (event, *others) in acting.items():
+        if others:
+            continue  # two pushes overlap (0.52-0.55 s): their sum acts
+        force = applied[tick]
+        assert np.linalg.norm(force) == pytest.approx(event.force_n)
+        azimuth = math.degrees(math.atan2(force[1], force[0])) % 360.0
+        assert azimuth == pytest.approx(event.azimuth_deg)
+    assert events[3].azimuth_deg == pytest.approx(270.0) and events[3].force_n == 30.0
+    assert [e.start_s for e in both.push_events(until_s=0.3)] == [0.1]
+    assert CompositeDisturbance([]).push_events() == []

@@ -50,7 +50,8 @@ from rich.table import Table
 
 from envs.controller import Controller
 from envs.correction_stage import Mode
-from envs.episode import RunConfig, build_controller
+from envs.episode import CONFIG_DIR, RunConfig, build_controller
+from training.provenance import provenance, provenance_line
 
 TARGETS = ("sim",)
 MODES: tuple[Mode, ...] = ("open-loop", "paper")
@@ -440,8 +441,10 @@ def run(args: argparse.Namespace) -> int:
         overrides["repetitions"] = args.repetitions
     settings = BenchSettings(**{**settings.__dict__, **overrides})
     result = bench_sim(settings)
+    result["provenance"] = provenance(CONFIG_DIR)
     if args.json:
         print(json.dumps(result, allow_nan=False))
     else:
         print_report(result, Console(width=max(Console().width, 110)))
+        print(provenance_line(result["provenance"]))
     return 0 if all(math.isfinite(m["tick_us"]) for m in result["modes"].values()) else 1

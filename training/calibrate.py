@@ -39,6 +39,7 @@ from correction.lmn import CorrectorConfig, FootStiffnessConfig
 from envs import foot_calibration as fc
 from envs.episode import CONFIG_DIR, RunConfig
 from envs.robot import SIDES, RobotConfig
+from training.provenance import provenance, provenance_line
 
 SECTION = "foot_stiffness"
 CALIBRATED_TAG = "# [calibrated]"
@@ -442,6 +443,7 @@ def run(args: argparse.Namespace) -> int:
         "full_weight": _summary(full),
         "checks": _checks(rig, standing, settings.force_step_n),
         "placeholder_diagonal": list(FootStiffnessConfig().diagonal),
+        "provenance": provenance(config_path.parent),
     }
     written = standing.stiffness
     comments = _comments
@@ -468,4 +470,5 @@ def run(args: argparse.Namespace) -> int:
             _print_chain(report)
             if args.write:
                 print(f"written: the closed-chain K_eff ({report['written']})")
+        print(provenance_line(report["provenance"]))
     return 0

@@ -133,7 +133,7 @@ def push_rows(events: Sequence[PushEvent]) -> list[dict[str, str]]:
         {
             "push": str(i + 1),
             "from, s": f"{e.start_s:.2f}",
-            "to, s": f"{e.start_s + e.duration_s:.2f}",
+            "to, s": f"{e.end_s:.2f}",
             "force, N": f"{e.force_n:g}",
             "azimuth, deg": f"{e.azimuth_deg:.0f}",
             "toward (world)": compass(e.azimuth_deg),

@@ -14,6 +14,7 @@ import argparse
 import json
 import os
 import sys
+from pathlib import Path
 from typing import Any
 
 from rich.console import Console
@@ -21,8 +22,9 @@ from rich.console import Console
 from envs.sensors import GyroErrors, SensorErrors
 from training.args import nonnegative_int, positive_int
 from training.ins_bench.bench import run_bench
-from training.ins_bench.config import BenchConfig, load_config
+from training.ins_bench.config import DEFAULT_CONFIG_PATH, BenchConfig, load_config
 from training.ins_bench.report import plot, print_tables, to_json
+from training.provenance import provenance, provenance_line
 
 SENSOR_ERROR_MODES = ("config", "ideal", "cross_axis_only")
 
@@ -123,12 +125,18 @@ def run(args: argparse.Namespace) -> int:
             "mahony": config.mahony.to_dict(),
             "madgwick": config.madgwick.to_dict(),
         },
+        "provenance": {
+            **provenance(DEFAULT_CONFIG_PATH.parent),
+            "config_file": str(Path(args.config).resolve()) if args.config else None,
+        },
     }
     if args.json:
         json.dump(to_json(results, meta), sys.stdout, indent=2)
         print()
     else:
         print_tables(results, meta, Console(width=max(Console().width, 110)))
+        extra = meta["provenance"]["config_file"]
+        print(provenance_line(meta["provenance"]) + (f" + {extra}" if extra else ""))
     if args.plot:
         plot(results, args.plot)
         if not args.json:
