@@ -1,48 +1,12 @@
 """Scenario files: which disturbances act, how strongly, over how many seeded episodes.
 
-Schema (YAML; every model forbids unknown keys, so a typo fails on load naming the field
-and the file)::
-
-    name: pushes                  # suite name
-    description: "..."            # optional
-    include: [flat.yaml]          # optional: other scenario files, relative to this one;
-                                  # their scenarios come first, in order
-    scenarios:
-      - name: push_mild           # unique in the suite; lowercase letters, digits, _
-        level: mild               # nominal | mild | hard | custom (for tables)
-        description: "..."        # optional
-        episodes: 6               # seeds first_seed, first_seed + 1, ...
-        first_seed: 0
-        families:                 # empty list = nominal walk
-          - family: push          # one of the families below, then its parameters
-            force_n: 60.0
-            duration_s: 0.1
-
-Families and their parameters (defaults in brackets; magnitudes must be ≥ 0):
-
-- ``tiles`` (:class:`envs.terrain.TilesConfig`): ``max_tilt_deg`` [0], ``max_step_m`` [0],
-  ``tile_length_m`` [0.25], ``tile_width_m`` [0.2], region ``start_x_m`` [0.3],
-  ``length_m`` [4], ``width_m`` [0.8], ``y_centre_m`` [0], ``pad_m`` [1.5].
-- ``heightfield`` (:class:`envs.terrain.HeightfieldConfig`): ``amplitude_m`` (required),
-  ``wavelength_m`` [0.4], ``resolution_m`` [0.02], ``ramp_m`` [0.3], region as for tiles.
-- ``push`` (:class:`envs.disturbances.PushConfig`): ``force_n``, ``duration_s`` (required),
-  ``azimuth_deg`` [random], ``start_s`` [random in ``start_window_s`` = (2, 8)],
-  ``repeat_period_s`` [none], ``body`` [torso].
-- ``mass_errors`` (:class:`envs.disturbances.MassErrorsConfig`): ``added_mass_kg`` [0],
-  ``com_offset_m`` [0], ``com_azimuth_deg`` [random], ``inertia_fraction`` [0],
-  ``sign`` [random | plus | minus], ``body`` [torso].
-- ``drive_errors`` (:class:`envs.disturbances.DriveErrorsConfig`): ``servo_lag_s`` [0],
-  ``kp_scale`` [1], ``spread_fraction`` [0].
-- ``landing_errors`` (:class:`envs.disturbances.LandingErrorsConfig`): ``position_m`` [0],
-  ``height_m`` [0], ``tilt_deg`` [0], ``yaw_deg`` [0], ``ramp_start`` [0.5],
-  ``ramp_end`` [0.95] (swing phases).
-
-At most one terrain family (tiles or heightfield) per scenario; a family may appear more than
-once otherwise (two pushes), except ``drive_errors``. Angles are in degrees in files (they are
-read by people) and radians in code. Episode ``i`` of a scenario runs with
-``np.random.default_rng(first_seed + i)``; scenarios that share seeds share random
-directions and layouts, so mild and hard levels differ only in magnitude (common random
-numbers, which makes level comparisons less noisy).
+The file format (suite and scenario keys, every family's parameters and defaults, the
+rules on repeated families and on seeds) is described once, in
+``configs/scenarios/README.md``; the pydantic models below and the family parameter
+classes (:class:`envs.terrain.TilesConfig`, :class:`envs.disturbances.PushConfig`, ...)
+validate it on load. :func:`load_suite` reads a file with its includes,
+:func:`build_disturbance` turns one episode of a :class:`Scenario` into a
+:class:`envs.disturbances.CompositeDisturbance`.
 """
 
 from __future__ import annotations

@@ -173,3 +173,65 @@ def test_scenario_episodes_are_seeded_on_the_robot() -> None:
             again.description,
         )
         np.testing.assert_array_equal(first.fall_time, again.fall_time)  # nan == nan here
+
+
+def _family_classes() -> dict[str, type]:
+    from typing import get_args
+
+    from envs.scenarios import FamilyConfig
+
+    union = get_args(FamilyConfig)[0]
+    return {cls.model_fields["family"].default: cls for cls in get_args(union)}
+
+
+def test_the_one_schema_description_names_every_key_and_default() -> None:
+    """configs/scenarios/README.md against the models that validate the files."""
+    import re
+
+    from envs.scenarios import Suite
+
+    text = (SCENARIOS_DIR / "README.md").read_text()
+    rows = {
+        match.group(1): line
+        for line in text.splitlines()
+        if (match := re.match(r"\| `([a-z_]+)` \(", line))
+    }
+    classes = _family_classes()
+    assert set(classes) == set(FAMILIES) == set(rows)
+    for family, cls in classes.items():
+        row = rows[family]
+        assert f"`{cls.__module__}.{cls.__name__}`" in row
+        for name, field in cls.model_fields.items():
+            if name == "family":
+                continue
+            assert f"`{name}`" in row, (family, name)
+            default = field.default
+            if isinstance(default, float) and not field.is_required():
+                shown = f"{default:g}"
+                if f"`{name}` ({shown})" not in row and f"`{name}` {shown}" not in row:
+                    # a default stated once for a group ("`force_n`, `duration_s` (required)")
+                    assert family == "heightfield" and name in {
+                        "start_x_m", "length_m", "width_m", "y_centre_m", "pad_m"
+                    }, (family, name, shown)  # fmt: skip
+    example = text.split("```yaml", 1)[1].split("```", 1)[0]
+    for name in (*Suite.model_fields, *Scenario.model_fields):
+        assert re.search(rf"^\s*(- )?{name}:", example, re.M), name
+
+
+@pytest.mark.parametrize(
+    ("families", "ok"),
+    [
+        ([{"family": "push", "force_n": 1.0, "duration_s": 0.1}] * 2, True),
+        ([{"family": "landing_errors"}] * 2, True),
+        ([{"family": "mass_errors"}] * 2, False),
+        ([{"family": "drive_errors"}] * 2, False),
+        ([{"family": "tiles"}, {"family": "heightfield", "amplitude_m": 0.01}], False),
+    ],
+)
+def test_which_families_may_repeat_as_the_readme_says(families: list, ok: bool) -> None:
+    data = {"name": "s", "families": families}
+    if ok:
+        assert len(Scenario.from_mapping(data).families) == 2
+    else:
+        with pytest.raises(ConfigError, match="families"):
+            Scenario.from_mapping(data)
