@@ -351,3 +351,21 @@ def test_bad_metric_names_the_known_metrics(capsys, tmp_path: Path) -> None:
     assert cli.main(args) == 2
     assert "--plot" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()  # refused before any work
+
+
+def test_frame_asked_after_a_fall_is_the_last_tick_and_says_so(tmp_path: Path, capsys) -> None:
+    scenario = tmp_path / "shove.yaml"
+    scenario.write_text(
+        "name: shove\nscenarios:\n  - name: shove\n    families:\n      - family: push\n"
+        "        force_n: 400.0\n        duration_s: 0.2\n        azimuth_deg: 0\n"
+        "        start_s: 0.3\n"
+    )
+    frame = tmp_path / "f.png"
+    args = ["walk", "--seconds", "1", "--scenario", str(scenario), "--json", "--size", "32x32"]
+    assert cli.main([*args, "--frame", str(frame), "--frame-time", "0.9"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["fell"] and report["walked_s"] < 0.9
+    out = report["outputs"]["frame"]
+    assert out["plan_time_s"] == pytest.approx(report["walked_s"])
+    assert "fell before the frame time 0.90 s" in out["note"]
+    assert frame.exists()

@@ -9,8 +9,8 @@ disturbance scenario (``configs/scenarios/``); the report then lists what was dr
 episode (terrain, errors) and every push: when (plan time), how hard, toward where.
 
 ``--video FILE.mp4`` renders headless with the tracking camera at 50 frames/s (video time =
-plan time), ``--frame FILE.png`` saves the frame at ``--frame-time`` (default: the middle of
-the walk; the last tick if the robot fell before it), both at ``--size``; a progress line
+plan time, to a tick), ``--frame FILE.png`` saves the frame at ``--frame-time`` (default:
+the middle of the walk; the last tick if it fell before), both at ``--size``; a progress line
 goes to stderr while it walks, and the paths of what was written are printed (``outputs`` in
 ``--json``). Every report names its configuration directory and the commit it ran
 (:mod:`training.provenance`).
@@ -109,6 +109,8 @@ class _Recorder:
         self.frame: Any = None
         self.frame_at_s = math.nan
         self._frame_tick = -1
+        self._wanted_s = math.nan
+        self.frame_note = ""
         self._renderer: Any = None
         self._width, self._height = size
         self._dt = math.nan
@@ -125,6 +127,7 @@ class _Recorder:
             raise ValueError(
                 f"--frame-time {wanted:g} s is after the end of the walk ({walk_s:g} s)"
             )
+        self._wanted_s = wanted
         self._frame_tick = min(ticks - 1, max(0, round(wanted / dt) - 1))
 
     def _render(self, controller: Any) -> Any:
@@ -152,6 +155,9 @@ class _Recorder:
         if self.want_frame and self.frame is None:
             self.frame = self._render(controller)
             self.frame_at_s = ticks_run * self._dt
+            self.frame_note = (
+                f"fell before the frame time {self._wanted_s:.2f} s: the last tick instead"
+            )
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
@@ -181,6 +187,8 @@ class _Recorder:
                 "plan_time_s": round(self.frame_at_s, 6),
                 "size": f"{self._width}x{self._height}",
             }
+            if self.frame_note:
+                outputs["frame"]["note"] = self.frame_note
         return outputs
 
 
@@ -299,6 +307,9 @@ def run(args: argparse.Namespace) -> int:
                 f"{out['fps']} fps, {out['size']})"
             )
         else:
-            print(f"frame: {out['path']} (plan time {out['plan_time_s']:.2f} s, {out['size']})")
+            note = f"; {out['note']}" if "note" in out else ""
+            print(
+                f"frame: {out['path']} (plan time {out['plan_time_s']:.2f} s, {out['size']}{note})"
+            )
     print(provenance_line(source))
     return 0
