@@ -51,7 +51,8 @@ from rich.table import Table
 
 from envs.controller import Controller
 from envs.correction_stage import Mode
-from envs.episode import RunConfig, build_controller
+from envs.episode import CONFIG_DIR, RunConfig, build_controller
+from training.provenance import provenance, provenance_line
 
 TARGETS = ("sim", "env")
 MODES: tuple[Mode, ...] = ("open-loop", "paper")
@@ -425,7 +426,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
     parser.add_argument("--quick", action="store_true", help="a few-second version (smoke)")
     parser.add_argument("--seed", type=int, default=0, help="episode seed")
-    parser.add_argument("--repetitions", type=int, help="timed repetitions (median reported)")
+    parser.add_argument(
+        "--repetitions",
+        type=int,
+        help="timed repetitions, median reported (default: 5, 3 with --quick)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -439,10 +444,12 @@ def run(args: argparse.Namespace) -> int:
     if args.target == "env":
         return _run_env(settings, args.json)
     result = bench_sim(settings)
+    result["provenance"] = provenance(CONFIG_DIR)
     if args.json:
         print(json.dumps(result, allow_nan=False))
     else:
         print_report(result, Console(width=max(Console().width, 110)))
+        print(provenance_line(result["provenance"]))
     return 0 if all(math.isfinite(m["tick_us"]) for m in result["modes"].values()) else 1
 
 

@@ -43,7 +43,7 @@ def measure(
     run = RunConfig.load()
     env = BipedWalkEnv(mode="hybrid", disturbances=None)
     actions = np.random.default_rng(seed).uniform(-1.0, 1.0, (ticks, 12)).astype(np.float32)
-    pin = {"options": {"seed": seed}}
+    pin: dict[str, Any] = {"options": {"seed": seed}}
     tick_s: list[float] = []
     step_s: list[float] = []
     for repetition in range(repetitions + 1):  # the first is the warm-up

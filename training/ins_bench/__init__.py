@@ -14,6 +14,7 @@ import argparse
 import json
 import os
 import sys
+from pathlib import Path
 from typing import Any
 
 from rich.console import Console
@@ -21,17 +22,28 @@ from rich.console import Console
 from envs.sensors import GyroErrors, SensorErrors
 from training.args import nonnegative_int, positive_int
 from training.ins_bench.bench import run_bench
-from training.ins_bench.config import BenchConfig, load_config
+from training.ins_bench.config import DEFAULT_CONFIG_PATH, BenchConfig, load_config
 from training.ins_bench.report import plot, print_tables, to_json
+from training.provenance import provenance, provenance_line
 
 SENSOR_ERROR_MODES = ("config", "ideal", "cross_axis_only")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", help="YAML merged over configs/ins_bench.yaml")
-    parser.add_argument("--seed", type=nonnegative_int, help="seed of the sensor errors and noise")
-    parser.add_argument("--seconds", type=float, help="motion seconds of every profile")
-    parser.add_argument("--profile", action="append", help="run only this profile (repeatable)")
+    parser.add_argument(
+        "--config", help="YAML merged over configs/ins_bench.yaml (default: that file alone)"
+    )
+    parser.add_argument(
+        "--seed",
+        type=nonnegative_int,
+        help="seed of the sensor errors and noise (default: the config's)",
+    )
+    parser.add_argument(
+        "--seconds", type=float, help="motion seconds of every profile (default: each profile's)"
+    )
+    parser.add_argument(
+        "--profile", action="append", help="run only this profile, repeatable (default: all)"
+    )
     parser.add_argument(
         "--sensor-errors",
         choices=SENSOR_ERROR_MODES,
@@ -40,7 +52,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
     parser.add_argument("--plot", metavar="FILE.png", help="plot tilt error over time")
-    parser.add_argument("--jobs", type=positive_int, default=min(4, os.cpu_count() or 1))
+    parser.add_argument(
+        "--jobs",
+        type=positive_int,
+        default=min(4, os.cpu_count() or 1),
+        help="worker processes (default here: the CPU count, at most 4)",
+    )
     parser.add_argument("--tune", action="store_true", help="run the gain grids and exit")
 
 
@@ -108,12 +125,18 @@ def run(args: argparse.Namespace) -> int:
             "mahony": config.mahony.to_dict(),
             "madgwick": config.madgwick.to_dict(),
         },
+        "provenance": {
+            **provenance(DEFAULT_CONFIG_PATH.parent),
+            "config_file": str(Path(args.config).resolve()) if args.config else None,
+        },
     }
     if args.json:
         json.dump(to_json(results, meta), sys.stdout, indent=2)
         print()
     else:
         print_tables(results, meta, Console(width=max(Console().width, 110)))
+        extra = meta["provenance"]["config_file"]
+        print(provenance_line(meta["provenance"]) + (f" + {extra}" if extra else ""))
     if args.plot:
         plot(results, args.plot)
         if not args.json:
