@@ -25,6 +25,9 @@ class TrackingRenderer:
     def render(self, model: mujoco.MjModel, data: mujoco.MjData) -> NDArray[np.uint8]:
         if self._renderer is None or self._model is not model:
             self.close()
+            # the offscreen buffer must hold the frame (the model asks for 960x720)
+            model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
+            model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
             self._renderer = mujoco.Renderer(model, self.height, self.width)
             self._model = model
         self._renderer.update_scene(data, camera=CAMERA)

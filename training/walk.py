@@ -131,16 +131,11 @@ class _Recorder:
         self._frame_tick = min(ticks - 1, max(0, round(wanted / dt) - 1))
 
     def _render(self, controller: Any) -> Any:
-        import mujoco
+        from envs.render import TrackingRenderer
 
         if self._renderer is None:
-            model = controller.model
-            # the offscreen buffer must hold the frame (the model asks for 960x720)
-            model.vis.global_.offwidth = max(model.vis.global_.offwidth, self._width)
-            model.vis.global_.offheight = max(model.vis.global_.offheight, self._height)
-            self._renderer = mujoco.Renderer(model, self._height, self._width)
-        self._renderer.update_scene(controller.data, camera="track")
-        return self._renderer.render().copy()
+            self._renderer = TrackingRenderer(self._width, self._height)
+        return self._renderer.render(controller.model, controller.data)
 
     def __call__(self, controller: Any, result: Any) -> None:
         index = int(result.index)

@@ -15,37 +15,44 @@ entries:
     scale: [0.0, 1.25]
     scenario:
       name: tilted_tiles
-      families: [{family: tiles, max_tilt_deg: 3.0}]
+      families: [{family: tiles, max_tilt_deg: 3.5}]
   - weight: 1.0
     scale: [0.0, 1.25]
     scenario:
       name: stepped_tiles
-      families: [{family: tiles, max_step_m: 0.006}]
+      families: [{family: tiles, max_step_m: 0.0055}]
   - weight: 1.0
     scale: [0.0, 1.25]
     scenario:
       name: heightfield
-      families: [{family: heightfield, amplitude_m: 0.006}]
+      families: [{family: heightfield, amplitude_m: 0.008}]
   - weight: 1.0
     scale: [0.0, 1.25]
     scenario:
       name: push
-      families: [{family: push, force_n: 250.0, duration_s: 0.1, start_window_s: [3.0, 12.0]}]
+      families: [{family: push, force_n: 135.0, duration_s: 0.1, start_window_s: [3.0, 12.0]}]
   - weight: 1.0
     scale: [0.0, 1.25]
     scenario:
       name: mass_errors
-      families: [{family: mass_errors, added_mass_kg: 12.0, com_offset_m: 0.08, inertia_fraction: 0.5}]
+      families:
+        - {family: mass_errors, added_mass_kg: 12.0, com_offset_m: 0.08, inertia_fraction: 0.6}
+  - weight: 0.5
+    scale: [0.0, 1.25]
+    scenario:
+      name: drive_errors
+      families: [{family: drive_errors, servo_lag_s: 0.115, kp_scale: 1.0, spread_fraction: 0.1}]
   - weight: 1.0
     scale: [0.0, 1.25]
     scenario:
       name: landing_errors
-      families: [{family: landing_errors, position_m: 0.006, height_m: 0.003, tilt_deg: 1.5}]
-  - weight: 1.0
+      families:
+        - {family: landing_errors, position_m: 0.009, height_m: 0.0035, tilt_deg: 1.75, yaw_deg: 1.75}
+  - weight: 1.5
     scale: [0.0, 1.25]
     scenario:
       name: combined
       families:
-        - {family: tiles, max_tilt_deg: 2.0}
-        - {family: push, force_n: 150.0, duration_s: 0.1, start_window_s: [3.0, 12.0]}
-        - {family: mass_errors, added_mass_kg: 6.0, com_offset_m: 0.04, inertia_fraction: 0.3}
+        - {family: tiles, max_tilt_deg: 1.75, max_step_m: 0.0025}
+        - {family: push, force_n: 90.0, duration_s: 0.1, start_window_s: [3.0, 12.0]}
+        - {family: mass_errors, added_mass_kg: 5.0, com_offset_m: 0.025, inertia_fraction: 0.25}
