@@ -27,8 +27,8 @@ from correction.attitude import AttitudeStabiliser, AttitudeStabiliserConfig
 from correction.kajita import KajitaConfig, KajitaStabiliser, wanted_moment_from_cop
 from correction.lmn import CorrectorConfig, FootStiffnessConfig, LmnCorrector, Side
 from envs.gait import PlanSample
-from envs.robot import SIDES
 from envs.sensing import Estimates
+from envs.sides import SIDES
 from estimation.checks import finite_array
 from estimation.config import Config
 

@@ -62,12 +62,12 @@ from pydantic import ConfigDict, Field, model_validator
 from scipy.linalg import solve_discrete_are
 from scipy.spatial import ConvexHull
 
-from envs.robot import SIDES
+from envs.sides import SIDES
 from estimation.config import Config
 
 FloatArray = NDArray[np.float64]
 
-# SIDES (envs.robot): the foot order of every (2, ...) array of the plan, 0 = left, 1 = right
+# SIDES (envs.sides): the foot order of every (2, ...) array of the plan, 0 = left, 1 = right
 SUPPORT_CODES: tuple[str, str, str] = ("double", "left", "right")
 """``WalkingPlan.support`` holds indices into this tuple."""
 NO_OLD_FOOT = -1

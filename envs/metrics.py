@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from correction.lmn import lmn_frame, loading_coefficients
-from envs.robot import side_index
+from envs.sides import side_index
 
 FloatArray = NDArray[np.float64]
 LOADED_FORCE_N = 20.0  # a sole carrying less than this normal force is not "loaded"

@@ -54,6 +54,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import Field
 
+from envs.sides import SIDES, side_index
 from estimation.config import Config
 
 IntArray = NDArray[np.int64]
@@ -61,7 +62,6 @@ FloatArray = NDArray[np.float64]
 
 # --------------------------------------------------------------------------- names
 
-SIDES: tuple[str, str] = ("left", "right")
 LEG_JOINTS: tuple[str, ...] = (
     "hip_yaw",
     "hip_roll",
@@ -137,12 +137,6 @@ def cube_geom(side: str, k: int) -> str:
 
 def sole_plate_geom(side: str) -> str:
     return f"{side}_sole_plate"
-
-
-def side_index(side: str) -> int:
-    if side not in SIDES:
-        raise ValueError(f"side must be one of {SIDES}, got {side!r}")
-    return SIDES.index(side)
 
 
 # --------------------------------------------------------------------------- configuration
