@@ -7,9 +7,11 @@ and the file)::
     description: "..."            # optional
     include: [flat.yaml]          # optional: other scenario files, relative to this one;
                                   # their scenarios come first, in order
+    levels: [nominal, severe]     # optional: keep only scenarios of these levels (included
+                                  # ones too); empty or absent = all
     scenarios:
       - name: push_mild           # unique in the suite; lowercase letters, digits, _
-        level: mild               # nominal | mild | hard | custom (for tables)
+        level: mild               # nominal | mild | hard | severe | custom
         description: "..."        # optional
         episodes: 6               # seeds first_seed, first_seed + 1, ...
         first_seed: 0
@@ -42,7 +44,9 @@ once otherwise (two pushes), except ``drive_errors``. Angles are in degrees in f
 read by people) and radians in code. Episode ``i`` of a scenario runs with
 ``np.random.default_rng(first_seed + i)``; scenarios that share seeds share random
 directions and layouts, so mild and hard levels differ only in magnitude (common random
-numbers, which makes level comparisons less noisy).
+numbers, which makes level comparisons less noisy). The levels: ``mild`` and ``hard`` are
+calibrated on the open-loop walk, ``severe`` on the paper's corrector (``configs/scenarios/
+suite.yaml`` states both calibrations); ``custom`` is anything else.
 """
 
 from __future__ import annotations
@@ -91,12 +95,15 @@ FAMILIES: tuple[str, ...] = (
 TERRAIN_FAMILIES = frozenset({"tiles", "heightfield"})
 SINGLE_FAMILIES = TERRAIN_FAMILIES | {"drive_errors", "mass_errors"}
 
+Level = Literal["nominal", "mild", "hard", "severe", "custom"]
+"""A scenario's level, for tables and for a suite's ``levels`` filter (module docstring)."""
+
 
 class Scenario(Config):
     """One disturbance setting run over ``episodes`` seeds (module docstring)."""
 
     name: str = Field(pattern=r"^[a-z0-9_]+$", description="unique name in the suite")
-    level: Literal["nominal", "mild", "hard", "custom"] = "custom"
+    level: Level = "custom"
     description: str = ""
     episodes: int = Field(default=6, ge=1, le=10_000, description="number of seeded episodes")
     first_seed: int = Field(default=0, ge=0, description="episode i uses seed first_seed + i")
@@ -125,6 +132,9 @@ class Suite(Config):
     name: str = Field(min_length=1)
     description: str = ""
     include: list[str] = Field(default_factory=list, description="scenario files, relative")
+    levels: list[Level] = Field(
+        default_factory=list, description="keep only scenarios of these levels; [] = all"
+    )
     scenarios: list[Scenario] = Field(default_factory=list)
 
     @model_validator(mode="after")
@@ -147,9 +157,11 @@ class Suite(Config):
 def load_suite(path: str | Path) -> Suite:
     """Load a scenario file and every file it includes, as one :class:`Suite`.
 
-    Included files' scenarios come first (in ``include`` order), then the file's own; the
-    result has ``include`` emptied. Errors (:class:`ConfigError`) name the field and the file;
-    an include cycle or repeated scenario names across files is an error too.
+    Included files' scenarios come first (in ``include`` order), then the file's own; then,
+    if the file names ``levels``, only the scenarios of those levels are kept (an included
+    file's own ``levels`` applies to it first). The result has ``include`` emptied. Errors
+    (:class:`ConfigError`) name the field and the file; an include cycle or repeated scenario
+    names across files (among the scenarios kept) is an error too.
     """
     return _load(Path(path).resolve(), ())
 
@@ -163,6 +175,8 @@ def _load(path: Path, stack: tuple[Path, ...]) -> Suite:
     for entry in suite.include:
         scenarios.extend(_load((path.parent / entry).resolve(), (*stack, path)).scenarios)
     scenarios.extend(suite.scenarios)
+    if suite.levels:
+        scenarios = [s for s in scenarios if s.level in suite.levels]
     merged = {**suite.to_dict(), "include": [], "scenarios": [s.to_dict() for s in scenarios]}
     return Suite.from_mapping(merged, source=str(path))
 

@@ -12,6 +12,16 @@ from envs.scenarios import FAMILIES, Scenario, build_disturbance, load_suite
 from estimation.config import ConfigError
 
 SCENARIOS_DIR = Path(__file__).resolve().parents[1] / "configs" / "scenarios"
+VALIDATION = "validation.yaml"  # model selection only: not in suite.yaml, seeds of its own
+LEVELLED_FAMILIES = (
+    "tilted_tiles",
+    "stepped_tiles",
+    "heightfield",
+    "push",
+    "mass_errors",
+    "drive_errors",
+    "landing_errors",
+)
 FLOOR_XML = """
 <mujoco>
   <option timestep="0.001"/>
@@ -36,16 +46,61 @@ def test_every_shipped_file_loads_and_suite_lists_them_all() -> None:
     suite = load_suite(SCENARIOS_DIR / "suite.yaml")
     names = [s.name for s in suite.scenarios]
     for path in SCENARIOS_DIR.glob("*.yaml"):
-        if path.name == "suite.yaml":
+        if path.name in ("suite.yaml", VALIDATION):
             continue
         for scenario in load_suite(path).scenarios:
             assert scenario.name in names, f"{path.name}: {scenario.name} missing from suite.yaml"
     assert suite.scenario("flat").families == []
     used = {f.family for s in suite.scenarios for f in s.families}
     assert used == set(FAMILIES)
-    for family in ("tilted_tiles", "stepped_tiles", "heightfield", "push", "mass_errors"):
+    for family in LEVELLED_FAMILIES:
         levels = {s.level for s in suite.scenarios if s.name.startswith(family)}
-        assert levels == {"mild", "hard"}, family
+        assert levels == {"mild", "hard", "severe"}, family
+    combined = [s for s in suite.scenarios if len({f.family for f in s.families}) >= 3]
+    assert any(s.level == "severe" for s in combined)
+
+
+def test_severe_suite_is_the_severe_levels_of_the_full_suite() -> None:
+    full = load_suite(SCENARIOS_DIR / "suite.yaml").scenarios
+    severe = load_suite(SCENARIOS_DIR / "severe.yaml").scenarios
+    assert severe == [s for s in full if s.level in ("nominal", "severe")]
+    assert {s.level for s in severe} == {"nominal", "severe"}
+    assert len(severe) == 1 + len(LEVELLED_FAMILIES) + 1  # flat, each family, combined
+
+
+def test_validation_seeds_are_disjoint_from_every_other_scenario_file() -> None:
+    validation = load_suite(SCENARIOS_DIR / VALIDATION).scenarios
+    held_out = {seed for s in validation for seed in s.seeds}
+    for path in SCENARIOS_DIR.glob("*.yaml"):
+        if path.name == VALIDATION:
+            continue
+        for scenario in load_suite(path).scenarios:
+            assert not held_out & set(scenario.seeds), f"{path.name}: {scenario.name}"
+    for family in LEVELLED_FAMILIES:
+        levels = {s.level for s in validation if s.name.startswith(f"val_{family}")}
+        assert levels == {"mild", "hard", "severe"}, family
+    assert {f.family for s in validation for f in s.families} == set(FAMILIES)
+
+
+def test_levels_filter_keeps_those_levels_of_included_and_own_scenarios(tmp_path: Path) -> None:
+    write(
+        tmp_path,
+        "a.yaml",
+        "name: a\nscenarios:\n  - name: a_mild\n    level: mild\n"
+        "  - name: a_severe\n    level: severe\n",
+    )
+    write(
+        tmp_path,
+        "b.yaml",
+        "name: b\ninclude: [a.yaml]\nlevels: [nominal, severe]\nscenarios:\n"
+        "  - name: b_flat\n    level: nominal\n  - name: b_hard\n    level: hard\n",
+    )
+    assert [s.name for s in load_suite(tmp_path / "b.yaml").scenarios] == ["a_severe", "b_flat"]
+    write(tmp_path, "c.yaml", "name: c\ninclude: [b.yaml]\n")  # an include keeps its filter
+    assert [s.name for s in load_suite(tmp_path / "c.yaml").scenarios] == ["a_severe", "b_flat"]
+    write(tmp_path, "d.yaml", "name: d\ninclude: [a.yaml]\nlevels: [extreme]\n")
+    with pytest.raises(ConfigError, match=r"levels.*extreme"):
+        load_suite(tmp_path / "d.yaml")
 
 
 @pytest.mark.parametrize(

@@ -13,3 +13,9 @@ scenarios:
     families:
       - family: heightfield
         amplitude_m: 0.002
+  - name: heightfield_severe
+    level: severe                # paper mode: 3/6 falls (suite.yaml, SEVERE CALIBRATION)
+    episodes: 6
+    families:
+      - family: heightfield
+        amplitude_m: 0.008

@@ -20,3 +20,12 @@ scenarios:
         height_m: 0.001
         tilt_deg: 0.5
         yaw_deg: 0.5
+  - name: landing_errors_severe
+    level: severe                # paper mode: 2/6 falls (suite.yaml, SEVERE CALIBRATION)
+    episodes: 6
+    families:
+      - family: landing_errors
+        position_m: 0.009
+        height_m: 0.0035
+        tilt_deg: 1.75
+        yaw_deg: 1.75

@@ -18,3 +18,11 @@ scenarios:
         added_mass_kg: 8.0
         com_offset_m: 0.05
         inertia_fraction: 0.4
+  - name: mass_errors_severe
+    level: severe                # paper mode: 3/6 falls (suite.yaml, SEVERE CALIBRATION)
+    episodes: 6
+    families:
+      - family: mass_errors
+        added_mass_kg: 12.0
+        com_offset_m: 0.08
+        inertia_fraction: 0.6

@@ -18,3 +18,11 @@ scenarios:
         force_n: 120.0
         duration_s: 0.1
         start_window_s: [3.0, 12.0]
+  - name: push_severe
+    level: severe                # paper mode: 2/6 falls (suite.yaml, SEVERE CALIBRATION)
+    episodes: 6
+    families:
+      - family: push
+        force_n: 135.0
+        duration_s: 0.1
+        start_window_s: [3.0, 12.0]

@@ -13,3 +13,9 @@ scenarios:
     families:
       - family: tiles
         max_step_m: 0.002
+  - name: stepped_tiles_severe
+    level: severe                # paper mode: 3/6 falls (suite.yaml, SEVERE CALIBRATION)
+    episodes: 6
+    families:
+      - family: tiles
+        max_step_m: 0.0055

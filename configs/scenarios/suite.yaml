@@ -1,4 +1,5 @@
-# The paper's disturbance list (SPEC intro) x levels: nominal + each family, mild and hard.
+# The paper's disturbance list (SPEC intro) x levels: nominal + each family, mild, hard and
+# severe, and one combination of families (combined.yaml).
 #
 # CALIBRATION (open-loop walk, no corrector; 24-step walk of configs/gait.yaml, 6 seeds
 # 0-5 per level; target: "hard" falls in about 1/3 to 2/3 of the episodes). Measured at
@@ -52,7 +53,7 @@
 #   landing_errors_hard   3/6    8.5
 # The hard levels stay in 3/6 to 5/6 (heightfield_hard 5/6, a little above 2/3).
 name: paper_disturbances
-description: "nominal + each family of the paper's list at a mild and a hard level"
+description: "nominal + each family of the paper's list at mild, hard, severe levels + a combination"
 include:
   - flat.yaml
   - tilted_tiles.yaml
@@ -62,3 +63,4 @@ include:
   - mass_errors.yaml
   - drive_errors.yaml
   - landing_errors.yaml
+  - combined.yaml

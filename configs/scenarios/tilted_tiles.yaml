@@ -13,3 +13,9 @@ scenarios:
     families:
       - family: tiles
         max_tilt_deg: 0.875
+  - name: tilted_tiles_severe
+    level: severe                # paper mode: 3/6 falls (suite.yaml, SEVERE CALIBRATION)
+    episodes: 6
+    families:
+      - family: tiles
+        max_tilt_deg: 3.5
