@@ -86,25 +86,26 @@ def test_joint_targets_put_the_soles_on_the_corrected_targets(standing: Controll
     np.testing.assert_allclose(result.foot_target_pos[1], planned[1])
     torso_rot = np.asarray(result.sample.torso_rot)
     for j, side in enumerate(robot.SIDES):
-        pos, _ = leg_fk(side, result.joint_targets[j], standing.geometry)
+        pos, _ = leg_fk(side, result.joint_targets[j], standing.mapping.geometry)
         world = result.torso_target_pos + torso_rot @ pos
         np.testing.assert_allclose(world, result.foot_target_pos[j], atol=1e-9)
 
 
 def test_truth_contact_wrenches_are_those_of_their_tick(standing: Controller) -> None:
-    """Computed on first read, but a record held across later ticks keeps its own tick's
-    wrenches (the solver's, at that instant); one read after an outside step is refused."""
+    """Solved on first read within the tick: the solver's wrenches at that instant; a copy
+    keeps them; a first read after the simulation moved on is refused, naming the rule."""
     data = mujoco.MjData(standing.model)
     standing.reset(data, np.random.default_rng(3))
-    held = standing.tick().truth
+    record = standing.tick().truth
     at_tick = robot.contact_wrenches(standing.model, data, standing.ids)
+    np.testing.assert_array_equal(record.contact_wrench, at_tick)
+    kept = copy.deepcopy(record)
     standing.tick()
-    standing.tick()
-    np.testing.assert_array_equal(held.contact_wrench, at_tick)
-    np.testing.assert_array_equal(copy.deepcopy(held).contact_wrench, at_tick)
+    np.testing.assert_array_equal(kept.contact_wrench, at_tick)
+    np.testing.assert_array_equal(record.contact_wrench, at_tick)  # read in its tick: kept
     late = standing.tick().truth
-    mujoco.mj_step(standing.model, data)
-    with pytest.raises(RuntimeError, match=r"contact_wrench.*read after the simulation moved on"):
+    standing.tick()
+    with pytest.raises(RuntimeError, match=r"contact_wrench.*not read before the simulation"):
         _ = late.contact_wrench
 
 
