@@ -52,6 +52,29 @@
 #   landing_errors_mild   1/6    12.8
 #   landing_errors_hard   3/6    8.5
 # The hard levels stay in 3/6 to 5/6 (heightfield_hard 5/6, a little above 2/3).
+#
+# SEVERE CALIBRATION (paper mode, the corrector on; 24-step walk, seeds 0-5; target: paper
+# falls in about 1/3 to 2/3 of the episodes). Final levels measured at the merge of the
+# severe levels with
+#   .venv/bin/biped evaluate --mode open-loop paper kajita --suite configs/scenarios/severe.yaml
+#       --only <the eight *_severe scenarios> --jobs 2
+#   scenario               magnitude                              open-loop  paper  kajita
+#   tilted_tiles_severe    tilt <= 3.5 deg                        6/6        3/6    6/6
+#   stepped_tiles_severe   step <= 5.5 mm                         6/6        3/6    6/6
+#   heightfield_severe     bumps <= 8 mm                          6/6        3/6    6/6
+#   push_severe            135 N x 0.1 s                          5/6        2/6    5/6
+#   mass_errors_severe     12 kg, CoM 8 cm, inertia 60 %          3/6        3/6    6/6
+#   drive_errors_severe    lag 115 ms, kp x1 (+-10 %)             6/6        4/6    6/6
+#   landing_errors_severe  9 mm xy, 3.5 mm z, 1.75 deg tilt/yaw   6/6        2/6    6/6
+#   combined_severe        tiles 1.75 deg/2.5 mm + 90 N + 5 kg   6/6        3/6    5/6
+# Paper-mode sweeps behind the choice (same seeds, falls/6): tilt 2: 0, 2.5: 1, 3: 2,
+# 3.5: 3, 4: 4, 6: 6; step 5 mm: 2, 5.5: 3, 6: 4, 7: 6; bumps 5 mm: 0, 6: 1, 7: 3, 8: 3,
+# 9: 4, 10: 5; push 130 N: 2, 135: 2, 140: 4, 150: 5, 200: 5; mass 10 kg: 2, 12: 3, 16: 3;
+# drives (lag ms, spread %, kp): 80-100 ms at kp x1 or lower: 0-1, 110: 1, 115: 4, 120: 5;
+# landing 5 mm: 0, 7: 1, 8: 2, 9: 2, 10: 5. On seeds 100-105 the same levels gave: tilt 4/6,
+# step 4/6, bumps 3/6, push 3/6, mass 3/6, drives 1/6, landing 4/6, combined 5/6: the
+# levels hold off the calibration seeds, the drive level least (a sharp threshold in lag).
+# No plausible drive error makes paper mode fall (lag <= 80 ms, kp x0.5-1.3: 0/6).
 name: paper_disturbances
 description: "nominal + each family of the paper's list at mild, hard, severe levels + a combination"
 include:
