@@ -188,3 +188,21 @@ def test_realistic_sensors_estimate_within_the_bounds() -> None:
     assert not result.fell
     assert result.attitude_error_rms_deg < 1.0
     assert result.foot_force_error_rms_pct < 5.0
+
+
+def test_steps_taken_and_steps_on_plan() -> None:
+    """Issue "first-time user": a walk whose feet land off the plan (here: off by more than a
+    1 mm tolerance, the same physical walk) reports every step taken and fewer on plan; the
+    tolerance only grades, so the default one sees the same walk with every step on plan."""
+    gait = GaitConfig.from_mapping({"n_steps": 4, "settle_time": 1.0, "stop_time": 0.6})
+    counts = {}
+    for tolerance in (0.05, 0.001):
+        cfg = robot.RobotConfig.from_mapping({"controller": {"touchdown_tolerance": tolerance}})
+        run = RunConfig(robot=cfg, gait=gait, sensing=SensingConfig(ideal=True))
+        report = run_episode(run, "open-loop", 0)
+        assert not report.fell
+        counts[tolerance] = (report.steps_taken, report.steps_on_plan, report.distance)
+    assert counts[0.05][:2] == (4, 4)
+    assert counts[0.001][0] == 4  # every step taken ...
+    assert counts[0.001][1] < 4  # ... but not every one within 1 mm of the plan
+    assert counts[0.001][2] == counts[0.05][2]  # the same walk
