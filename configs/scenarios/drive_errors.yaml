@@ -17,8 +17,8 @@ scenarios:
         servo_lag_s: 0.08
         kp_scale: 0.8
         spread_fraction: 0.1
-  # Beyond plausible drives: within lag <= 80 ms and kp x0.5-1.3 paper mode never falls
-  # (a lower kp makes it shuffle, not fall); it falls only from a lag of about 110 ms up, at
+  # Beyond plausible drives: with lag <= 80 ms and kp x0.6-1.5 paper mode never falls (a
+  # lower kp makes it shuffle, not fall); it falls only from a lag of about 110 ms up, at
   # nominal kp (suite.yaml, SEVERE CALIBRATION).
   - name: drive_errors_severe
     level: severe                # paper mode: 4/6 falls (suite.yaml, SEVERE CALIBRATION)

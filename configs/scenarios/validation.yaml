@@ -5,7 +5,9 @@
 #
 # The same families as the evaluation suites at mild-, hard- and severe-like magnitudes
 # (near each level's, deliberately not equal to them, so that selection does not favour a
-# policy tuned to the exact evaluation magnitudes), with seeds 5000-5003 (disjoint from the
+# policy tuned to the exact evaluation magnitudes; a little below severe where the fall
+# rate grows slowly with magnitude, a little above it for pushes and drives, where paper
+# mode's falls jump from none to most within 10 %), with seeds 5000-5003 (disjoint from the
 # evaluation seeds 0-5: other tile layouts, bumps, push times and directions, error signs,
 # sensor errors), 4 episodes each. tests/test_scenarios.py checks that the seeds are
 # disjoint from every other shipped scenario file.
@@ -104,7 +106,7 @@ scenarios:
     first_seed: 5000
     families:
       - family: push
-        force_n: 130.0
+        force_n: 140.0
         duration_s: 0.1
         start_window_s: [3.0, 12.0]
   - name: val_mass_errors_mild
@@ -158,7 +160,7 @@ scenarios:
     first_seed: 5000
     families:
       - family: drive_errors
-        servo_lag_s: 0.11
+        servo_lag_s: 0.12
         kp_scale: 1.0
         spread_fraction: 0.1
   - name: val_landing_errors_mild
