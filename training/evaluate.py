@@ -26,7 +26,6 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from envs.correction_stage import Mode
 from envs.episode import CONFIG_DIR, RunConfig, run_episode
 from envs.scenarios import Scenario, Suite, dump_suite, load_suite
 from training.args import positive_float, positive_int
@@ -60,6 +59,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         choices=ANALYTIC_MODES,
         default=["paper"],
         help=f"correction modes to compare; {MODES_NOT_YET}",
+    )
+    parser.add_argument(
+        "--model",
+        nargs="+",
+        type=Path,
+        default=None,
+        help="trained policies (run or model directories, biped train's) evaluated beside "
+        "the modes; a run directory's best/ model, else its final/",
     )
     parser.add_argument("--suite", type=Path, default=DEFAULT_SUITE, help="scenario suite file")
     parser.add_argument(
@@ -118,19 +125,70 @@ def episode_list(
     return jobs
 
 
+MODEL_PREFIX = "model:"
+_POLICIES: dict[str, Any] = {}  # per worker process: a loaded policy and its env, by path
+
+
+def model_contender(directory: Path) -> str:
+    """The ``--model`` contender of a run or model directory: ``model:<model dir>`` (a run
+    directory's ``best/`` if it has one, else its ``final/``)."""
+    for candidate in (directory / "best", directory / "final", directory):
+        if (candidate / "model.zip").is_file():
+            return MODEL_PREFIX + str(candidate.resolve())
+    raise FileNotFoundError(f"--model: no model.zip in {directory} (nor best/, final/)")
+
+
+def _policy_record(
+    contender: str, config_dir: str, ideal: bool, scenario: Scenario, seed: int
+) -> dict[str, Any]:
+    from envs.walk_env import BipedWalkEnv
+    from training.policy import SavedPolicy, policy_episode
+
+    path = contender.removeprefix(MODEL_PREFIX)
+    if path not in _POLICIES:
+        policy = SavedPolicy(path)
+        fields = {
+            **policy.env_fields,
+            "mode": policy.mode,
+            "config_dir": config_dir,
+            "ideal_sensors": ideal,
+            "disturbances": None,
+            "episode_figures": True,
+        }
+        _POLICIES[path] = (policy, BipedWalkEnv(**fields))
+    policy, env = _POLICIES[path]
+    record = policy_episode(env, policy, scenario, seed)
+    record["mode"] = contender_label(contender, policy.mode)
+    record["model"] = path
+    return record
+
+
+def contender_label(contender: str, policy_mode: str | None = None) -> str:
+    """A contender's name in the tables: the mode, or ``<mode>:<run>`` for a model."""
+    if not contender.startswith(MODEL_PREFIX):
+        return contender
+    path = Path(contender.removeprefix(MODEL_PREFIX))
+    run = path.parent.name if path.name in ("best", "final", "checkpoint") else path.name
+    return f"{policy_mode or 'policy'}:{run}"
+
+
 def _run_one(job: tuple[str, str, bool, float | None, str, dict[str, Any], int]) -> dict[str, Any]:
     mode, config_dir, ideal, seconds, _, scenario_data, seed = job
     scenario = Scenario.from_mapping(scenario_data)
-    run = RunConfig.load(config_dir, ideal_sensors=ideal)
-    report = run_episode(run, mode, seed, scenario, seconds=seconds)  # type: ignore[arg-type]
-    record = report.to_dict()
+    if mode.startswith(MODEL_PREFIX):
+        record = _policy_record(mode, config_dir, ideal, scenario, seed)
+    else:
+        run = RunConfig.load(config_dir, ideal_sensors=ideal)
+        record = run_episode(run, mode, seed, scenario, seconds=seconds).to_dict()  # type: ignore[arg-type]
+    record["contender"] = mode
     record.pop("phases")
     record.update(record.pop("quality"))
     return record
 
 
 def _key(record: dict[str, Any]) -> tuple[str, str, int]:
-    return (str(record["mode"]), str(record["scenario"]), int(record["seed"]))
+    contender = record.get("contender", record["mode"])
+    return (str(contender), str(record["scenario"]), int(record["seed"]))
 
 
 def read_records(path: Path) -> list[dict[str, Any]]:
@@ -206,7 +264,9 @@ def plot(rows: Sequence[dict[str, Any]], path: Path, metric: str = DEFAULT_METRI
 
 def run(args: argparse.Namespace) -> int:
     suite = load_suite(args.suite)
-    modes: list[Mode] = list(args.mode)
+    modes: list[str] = list(args.mode) + [model_contender(m) for m in args.model or ()]
+    if args.model and args.seconds is not None:
+        raise ValueError("--seconds shortens analytic walks only; a policy walks the whole plan")
     jobs = episode_list(suite, modes, args.only, args.episodes)
     if args.jobs < 1:
         raise ValueError(f"--jobs must be at least 1, got {args.jobs}")

@@ -118,9 +118,10 @@ def walk_rows(report: EpisodeReport) -> list[dict[str, str]]:
 
 
 def mode_colour(mode: str) -> str:
-    """The colour of ``mode`` in every plot; ``ValueError`` naming the known modes otherwise."""
+    """The colour of ``mode`` in every plot (a trained policy ``hybrid:<run>`` takes its
+    mode's); ``ValueError`` naming the known modes otherwise."""
     try:
-        return MODE_COLOURS[mode]
+        return MODE_COLOURS[mode.split(":", 1)[0]]
     except KeyError:
         raise ValueError(f"no plot colour for mode {mode!r}; known: {list(MODE_COLOURS)}") from None
 
@@ -128,8 +129,8 @@ def mode_colour(mode: str) -> str:
 def ordered_modes(modes: Sequence[str]) -> list[str]:
     """``modes`` without repeats, in the project's order (:data:`MODES`), unknown ones last."""
     unique = list(dict.fromkeys(modes))
-    known = [m for m in MODES if m in unique]
-    return known + [m for m in unique if m not in known]
+    rank = {m: i for i, m in enumerate(MODES)}
+    return sorted(unique, key=lambda m: (rank.get(m.split(":", 1)[0], len(MODES)), m))
 
 
 def compass(azimuth_deg: float) -> str:

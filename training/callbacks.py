@@ -1,0 +1,172 @@
+"""The training run's callbacks: checkpoints, ``metrics.csv``, validation and the best model.
+
+Subclasses of stable-baselines3's ``BaseCallback`` (SB3's way of extending a run), combined
+by :func:`training_callbacks`. Validation runs the current deterministic policy on the
+validation suite's fixed (scenario, seed) episodes in one in-process env, observations
+normalised with the training ``VecNormalize``'s current statistics without updating them
+(frozen and synced by construction). Its score is ``mean(stood) + mean(steps on plan /
+steps planned)`` in [0, 2]: a task measure, independent of the reward's weights.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+
+from envs.episode import CONFIG_DIR
+from envs.scenarios import Scenario, load_suite
+from training.policy import policy_episode
+from training.ppo import BEST, CHECKPOINT, save_atomically
+from training.train_config import TrainConfig
+
+METRICS = ("timesteps", "wall_s", "episodes", "ep_rew_mean", "ep_len_mean", "fps")
+VALIDATION = ("timesteps", "wall_s", "score", "fall_rate", "steps_on_plan", "mutual_force_l_rms")
+
+
+def validation_score(records: list[dict[str, Any]]) -> float:
+    """``mean(stood) + mean(steps on plan / planned)`` over the records (module docstring)."""
+    stood = np.mean([not r["fell"] for r in records])
+    steps = np.mean([r["steps_on_plan"] / r["steps_planned"] for r in records])
+    return float(stood + steps)
+
+
+def validation_episodes(cfg: TrainConfig) -> list[tuple[Scenario, int]]:
+    """The validation suite's (scenario, seed) pairs, as configured."""
+    env_dir = cfg.env.get("config_dir")
+    suite_file = cfg.validation_file(Path(env_dir) if env_dir else CONFIG_DIR)
+    if suite_file is None or cfg.validation is None:
+        return []
+    suite = load_suite(suite_file)
+    scenarios = suite.scenarios
+    if cfg.validation.only is not None:
+        scenarios = [suite.scenario(name) for name in cfg.validation.only]
+    count = cfg.validation.episodes
+    return [(s, seed) for s in scenarios for seed in s.seeds[: count or s.episodes]]
+
+
+class _Csv:
+    def __init__(self, path: Path, columns: tuple[str, ...]) -> None:
+        new = not path.exists()
+        self._handle: TextIO = path.open("a", newline="")
+        self._writer = csv.DictWriter(self._handle, fieldnames=columns)
+        if new:
+            self._writer.writeheader()
+
+    def write(self, row: dict[str, float]) -> None:
+        self._writer.writerow(row)
+        self._handle.flush()
+
+    def close(self) -> None:
+        self._handle.close()
+
+
+class RunCallbacks(BaseCallback):
+    """Metrics rows each rollout, checkpoints and validation on their step schedules."""
+
+    def __init__(
+        self, cfg: TrainConfig, seed: int, out: Path, venv: Any, elapsed_before: float
+    ) -> None:
+        super().__init__()
+        self.cfg, self.seed, self.out, self.venv = cfg, seed, out, venv
+        self.elapsed_before = elapsed_before
+        self.best_score: float | None = None
+        self._start = time.perf_counter()
+        self._metrics = _Csv(out / "metrics.csv", METRICS)
+        self._validation = _Csv(out / "validation.csv", VALIDATION)
+        self._next_checkpoint = 0
+        self._next_validation: float = 0
+        self._episodes = validation_episodes(cfg)
+        self._eval_env: Any = None
+
+    def _wall(self) -> float:
+        return self.elapsed_before + time.perf_counter() - self._start
+
+    def _on_training_start(self) -> None:
+        now = self.num_timesteps
+        self._next_checkpoint = now + self.cfg.checkpoint_every_steps
+        every = self.cfg.validation.every_steps if self.cfg.validation else 0
+        self._next_validation = now + every if every else math.inf
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self._next_checkpoint:
+            self._checkpoint(CHECKPOINT)
+            self._next_checkpoint += self.cfg.checkpoint_every_steps
+        if self.num_timesteps >= self._next_validation and self._episodes:
+            self.validate()
+            every = self.cfg.validation.every_steps if self.cfg.validation else 0
+            self._next_validation += every
+        return True
+
+    def _on_rollout_end(self) -> None:
+        infos = list(self.model.ep_info_buffer or [])
+        wall = self._wall()
+        self._metrics.write(
+            {
+                "timesteps": self.num_timesteps,
+                "wall_s": wall,
+                "episodes": len(infos),
+                "ep_rew_mean": float(np.mean([i["r"] for i in infos])) if infos else math.nan,
+                "ep_len_mean": float(np.mean([i["l"] for i in infos])) if infos else math.nan,
+                "fps": self.num_timesteps / max(wall, 1e-9),
+            }
+        )
+
+    def _on_training_end(self) -> None:
+        if self._episodes:
+            self.validate()
+        self._metrics.close()
+        self._validation.close()
+        if self._eval_env is not None:
+            self._eval_env.close()
+
+    def _checkpoint(self, name: str) -> None:
+        state = {"timesteps": int(self.num_timesteps), "seed": self.seed, "wall_s": self._wall()}
+        save_atomically(self.model, self.venv, self.out / name, state)
+
+    def validate(self) -> float:
+        """Validation episodes of the current policy; saves ``best/`` when it improves."""
+        from envs.walk_env import BipedWalkEnv
+
+        if self._eval_env is None:
+            self._eval_env = BipedWalkEnv(**self.cfg.env_fields())
+        venv, model = self.venv, self.model
+
+        def act(obs: np.ndarray) -> np.ndarray:
+            normalised = venv.normalize_obs(obs) if self.cfg.normalize.obs else obs
+            action, _ = model.predict(normalised, deterministic=True)
+            return np.asarray(action, dtype=np.float32)
+
+        records = [policy_episode(self._eval_env, act, s, seed) for s, seed in self._episodes]
+        score = validation_score(records)
+        self._validation.write(
+            {
+                "timesteps": self.num_timesteps,
+                "wall_s": self._wall(),
+                "score": score,
+                "fall_rate": float(np.mean([r["fell"] for r in records])),
+                "steps_on_plan": float(np.mean([r["steps_on_plan"] for r in records])),
+                "mutual_force_l_rms": float(
+                    np.mean([r["quality"]["mutual_force_l_rms"] for r in records])
+                ),
+            }
+        )
+        if self.best_score is None or score > self.best_score:
+            self.best_score = score
+            self._checkpoint(BEST)
+        return score
+
+
+def training_callbacks(
+    cfg: TrainConfig, seed: int, out: Path, venv: Any, *, elapsed_before: float
+) -> RunCallbacks:
+    """The run's callbacks (one object; SB3 also takes a ``CallbackList`` of several)."""
+    return RunCallbacks(cfg, seed, out, venv, elapsed_before)
+
+
+__all__ = ["CallbackList", "RunCallbacks", "training_callbacks", "validation_score"]

@@ -1,0 +1,78 @@
+"""A trained policy as a function ``observation -> action``, and its episodes on a suite.
+
+:class:`SavedPolicy` loads a run's ``model.zip`` and ``vecnormalize.pkl`` (the observation
+statistics, frozen) and gives the deterministic action. :func:`policy_episode` runs one
+pinned (scenario, seed) episode of it in :class:`envs.walk_env.BipedWalkEnv` and returns the
+same record ``biped evaluate`` writes for the analytic modes (``run_episode``'s figures), so
+policies and analytic modes are compared on the same footing.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from envs.scenarios import Scenario
+
+ObservationNormaliser = Callable[[NDArray[np.float32]], NDArray[np.float32]]
+
+
+class SavedPolicy:
+    """A saved run directory (``final/``, ``best/``, ``checkpoint/`` or a model dir)."""
+
+    def __init__(self, directory: str | Path) -> None:
+        from stable_baselines3 import PPO
+
+        self.directory = Path(directory)
+        model_file = self.directory / "model.zip"
+        if not model_file.is_file():
+            raise FileNotFoundError(f"no model.zip in {self.directory}")
+        self.model = PPO.load(model_file, device="cpu")
+        self.card = _run_card(self.directory)
+        self.mode: str = self.card.get("config", {}).get("mode", "hybrid")
+        self.env_fields: dict[str, Any] = self.card.get("config", {}).get("env", {})
+        stats = self.directory / "vecnormalize.pkl"
+        self._normaliser = None
+        if stats.is_file():
+            with stats.open("rb") as handle:
+                self._normaliser = pickle.load(handle)
+            self._normaliser.training = False
+
+    def normalise(self, observation: NDArray[np.float32]) -> NDArray[np.float32]:
+        if self._normaliser is None or not self._normaliser.norm_obs:
+            return observation
+        return np.asarray(self._normaliser.normalize_obs(observation), dtype=np.float32)
+
+    def __call__(self, observation: NDArray[np.float32]) -> NDArray[np.float32]:
+        """The deterministic action (12,) for one observation."""
+        action, _ = self.model.predict(self.normalise(observation), deterministic=True)
+        return np.asarray(action, dtype=np.float32)
+
+
+def _run_card(directory: Path) -> dict[str, Any]:
+    for candidate in (directory / "run_card.json", directory.parent / "run_card.json"):
+        if candidate.is_file():
+            loaded: dict[str, Any] = json.loads(candidate.read_text())
+            return loaded
+    return {}
+
+
+def policy_episode(
+    env: Any,
+    act: Callable[[NDArray[np.float32]], NDArray[np.float32]],
+    scenario: Scenario,
+    seed: int,
+) -> dict[str, Any]:
+    """One pinned episode of ``act`` in ``env``; its graded record (``run_episode``'s)."""
+    obs, _ = env.reset(options={"scenario": scenario, "seed": int(seed)})
+    while True:
+        obs, _, terminated, truncated, info = env.step(act(obs))
+        if terminated or truncated:
+            record: dict[str, Any] = info["episode_figures"]
+            return record

@@ -1,0 +1,232 @@
+"""``train(cfg, seed, out)``: one PPO run of a residual (hybrid) or learned-only policy.
+
+A reader can follow one run top to bottom here (CleanRL's habit), on stable-baselines3:
+
+1. ``n_envs`` :class:`envs.walk_env.BipedWalkEnv` workers (``SubprocVecEnv`` with an explicit
+   start method; torch and BLAS at ``torch_threads`` per process), each seeded
+   ``seed + i``, under ``VecNormalize``;
+2. PPO with the residual starting at exactly zero: the action net's last layer is zeroed
+   (SB3's default init only makes it small), and the exploration noise starts at
+   ``exp(log_std_init)`` (about 0.14 action units at -2, not SB3's 1), so a fresh hybrid
+   policy *is* the paper's corrector and its deterministic episode equals paper-only bit
+   for bit (test);
+3. callbacks: atomic checkpoints (model, optimizer, normalisation statistics and the step
+   count written to a temporary directory and renamed into place: a half-written checkpoint
+   is never taken for a good one), ``metrics.csv`` (one row per rollout), periodic
+   validation on the validation suite with fixed per-episode seeds (normalisation frozen,
+   the current statistics) and best-model saving, TensorBoard logs, a progress bar;
+4. the run card (``run_card.json``): resolved config, seed, package versions, commit, wall
+   time, steps/s.
+
+``train(..., resume=True)`` continues a killed run from its last checkpoint to the same
+total step count. What is and is not identical to an uninterrupted run: the policy,
+optimizer, normalisation statistics and step count are restored exactly; the envs restart
+from fresh resets (SB3 does not save them), the rollout buffer of the interrupted rollout
+is lost (that rollout is collected again), and the random streams (torch's, the envs') are
+not restored, so the continued run is a valid run of the same config, not the same bits.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from training.train_config import TrainConfig
+
+CHECKPOINT = "checkpoint"
+BEST = "best"
+FINAL = "final"
+MODEL_FILE = "model.zip"
+NORMALISATION_FILE = "vecnormalize.pkl"
+STATE_FILE = "state.json"
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """Where a run put its outputs, and how it went."""
+
+    out: Path
+    timesteps: int
+    wall_s: float
+    steps_per_s: float
+    best_score: float | None
+
+    @property
+    def final_model(self) -> Path:
+        return self.out / FINAL
+
+
+def _limit_threads(threads: int) -> None:
+    for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[name] = str(threads)
+    import torch
+
+    torch.set_num_threads(threads)
+
+
+class _EnvFactory:
+    """Picklable env constructor for the workers (a lambda over a loop variable would give
+    every worker the same arguments)."""
+
+    def __init__(self, fields: dict[str, Any], threads: int) -> None:
+        self.fields = fields
+        self.threads = threads
+
+    def __call__(self) -> Any:
+        _limit_threads(self.threads)
+        from stable_baselines3.common.monitor import Monitor
+
+        from envs.walk_env import BipedWalkEnv
+
+        return Monitor(BipedWalkEnv(**self.fields))
+
+
+def make_vec_env(cfg: TrainConfig, seed: int) -> Any:
+    """The ``n_envs`` workers, seeded ``seed + i``, under a fresh ``VecNormalize``."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+    factories = [_EnvFactory(cfg.env_fields(), cfg.torch_threads) for _ in range(cfg.n_envs)]
+    if cfg.n_envs == 1:
+        venv: Any = DummyVecEnv(factories)  # type: ignore[arg-type]
+    else:
+        venv = SubprocVecEnv(factories, start_method=cfg.start_method)  # type: ignore[arg-type]
+    venv.seed(seed)
+    return VecNormalize(
+        venv,
+        norm_obs=cfg.normalize.obs,
+        norm_reward=cfg.normalize.reward,
+        clip_obs=cfg.normalize.clip_obs,
+        gamma=cfg.ppo.gamma,
+    )
+
+
+def build_model(cfg: TrainConfig, venv: Any, seed: int, tensorboard: Path | None) -> Any:
+    """PPO on ``venv`` with the residual at exactly zero (module docstring, item 2)."""
+    import torch
+    from stable_baselines3 import PPO
+
+    activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[cfg.policy.activation]
+    model = PPO(
+        "MlpPolicy",
+        venv,
+        seed=seed,
+        device="cpu",
+        verbose=0,
+        tensorboard_log=str(tensorboard) if tensorboard is not None else None,
+        policy_kwargs={
+            "net_arch": {"pi": list(cfg.policy.pi), "vf": list(cfg.policy.vf)},
+            "activation_fn": activation,
+            "log_std_init": cfg.policy.log_std_init,
+            "ortho_init": cfg.policy.ortho_init,
+        },
+        **cfg.ppo.to_dict(),
+    )
+    if cfg.policy.zero_init_action:
+        action_net: Any = model.policy.action_net
+        with torch.no_grad():
+            action_net.weight.zero_()
+            action_net.bias.zero_()
+    return model
+
+
+def save_atomically(model: Any, venv: Any, directory: Path, state: dict[str, Any]) -> None:
+    """Model (with optimizer), normalisation statistics and ``state`` into ``directory``,
+    written beside it first and renamed into place."""
+    partial = directory.with_name(directory.name + ".partial")
+    if partial.exists():
+        shutil.rmtree(partial)
+    partial.mkdir(parents=True)
+    model.save(partial / MODEL_FILE)
+    venv.save(str(partial / NORMALISATION_FILE))
+    (partial / STATE_FILE).write_text(json.dumps(state, indent=2))
+    previous = directory.with_name(directory.name + ".previous")
+    if directory.exists():
+        if previous.exists():
+            shutil.rmtree(previous)
+        directory.rename(previous)
+    partial.rename(directory)
+    if previous.exists():
+        shutil.rmtree(previous)
+
+
+def complete_checkpoint(directory: Path) -> bool:
+    """A checkpoint directory holds all three files (a renamed, finished save)."""
+    return all(
+        (directory / name).is_file() for name in (MODEL_FILE, NORMALISATION_FILE, STATE_FILE)
+    )
+
+
+def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> TrainResult:
+    """Train one PPO policy (module docstring); outputs under ``out``."""
+    from training.callbacks import training_callbacks
+    from training.run_card import write_run_card
+
+    _limit_threads(cfg.torch_threads)
+    out.mkdir(parents=True, exist_ok=True)
+    checkpoint = out / CHECKPOINT
+    start = time.perf_counter()
+    if resume and complete_checkpoint(checkpoint):
+        from stable_baselines3 import PPO
+        from stable_baselines3.common.vec_env import VecNormalize
+
+        state = json.loads((checkpoint / STATE_FILE).read_text())
+        if state["seed"] != seed:
+            raise ValueError(f"--resume: the run in {out} has seed {state['seed']}, not {seed}")
+        raw = make_vec_env(cfg, seed).venv
+        venv = VecNormalize.load(str(checkpoint / NORMALISATION_FILE), raw)
+        model = PPO.load(checkpoint / MODEL_FILE, env=venv, device="cpu")
+        model.tensorboard_log = str(out / "tensorboard")
+        done = int(state["timesteps"])
+        elapsed = float(state.get("wall_s", 0.0))
+    else:
+        if resume:
+            print(f"--resume: no complete checkpoint in {out}, starting from scratch")
+        venv = make_vec_env(cfg, seed)
+        model = build_model(cfg, venv, seed, out / "tensorboard")
+        done, elapsed = 0, 0.0
+    write_run_card(out, cfg, seed, status="running")
+    callbacks = training_callbacks(cfg, seed, out, venv, elapsed_before=elapsed)
+    remaining = max(0, cfg.timesteps - done)
+    try:
+        if remaining:
+            model.learn(
+                total_timesteps=remaining,
+                callback=callbacks,
+                reset_num_timesteps=done == 0,
+                progress_bar=True,
+                tb_log_name="ppo",
+            )
+        wall = elapsed + time.perf_counter() - start
+        state = {"timesteps": int(model.num_timesteps), "seed": seed, "wall_s": wall}
+        save_atomically(model, venv, checkpoint, state)
+        save_atomically(model, venv, out / FINAL, state)
+    finally:
+        venv.close()
+    best = callbacks.best_score
+    steps_per_s = (model.num_timesteps - done) / max(1e-9, time.perf_counter() - start)
+    write_run_card(
+        out, cfg, seed, status="finished", wall_s=wall, steps_per_s=steps_per_s, best=best
+    )
+    return TrainResult(out, int(model.num_timesteps), wall, steps_per_s, best)
+
+
+def read_metrics(out: Path) -> list[dict[str, float]]:
+    """``metrics.csv`` of a run as rows of floats."""
+    path = out / "metrics.csv"
+    if not path.is_file():
+        return []
+    with path.open() as handle:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(handle)]
+
+
+def episode_seeds(first: int, count: int) -> list[int]:
+    """``first``, ``first + 1``, ... (the suite's convention)."""
+    return list(np.arange(first, first + count, dtype=np.int64).tolist())

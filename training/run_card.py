@@ -1,0 +1,50 @@
+"""The run card: what a training run was, written beside its outputs (and updated at its end).
+
+Resolved config, seed, package versions, commit, wall time and steps/s; ``status`` is
+``running`` until the run finishes. Written atomically (temporary file, then rename).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from envs.env_config import CONFIG_DIR
+from training.provenance import provenance
+from training.train_config import TrainConfig
+
+PACKAGES = ("biped-fts-ins", "stable-baselines3", "torch", "gymnasium", "mujoco", "numpy")
+
+
+def package_versions() -> dict[str, str]:
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "absent"
+    versions["python"] = platform.python_version()
+    return versions
+
+
+def write_run_card(out: Path, cfg: TrainConfig, seed: int, **fields: Any) -> dict[str, Any]:
+    """Write ``out/run_card.json`` (fields: status, wall_s, steps_per_s, best, ...)."""
+    path = out / "run_card.json"
+    previous: dict[str, Any] = json.loads(path.read_text()) if path.is_file() else {}
+    env_dir = cfg.env.get("config_dir")
+    card = {
+        **previous,
+        "config": cfg.to_dict(),
+        "seed": seed,
+        "packages": package_versions(),
+        "provenance": provenance(env_dir or CONFIG_DIR),
+        **fields,
+    }
+    partial = path.with_suffix(".json.partial")
+    partial.write_text(json.dumps(card, indent=2, default=str))
+    os.replace(partial, path)
+    return card

@@ -1,0 +1,54 @@
+"""``biped train``: one PPO run from a config file (thin: the work is ``training.ppo.train``).
+
+    biped train --config configs/train/hybrid.yaml [--seed N] [--timesteps N] [--out DIR]
+    biped train --resume DIR      # continue a killed run to its total step count
+
+``--resume`` reads the run's own config and seed from ``DIR/run_card.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from training.args import positive_int
+from training.train_config import TrainConfig
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--config", type=Path, help="a configs/train/*.yaml file")
+    parser.add_argument("--seed", type=int, default=0, help="training seed")
+    parser.add_argument("--timesteps", type=positive_int, help="override the config's budget")
+    parser.add_argument("--out", type=Path, help="run directory (default: runs/train-<time>)")
+    parser.add_argument("--resume", type=Path, help="continue the run in this directory")
+
+
+def run(args: argparse.Namespace) -> int:
+    from training.ppo import train
+
+    if args.seed < 0:
+        raise ValueError(f"--seed must be >= 0, got {args.seed}")
+    if args.resume is not None:
+        card_file = args.resume / "run_card.json"
+        if not card_file.is_file():
+            raise FileNotFoundError(f"--resume: no run_card.json in {args.resume}")
+        card = json.loads(card_file.read_text())
+        cfg = TrainConfig.from_mapping(card["config"], source=str(card_file))
+        cfg.check_files(source=str(card_file))
+        result = train(cfg, int(card["seed"]), args.resume, resume=True)
+    else:
+        if args.config is None:
+            raise ValueError("--config FILE is required (or --resume DIR)")
+        overrides = {} if args.timesteps is None else {"timesteps": args.timesteps}
+        cfg = TrainConfig.load(args.config, overrides)
+        out = args.out or Path("runs") / time.strftime("train-%Y%m%d-%H%M%S")
+        result = train(cfg, args.seed, out)
+    best = "-" if result.best_score is None else f"{result.best_score:.3f}"
+    print(
+        f"trained {result.timesteps} steps in {result.wall_s:.0f} s "
+        f"({result.steps_per_s:.0f} steps/s); best validation score {best}; "
+        f"model: {result.final_model}"
+    )
+    return 0

@@ -1,0 +1,142 @@
+"""A PPO training run's configuration (``configs/train/<name>.yaml``), validated on load.
+
+Every field is typed; an unknown key, a wrong type, a missing file or an impossible
+combination (a mode with nothing to learn, a batch that does not divide the rollout) is a
+:class:`estimation.config.ConfigError` naming the field and the file. The resolved config is
+saved in every run's run card.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import Field, model_validator
+
+from envs.env_config import CONFIG_DIR
+from estimation.config import Config, ConfigError, read_yaml_mapping
+
+PolicyMode = Literal["learned", "hybrid"]
+
+
+class PpoConfig(Config):
+    """stable-baselines3 PPO's hyperparameters (their SB3 names); ``n_steps`` is per env."""
+
+    n_steps: int = Field(default=512, ge=8)
+    batch_size: int = Field(default=256, ge=8)
+    n_epochs: int = Field(default=5, ge=1)
+    learning_rate: float = Field(default=3e-4, gt=0.0, le=1.0)
+    gamma: float = Field(default=0.99, gt=0.0, le=1.0)
+    gae_lambda: float = Field(default=0.95, gt=0.0, le=1.0)
+    clip_range: float = Field(default=0.2, gt=0.0, le=1.0)
+    ent_coef: float = Field(default=0.0, ge=0.0)
+    vf_coef: float = Field(default=0.5, gt=0.0)
+    max_grad_norm: float = Field(default=0.5, gt=0.0)
+    target_kl: float | None = Field(default=None, gt=0.0)
+
+
+class PolicyConfig(Config):
+    """The actor-critic MLP; the residual starts at zero (``zero_init_action``)."""
+
+    pi: tuple[int, ...] = (128, 128)
+    vf: tuple[int, ...] = (128, 128)
+    activation: Literal["tanh", "relu"] = "tanh"
+    log_std_init: float = Field(
+        default=-2.0, ge=-10.0, le=2.0, description="initial exploration std = exp(this)"
+    )
+    zero_init_action: bool = Field(
+        default=True, description="the action net's last layer starts at exactly 0"
+    )
+    ortho_init: bool = True
+
+
+class NormalizeConfig(Config):
+    """``VecNormalize`` (saved beside the model; frozen and synced for evaluation)."""
+
+    obs: bool = True
+    reward: bool = True
+    clip_obs: float = Field(default=10.0, gt=0.0)
+
+
+class ValidationConfig(Config):
+    """Periodic evaluation on the validation suite (fixed per-episode seeds) for the best
+    model; its seeds must be disjoint from the evaluation suites'."""
+
+    suite: str = "scenarios/validation.yaml"
+    only: tuple[str, ...] | None = None
+    episodes: int | None = Field(default=1, ge=1, description="per scenario; null = file")
+    every_steps: int = Field(default=100_000, ge=1)
+
+
+class TrainConfig(Config):
+    """One PPO run: the env, the algorithm, the budget, checkpoints and validation."""
+
+    mode: PolicyMode = "hybrid"
+    env: dict[str, Any] = Field(
+        default_factory=dict, description="BipedWalkEnv fields (envs/env_config.py)"
+    )
+    timesteps: int = Field(default=1_000_000, ge=1)
+    n_envs: int = Field(default=2, ge=1, le=64)
+    start_method: Literal["forkserver", "spawn", "fork"] = "forkserver"
+    torch_threads: int = Field(default=1, ge=1)
+    ppo: PpoConfig = Field(default_factory=PpoConfig)
+    policy: PolicyConfig = Field(default_factory=PolicyConfig)
+    normalize: NormalizeConfig = Field(default_factory=NormalizeConfig)
+    validation: ValidationConfig | None = Field(default_factory=ValidationConfig)
+    checkpoint_every_steps: int = Field(default=50_000, ge=1)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> TrainConfig:
+        env_mode = self.env.get("mode")
+        if env_mode is not None and env_mode != self.mode:
+            raise ValueError(f"env.mode {env_mode!r} contradicts mode {self.mode!r}")
+        rollout = self.ppo.n_steps * self.n_envs
+        if rollout % self.ppo.batch_size:
+            raise ValueError(
+                f"ppo.batch_size {self.ppo.batch_size} must divide ppo.n_steps x n_envs = {rollout}"
+            )
+        return self
+
+    def env_fields(self) -> dict[str, Any]:
+        """The env's fields, the mode included."""
+        return {**self.env, "mode": self.mode}
+
+    def validation_file(self, base: Path) -> Path | None:
+        if self.validation is None:
+            return None
+        path = Path(self.validation.suite)
+        return path if path.is_absolute() else base / path
+
+    @classmethod
+    def load(cls, path: str | Path, overrides: dict[str, Any] | None = None) -> TrainConfig:
+        """Read ``path``, apply ``overrides`` (top-level fields), validate; check the files
+        it names exist (the env's config dir and disturbances, the validation suite)."""
+        file = Path(path)
+        data = {**read_yaml_mapping(file), **(overrides or {})}
+        cfg = cls.from_mapping(data, source=str(file))
+        cfg.check_files(source=str(file))
+        return cfg
+
+    def check_files(self, source: str = "") -> None:
+        """A missing file a field names is an error naming the field."""
+        from envs.env_config import EnvConfig
+
+        where = f" in {source}" if source else ""
+        env = EnvConfig.from_mapping(self.env_fields(), source=f"{source} [env]")
+        if env.config_dir is not None and not env.configs.is_dir():
+            raise ConfigError(f"env.config_dir{where}: no such directory {env.configs}")
+        disturbances = env.disturbance_file
+        if disturbances is not None and not disturbances.is_file():
+            raise ConfigError(f"env.disturbances{where}: no such file {disturbances}")
+        suite = self.validation_file(env.configs if env.config_dir else CONFIG_DIR)
+        if suite is not None and not suite.is_file():
+            raise ConfigError(f"validation.suite{where}: no such file {suite}")
+        if suite is not None and self.validation is not None and self.validation.only:
+            from envs.scenarios import load_suite
+
+            known = {s.name for s in load_suite(suite).scenarios}
+            unknown = sorted(set(self.validation.only) - known)
+            if unknown:
+                raise ConfigError(
+                    f"validation.only{where}: {unknown} not in {suite} (known: {sorted(known)})"
+                )
