@@ -290,29 +290,14 @@ def run(args: argparse.Namespace) -> int:
             default=str,
         )
     )
-    done = {_key(r) for r in read_records(results)}
-    todo = [
-        (
-            mode,
-            str(args.config_dir),
-            args.ideal_sensors,
-            args.seconds,
-            scenario.name,
-            scenario.to_dict(),
-            seed,
-        )
-        for mode, scenario, seed in jobs
-        if (mode, scenario.name, seed) not in done
-    ]
-    print(f"{len(jobs)} episodes, {len(jobs) - len(todo)} already done, writing {results}")
-    progress = Progress("episodes", len(todo))
-    with results.open("a") as sink:
-        if args.jobs == 1:
-            _write_all(map(_run_one, todo), sink, progress)
-        else:
-            with ProcessPoolExecutor(max_workers=args.jobs) as pool:
-                _write_all(pool.map(_run_one, todo), sink, progress)
-    progress.close()
+    run_episodes(
+        jobs,
+        results,
+        config_dir=args.config_dir,
+        ideal_sensors=args.ideal_sensors,
+        seconds=args.seconds,
+        workers=args.jobs,
+    )
     rows = aggregate(read_records(results))
     (out / "aggregate.json").write_text(json.dumps(rows, indent=2))
     if args.plot is not None:
@@ -330,6 +315,36 @@ def run(args: argparse.Namespace) -> int:
     saved = "episodes.jsonl, aggregate.json, config.json, suite.yaml"
     print(f"results: {out} ({saved})" + (f"; plot: {args.plot}" if args.plot else ""))
     return 0
+
+
+def run_episodes(
+    jobs: Sequence[tuple[str, Scenario, int]],
+    results: Path,
+    *,
+    config_dir: Path,
+    ideal_sensors: bool = False,
+    seconds: float | None = None,
+    workers: int = 2,
+) -> list[dict[str, Any]]:
+    """Run the (contender, scenario, seed) episodes not yet in ``results`` (jsonl), appending
+    each record as it ends; returns every record in ``results``. The library side of
+    ``biped evaluate`` (``biped compare`` calls it too)."""
+    done = {_key(r) for r in read_records(results)}
+    todo = [
+        (mode, str(config_dir), ideal_sensors, seconds, scenario.name, scenario.to_dict(), seed)
+        for mode, scenario, seed in jobs
+        if (mode, scenario.name, seed) not in done
+    ]
+    print(f"{len(jobs)} episodes, {len(jobs) - len(todo)} already done, writing {results}")
+    progress = Progress("episodes", len(todo))
+    with results.open("a") as sink:
+        if workers == 1:
+            _write_all(map(_run_one, todo), sink, progress)
+        else:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                _write_all(pool.map(_run_one, todo), sink, progress)
+    progress.close()
+    return read_records(results)
 
 
 def _write_all(records: Iterable[dict[str, Any]], sink: TextIO, progress: Progress) -> None:

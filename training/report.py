@@ -118,12 +118,16 @@ def walk_rows(report: EpisodeReport) -> list[dict[str, str]]:
 
 
 def mode_colour(mode: str) -> str:
-    """The colour of ``mode`` in every plot (a trained policy ``hybrid:<run>`` takes its
-    mode's); ``ValueError`` naming the known modes otherwise."""
-    try:
-        return MODE_COLOURS[mode.split(":", 1)[0]]
-    except KeyError:
-        raise ValueError(f"no plot colour for mode {mode!r}; known: {list(MODE_COLOURS)}") from None
+    """The colour of ``mode`` in every plot; a trained policy (``hybrid:<run>``) or a
+    comparison arm (``hybrid_phase``) takes its mode's; ``ValueError`` naming the known
+    modes otherwise."""
+    base = mode.split(":", 1)[0]
+    if base in MODE_COLOURS:
+        return MODE_COLOURS[base]
+    for known in sorted(MODE_COLOURS, key=len, reverse=True):
+        if base.startswith(known + "_"):
+            return MODE_COLOURS[known]
+    raise ValueError(f"no plot colour for mode {mode!r}; known: {list(MODE_COLOURS)}")
 
 
 def ordered_modes(modes: Sequence[str]) -> list[str]:

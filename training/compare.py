@@ -1,0 +1,106 @@
+"""``compare(cfg, out)``: train the arms over seeds, evaluate them beside the analytic modes.
+
+1. every arm x seed is one :func:`training.ppo.train` run in ``out/runs/<arm>-<seed>`` (a
+   finished run is kept, an interrupted one resumed: the experiment is resumable as a whole);
+2. every trained policy (its ``best/`` model by validation, else ``final/``) and every
+   analytic mode walks the evaluation suite's episodes (the suite's own seeds, 0-5 for the
+   shipped suites: no training or validation run saw them), recorded in
+   ``out/evaluation/episodes.jsonl`` as they end (resumable too);
+3. :func:`training.compare_report.write_report` writes ``out/report.md`` and the figures.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+from envs.env_config import CONFIG_DIR
+from envs.scenarios import load_suite
+from training.compare_config import CompareConfig
+from training.evaluate import episode_list, model_contender, run_episodes
+
+RUNS = "runs"
+EVALUATION = "evaluation"
+
+
+def run_directory(out: Path, arm: str, seed: int) -> Path:
+    return out / RUNS / f"{arm}-{seed}"
+
+
+def train_arms(cfg: CompareConfig, out: Path) -> dict[str, list[Path]]:
+    """Every arm x seed trained (finished runs skipped, interrupted ones resumed)."""
+    from training.ppo import FINAL, complete_checkpoint, train
+
+    runs: dict[str, list[Path]] = {}
+    for arm in cfg.arms:
+        train_cfg = cfg.train_config(arm)
+        for seed in cfg.arm_seeds(arm):
+            directory = run_directory(out, arm.name, seed)
+            runs.setdefault(arm.name, []).append(directory)
+            if complete_checkpoint(directory / FINAL):
+                print(f"{directory.name}: finished, kept")
+                continue
+            print(f"{directory.name}: training {train_cfg.timesteps} steps")
+            train(train_cfg, seed, directory, resume=directory.exists())
+    return runs
+
+
+def compare(cfg: CompareConfig, out: Path) -> Path:
+    """The whole experiment (module docstring); returns the report's path."""
+    from training.compare_report import write_report
+
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "compare.json").write_text(json.dumps(cfg.to_dict(), indent=2))
+    start = time.perf_counter()
+    runs = train_arms(cfg, out)
+    contenders = list(cfg.analytic)
+    arm_of: dict[str, str] = {}
+    for arm, directories in runs.items():
+        for directory in directories:
+            contender = model_contender(directory)
+            contenders.append(contender)
+            arm_of[contender] = arm
+    suite = load_suite(CONFIG_DIR / cfg.evaluation.suite)
+    jobs = episode_list(suite, contenders, cfg.evaluation.only, cfg.evaluation.episodes)
+    evaluation = out / EVALUATION
+    evaluation.mkdir(exist_ok=True)
+    records = run_episodes(
+        jobs, evaluation / "episodes.jsonl", config_dir=CONFIG_DIR, workers=cfg.jobs
+    )
+    for record in records:
+        contender = record.get("contender", record["mode"])
+        record["arm"] = arm_of.get(contender, contender)
+    wall = time.perf_counter() - start
+    return write_report(cfg, out, records, runs, wall_s=wall)
+
+
+def arm_records(records: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    """Records grouped by arm (an analytic mode is its own arm)."""
+    groups: dict[str, list[dict[str, Any]]] = {}
+    for record in records:
+        groups.setdefault(record["arm"], []).append(record)
+    return groups
+
+
+# --------------------------------------------------------------------------- the command
+
+
+def add_arguments(parser: Any) -> None:
+    parser.add_argument("--config", type=Path, required=True, help="a configs/compare/*.yaml")
+    parser.add_argument("--out", type=Path, help="output directory (default: runs/compare-<name>)")
+    parser.add_argument(
+        "--resume", action="store_true", help="continue the experiment in --out (runs, episodes)"
+    )
+
+
+def run(args: Any) -> int:
+    cfg = CompareConfig.load(args.config)
+    out: Path = args.out or Path("runs") / f"compare-{cfg.name}"
+    if out.exists() and any(out.iterdir()) and not args.resume:
+        raise ValueError(f"{out} exists: pass --resume to continue it, or another --out")
+    report = compare(cfg, out)
+    print(report.read_text())
+    print(f"report: {report}")
+    return 0

@@ -1,0 +1,230 @@
+"""The comparison's report: ``report.md``, ``report.json`` and its figures.
+
+- per arm, over every evaluation episode: fall rate with its Wilson 95 % interval, steps on
+  plan, the paper's double-support figures, torso tilt (mean ± std over episodes);
+- per scenario: fall rate with its interval, steps on plan, mutual force along l;
+- across seeds, as the field reports them (``training/stats.py``, Agarwal et al. 2021): the
+  task score of each (run, scenario), ``(mean(stood) + mean(steps on plan / planned)) / 2``
+  in [0, 1], aggregated by its interquartile mean with a stratified-bootstrap 95 % interval,
+  and the probability that each arm improves on the reference (the paper's corrector);
+  an analytic mode is one "run" per scenario;
+- figures: learning curves (validation score and episode return against steps, one line
+  per run, one colour per arm) and per-scenario bars (``training/report.py``'s colours).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from training.compare_config import CompareConfig
+from training.report import mode_colour, save_figure, scenario_figure
+from training.stats import binomial_ci, iqm, probability_of_improvement_ci, stratified_bootstrap_ci
+
+SCORE = "task score"
+
+
+def _task_scores(records: list[dict[str, Any]]) -> dict[str, float]:
+    """Per scenario: ``(mean(stood) + mean(steps on plan / planned)) / 2``."""
+    by_scenario: dict[str, list[dict[str, Any]]] = {}
+    for record in records:
+        by_scenario.setdefault(record["scenario"], []).append(record)
+    return {
+        scenario: 0.5
+        * (
+            float(np.mean([not r["fell"] for r in group]))
+            + float(np.mean([r["steps_on_plan"] / r["steps_planned"] for r in group]))
+        )
+        for scenario, group in by_scenario.items()
+    }
+
+
+def score_matrix(records: list[dict[str, Any]], scenarios: list[str]) -> np.ndarray:
+    """(runs, scenarios) task scores of one arm; a run is a trained model (or the mode)."""
+    by_run: dict[str, list[dict[str, Any]]] = {}
+    for record in records:
+        by_run.setdefault(str(record.get("model", record["mode"])), []).append(record)
+    rows = []
+    for run_records in by_run.values():
+        scores = _task_scores(run_records)
+        rows.append([scores[s] for s in scenarios])
+    return np.asarray(rows, dtype=float)
+
+
+def _fall_cell(records: list[dict[str, Any]]) -> str:
+    falls = sum(bool(r["fell"]) for r in records)
+    estimate = binomial_ci(falls, len(records))
+    return f"{falls}/{len(records)} ({estimate.point:.0%}, {estimate.low:.0%}-{estimate.high:.0%})"
+
+
+def _mean_std(records: list[dict[str, Any]], key: str, scale: float = 1.0) -> str:
+    values = np.asarray([r[key] for r in records], dtype=float) * scale
+    return f"{values.mean():.2f} ± {values.std(ddof=1) if values.size > 1 else 0.0:.2f}"
+
+
+COLUMNS = (
+    ("steps on plan", "steps_on_plan", 1.0),
+    ("mutual F_l RMS, N", "mutual_force_l_rms", 1.0),
+    ("twist l, N·m", "twist_l_rms", 1.0),
+    ("M_n, N·m", "moment_n_rms", 1.0),
+    ("rocking, °", "rocking_rms_deg", 1.0),
+    ("slip, mm", "slip_m", 1e3),
+    ("tilt RMS, °", "tilt_rms_deg", 1.0),
+)
+
+
+def _table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def learning_curves(runs: dict[str, list[Path]], path: Path) -> None:
+    """Validation score and episode return against steps, a line per run, a colour per arm."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    from training.ppo import read_metrics
+
+    figure = Figure(figsize=(10, 4), constrained_layout=True)
+    score_axis, return_axis = figure.subplots(1, 2)
+    for arm, directories in runs.items():
+        colour = _arm_colour(arm)
+        for k, directory in enumerate(directories):
+            label = arm if k == 0 else None
+            validation = _read_csv(directory / "validation.csv")
+            if validation:
+                score_axis.plot(
+                    [r["timesteps"] for r in validation], [r["score"] for r in validation],
+                    color=colour, alpha=0.8, label=label,
+                )  # fmt: skip
+            metrics = read_metrics(directory)
+            if metrics:
+                return_axis.plot(
+                    [r["timesteps"] for r in metrics], [r["ep_rew_mean"] for r in metrics],
+                    color=colour, alpha=0.8, label=label,
+                )  # fmt: skip
+    score_axis.set(xlabel="environment steps", ylabel="validation score (0-2)")
+    score_axis.set_title("validation (seeds 5000+)")
+    return_axis.set(xlabel="environment steps", ylabel="episode return (training)")
+    return_axis.set_title("training episodes")
+    for axis in (score_axis, return_axis):
+        axis.grid(alpha=0.3)
+        if axis.get_legend_handles_labels()[0]:
+            axis.legend()
+    save_figure(figure, path)
+
+
+def _read_csv(path: Path) -> list[dict[str, float]]:
+    import csv
+
+    if not path.is_file():
+        return []
+    with path.open() as handle:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(handle)]
+
+
+def _arm_colour(arm: str) -> str:
+    return mode_colour(arm)
+
+
+def write_report(
+    cfg: CompareConfig,
+    out: Path,
+    records: list[dict[str, Any]],
+    runs: dict[str, list[Path]],
+    *,
+    wall_s: float,
+) -> Path:
+    """Write ``report.md``, ``report.json``, ``learning_curves.png``, ``scenarios.png``."""
+    from training.evaluate import aggregate
+
+    arms = [*cfg.analytic, *(a.name for a in cfg.arms)]
+    by_arm = {arm: [r for r in records if r["arm"] == arm] for arm in arms}
+    scenarios = sorted({r["scenario"] for r in records}, key=[r["scenario"] for r in records].index)
+    rng = np.random.default_rng(0)
+    lines = [f"# Comparison `{cfg.name}`", "", cfg.description, ""]
+    lines += [
+        f"Budget {cfg.timesteps:,} environment steps per run; training seeds "
+        f"{list(cfg.seeds)}; evaluation on `{cfg.evaluation.suite}` (its own seeds, disjoint "
+        f"from the validation suite's 5000+ and the training draws); wall time "
+        f"{wall_s / 3600:.2f} h.",
+        "",
+        "## Every evaluation episode, per arm",
+        "",
+    ]
+    rows = []
+    for arm in arms:
+        group = by_arm[arm]
+        if group:
+            rows.append([arm, _fall_cell(group), *(_mean_std(group, k, s) for _, k, s in COLUMNS)])
+    lines += [_table(["arm", "falls (rate, Wilson 95 %)", *(c for c, _, _ in COLUMNS)], rows), ""]
+    lines += ["## Per scenario", ""]
+    rows = []
+    for scenario in scenarios:
+        for arm in arms:
+            group = [r for r in by_arm[arm] if r["scenario"] == scenario]
+            if group:
+                rows.append([
+                    scenario, arm, _fall_cell(group),
+                    _mean_std(group, "steps_on_plan"), _mean_std(group, "mutual_force_l_rms"),
+                ])  # fmt: skip
+    lines += [_table(["scenario", "arm", "falls", "steps on plan", "mutual F_l RMS, N"], rows), ""]
+
+    summary: dict[str, Any] = {"arms": {}}
+    lines += [
+        "## Across seeds (IQM, stratified bootstrap, probability of improvement)",
+        "",
+        f"{SCORE}: per (run, scenario), (share of episodes standing + mean steps on plan / "
+        "planned) / 2, in [0, 1]. IQM over runs x scenarios with its 95 % stratified-bootstrap "
+        f"interval ({cfg.evaluation.bootstrap_reps} replicates); P(arm > {cfg.reference}): the "
+        "probability that a run of the arm scores above one of the reference on a random "
+        "scenario (Mann-Whitney per scenario, averaged), with its interval.",
+        "",
+    ]
+    reference = score_matrix(by_arm[cfg.reference], scenarios) if by_arm[cfg.reference] else None
+    rows = []
+    for arm in arms:
+        if not by_arm[arm]:
+            continue
+        matrix = score_matrix(by_arm[arm], scenarios)
+        estimate = stratified_bootstrap_ci(matrix, iqm, reps=cfg.evaluation.bootstrap_reps, rng=rng)
+        entry: dict[str, Any] = {"runs": int(matrix.shape[0]), "iqm": list(estimate)}
+        improvement = "-"
+        if reference is not None and arm != cfg.reference:
+            poi = probability_of_improvement_ci(
+                matrix, reference, reps=cfg.evaluation.bootstrap_reps, rng=rng
+            )
+            entry["p_improvement"] = list(poi)
+            improvement = f"{poi.point:.2f} [{poi.low:.2f}, {poi.high:.2f}]"
+        summary["arms"][arm] = entry
+        rows.append([
+            arm, str(matrix.shape[0]),
+            f"{estimate.point:.3f} [{estimate.low:.3f}, {estimate.high:.3f}]", improvement,
+        ])  # fmt: skip
+    lines += [
+        _table(["arm", "runs", f"IQM {SCORE} [95 %]", f"P(arm > {cfg.reference}) [95 %]"], rows),
+        "",
+    ]
+    learning_curves(runs, out / "learning_curves.png")
+    renamed = [{**r, "mode": r["arm"]} for r in records]
+    aggregate_rows = aggregate(renamed)
+    save_figure(
+        scenario_figure(aggregate_rows, "mutual_force_l_rms", "mutual force along l, RMS (N)"),
+        out / "scenarios.png",
+    )
+    lines += [
+        "![learning curves](learning_curves.png)",
+        "",
+        "![per scenario](scenarios.png)",
+        "",
+    ]
+    (out / "report.json").write_text(json.dumps({**summary, "aggregate": aggregate_rows}, indent=2))
+    report = out / "report.md"
+    report.write_text("\n".join(lines))
+    return report
