@@ -1,0 +1,277 @@
+"""Across-seed statistics (Agarwal et al. 2021, rliable's definitions) against hand values.
+
+The truth here is computed independently of ``training.stats``: IQMs of small arrays by
+hand, Mann-Whitney U by counting pairs and by ``scipy.stats.mannwhitneyu``, Wilson's
+interval by its closed formula and by ``scipy.stats.binomtest``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from training.stats import (
+    Estimate,
+    binomial_ci,
+    iqm,
+    normalise,
+    probability_of_improvement,
+    probability_of_improvement_ci,
+    stratified_bootstrap_ci,
+)
+
+# ---------------------------------------------------------------------------------------
+# iqm
+
+
+def test_iqm_of_eight_values_is_the_mean_of_the_middle_four() -> None:
+    # sorted: -50, 1, 2, 3, 4, 5, 6, 100 -> the middle half 2, 3, 4, 5
+    values = [100.0, 1.0, 3.0, 5.0, 4.0, 6.0, -50.0, 2.0]
+    assert iqm(values) == pytest.approx(3.5, abs=1e-12)
+
+
+def test_iqm_pools_runs_and_tasks() -> None:
+    # the same eight values as (4 runs, 2 tasks): the IQM is over all of them together
+    scores = np.array([[100.0, 1.0], [3.0, 5.0], [4.0, 6.0], [-50.0, 2.0]])
+    assert iqm(scores) == pytest.approx(3.5, abs=1e-12)
+
+
+def test_iqm_of_ten_values_cuts_two_from_each_end() -> None:
+    # floor(0.25 * 10) = 2 cut each end: the mean of 3..8 = 5.5, the outliers ignored
+    values = [1e6, 2.0, 7.0, 3.0, 10.0, 5.0, 6.0, -1e6, 8.0, 4.0]
+    assert iqm(values) == pytest.approx(5.5, abs=1e-9)
+
+
+def test_iqm_of_three_values_is_the_mean() -> None:
+    assert iqm([1.0, 2.0, 9.0]) == pytest.approx(4.0)
+
+
+@pytest.mark.parametrize("shape", [(5,), (7, 3), (10, 4), (3, 1)])
+def test_iqm_equals_trim_mean_quarter(shape: tuple[int, ...]) -> None:
+    scores = np.random.default_rng(sum(shape)).normal(size=shape)
+    truth = stats.trim_mean(scores.ravel(), 0.25)
+    assert iqm(scores) == pytest.approx(truth, abs=1e-12)
+
+
+# ---------------------------------------------------------------------------------------
+# probability of improvement
+
+
+def test_poi_all_greater_is_one_and_all_smaller_zero() -> None:
+    x = np.array([[5.0, 10.0], [6.0, 11.0], [7.0, 12.0]])
+    y = np.array([[1.0, 2.0], [4.9, 9.0]])
+    assert probability_of_improvement(x, y) == 1.0
+    assert probability_of_improvement(y, x) == 0.0
+
+
+def test_poi_all_equal_is_one_half() -> None:
+    x = np.full((4, 3), 2.0)
+    assert probability_of_improvement(x, np.full((2, 3), 2.0)) == 0.5
+    y = np.array([[1.0, 4.0], [2.0, 5.0], [3.0, 6.0]])
+    assert probability_of_improvement(y, y.copy()) == pytest.approx(0.5)
+
+
+def test_poi_known_u_by_hand() -> None:
+    # task 0: x = 1, 2, 3 against y = 2, 2, 0; counting x > y, ties 1/2:
+    #   x=1: 0 + 0 + 1 = 1;  x=2: .5 + .5 + 1 = 2;  x=3: 1 + 1 + 1 = 3  -> U = 6, P = 6/9
+    # task 1: every x above every y -> P = 1;  mean over tasks = (2/3 + 1) / 2 = 5/6
+    x = np.array([[1.0, 5.0], [2.0, 5.0], [3.0, 5.0]])
+    y = np.array([[2.0, 1.0], [2.0, 1.0], [0.0, 1.0]])
+    assert probability_of_improvement(x, y) == pytest.approx(5.0 / 6.0, abs=1e-12)
+    assert probability_of_improvement(y, x) == pytest.approx(1.0 / 6.0, abs=1e-12)
+
+
+def test_poi_matches_mann_whitney_u_with_unequal_runs_and_ties() -> None:
+    rng = np.random.default_rng(3)
+    x = rng.integers(0, 5, size=(6, 4)).astype(float)  # small integers: many ties
+    y = rng.integers(0, 5, size=(4, 4)).astype(float)
+    truth = np.mean([stats.mannwhitneyu(x[:, m], y[:, m]).statistic / (6 * 4) for m in range(4)])
+    assert probability_of_improvement(x, y) == pytest.approx(truth, abs=1e-12)
+    assert probability_of_improvement(x, y) + probability_of_improvement(y, x) == (
+        pytest.approx(1.0, abs=1e-12)
+    )
+
+
+# ---------------------------------------------------------------------------------------
+# stratified bootstrap
+
+
+def _normal_scores(runs: int, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return rng.normal(loc=[0.0, 1.0, 2.0], scale=1.0, size=(runs, 3))
+
+
+def test_bootstrap_interval_contains_the_point_estimate() -> None:
+    scores = _normal_scores(8)
+    point, low, high = stratified_bootstrap_ci(scores, rng=np.random.default_rng(1))
+    assert point == pytest.approx(iqm(scores), abs=1e-12)
+    assert low < point < high
+
+
+def test_bootstrap_interval_shrinks_with_more_runs() -> None:
+    few = stratified_bootstrap_ci(_normal_scores(5), rng=np.random.default_rng(2))
+    many = stratified_bootstrap_ci(_normal_scores(80), rng=np.random.default_rng(2))
+    assert many.high - many.low < 0.5 * (few.high - few.low)
+
+
+def test_bootstrap_is_deterministic_for_a_seeded_rng() -> None:
+    scores = _normal_scores(6)
+    first = stratified_bootstrap_ci(scores, reps=500, rng=np.random.default_rng(7))
+    again = stratified_bootstrap_ci(scores, reps=500, rng=np.random.default_rng(7))
+    other = stratified_bootstrap_ci(scores, reps=500, rng=np.random.default_rng(8))
+    assert first == again
+    assert first != other
+
+
+def test_bootstrap_iqm_fast_path_equals_a_generic_statistic() -> None:
+    # iqm is evaluated for all replicates in one trim_mean call; any other callable one by
+    # one: the same draws must give the same interval
+    scores = _normal_scores(7)
+    fast = stratified_bootstrap_ci(scores, reps=300, rng=np.random.default_rng(3))
+    slow = stratified_bootstrap_ci(scores, lambda s: iqm(s), reps=300, rng=np.random.default_rng(3))
+    np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-12)
+
+
+def test_bootstrap_resamples_within_each_task() -> None:
+    # one task is constant: a within-task resample keeps it constant, so the mean of that
+    # column over every replicate is exactly its value (a pooled resample would mix tasks)
+    scores = np.column_stack([np.full(6, 4.0), np.arange(6.0)])
+    point, low, high = stratified_bootstrap_ci(
+        scores, lambda s: float(s[:, 0].mean()), reps=200, rng=np.random.default_rng(0)
+    )
+    assert (point, low, high) == (4.0, 4.0, 4.0)
+
+
+def test_bootstrap_interval_of_a_mean_matches_the_normal_approximation() -> None:
+    # one task, the mean: the bootstrap standard error is s / sqrt(n) (biased, n - 1 -> n)
+    scores = _normal_scores(200, seed=5)[:, :1]
+    _, low, high = stratified_bootstrap_ci(
+        scores, lambda s: float(s.mean()), reps=2000, rng=np.random.default_rng(0)
+    )
+    half = 1.959964 * scores.std() / math.sqrt(200)
+    assert high - low == pytest.approx(2 * half, rel=0.1)
+    assert (low + high) / 2 == pytest.approx(scores.mean(), abs=0.1 * half)
+
+
+def test_poi_ci_is_deterministic_and_brackets_the_point() -> None:
+    x = _normal_scores(6, seed=1) + 0.5
+    y = _normal_scores(5, seed=2)
+    first = probability_of_improvement_ci(x, y, reps=800, rng=np.random.default_rng(4))
+    again = probability_of_improvement_ci(x, y, reps=800, rng=np.random.default_rng(4))
+    assert first == again
+    assert isinstance(first, Estimate)
+    assert first.point == pytest.approx(probability_of_improvement(x, y), abs=1e-12)
+    assert 0.0 <= first.low < first.point < first.high <= 1.0
+
+
+def test_poi_ci_of_separated_scores_is_one() -> None:
+    x = _normal_scores(4) + 100.0
+    y = _normal_scores(3)
+    assert probability_of_improvement_ci(x, y, rng=np.random.default_rng(0)) == (1.0, 1.0, 1.0)
+
+
+# ---------------------------------------------------------------------------------------
+# Wilson interval
+
+
+def _wilson_by_formula(k: int, n: int, confidence: float) -> tuple[float, float]:
+    z = stats.norm.ppf(1 - (1 - confidence) / 2)
+    p = k / n
+    centre = (p + z**2 / (2 * n)) / (1 + z**2 / n)
+    half = z / (1 + z**2 / n) * math.sqrt(p * (1 - p) / n + z**2 / (4 * n**2))
+    return centre - half, centre + half
+
+
+@pytest.mark.parametrize(
+    ("k", "n", "published"),
+    [(0, 10, (0.0, 0.2775)), (5, 10, (0.2366, 0.7634)), (10, 10, (0.7225, 1.0))],
+)
+def test_wilson_against_published_values(k: int, n: int, published: tuple[float, float]) -> None:
+    rate, low, high = binomial_ci(k, n)
+    assert rate == k / n
+    np.testing.assert_allclose((low, high), published, atol=5e-5)
+    np.testing.assert_allclose((low, high), _wilson_by_formula(k, n, 0.95), atol=1e-12)
+
+
+@pytest.mark.parametrize(("k", "n"), [(0, 10), (5, 10), (10, 10), (23, 48), (1, 3), (47, 48)])
+@pytest.mark.parametrize("confidence", [0.9, 0.95, 0.99])
+def test_wilson_matches_scipy_binomtest(k: int, n: int, confidence: float) -> None:
+    truth = stats.binomtest(k, n).proportion_ci(confidence_level=confidence, method="wilson")
+    _, low, high = binomial_ci(k, n, confidence)
+    np.testing.assert_allclose((low, high), (truth.low, truth.high), atol=1e-12)
+
+
+def test_wilson_is_exact_at_the_ends() -> None:
+    assert binomial_ci(0, 48).low == 0.0
+    assert binomial_ci(48, 48).high == 1.0
+    assert binomial_ci(0, 48).high > 0.0  # not the Wald interval's zero width
+
+
+# ---------------------------------------------------------------------------------------
+# normalise
+
+
+def test_normalise_maps_low_to_zero_and_high_to_one_per_task() -> None:
+    low = np.array([10.0, -2.0, 5.0])
+    high = np.array([20.0, 2.0, 1.0])  # the last: lower is better
+    scores = np.array([[10.0, -2.0, 5.0], [20.0, 2.0, 1.0], [15.0, 0.0, 3.0]])
+    expected = np.array([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0], [0.5, 0.5, 0.5]])
+    np.testing.assert_allclose(normalise(scores, low, high), expected, atol=1e-12)
+    np.testing.assert_allclose(normalise(scores[2], low, high), expected[2], atol=1e-12)
+
+
+def test_normalise_accepts_scalar_bounds() -> None:
+    np.testing.assert_allclose(normalise([[0.0, 5.0, 10.0]], 0.0, 10.0), [[0.0, 0.5, 1.0]])
+
+
+def test_normalise_rejects_a_zero_range_naming_the_task() -> None:
+    with pytest.raises(ValueError, match=r"high equals low for task\(s\) \[1\]"):
+        normalise(np.ones((2, 3)), [0.0, 1.0, 0.0], [1.0, 1.0, 2.0])
+
+
+# ---------------------------------------------------------------------------------------
+# named errors
+
+RNG = np.random.default_rng(0)
+GOOD = np.arange(12.0).reshape(4, 3)
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda: iqm([]), "scores must not be empty"),
+        (lambda: iqm([1.0, np.nan]), "scores contains NaN"),
+        (lambda: iqm(np.ones((2, 2, 2))), "scores must be 1-D or 2-D"),
+        (lambda: stratified_bootstrap_ci(np.ones(4), rng=RNG), "scores_by_task must be 2-D"),
+        (lambda: stratified_bootstrap_ci(np.ones((1, 3)), rng=RNG), "scores_by_task needs"),
+        (lambda: stratified_bootstrap_ci(np.ones((0, 3)), rng=RNG), "scores_by_task must not"),
+        (lambda: stratified_bootstrap_ci(GOOD, reps=0, rng=RNG), "reps must be"),
+        (lambda: stratified_bootstrap_ci(GOOD, reps=2.5, rng=RNG), "reps must be"),  # type: ignore[arg-type]
+        (lambda: stratified_bootstrap_ci(GOOD, confidence=1.0, rng=RNG), "confidence"),
+        (lambda: stratified_bootstrap_ci(GOOD, confidence=0.0, rng=RNG), "confidence"),
+        (lambda: stratified_bootstrap_ci(GOOD, confidence=np.nan, rng=RNG), "confidence"),
+        (lambda: stratified_bootstrap_ci(GOOD, rng=np.random.RandomState(0)), "rng must"),  # type: ignore[arg-type]
+        (lambda: stratified_bootstrap_ci(GOOD, lambda s: math.nan, rng=RNG), "statistic must"),
+        (lambda: probability_of_improvement(GOOD, GOOD[:, :2]), "same number of tasks"),
+        (lambda: probability_of_improvement(GOOD.ravel(), GOOD), "x must be 2-D"),
+        (lambda: probability_of_improvement(GOOD, GOOD + np.inf), "y contains NaN or inf"),
+        (lambda: probability_of_improvement_ci(GOOD[:1], GOOD, rng=RNG), "x needs at least 2"),
+        (lambda: probability_of_improvement_ci(GOOD, GOOD, reps=-1, rng=RNG), "reps must be"),
+        (lambda: probability_of_improvement_ci(GOOD, GOOD, confidence=2, rng=RNG), "confid"),
+        (lambda: binomial_ci(11, 10), "successes must be in"),
+        (lambda: binomial_ci(-1, 10), "successes must be in"),
+        (lambda: binomial_ci(1, 0), "trials must be >= 1"),
+        (lambda: binomial_ci(1.5, 10), "successes must be an integer"),  # type: ignore[arg-type]
+        (lambda: binomial_ci(1, 10, confidence=1.5), "confidence must be in"),
+        (lambda: normalise(GOOD, [0.0, 1.0], 5.0), "low must have shape"),
+        (lambda: normalise(GOOD, 0.0, np.nan), "high contains NaN"),
+        (lambda: normalise([], 0.0, 1.0), "scores must not be empty"),
+    ],
+)
+def test_bad_input_raises_a_named_value_error(call: Any, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        call()
