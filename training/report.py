@@ -133,7 +133,7 @@ def mode_colour(mode: str) -> str:
 def ordered_modes(modes: Sequence[str]) -> list[str]:
     """``modes`` without repeats, in the project's order (:data:`MODES`), unknown ones last."""
     unique = list(dict.fromkeys(modes))
-    rank = {m: i for i, m in enumerate(MODES)}
+    rank: dict[str, int] = {m: i for i, m in enumerate(MODES)}
     return sorted(unique, key=lambda m: (rank.get(m.split(":", 1)[0], len(MODES)), m))
 
 
