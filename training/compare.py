@@ -29,21 +29,30 @@ def run_directory(out: Path, arm: str, seed: int) -> Path:
     return out / RUNS / f"{arm}-{seed}"
 
 
-def train_arms(cfg: CompareConfig, out: Path) -> dict[str, list[Path]]:
-    """Every arm x seed trained (finished runs skipped, interrupted ones resumed)."""
+def train_arms(
+    cfg: CompareConfig, out: Path, *, train_missing: bool = True
+) -> dict[str, list[Path]]:
+    """Every arm x seed trained (finished runs skipped, interrupted ones resumed), seed by
+    seed across the arms, so an experiment stopped halfway has every arm at the same seeds.
+    ``train_missing=False`` lists the finished runs only (a report of what exists)."""
     from training.ppo import FINAL, complete_checkpoint, train
 
-    runs: dict[str, list[Path]] = {}
-    for arm in cfg.arms:
-        train_cfg = cfg.train_config(arm)
-        for seed in cfg.arm_seeds(arm):
-            directory = run_directory(out, arm.name, seed)
-            runs.setdefault(arm.name, []).append(directory)
-            if complete_checkpoint(directory / FINAL):
-                print(f"{directory.name}: finished, kept")
+    runs: dict[str, list[Path]] = {arm.name: [] for arm in cfg.arms}
+    seeds = sorted({seed for arm in cfg.arms for seed in cfg.arm_seeds(arm)})
+    for seed in seeds:
+        for arm in cfg.arms:
+            if seed not in cfg.arm_seeds(arm):
                 continue
+            directory = run_directory(out, arm.name, seed)
+            if complete_checkpoint(directory / FINAL):
+                runs[arm.name].append(directory)
+                continue
+            if not train_missing:
+                continue
+            train_cfg = cfg.train_config(arm)
             print(f"{directory.name}: training {train_cfg.timesteps} steps")
             train(train_cfg, seed, directory, resume=directory.exists())
+            runs[arm.name].append(directory)
     return runs
 
 

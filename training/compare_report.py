@@ -43,7 +43,13 @@ def _task_scores(records: list[dict[str, Any]]) -> dict[str, float]:
 
 
 def score_matrix(records: list[dict[str, Any]], scenarios: list[str]) -> np.ndarray:
-    """(runs, scenarios) task scores of one arm; a run is a trained model (or the mode)."""
+    """(runs, scenarios) task scores of one arm; a run is a trained model (or the mode).
+
+    An analytic mode has no training seeds: its one run is repeated, which the stratified
+    bootstrap resamples into itself (a fixed score per scenario: its interval has no width,
+    and P(arm > mode) then varies with the arm's runs only). Its episode-to-episode spread
+    is in the fall rates' Wilson intervals.
+    """
     by_run: dict[str, list[dict[str, Any]]] = {}
     for record in records:
         by_run.setdefault(str(record.get("model", record["mode"])), []).append(record)
@@ -51,7 +57,8 @@ def score_matrix(records: list[dict[str, Any]], scenarios: list[str]) -> np.ndar
     for run_records in by_run.values():
         scores = _task_scores(run_records)
         rows.append([scores[s] for s in scenarios])
-    return np.asarray(rows, dtype=float)
+    matrix = np.asarray(rows, dtype=float)
+    return np.repeat(matrix, 2, axis=0) if matrix.shape[0] == 1 else matrix
 
 
 def _fall_cell(records: list[dict[str, Any]]) -> str:
@@ -101,13 +108,13 @@ def learning_curves(runs: dict[str, list[Path]], path: Path) -> None:
             if validation:
                 score_axis.plot(
                     [r["timesteps"] for r in validation], [r["score"] for r in validation],
-                    color=colour, alpha=0.8, label=label,
+                    "o-", color=colour, alpha=0.8, label=label, markersize=3,
                 )  # fmt: skip
             metrics = read_metrics(directory)
             if metrics:
                 return_axis.plot(
                     [r["timesteps"] for r in metrics], [r["ep_rew_mean"] for r in metrics],
-                    color=colour, alpha=0.8, label=label,
+                    "o-", color=colour, alpha=0.8, label=label, markersize=3,
                 )  # fmt: skip
     score_axis.set(xlabel="environment steps", ylabel="validation score (0-2)")
     score_axis.set_title("validation (seeds 5000+)")
@@ -194,7 +201,8 @@ def write_report(
             continue
         matrix = score_matrix(by_arm[arm], scenarios)
         estimate = stratified_bootstrap_ci(matrix, iqm, reps=cfg.evaluation.bootstrap_reps, rng=rng)
-        entry: dict[str, Any] = {"runs": int(matrix.shape[0]), "iqm": list(estimate)}
+        runs_of_arm = len({str(r.get("model", r["mode"])) for r in by_arm[arm]})
+        entry: dict[str, Any] = {"runs": runs_of_arm, "iqm": list(estimate)}
         improvement = "-"
         if reference is not None and arm != cfg.reference:
             poi = probability_of_improvement_ci(
@@ -204,7 +212,7 @@ def write_report(
             improvement = f"{poi.point:.2f} [{poi.low:.2f}, {poi.high:.2f}]"
         summary["arms"][arm] = entry
         rows.append([
-            arm, str(matrix.shape[0]),
+            arm, str(runs_of_arm),
             f"{estimate.point:.3f} [{estimate.low:.3f}, {estimate.high:.3f}]", improvement,
         ])  # fmt: skip
     lines += [
