@@ -93,3 +93,20 @@ def test_env_bench_prints_its_ratios() -> None:
     assert result["reset_share_goal_met"] == (
         max(result["reset_share_flat"], result["reset_share_training"]) <= 0.05
     )
+
+
+@pytest.mark.slow
+def test_train_bench_json_has_the_ratio() -> None:
+    """``biped bench train --quick --json``: both PPO rates side by side and their ratio."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert main(["bench", "train", "--quick", "--json"]) == 0
+    result = json.loads(out.getvalue())
+    for key in ("biped_steps_per_s", "walker2d_steps_per_s", "biped_one_worker_steps_per_s"):
+        assert _positive_finite(result[key]), key
+    assert result["ratio"] == pytest.approx(
+        result["biped_steps_per_s"] / result["walker2d_steps_per_s"]
+    )
+    assert result["worker_gain"] == pytest.approx(
+        result["biped_steps_per_s"] / result["biped_one_worker_steps_per_s"]
+    )

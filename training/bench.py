@@ -54,7 +54,7 @@ from envs.correction_stage import Mode
 from envs.episode import CONFIG_DIR, RunConfig, build_controller
 from training.provenance import provenance, provenance_line
 
-TARGETS = ("sim", "env")
+TARGETS = ("sim", "env", "train")
 MODES: tuple[Mode, ...] = ("open-loop", "paper")
 OVERHEAD_GOAL = 0.30  # the goal: the tick's own work under 30 % of its physics time
 STAGES = (
@@ -443,6 +443,8 @@ def run(args: argparse.Namespace) -> int:
     settings = BenchSettings(**{**settings.__dict__, **overrides})
     if args.target == "env":
         return _run_env(settings, args.json)
+    if args.target == "train":
+        return _run_train(args.quick, args.seed, args.json)
     result = bench_sim(settings)
     result["provenance"] = provenance(CONFIG_DIR)
     if args.json:
@@ -480,3 +482,15 @@ def _run_env(settings: BenchSettings, as_json: bool) -> int:
     else:
         print_table("biped bench env", env_bench.report_rows(result))
     return 0 if math.isfinite(result["env_step_us"]) else 1
+
+
+def _run_train(quick: bool, seed: int, as_json: bool) -> int:
+    from training import bench_train
+    from training.report import print_table
+
+    result = bench_train.measure(timesteps=2048 if quick else 16384, seed=seed)
+    if as_json:
+        print(json.dumps(result, allow_nan=False))
+    else:
+        print_table("biped bench train", bench_train.report_rows(result))
+    return 0 if math.isfinite(result["ratio"]) else 1
