@@ -4,7 +4,11 @@
 2. one programmed walk with the paper's corrector, realistic sensors, a frame saved
    (``biped walk``);
 3. paper vs Kajita vs open-loop on the same disturbances (``biped evaluate``, a few short
-   episodes of the flat scenario and the hard landing-error and tilted-tile levels).
+   episodes of the flat scenario and the hard landing-error and tilted-tile levels);
+4. a short PPO training run of a hybrid residual (``biped train``, a few thousand steps:
+   the machinery, not a trained policy);
+5. the shipped hybrid policy (``models/hybrid``, trained by ``configs/compare/full.yaml``)
+   against paper-only on severe scenarios (``biped evaluate --model``), when it is there.
 
 Everything is written under ``--out`` (default ``runs/demo-<time>``).
 """
@@ -17,8 +21,12 @@ from pathlib import Path
 
 from rich.console import Console
 
+from envs.env_config import CONFIG_DIR
 from training import cli
 from training.args import positive_float, positive_int
+
+SHIPPED_HYBRID = CONFIG_DIR.parent / "models" / "hybrid"
+DEMO_TRAIN = CONFIG_DIR / "train" / "demo.yaml"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -36,13 +44,13 @@ def run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     console = Console()
     steps = [
-        ("1/3 the INS test stand (I1-I9), 20 s profiles", ["ins-bench", "--seconds", "20"]),
+        ("1/5 the INS test stand (I1-I9), 20 s profiles", ["ins-bench", "--seconds", "20"]),
         (
-            "2/3 one walk, paper mode, realistic sensors",
+            "2/5 one walk, paper mode, realistic sensors",
             ["walk", "--mode", "paper", "--no-phases", "--frame", str(out / "walk.png")],
         ),
         (
-            "3/3 paper vs kajita vs open-loop on the same disturbances",
+            "3/5 paper vs kajita vs open-loop on the same disturbances",
             [
                 "evaluate",
                 "--mode", "open-loop", "paper", "kajita",
@@ -53,7 +61,25 @@ def run(args: argparse.Namespace) -> int:
                 "--plot", str(out / "evaluate.png"),
             ],
         ),
+        (
+            "4/5 a short PPO run: a hybrid residual on the paper's corrector (machinery only)",
+            ["train", "--config", str(DEMO_TRAIN), "--out", str(out / "train")],
+        ),
     ]  # fmt: skip
+    if (SHIPPED_HYBRID / "model.zip").is_file():
+        steps.append(
+            (
+                "5/5 the shipped hybrid policy against paper-only on severe disturbances",
+                [
+                    "evaluate", "--mode", "paper", "--model", str(SHIPPED_HYBRID),
+                    "--suite", str(CONFIG_DIR / "scenarios" / "severe.yaml"),
+                    "--only", "push_severe", "landing_errors_severe", "combined_severe",
+                    "--episodes", str(args.episodes), "--out", str(out / "shipped"),
+                ],
+            )
+        )  # fmt: skip
+    else:
+        console.print(f"(no shipped policy in {SHIPPED_HYBRID}: step 5 skipped)")
     for title, command in steps:
         console.rule(title)
         code = cli.main(command)
