@@ -413,6 +413,15 @@ def _lstsq_map(loads: FloatArray, responses: FloatArray) -> FloatArray:
     return np.asarray(solution.T, dtype=np.float64)
 
 
+def _symmetric_fit(
+    loads: FloatArray, responses: FloatArray
+) -> tuple[FloatArray, FloatArray, float]:
+    """The least-squares map, its symmetric part and that part's relative residual."""
+    raw = _lstsq_map(loads, responses)
+    block = 0.5 * (raw + raw.T)
+    return raw, block, _relative_residual(block, loads, responses)
+
+
 def _relative_residual(matrix: FloatArray, loads: FloatArray, responses: FloatArray) -> float:
     """max over trials of the energy-norm misfit sqrt(eᵀ M⁻¹ e / ΔFᵀ M⁻¹ ΔF), e = ΔF − M ΔS.
 
@@ -494,11 +503,9 @@ def calibrate(
     static_trials = [t for d in static for t in pairs[d]]
     s_loads = np.array([t.load[s_idx] for t in static_trials])
     s_resp = np.array([t.displacement[s_idx] for t in static_trials])
-    raw = _lstsq_map(s_loads, s_resp)
-    block = 0.5 * (raw + raw.T)
+    raw, block, fit_residual = _symmetric_fit(s_loads, s_resp)
     stiffness[np.ix_(s_idx, s_idx)] = block
     asymmetry = float(np.linalg.norm(raw - raw.T) / np.linalg.norm(raw))
-    fit_residual = _relative_residual(block, s_loads, s_resp)
 
     damping = np.zeros((6, 6))
     damping_residual = 0.0
@@ -508,10 +515,8 @@ def calibrate(
         d_trials = [t for d in sliding for t in pairs[d]]
         d_loads = np.array([t.load[d_idx] for t in d_trials])
         d_rates = np.array([t.rate[d_idx] for t in d_trials])
-        raw_damping = _lstsq_map(d_loads, d_rates)
-        damping_block = 0.5 * (raw_damping + raw_damping.T)
+        _, damping_block, damping_residual = _symmetric_fit(d_loads, d_rates)
         damping[np.ix_(d_idx, d_idx)] = damping_block
-        damping_residual = _relative_residual(damping_block, d_loads, d_rates)
         stiffness[np.ix_(d_idx, d_idx)] = cfg.bandwidth * damping_block
         for t in d_trials:
             load = float(np.linalg.norm(t.load))

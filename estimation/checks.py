@@ -51,3 +51,20 @@ def positive(value: float, name: str) -> float:
     if not math.isfinite(number) or number <= 0.0:
         raise ValueError(f"{name} must be a positive finite number, got {value!r}")
     return number
+
+
+def codes_in_range(codes: tuple[float, ...], adc_bits: int, name: str) -> None:
+    """Every ADC code finite and in ``[0, 2**adc_bits - 1]``; ``ValueError`` naming ``name``."""
+    full_scale = 2**adc_bits - 1
+    if not all(math.isfinite(c) and 0.0 <= c <= full_scale for c in codes):
+        raise ValueError(
+            f"{name} must lie in [0, {full_scale}] for adc_bits={adc_bits}, got {codes}"
+        )
+
+
+def below_nyquist(cutoff_hz: float, sample_hz: float, name: str) -> None:
+    """A filter cutoff below ``sample_hz / 2``; ``ValueError`` naming ``name`` otherwise."""
+    if cutoff_hz >= sample_hz / 2.0:
+        raise ValueError(
+            f"{name}={cutoff_hz} must be below the Nyquist frequency sample_hz/2={sample_hz / 2.0}"
+        )

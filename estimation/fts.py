@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import Field, field_validator, model_validator
 
-from estimation.checks import finite_array
+from estimation.checks import below_nyquist, codes_in_range, finite_array
 from estimation.config import Config
 from estimation.filters import LowPassBiquad
 from estimation.rotations import skew
@@ -132,17 +132,8 @@ class FtsCalibration(Config):
 
     @model_validator(mode="after")
     def _consistent(self) -> FtsCalibration:
-        full_scale = 2**self.adc_bits - 1
-        if not all(np.isfinite(z) and 0.0 <= z <= full_scale for z in self.zero_codes):
-            raise ValueError(
-                f"zero_codes must lie in [0, {full_scale}] for adc_bits={self.adc_bits}, "
-                f"got {self.zero_codes}"
-            )
-        if self.cutoff_hz >= self.sample_hz / 2.0:
-            raise ValueError(
-                f"cutoff_hz={self.cutoff_hz} must be below the Nyquist frequency "
-                f"sample_hz/2={self.sample_hz / 2.0}"
-            )
+        codes_in_range(self.zero_codes, self.adc_bits, "zero_codes")
+        below_nyquist(self.cutoff_hz, self.sample_hz, "cutoff_hz")
         return self
 
     @property

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 
-from estimation.checks import finite_array
+from estimation.checks import below_nyquist, codes_in_range, finite_array
 from estimation.config import Config
 
 #: K_αω of SPEC I4 (s), axes x, y, z, at 400 Hz rotor supply.
@@ -88,19 +88,9 @@ class ImuCalibration(Config):
 
     @model_validator(mode="after")
     def _consistent(self) -> ImuCalibration:
-        full_scale = 2**self.adc_bits - 1
         for name in ("accel_zero_codes", "gyro_zero_codes"):
-            codes = getattr(self, name)
-            if not all(math.isfinite(c) and 0.0 <= c <= full_scale for c in codes):
-                raise ValueError(
-                    f"{name} must lie in [0, {full_scale}] for adc_bits={self.adc_bits}, "
-                    f"got {codes}"
-                )
-        if self.accel_cutoff_hz >= self.sample_hz / 2.0:
-            raise ValueError(
-                f"accel_cutoff_hz={self.accel_cutoff_hz} must be below the Nyquist frequency "
-                f"sample_hz/2={self.sample_hz / 2.0}"
-            )
+            codes_in_range(getattr(self, name), self.adc_bits, name)
+        below_nyquist(self.accel_cutoff_hz, self.sample_hz, "accel_cutoff_hz")
         return self
 
     @property
