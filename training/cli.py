@@ -50,6 +50,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "bench": ("training.bench", "side-by-side speed benchmarks (bench sim)"),
     "calibrate": ("training.calibrate", "identify the foot stiffness C (D9) from the model"),
     "evaluate": ("training.evaluate", "run a scenario suite and aggregate the figures"),
+    "tune-baselines": ("training.tune_baselines", "tune paper's and kajita's gains by one rule"),
     "train": ("training.train", "train a PPO residual (hybrid) or learned-only policy"),
     "compare": ("training.compare", "train arms over seeds, compare them with the analytic modes"),
     "demo": ("training.demo", "the short end-to-end demo on the shipped configs"),
