@@ -56,14 +56,22 @@ lmn:
   moment_l: true
   moment_m: true
   moment_n: true
+    # TUNED (the fair-baseline rule of the comparison, training/tune_baselines.py): shipped
+    # value and 11 log-uniform points in [1/4, 4] x it, each walked on the same 16 episodes of
+    # the training distribution (tuning seeds 7000-7015), the highest mean of stood + steps on
+    # plan / planned; kajita got the same box and budget. Found by
+    #   biped tune-baselines --candidates 12 --episodes 16 --jobs 2
+    # paper: score 1.846 (15/16 standing) against 1.659 (13/16) for the hand-picked gains
+    # (gain 10, leak 1.5, kp 100, kd 10); every candidate's figures:
+    # docs/results/tune_baselines.json.
   time_law:
     # dS/dt = gain * dS_target - S / leak_time in double support (correction/time_law.py).
     # gain 10 1/s: the correction loop settles in ~0.1 s, a fraction of a 0.2-0.3 s double
     # support, with gain*dt = 0.1 at 100 Hz (discrete loop far from its limit of 2) and
     # margin for the servo lag. leak_time 1.5 s as hrpsys' time constants; residual error
     # 1/(1 + gain*leak_time) = 6 %.
-    gain: 10.0
-    leak_time: 1.5
+    gain: 13.8        # TUNED (above); hand-picked 10
+    leak_time: 1.09   # TUNED; hand-picked 1.5
     # Outside double support the correction decays with release_time (s) under the rate
     # limits ("decay"), or is zeroed at once ("reset", a jump of the foot pose).
     release_time: 0.2
@@ -82,22 +90,25 @@ attitude:
   # foot rotation by C^-1 (S2). Project's choice for a ~40 kg robot: 0.1 rad of tilt asks 10 N m,
   # a 25 mm CoP shift under 400 N; kd/kp = 0.1 s damps the sway. With C_beta = 4e3 N m/rad
   # that is a 2.5 mrad foot pitch.
-  kp: 100.0          # N m/rad
-  kd: 10.0           # N m s/rad
+  kp: 397.0          # N m/rad; TUNED (the lmn time law's note); hand-picked 100
+  kd: 37.9           # N m s/rad; TUNED; hand-picked 10
   max_moment: 40.0   # N m, norm of tau: a 0.1 m CoP shift under 400 N, the sole's half-length
   max_rotation: 0.1  # rad per component of the foot rotation
   max_rate: 1.0      # rad/s per component
 
 kajita:
   # Kajita et al. 2010 (IROS) as in hrpsys-base rtc/Stabilizer (../shared/REFERENCES.md).
-  rot_damping: [100.0, 100.0]  # N m s/rad about foot x, y (hrpsys default)
-  rot_time_constant: 1.5       # s (hrpsys)
+  # TUNED by the same rule and budget as the paper's gains (the time law's note): score
+  # 1.529 (12/16 standing) against 0.938 (7/16) for the hrpsys values, which were made for
+  # another robot.
+  rot_damping: [146.0, 146.0]  # N m s/rad about foot x, y; TUNED, hrpsys default 100
+  rot_time_constant: 0.79      # s; TUNED, hrpsys 1.5
   rot_limit: 0.17453292519943295  # rad = 10 deg (hrpsys)
   # D_z: hrpsys lists 3500 N s/m for z. With our C_z = 4e5 N/m the force-difference loop's time
   # constant is D_z / C_z: 3500 gives 9 ms, below one 10 ms tick (hrpsys runs at 500 Hz-1 kHz),
   # so we take the upper end of hrpsys' range, 35000 N s/m -> 88 ms.
-  pos_damping: 35000.0
-  pos_time_constant: 1.5  # s (hrpsys)
+  pos_damping: 9800.0      # TUNED; the untuned 35000 reasoned above
+  pos_time_constant: 0.39  # s; TUNED, hrpsys 1.5
   pos_limit: 0.025        # m, on z (the feet move by -+ z/2) (hrpsys)
 
 # One unit of a policy's action (learned and hybrid modes, envs/correction_stage.py

@@ -1,5 +1,8 @@
 """``compare(cfg, out)``: train the arms over seeds, evaluate them beside the analytic modes.
 
+0. the configuration directory is copied to ``out/configs`` on the first invocation, and
+   every training env and every evaluation episode reads that copy: an experiment resumed
+   in a later session runs on the configs it started with, whatever changed since;
 1. every arm x seed is one :func:`training.ppo.train` run in ``out/runs/<arm>-<seed>`` (a
    finished run is kept, an interrupted one resumed: the experiment is resumable as a whole);
 2. every trained policy (its ``best/`` model by validation, else ``final/``) and every
@@ -12,6 +15,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import time
 from pathlib import Path
 from typing import Any
@@ -23,6 +27,19 @@ from training.evaluate import episode_list, model_contender, run_episodes
 
 RUNS = "runs"
 EVALUATION = "evaluation"
+CONFIGS = "configs"
+
+
+def snapshot_configs(out: Path) -> Path:
+    """``out/configs``: a copy of ``configs/`` made once, then used by the whole experiment."""
+    target = out / CONFIGS
+    if not target.is_dir():
+        partial = out / (CONFIGS + ".partial")
+        if partial.exists():
+            shutil.rmtree(partial)
+        shutil.copytree(CONFIG_DIR, partial)
+        partial.rename(target)
+    return target
 
 
 def run_directory(out: Path, arm: str, seed: int) -> Path:
@@ -30,7 +47,7 @@ def run_directory(out: Path, arm: str, seed: int) -> Path:
 
 
 def train_arms(
-    cfg: CompareConfig, out: Path, *, train_missing: bool = True
+    cfg: CompareConfig, out: Path, configs: Path, *, train_missing: bool = True
 ) -> dict[str, list[Path]]:
     """Every arm x seed trained (finished runs skipped, interrupted ones resumed), seed by
     seed across the arms, so an experiment stopped halfway has every arm at the same seeds.
@@ -49,7 +66,7 @@ def train_arms(
                 continue
             if not train_missing:
                 continue
-            train_cfg = cfg.train_config(arm)
+            train_cfg = cfg.train_config(arm, configs)
             print(f"{directory.name}: training {train_cfg.timesteps} steps")
             train(train_cfg, seed, directory, resume=directory.exists())
             runs[arm.name].append(directory)
@@ -63,7 +80,8 @@ def compare(cfg: CompareConfig, out: Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     (out / "compare.json").write_text(json.dumps(cfg.to_dict(), indent=2))
     start = time.perf_counter()
-    runs = train_arms(cfg, out)
+    configs = snapshot_configs(out)
+    runs = train_arms(cfg, out, configs)
     contenders = list(cfg.analytic)
     arm_of: dict[str, str] = {}
     for arm, directories in runs.items():
@@ -71,12 +89,12 @@ def compare(cfg: CompareConfig, out: Path) -> Path:
             contender = model_contender(directory)
             contenders.append(contender)
             arm_of[contender] = arm
-    suite = load_suite(CONFIG_DIR / cfg.evaluation.suite)
+    suite = load_suite(configs / cfg.evaluation.suite)
     jobs = episode_list(suite, contenders, cfg.evaluation.only, cfg.evaluation.episodes)
     evaluation = out / EVALUATION
     evaluation.mkdir(exist_ok=True)
     records = run_episodes(
-        jobs, evaluation / "episodes.jsonl", config_dir=CONFIG_DIR, workers=cfg.jobs
+        jobs, evaluation / "episodes.jsonl", config_dir=configs, workers=cfg.jobs
     )
     for record in records:
         contender = record.get("contender", record["mode"])

@@ -72,10 +72,13 @@ class CompareConfig(Config):
     def arm_seeds(self, arm: ArmConfig) -> tuple[int, ...]:
         return arm.seeds if arm.seeds is not None else self.seeds
 
-    def train_config(self, arm: ArmConfig) -> TrainConfig:
-        """The arm's training config with the experiment's budget and its overrides."""
-        path = CONFIG_DIR / arm.train
-        return TrainConfig.load(path, {**arm.overrides, "timesteps": self.timesteps})
+    def train_config(self, arm: ArmConfig, configs: Path = CONFIG_DIR) -> TrainConfig:
+        """The arm's training config (from ``configs``) with the experiment's budget, its
+        overrides, and the env reading ``configs``."""
+        path = configs / arm.train
+        base = TrainConfig.load(path, {**arm.overrides, "timesteps": self.timesteps})
+        env = {**base.env, "config_dir": str(configs.resolve())}
+        return TrainConfig.load(path, {**arm.overrides, "timesteps": self.timesteps, "env": env})
 
     @classmethod
     def load(cls, path: str | Path) -> CompareConfig:
