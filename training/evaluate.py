@@ -129,13 +129,19 @@ MODEL_PREFIX = "model:"
 _POLICIES: dict[str, Any] = {}  # per worker process: a loaded policy and its env, by path
 
 
-def model_contender(directory: Path) -> str:
-    """The ``--model`` contender of a run or model directory: ``model:<model dir>`` (a run
-    directory's ``best/`` if it has one, else its ``final/``)."""
+def model_directory(directory: Path) -> Path:
+    """The model directory ``--model`` means: a run directory's ``best/`` if it has one, else
+    its ``final/``, else ``directory`` itself when it holds a ``model.zip``."""
     for candidate in (directory / "best", directory / "final", directory):
         if (candidate / "model.zip").is_file():
-            return MODEL_PREFIX + str(candidate.resolve())
+            return candidate.resolve()
     raise FileNotFoundError(f"--model: no model.zip in {directory} (nor best/, final/)")
+
+
+def model_contender(directory: Path) -> str:
+    """The ``--model`` contender of a run or model directory: ``model:<model dir>``
+    (:func:`model_directory`)."""
+    return MODEL_PREFIX + str(model_directory(directory))
 
 
 def _policy_record(

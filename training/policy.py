@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import pickle
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -21,6 +22,16 @@ from numpy.typing import NDArray
 from envs.scenarios import Scenario
 
 ObservationNormaliser = Callable[[NDArray[np.float32]], NDArray[np.float32]]
+
+
+@dataclass(frozen=True)
+class Normalisation:
+    """``VecNormalize``'s observation map: ``clip((obs - mean) / sqrt(var + epsilon), ±clip)``."""
+
+    mean: NDArray[np.float64]
+    var: NDArray[np.float64]
+    epsilon: float
+    clip: float
 
 
 class SavedPolicy:
@@ -43,6 +54,20 @@ class SavedPolicy:
             with stats.open("rb") as handle:
                 self._normaliser = pickle.load(handle)
             self._normaliser.training = False
+
+    @property
+    def normalisation(self) -> Normalisation | None:
+        """The frozen observation statistics, or ``None`` when observations are not
+        normalised (``biped export`` folds them into its graph)."""
+        if self._normaliser is None or not self._normaliser.norm_obs:
+            return None
+        stats = self._normaliser.obs_rms
+        return Normalisation(
+            mean=np.asarray(stats.mean, dtype=np.float64),
+            var=np.asarray(stats.var, dtype=np.float64),
+            epsilon=float(self._normaliser.epsilon),
+            clip=float(self._normaliser.clip_obs),
+        )
 
     def normalise(self, observation: NDArray[np.float32]) -> NDArray[np.float32]:
         if self._normaliser is None or not self._normaliser.norm_obs:

@@ -1,0 +1,213 @@
+"""``biped export --model DIR --onnx FILE``: a trained policy's deterministic action as ONNX.
+
+The graph is what ``SavedPolicy`` (``biped evaluate --model``) computes, one op for each
+step stable-baselines3 takes between a raw observation and the env:
+
+1. ``VecNormalize``'s frozen observation map, folded in as constants and computed in
+   float64 as numpy does, ``clip((obs - mean) / sqrt(var + eps), -clip_obs, clip_obs)``,
+   then cast to float32 (the policy's dtype);
+2. the actor: ``policy.mlp_extractor.policy_net`` then ``policy.action_net`` (the mean of
+   the Gaussian, which is the deterministic action);
+3. the clip to the action space, [-1, 1], which SB3 applies to a Box action before the env.
+
+Input ``observation`` (batch, n) float32, output ``action`` (batch, 12) float32. The file's
+``metadata_props`` (``training/onnx_policy.py`` reads them) record the observation groups
+and their ``[start, stop)``, the mode, one action unit (metres, radians), the run's env
+fields, the normalisation constants' settings and the run card's commit. After writing,
+the export is checked against the torch policy on observations drawn from the env's
+observation box; the largest difference is reported.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from training.onnx_policy import ACTION_SIZE, FORMAT, INPUT, OUTPUT, PREFIX, OnnxPolicy
+from training.policy import Normalisation, SavedPolicy
+
+OPSET = 18
+CHECK_OBSERVATIONS = 256
+
+
+@dataclass(frozen=True)
+class ExportResult:
+    """What was written, and how close it is to the torch policy."""
+
+    path: Path
+    source: Path
+    metadata: dict[str, str]
+    max_abs_difference: float
+    checked: int
+
+
+def _actor_module(policy: Any, normalisation: Normalisation | None, size: int) -> Any:
+    """The torch module of the exported graph (module docstring, steps 1-3)."""
+    import torch
+    from stable_baselines3.common.torch_layers import FlattenExtractor
+
+    if getattr(policy, "squash_output", False):
+        raise ValueError("--model: a policy with squashed actions (gSDE) is not supported")
+    if not isinstance(policy.pi_features_extractor, FlattenExtractor):
+        raise ValueError("--model: only the flat-Box MlpPolicy is supported")
+    if normalisation is None:
+        mean, std, clip = np.zeros(size), np.ones(size), np.inf
+    else:
+        mean = normalisation.mean
+        std = np.sqrt(normalisation.var + normalisation.epsilon)  # as VecNormalize, float64
+        clip = normalisation.clip
+
+    class DeterministicActor(torch.nn.Module):
+        mean: torch.Tensor
+        std: torch.Tensor
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.policy_net = policy.mlp_extractor.policy_net
+            self.action_net = policy.action_net
+            self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float64))
+            self.register_buffer("std", torch.as_tensor(std, dtype=torch.float64))
+            self.clip = float(clip)
+
+        def forward(self, observation: torch.Tensor) -> torch.Tensor:
+            normalised = (observation.to(torch.float64) - self.mean) / self.std
+            if np.isfinite(self.clip):
+                normalised = torch.clamp(normalised, -self.clip, self.clip)
+            latent = self.policy_net(normalised.to(torch.float32))
+            return torch.clamp(self.action_net(latent), -1.0, 1.0)
+
+    return DeterministicActor().eval()
+
+
+def _metadata(
+    saved: SavedPolicy, structure: dict[str, slice], residual: Any, size: int
+) -> dict[str, str]:
+    normalisation = saved.normalisation
+    fields = {
+        "format": FORMAT,
+        "observation_structure": json.dumps({k: [s.start, s.stop] for k, s in structure.items()}),
+        "observation_size": str(size),
+        "action_size": str(ACTION_SIZE),
+        "mode": saved.mode,
+        "residual": json.dumps(
+            {"max_translation": residual.max_translation, "max_rotation": residual.max_rotation}
+        ),
+        "env_fields": json.dumps({**saved.env_fields, "mode": saved.mode}),
+        "normalisation": json.dumps(
+            {"obs": False}
+            if normalisation is None
+            else {"obs": True, "clip_obs": normalisation.clip, "epsilon": normalisation.epsilon}
+        ),
+        "commit": str(saved.card.get("provenance", {}).get("commit", "unknown")),
+        "source": str(saved.directory.resolve()),
+    }
+    return {PREFIX + key: value for key, value in fields.items()}
+
+
+def export_onnx(model: str | Path, onnx_file: str | Path, *, check_seed: int = 0) -> ExportResult:
+    """Write ``onnx_file`` from a run or model directory (module docstring); the file is
+    written beside its path and renamed, so a half-written export is never left behind."""
+    import onnx
+    import torch
+    from gymnasium import spaces
+
+    from envs.walk_env import BipedWalkEnv
+    from training.evaluate import model_directory
+
+    source = model_directory(Path(model))
+    saved = SavedPolicy(source)
+    if saved.mode not in ("hybrid", "learned"):
+        raise ValueError(f"--model: mode {saved.mode!r} has no policy to export")
+    env = BipedWalkEnv(**{**saved.env_fields, "mode": saved.mode, "disturbances": None})
+    box = env.observation_space
+    if not isinstance(box, spaces.Box) or len(box.shape) != 1:
+        raise ValueError(f"--model: the env's observation space {box} is not a flat Box")
+    size = int(box.shape[0])
+    model_size = saved.model.observation_space.shape
+    if model_size != (size,):
+        raise ValueError(
+            f"--model: the policy takes observations of shape {model_size}, its env gives "
+            f"({size},) (observation groups {list(env.observation_structure)})"
+        )
+    structure = dict(env.observation_structure)
+    residual = env.run.correction.residual
+    low, high = box.low, box.high
+    env.close()
+
+    actor = _actor_module(saved.model.policy, saved.normalisation, size)
+    example = torch.zeros((2, size), dtype=torch.float32)
+    batch = torch.export.Dim("batch", min=1)
+    # the exporter logs the torchvision ops it skips and torch.export's own deprecations:
+    # noise about torch's internals, not about this policy
+    logging.getLogger("torch.onnx").setLevel(logging.ERROR)
+    with torch.no_grad(), warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        warnings.simplefilter("ignore", DeprecationWarning)
+        program = torch.onnx.export(
+            actor,
+            (example,),
+            dynamo=True,
+            opset_version=OPSET,
+            input_names=[INPUT],
+            output_names=[OUTPUT],
+            dynamic_shapes=({0: batch},),
+            verbose=False,
+        )
+    if program is None:
+        raise RuntimeError("torch.onnx.export returned no program")
+    proto = program.model_proto
+    props = _metadata(saved, structure, residual, size)
+    onnx.helper.set_model_props(proto, props)
+    proto.doc_string = "biped-fts-ins policy: raw observation -> deterministic action in [-1, 1]"
+    onnx.checker.check_model(proto)
+
+    target = Path(onnx_file)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    partial = target.with_name(target.name + ".partial")
+    onnx.save_model(proto, str(partial))
+    os.replace(partial, target)
+
+    rng = np.random.default_rng(check_seed)
+    observations = rng.uniform(low, high, size=(CHECK_OBSERVATIONS, size)).astype(np.float32)
+    expected = np.stack([saved(o) for o in observations])
+    got = OnnxPolicy(target)(observations)
+    difference = float(np.max(np.abs(got - expected)))
+    return ExportResult(target, source, props, difference, CHECK_OBSERVATIONS)
+
+
+# --------------------------------------------------------------------------- the command
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--model",
+        type=Path,
+        required=True,
+        help="a run directory (its best/, else final/) or a model directory (model.zip)",
+    )
+    parser.add_argument("--onnx", type=Path, required=True, help="the ONNX file to write")
+
+
+def run(args: argparse.Namespace) -> int:
+    result = export_onnx(args.model, args.onnx)
+    meta = result.metadata
+    structure = json.loads(meta[PREFIX + "observation_structure"])
+    groups = ", ".join(f"{name} [{a}, {b})" for name, (a, b) in structure.items())
+    print(f"exported {result.source} -> {result.path} ({result.path.stat().st_size:,} bytes)")
+    print(f"  mode {meta[PREFIX + 'mode']}; observation ({meta[PREFIX + 'observation_size']},):")
+    print(f"    {groups}")
+    print(f"  action ({ACTION_SIZE},) in [-1, 1]; one unit {meta[PREFIX + 'residual']}")
+    print(f"  normalisation {meta[PREFIX + 'normalisation']}; commit {meta[PREFIX + 'commit']}")
+    print(
+        f"  onnxruntime vs torch on {result.checked} observations from the observation box: "
+        f"max |difference| {result.max_abs_difference:.2e}"
+    )
+    return 0
