@@ -22,7 +22,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from envs.episode import CONFIG_DIR
 from envs.scenarios import Scenario, load_suite
 from training.policy import policy_episode
-from training.ppo import BEST, CHECKPOINT, save_atomically
+from training.ppo import BEST, CHECKPOINT, read_validation, save_atomically
 from training.train_config import TrainConfig
 
 METRICS = ("timesteps", "wall_s", "episodes", "ep_rew_mean", "ep_len_mean", "fps")
@@ -52,11 +52,12 @@ def validation_episodes(cfg: TrainConfig) -> list[tuple[Scenario, int]]:
 
 class _Csv:
     def __init__(self, path: Path, columns: tuple[str, ...]) -> None:
-        new = not path.exists()
+        new = not path.exists() or path.stat().st_size == 0  # killed before its header
         self._handle: TextIO = path.open("a", newline="")
         self._writer = csv.DictWriter(self._handle, fieldnames=columns)
         if new:
             self._writer.writeheader()
+            self._handle.flush()
 
     def write(self, row: dict[str, float]) -> None:
         self._writer.writerow(row)
@@ -75,7 +76,9 @@ class RunCallbacks(BaseCallback):
         super().__init__()
         self.cfg, self.seed, self.out, self.venv = cfg, seed, out, venv
         self.elapsed_before = elapsed_before
-        self.best_score: float | None = None
+        # a resumed run keeps its best so far (best/ is replaced only by a better model)
+        previous = [row["score"] for row in read_validation(out)]
+        self.best_score: float | None = max(previous) if previous else None
         self._start = time.perf_counter()
         self._metrics = _Csv(out / "metrics.csv", METRICS)
         self._validation = _Csv(out / "validation.csv", VALIDATION)
@@ -124,6 +127,17 @@ class RunCallbacks(BaseCallback):
         self._validation.close()
         if self._eval_env is not None:
             self._eval_env.close()
+
+    def finish_without_learning(self, model: Any) -> None:
+        """End a resumed run that had no steps left to learn (killed after its last
+        checkpoint): the end-of-training validation, unless the run already validated at
+        its last step, and the files closed, as :meth:`_on_training_end` would have."""
+        self.init_callback(model)
+        self.num_timesteps = model.num_timesteps
+        rows = read_validation(self.out)
+        if rows and rows[-1]["timesteps"] >= self.num_timesteps:
+            self._episodes = []
+        self._on_training_end()
 
     def _checkpoint(self, name: str) -> None:
         state = {"timesteps": int(self.num_timesteps), "seed": self.seed, "wall_s": self._wall()}

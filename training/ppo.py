@@ -204,6 +204,8 @@ def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> Tr
                 progress_bar=True,
                 tb_log_name="ppo",
             )
+        else:
+            callbacks.finish_without_learning(model)
         wall = elapsed + time.perf_counter() - start
         state = {"timesteps": int(model.num_timesteps), "seed": seed, "wall_s": wall}
         save_atomically(model, venv, checkpoint, state)
@@ -220,7 +222,15 @@ def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> Tr
 
 def read_metrics(out: Path) -> list[dict[str, float]]:
     """``metrics.csv`` of a run as rows of floats."""
-    path = out / "metrics.csv"
+    return _read_rows(out / "metrics.csv")
+
+
+def read_validation(out: Path) -> list[dict[str, float]]:
+    """``validation.csv`` of a run (every validation, across resumes) as rows of floats."""
+    return _read_rows(out / "validation.csv")
+
+
+def _read_rows(path: Path) -> list[dict[str, float]]:
     if not path.is_file():
         return []
     with path.open() as handle:
