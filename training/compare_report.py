@@ -147,15 +147,17 @@ def write_report(
     runs: dict[str, list[Path]],
     *,
     wall_s: float,
+    title: str = "Comparison",
 ) -> Path:
-    """Write ``report.md``, ``report.json``, ``learning_curves.png``, ``scenarios.png``."""
+    """Write ``report.md``, ``report.json``, ``learning_curves.png``, ``scenarios.png``
+    (``title``: the report's heading, ``biped sweep``'s says Sweep)."""
     from training.evaluate import aggregate
 
     arms = [*cfg.analytic, *(a.name for a in cfg.arms)]
     by_arm = {arm: [r for r in records if r["arm"] == arm] for arm in arms}
     scenarios = sorted({r["scenario"] for r in records}, key=[r["scenario"] for r in records].index)
     rng = np.random.default_rng(0)
-    lines = [f"# Comparison `{cfg.name}`", "", cfg.description, ""]
+    lines = [f"# {title} `{cfg.name}`", "", cfg.description, ""]
     lines += [
         f"Budget {cfg.timesteps:,} environment steps per run; training seeds "
         f"{list(cfg.seeds)}; evaluation on `{cfg.evaluation.suite}` (its own seeds, disjoint "
