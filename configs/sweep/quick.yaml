@@ -1,4 +1,4 @@
-# The quick sweep (~10 minutes on 2 cores): the whole machinery on a tiny budget.
+# The quick sweep: the whole machinery on a tiny budget (not timed here).
 #   biped sweep --config configs/sweep/quick.yaml --out runs/sweep-quick
 # Two residual scales x one seed x 4k steps learn nothing: this checks the trials, the
 # resume and the report; configs/sweep/residual_scale.yaml is an experiment.
