@@ -53,6 +53,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "tune-baselines": ("training.tune_baselines", "tune paper's and kajita's gains by one rule"),
     "train": ("training.train", "train a PPO residual (hybrid) or learned-only policy"),
     "compare": ("training.compare", "train arms over seeds, compare them with the analytic modes"),
+    "sweep": ("training.sweep", "Ray Tune trials over modes x seeds x config values, reported"),
+    "export": ("training.export", "a trained policy as an ONNX graph (normalisation folded in)"),
     "demo": ("training.demo", "the short end-to-end demo on the shipped configs"),
 }
 
