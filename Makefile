@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+SWEEP_STAMP := $(VENV)/.installed-sweep
 export MUJOCO_GL ?= egl
 
 .PHONY: install demo test test-slow lint typecheck clean
@@ -21,6 +22,11 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
+# the slow tier also runs the Ray Tune sweep end to end: ray[tune] (~0.5 GB) only for it
+$(SWEEP_STAMP): $(STAMP)
+	$(BIN)/pip install -q -e '.[dev,sweep]'
+	touch $(SWEEP_STAMP)
+
 demo: install
 	$(BIN)/biped demo
 
@@ -34,7 +40,7 @@ typecheck: install
 test: lint typecheck
 	$(BIN)/pytest
 
-test-slow: install
+test-slow: $(SWEEP_STAMP)
 	$(BIN)/pytest -m slow
 
 clean:
