@@ -1,0 +1,82 @@
+"""biped compare: its config's errors, and a tiny experiment end to end with its resume."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from envs.episode import CONFIG_DIR
+from estimation.config import ConfigError
+from training.compare_config import CompareConfig
+
+BASE = {
+    "name": "tiny",
+    "seeds": [0, 1],
+    "timesteps": 256,
+    "arms": [
+        {
+            "name": "hybrid",
+            "train": "train/hybrid.yaml",
+            "overrides": {
+                "n_envs": 1,
+                "ppo": {"n_steps": 128, "batch_size": 64, "n_epochs": 1},
+                "validation": {"only": ["val_flat"], "episodes": 1, "every_steps": 256},
+                "checkpoint_every_steps": 256,
+            },
+        }
+    ],
+    "analytic": ["paper", "open-loop"],
+    "evaluation": {"suite": "scenarios/severe.yaml", "only": ["flat"], "episodes": 1,
+                   "bootstrap_reps": 100},
+    "jobs": 1,
+}  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ({"analytic": ["hybrid"]}, "analytic"),
+        ({"reference": "magic"}, "reference"),
+        ({"arms": [{"name": "paper", "train": "train/hybrid.yaml"}]}, "name"),
+        ({"arms": [{"name": "hybrid", "train": "train/nope.yaml"}]}, "train"),
+        ({"evaluation": {"suite": "scenarios/nope.yaml"}}, "evaluation.suite"),
+        ({"seeds": []}, "seeds"),
+        ({"timestep": 5}, "timestep"),
+    ],
+)
+def test_bad_compare_config_names_the_field(tmp_path: Path, change: dict, field: str) -> None:
+    file = tmp_path / "compare.yaml"
+    file.write_text(yaml.safe_dump({**BASE, **change}))
+    with pytest.raises(ConfigError, match=field.split(".")[-1]):
+        CompareConfig.load(file)
+
+
+@pytest.mark.slow
+def test_tiny_compare_end_to_end_and_resume(tmp_path: Path) -> None:
+    """Two seeds of a 256-step hybrid, paper and open loop on flat ground: the report has
+    every arm, the stats table and the figures; a resume trains and walks nothing again."""
+    from training.compare import compare
+
+    file = tmp_path / "compare.yaml"
+    file.write_text(yaml.safe_dump(BASE))
+    cfg = CompareConfig.load(file)
+    out = tmp_path / "out"
+    report = compare(cfg, out)
+    text = report.read_text()
+    for arm in ("paper", "open-loop", "hybrid"):
+        assert f"| {arm} |" in text
+    assert "IQM" in text and "P(arm > paper)" in text
+    assert (out / "learning_curves.png").stat().st_size > 0
+    assert (out / "scenarios.png").stat().st_size > 0
+    assert (out / "configs" / "robot.yaml").read_text() == (CONFIG_DIR / "robot.yaml").read_text()
+    episodes = (out / "evaluation" / "episodes.jsonl").read_text().splitlines()
+    assert len(episodes) == 2 + 2  # paper, open loop, two hybrid runs, one episode each
+    summary = json.loads((out / "report.json").read_text())
+    assert summary["arms"]["hybrid"]["runs"] == 2
+    stamps = {p: p.stat().st_mtime for p in out.rglob("model.zip")}
+    compare(cfg, out)
+    assert {p: p.stat().st_mtime for p in out.rglob("model.zip")} == stamps
+    assert len((out / "evaluation" / "episodes.jsonl").read_text().splitlines()) == 4
