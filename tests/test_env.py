@@ -6,7 +6,6 @@ shorter ``gait.yaml``) so a whole episode takes a few seconds.
 
 from __future__ import annotations
 
-import shutil
 import warnings
 from pathlib import Path
 from typing import Any
@@ -14,7 +13,6 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
-import yaml
 
 import envs
 from envs.correction_stage import MODES
@@ -26,25 +24,12 @@ from envs.scenarios import Scenario, load_suite
 from envs.walk_env import BipedWalkEnv
 from estimation.config import ConfigError
 
-SHORT_GAIT = {"n_steps": 4, "settle_time": 0.5, "stop_time": 0.6}
 LANDING = Scenario.from_mapping(
     {
         "name": "landing_test",
         "families": [{"family": "landing_errors", "position_m": 0.004, "tilt_deg": 1.0}],
     }
 )
-
-
-@pytest.fixture(scope="module")
-def short_configs(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The shipped configs with a 4-step walk."""
-    directory = tmp_path_factory.mktemp("configs")
-    for file in CONFIG_DIR.glob("*.yaml"):
-        shutil.copy(file, directory / file.name)
-    shutil.copytree(CONFIG_DIR / "disturbances", directory / "disturbances")
-    gait = yaml.safe_load((CONFIG_DIR / "gait.yaml").read_text())
-    (directory / "gait.yaml").write_text(yaml.safe_dump({**gait, **SHORT_GAIT}))
-    return directory
 
 
 def _env(short_configs: Path, **fields: Any) -> BipedWalkEnv:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -19,16 +18,14 @@ from typing import Any
 
 import numpy as np
 import pytest
-import yaml
+from conftest import write_short_configs
 
-from envs.episode import CONFIG_DIR
 from envs.scenarios import Scenario
 from envs.walk_env import BipedWalkEnv
 from training.policy import SavedPolicy, policy_episode
 from training.train_config import TrainConfig
 
 ROOT = Path(__file__).resolve().parents[1]
-SHORT_GAIT = {"n_steps": 4, "settle_time": 0.5, "stop_time": 0.6}
 LANDING = Scenario.from_mapping(
     {"name": "landing_test", "families": [{"family": "landing_errors", "position_m": 0.004}]}
 )
@@ -46,13 +43,7 @@ def saved_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     from training.ppo import FINAL, build_model, save_atomically
     from training.run_card import write_run_card
 
-    configs = tmp_path_factory.mktemp("configs")
-    for file in CONFIG_DIR.glob("*.yaml"):
-        shutil.copy(file, configs / file.name)
-    for sub in ("disturbances", "scenarios"):
-        shutil.copytree(CONFIG_DIR / sub, configs / sub)
-    gait = yaml.safe_load((CONFIG_DIR / "gait.yaml").read_text())
-    (configs / "gait.yaml").write_text(yaml.safe_dump({**gait, **SHORT_GAIT}))
+    configs = write_short_configs(tmp_path_factory.mktemp("configs"))
     cfg = TrainConfig.from_mapping(
         {
             "mode": "hybrid",

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -19,13 +18,13 @@ from typing import Any
 
 import pytest
 import yaml
+from conftest import write_short_configs
 
 from envs.episode import CONFIG_DIR
 from estimation.config import ConfigError, read_yaml_mapping
 from training.sweep_config import SweepConfig
 
 ROOT = Path(__file__).resolve().parents[1]
-SHORT_GAIT = {"n_steps": 4, "settle_time": 0.5, "stop_time": 0.6}
 
 
 def _base(**fields: Any) -> dict[str, Any]:
@@ -144,14 +143,7 @@ def test_a_parameter_changes_its_value_only(tmp_path: Path) -> None:
 def tiny_sweep(tmp_path: Path) -> Path:
     """Two trials (two action units, one seed) of 256 PPO steps on a 4-step walk, one at a
     time on 1 CPU each; evaluation: paper and the policies on one flat episode."""
-    configs = tmp_path / "configs"
-    configs.mkdir()
-    for file in CONFIG_DIR.glob("*.yaml"):
-        shutil.copy(file, configs / file.name)
-    for sub in ("disturbances", "scenarios"):
-        shutil.copytree(CONFIG_DIR / sub, configs / sub)
-    gait = yaml.safe_load((CONFIG_DIR / "gait.yaml").read_text())
-    (configs / "gait.yaml").write_text(yaml.safe_dump({**gait, **SHORT_GAIT}))
+    configs = write_short_configs(tmp_path / "configs")
     train = tmp_path / "train.yaml"
     train.write_text(
         yaml.safe_dump(

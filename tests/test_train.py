@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -28,22 +27,9 @@ from training.policy import policy_episode
 from training.train_config import TrainConfig
 
 ROOT = Path(__file__).resolve().parents[1]
-SHORT_GAIT = {"n_steps": 4, "settle_time": 0.5, "stop_time": 0.6}
 LANDING = Scenario.from_mapping(
     {"name": "landing_test", "families": [{"family": "landing_errors", "position_m": 0.004}]}
 )
-
-
-@pytest.fixture(scope="module")
-def short_configs(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    directory = tmp_path_factory.mktemp("configs")
-    for file in CONFIG_DIR.glob("*.yaml"):
-        shutil.copy(file, directory / file.name)
-    for sub in ("disturbances", "scenarios"):
-        shutil.copytree(CONFIG_DIR / sub, directory / sub)
-    gait = yaml.safe_load((CONFIG_DIR / "gait.yaml").read_text())
-    (directory / "gait.yaml").write_text(yaml.safe_dump({**gait, **SHORT_GAIT}))
-    return directory
 
 
 def _tiny(short_configs: Path, **fields: Any) -> TrainConfig:
