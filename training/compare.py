@@ -82,6 +82,7 @@ def compare(cfg: CompareConfig, out: Path) -> Path:
     start = time.perf_counter()
     configs = snapshot_configs(out)
     runs = train_arms(cfg, out, configs)
+    baselines = validation_baselines(cfg, out, configs)
     contenders = list(cfg.analytic)
     arm_of: dict[str, str] = {}
     for arm, directories in runs.items():
@@ -100,7 +101,29 @@ def compare(cfg: CompareConfig, out: Path) -> Path:
         contender = record.get("contender", record["mode"])
         record["arm"] = arm_of.get(contender, contender)
     wall = time.perf_counter() - start
-    return write_report(cfg, out, records, runs, wall_s=wall)
+    return write_report(cfg, out, records, runs, wall_s=wall, baselines=baselines)
+
+
+def validation_baselines(cfg: CompareConfig, out: Path, configs: Path) -> dict[str, float]:
+    """The analytic modes' validation score on the first arm's validation episodes (the
+    learning curves' reference lines); saved in ``out/validation_baselines.json``."""
+    from envs.episode import RunConfig, run_episode
+    from training.callbacks import validation_episodes, validation_score
+
+    path = out / "validation_baselines.json"
+    if path.is_file():
+        saved: dict[str, float] = json.loads(path.read_text())
+        return saved
+    episodes = validation_episodes(cfg.train_config(cfg.arms[0], configs))
+    run = RunConfig.load(configs)
+    scores = {
+        mode: validation_score(
+            [run_episode(run, mode, seed, scenario).to_dict() for scenario, seed in episodes]  # type: ignore[arg-type]
+        )
+        for mode in cfg.analytic
+    } if episodes else {}  # fmt: skip
+    path.write_text(json.dumps(scores, indent=2))
+    return scores
 
 
 def arm_records(records: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:

@@ -89,8 +89,11 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
-def learning_curves(runs: dict[str, list[Path]], path: Path) -> None:
-    """Validation score and episode return against steps, a line per run, a colour per arm."""
+def learning_curves(
+    runs: dict[str, list[Path]], path: Path, baselines: dict[str, float] | None = None
+) -> None:
+    """Validation score and episode return against steps, a line per run, a colour per arm;
+    the analytic modes' validation scores as dashed lines."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -116,6 +119,8 @@ def learning_curves(runs: dict[str, list[Path]], path: Path) -> None:
                     [r["timesteps"] for r in metrics], [r["ep_rew_mean"] for r in metrics],
                     "o-", color=colour, alpha=0.8, label=label, markersize=3,
                 )  # fmt: skip
+    for mode, score in (baselines or {}).items():
+        score_axis.axhline(score, color=mode_colour(mode), linestyle="--", label=mode)
     score_axis.set(xlabel="environment steps", ylabel="validation score (0-2)")
     score_axis.set_title("validation (seeds 5000+)")
     return_axis.set(xlabel="environment steps", ylabel="episode return (training)")
@@ -148,6 +153,7 @@ def write_report(
     *,
     wall_s: float,
     title: str = "Comparison",
+    baselines: dict[str, float] | None = None,
 ) -> Path:
     """Write ``report.md``, ``report.json``, ``learning_curves.png``, ``scenarios.png``
     (``title``: the report's heading, ``biped sweep``'s says Sweep)."""
@@ -221,7 +227,14 @@ def write_report(
         _table(["arm", "runs", f"IQM {SCORE} [95 %]", f"P(arm > {cfg.reference}) [95 %]"], rows),
         "",
     ]
-    learning_curves(runs, out / "learning_curves.png")
+    learning_curves(runs, out / "learning_curves.png", baselines)
+    if baselines:
+        lines += [
+            "Validation score (model selection only; seeds 5000+) of the analytic modes: "
+            + ", ".join(f"{mode} {score:.3f}" for mode, score in baselines.items())
+            + ".",
+            "",
+        ]
     renamed = [{**r, "mode": r["arm"]} for r in records]
     aggregate_rows = aggregate(renamed)
     save_figure(
