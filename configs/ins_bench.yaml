@@ -10,40 +10,55 @@ sample_hz: 100.0
 motion_seconds: 60.0   # per profile, after the rest period (--seconds overrides)
 rest_s: 4.0            # at rest at the start: I3 bias calibration, then I6 initial set
 seed: 0
-tune_seeds: [1000, 1001, 1002, 1003, 1004]   # --tune grids average these, not seed 0
+tune_seeds: [1000, 1001, 1002, 1003, 1004]   # --tune runs on these, not the reported seeds
 
 imu_calibration:
   bias_window: 400     # I3 n: the whole 4 s rest at 100 Hz
 
-# Gains, tuned with `biped ins-bench --tune` on the walking profile, each figure the mean
-# over the five tune_seeds (not the reported seed 0). One rule for every filter
-# (training/ins_bench/tune.py): lowest mean tilt RMS, and among the points within 5% of it
-# the smallest |heading drift| (to 0.1 deg/min). Grid results (tilt RMS deg, |heading
-# drift| deg/min):
-#   paper I8: k_v 0.5, tau 1 s -> 0.210, 1.27 (1.0/2: 0.210; 0.5/2: 0.232; 0.2/1: 0.307;
-#     0.1/1: 0.518)
-#   online bias k_b (with k_v 0.5, tau 1): 0.1 -> 0.190 (0: 0.210; 0.01: 0.198; 0.3: 0.190)
-#   Mahony: k_P 0.1, k_I 0.1 -> 0.177 but 28.4 deg/min heading drift (the only point within
-#     5%; k_I 0.03: 0.203, 8.1; k_I 0: 0.466, 1.3; k_P 0.3, k_I 0: 0.259, 1.3)
-#   Madgwick: beta 0.01 -> 0.680 (0.003: 0.866, 0.03: 0.791, 0.1: 1.789)
-paper:
+# Gains: PENDING the drift-sweep tuning (biped ins-bench --tune).
+paper:                      # variants 4 and 4': I8 as printed (proportional only)
   vertical_gain: 0.5        # k_v (1/s) of I8
   vertical_window_s: 1.0    # tau (s) of the I8 long-time average
-  online_bias_gain: 0.1     # k_b (1/s^2), variant 6 only
+online_bias:                # variant 6: I8 plus the online bias (beyond the paper)
+  vertical_gain: 0.5
+  vertical_window_s: 1.0
+  online_bias_gain: 0.1     # k_b (1/s^2)
+shipped: paper_online_bias  # the variant whose gains configs/estimation.yaml ships
 mahony:
   k_p: 0.1
   k_i: 0.1
 madgwick:
   gain: 0.01
 
-tuning:
-  profile: walking
-  vertical_gain: [0.05, 0.1, 0.2, 0.5, 1.0]
-  vertical_window_s: [0.5, 1.0, 2.0, 4.0]
-  online_bias_gain: [0.001, 0.003, 0.01, 0.03, 0.1, 0.3]
-  mahony_k_p: [0.01, 0.03, 0.1, 0.3, 1.0]
-  mahony_k_i: [0.0, 0.001, 0.01, 0.03, 0.1]
+tuning:  # grids of --tune (every point runs at every drift_sweep level, on tune_seeds)
+  paper_vertical_gain: [0.2, 0.5, 1.0, 2.0, 4.0]
+  paper_vertical_window_s: [0.1, 0.25, 0.5, 1.0, 2.0]
+  online_vertical_gain: [0.2, 0.5, 1.0, 2.0]
+  online_vertical_window_s: [0.5, 1.0, 2.0]
+  online_bias_gain: [0.01, 0.03, 0.05, 0.1, 0.3]
+  mahony_k_p: [0.03, 0.1, 0.3, 1.0]
+  mahony_k_i: [0.0, 0.003, 0.01, 0.03, 0.1, 0.3]
   madgwick_gain: [0.001, 0.003, 0.01, 0.03, 0.1]
+
+# `--sweep`: the walking profile at each gyro drift level below, every variant, mean over
+# `seeds` (reported; disjoint from tune_seeds). A level replaces only the gyro drift of
+# configs/sensors.yaml (bias, scale, noise, I4 error, accelerometer errors all kept).
+# drift_rate_rw is the drive (rad/s/sqrt(s)); 1-sigma drift per axis after t seconds:
+# Gauss-Markov rw*sqrt(tau/2 (1 - exp(-2t/tau))), random walk rw*sqrt(t). At the end of a
+# 64 s run (4 s rest + 60 s): gm_1x 7.2e-4 rad/s (0.04 deg/s, configs/sensors.yaml's own),
+# gm_10x 7.2e-3 (0.41 deg/s); rw_1x 9.6e-4 (0.06 deg/s), rw_3x 2.9e-3 (0.16 deg/s, about
+# the issue's "0.2 deg/s over two minutes"), rw_10x 9.6e-3 (0.55 deg/s).
+drift_sweep:
+  profile: walking
+  motion_seconds: null   # null: the profile's (the bench's motion_seconds)
+  seeds: [0, 1, 2, 3, 4]
+  levels:
+    gm_1x: {model: gauss_markov, drift_rate_rw: 1.2e-4, drift_tau_s: 100.0}
+    gm_3x: {model: gauss_markov, drift_rate_rw: 3.6e-4, drift_tau_s: 100.0}
+    gm_10x: {model: gauss_markov, drift_rate_rw: 1.2e-3, drift_tau_s: 100.0}
+    rw_1x: {model: random_walk, drift_rate_rw: 1.2e-4}
+    rw_3x: {model: random_walk, drift_rate_rw: 3.6e-4}
+    rw_10x: {model: random_walk, drift_rate_rw: 1.2e-3}
 
 profiles:
   slow_sweeps:

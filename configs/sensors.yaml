@@ -41,7 +41,10 @@ errors:
     bias_std: 0.005
     # Slow zero drift (warm-up, temperature, spring relaxation): first-order Gauss-Markov,
     # stationary sigma = drift_rate_rw * sqrt(tau/2) = 8.5e-4 rad/s (0.05 deg/s, ~0.15% FS)
-    # with tau = 100 s; starts at zero after the at-rest calibration.
+    # with tau = 100 s; starts at zero after the at-rest calibration. (drift_model:
+    # random_walk instead integrates the drive without decay, sigma = drift_rate_rw*sqrt(t);
+    # `biped ins-bench --sweep` runs both kinds at several levels.)
+    drift_model: gauss_markov
     drift_rate_rw: 1.2e-4
     drift_tau_s: 100.0
     # Wiper noise of the potentiometer, 400 Hz excitation ripple and ADC noise:

@@ -25,7 +25,7 @@ gives the same codes bit for bit.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -78,9 +78,12 @@ class GyroErrors(Config):
     scale_error_std: float = Field(default=0.005, ge=0.0)
     # 1-sigma constant bias (rad/s), drawn on reset
     bias_std: float = Field(default=0.005, ge=0.0)
-    # Gauss-Markov drift drive (rad/s/sqrt(s)); stationary sigma rw*sqrt(tau/2)
+    # drift process: first-order Gauss-Markov (stationary sigma rw*sqrt(tau/2)) or a random
+    # walk (sigma rw*sqrt(t) after t seconds, no bound); both start at zero on reset
+    drift_model: Literal["gauss_markov", "random_walk"] = "gauss_markov"
+    # drift drive (rad/s/sqrt(s)): the white noise integrated (and, Gauss-Markov, decayed)
     drift_rate_rw: float = Field(default=1.2e-4, ge=0.0)
-    # Gauss-Markov correlation time (s)
+    # Gauss-Markov correlation time (s); unused by the random walk
     drift_tau_s: float = Field(default=100.0, gt=0.0)
     # white rate noise density (rad/s/sqrt(Hz)); per sample density/sqrt(dt)
     noise_density: float = Field(default=2.0e-4, ge=0.0)
@@ -261,8 +264,9 @@ class GyroModel:
 
     Per sample: I4 cross-axis forward model (:func:`cross_axis_forward`); the gimbal stop
     (the frame cannot turn past ``alpha_max``, so the sensed rate clips at
-    ``+-omega_max``); plus bias (constant per episode), drift (first-order Gauss-Markov,
-    starting at zero on :meth:`reset`) and white noise (``noise_density / sqrt(dt)`` RMS
+    ``+-omega_max``); plus bias (constant per episode), drift (first-order Gauss-Markov or
+    random walk, ``GyroErrors.drift_model``, starting at zero on :meth:`reset`; exact
+    discretisations, so its statistics do not depend on ``dt``) and white noise (``noise_density / sqrt(dt)`` RMS
     per sample); then the per-sign potentiometer scale ``K_true = K_cal (1 + e)`` with
     ``e`` drawn per channel and per sign; codes ``c0 + w / K_true``, rounded and clipped
     to the ADC range.
@@ -306,8 +310,11 @@ class GyroModel:
         if e.gimbal_stop:
             sensed = np.minimum(np.maximum(sensed, -self._omega_max), self._omega_max)
         if self._factors[0] != dt:  # the same numpy expressions, once per dt
-            decay = np.exp(-dt / e.drift_tau_s)
-            step_std = e.drift_rate_rw * np.sqrt(0.5 * e.drift_tau_s * (1.0 - decay**2))
+            if e.drift_model == "random_walk":  # variance rw^2 dt per step, no decay
+                decay, step_std = np.float64(1.0), e.drift_rate_rw * np.sqrt(dt)
+            else:  # exact first-order Gauss-Markov step
+                decay = np.exp(-dt / e.drift_tau_s)
+                step_std = e.drift_rate_rw * np.sqrt(0.5 * e.drift_tau_s * (1.0 - decay**2))
             self._factors = (dt, decay, step_std, e.noise_density / np.sqrt(dt))
         _, decay, step_std, noise = self._factors
         if e.drift_rate_rw > 0.0:

@@ -5,7 +5,9 @@ platform attitude R_dat, body rate and specific force follow analytically
 (:mod:`.stand`); the gyro and accelerometer codes come from the seeded sensor models of
 :mod:`envs.sensors` (:mod:`.synth`); every estimator variant runs on the same codes
 (:mod:`.variants`) and is scored on tilt error and heading drift (:mod:`.bench`,
-:mod:`.report`). ``--tune`` runs the gain grids (:mod:`.tune`).
+:mod:`.report`). ``--sweep`` adds the drift sweep: the walking profile at several gyro
+drift levels, every variant, several seeds (:mod:`.sweep`). ``--tune`` runs the gain grids
+over that sweep on the tuning seeds (:mod:`.tune`).
 """
 
 from __future__ import annotations
@@ -22,7 +24,8 @@ from envs.sensors import GyroErrors, SensorErrors
 from training.args import nonnegative_int, positive_int
 from training.ins_bench.bench import run_bench
 from training.ins_bench.config import BenchConfig, load_config
-from training.ins_bench.report import plot, print_tables, to_json
+from training.ins_bench.report import plot, print_sweep, print_tables, to_json
+from training.ins_bench.sweep import run_sweep
 
 SENSOR_ERROR_MODES = ("config", "ideal", "cross_axis_only")
 
@@ -41,7 +44,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object instead")
     parser.add_argument("--plot", metavar="FILE.png", help="plot tilt error over time")
     parser.add_argument("--jobs", type=positive_int, default=min(4, os.cpu_count() or 1))
-    parser.add_argument("--tune", action="store_true", help="run the gain grids and exit")
+    parser.add_argument(
+        "--sweep",
+        action="store_true",
+        help="also run the drift sweep (drift_sweep in the config: levels x seeds, every variant)",
+    )
+    parser.add_argument(
+        "--tune", action="store_true", help="run the gain grids over the drift sweep and exit"
+    )
 
 
 def _errors(mode: str, config: BenchConfig) -> SensorErrors:
@@ -68,12 +78,11 @@ def configure(args: argparse.Namespace) -> BenchConfig:
         update["profiles"] = {
             name: p.model_copy(update={"seconds": None}) for name, p in config.profiles.items()
         }
+        update["drift_sweep"] = config.drift_sweep.model_copy(update={"motion_seconds": None})
     if args.profile:
         unknown = [name for name in args.profile if name not in config.profiles]
         if unknown:
             raise ValueError(f"unknown profile(s) {unknown}; known: {list(config.profiles)}")
-        profiles = update.get("profiles", config.profiles)
-        update["profiles"] = {name: profiles[name] for name in args.profile}
     return BenchConfig.from_mapping({**config.to_dict(), **_plain(update)})
 
 
@@ -94,26 +103,32 @@ def run(args: argparse.Namespace) -> int:
     if args.tune:
         from training.ins_bench.tune import tune
 
-        chosen = tune(config)
+        chosen = tune(config, jobs=args.jobs)
         print(json.dumps(chosen, indent=2))
         return 0
-    results = run_bench(config, config.seed, jobs=args.jobs)
+    results = run_bench(config, config.seed, jobs=args.jobs, names=args.profile)
+    sweep = run_sweep(config, jobs=args.jobs) if args.sweep else None
     meta = {
         "seed": config.seed,
         "sample_hz": config.sample_hz,
         "rest_s": config.rest_s,
         "sensor_errors": args.sensor_errors,
+        "shipped": config.shipped,
         "gains": {
             "paper": config.paper.to_dict(),
+            "online_bias": config.online_bias.to_dict(),
             "mahony": config.mahony.to_dict(),
             "madgwick": config.madgwick.to_dict(),
         },
     }
     if args.json:
-        json.dump(to_json(results, meta), sys.stdout, indent=2)
+        json.dump(to_json(results, meta, sweep), sys.stdout, indent=2)
         print()
     else:
-        print_tables(results, meta, Console(width=max(Console().width, 110)))
+        console = Console(width=max(Console().width, 110))
+        print_tables(results, meta, console)
+        if sweep is not None:
+            print_sweep(sweep, config.shipped, console)
     if args.plot:
         plot(results, args.plot)
         if not args.json:

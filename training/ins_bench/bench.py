@@ -151,12 +151,19 @@ def _run_one(job: tuple[str, ProfileConfig, BenchConfig, int]) -> ProfileResult:
     return run_profile(name, profile, config, seed)
 
 
-def run_bench(config: BenchConfig, seed: int, jobs: int = 1) -> list[ProfileResult]:
-    """All configured profiles, in config order; ``jobs > 1`` runs profiles in processes.
+def run_bench(
+    config: BenchConfig, seed: int, jobs: int = 1, names: Sequence[str] | None = None
+) -> list[ProfileResult]:
+    """The configured profiles (``names`` only, if given), in config order; ``jobs > 1`` runs
+    profiles in processes.
 
     Results do not depend on ``jobs``: each profile has its own generator.
     """
-    work = [(name, profile, config, seed) for name, profile in config.profiles.items()]
+    work = [
+        (name, profile, config, seed)
+        for name, profile in config.profiles.items()
+        if names is None or name in names
+    ]
     if jobs <= 1 or len(work) == 1:
         return [_run_one(job) for job in work]
     with ProcessPoolExecutor(max_workers=min(jobs, len(work))) as pool:

@@ -7,12 +7,13 @@ replace), so a file may change one gain or add one profile.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
-from envs.sensors import SensorErrors
+from envs.sensors import GyroErrors, SensorErrors
 from estimation.config import Config, ConfigError, read_yaml_mapping
 from estimation.ins import ImuCalibration
 
@@ -83,10 +84,15 @@ class ProfileConfig(Config):
 
 
 class PaperGains(Config):
-    """Gains of the paper's I8 vertical correction (and the online-bias extension)."""
+    """Gains of the paper's I8 vertical correction as printed (proportional only)."""
 
     vertical_gain: float = Field(default=0.5, ge=0.0, allow_inf_nan=False)
     vertical_window_s: float = Field(default=1.0, gt=0.0, allow_inf_nan=False)
+
+
+class OnlineBiasGains(PaperGains):
+    """Variant 6 (beyond the paper): I8 plus the integral of its residual into a gyro bias."""
+
     online_bias_gain: float = Field(default=0.1, gt=0.0, allow_inf_nan=False)
 
 
@@ -103,18 +109,88 @@ class MadgwickGains(Config):
     gain: float = Field(default=0.01, gt=0.0, allow_inf_nan=False)
 
 
+def _grid(*values: float) -> Any:
+    return Field(default_factory=lambda: list(values), min_length=1)
+
+
 class TuningGrid(Config):
-    """The small grids ``--tune`` searches on the tuning profile (seeds ``tune_seeds``)."""
+    """The grids ``--tune`` searches over the drift sweep (seeds ``tune_seeds``).
+
+    ``paper_*`` span variant 4 (I8 as printed), ``online_*`` variant 6 (all three gains
+    jointly), ``mahony_*`` and ``madgwick_gain`` the ahrs filters.
+    """
+
+    paper_vertical_gain: list[float] = _grid(0.2, 0.5, 1.0, 2.0, 4.0)
+    paper_vertical_window_s: list[float] = _grid(0.1, 0.25, 0.5, 1.0, 2.0)
+    online_vertical_gain: list[float] = _grid(0.2, 0.5, 1.0, 2.0)
+    online_vertical_window_s: list[float] = _grid(0.5, 1.0, 2.0)
+    online_bias_gain: list[float] = _grid(0.01, 0.03, 0.05, 0.1, 0.3)
+    mahony_k_p: list[float] = _grid(0.03, 0.1, 0.3, 1.0)
+    mahony_k_i: list[float] = _grid(0.0, 0.003, 0.01, 0.03, 0.1, 0.3)
+    madgwick_gain: list[float] = _grid(0.001, 0.003, 0.01, 0.03, 0.1)
+
+
+DriftModel = Literal["gauss_markov", "random_walk"]
+
+
+class DriftLevel(Config):
+    """One gyro drift of the sweep: the process and its drive (``envs.sensors.GyroErrors``).
+
+    Gauss-Markov: ``d' = -d/tau + rw w(t)``, stationary sigma ``rw sqrt(tau/2)``; random walk:
+    ``d' = rw w(t)``, sigma ``rw sqrt(t)``; both start at zero at the start of the rest.
+    """
+
+    description: str = ""
+    model: DriftModel = "gauss_markov"
+    drift_rate_rw: float = Field(default=1.2e-4, gt=0.0, allow_inf_nan=False)  # rad/s/sqrt(s)
+    drift_tau_s: float | None = Field(default=None, gt=0.0, allow_inf_nan=False)
+
+    @model_validator(mode="after")
+    def _tau_matches_model(self) -> DriftLevel:
+        if self.model == "gauss_markov" and self.drift_tau_s is None:
+            raise ValueError("drift_tau_s is required for a gauss_markov drift")
+        if self.model == "random_walk" and self.drift_tau_s is not None:
+            raise ValueError("drift_tau_s must be left out for a random_walk drift")
+        return self
+
+    def sigma_at(self, t_s: float) -> float:
+        """1-sigma drift (rad/s) per axis ``t_s`` seconds after the start (from zero)."""
+        if self.model == "random_walk":
+            return self.drift_rate_rw * math.sqrt(t_s)
+        tau = float(self.drift_tau_s)  # type: ignore[arg-type]  # validated above
+        return self.drift_rate_rw * math.sqrt(0.5 * tau * (1.0 - math.exp(-2.0 * t_s / tau)))
+
+    def gyro_errors(self, base: GyroErrors) -> GyroErrors:
+        """``base`` with this drift in place of its own (every other error kept)."""
+        update: dict[str, Any] = {"drift_model": self.model, "drift_rate_rw": self.drift_rate_rw}
+        if self.drift_tau_s is not None:
+            update["drift_tau_s"] = self.drift_tau_s
+        return GyroErrors.from_mapping({**base.to_dict(), **update})
+
+
+def _default_levels() -> dict[str, DriftLevel]:
+    rw = 1.2e-4  # configs/sensors.yaml's drive
+    levels = {}
+    for factor in (1, 3, 10):
+        levels[f"gm_{factor}x"] = DriftLevel(
+            model="gauss_markov", drift_rate_rw=factor * rw, drift_tau_s=100.0
+        )
+        levels[f"rw_{factor}x"] = DriftLevel(model="random_walk", drift_rate_rw=factor * rw)
+    return levels
+
+
+class DriftSweep(Config):
+    """``--sweep``: one profile at several gyro drift levels, every variant, several seeds.
+
+    Each level replaces only the gyro drift of the run's sensor errors. The data of one seed
+    use the same generator at every level (common random numbers), so levels differ by the
+    drift alone. Reported figures are means over ``seeds``; ``--tune`` uses ``tune_seeds``.
+    """
 
     profile: str = "walking"
-    vertical_gain: list[float] = Field(default_factory=lambda: [0.05, 0.1, 0.2, 0.5, 1.0])
-    vertical_window_s: list[float] = Field(default_factory=lambda: [0.5, 1.0, 2.0, 4.0])
-    online_bias_gain: list[float] = Field(
-        default_factory=lambda: [0.001, 0.003, 0.01, 0.03, 0.1, 0.3]
-    )
-    mahony_k_p: list[float] = Field(default_factory=lambda: [0.01, 0.03, 0.1, 0.3, 1.0])
-    mahony_k_i: list[float] = Field(default_factory=lambda: [0.0, 0.001, 0.01, 0.03, 0.1])
-    madgwick_gain: list[float] = Field(default_factory=lambda: [0.001, 0.003, 0.01, 0.03, 0.1])
+    motion_seconds: float | None = Field(default=None, gt=0.0)  # None: the profile's
+    seeds: list[int] = Field(default_factory=lambda: [0, 1, 2, 3, 4], min_length=1)
+    levels: dict[str, DriftLevel] = Field(default_factory=_default_levels, min_length=1)
 
 
 class BenchConfig(Config):
@@ -129,10 +205,28 @@ class BenchConfig(Config):
     # None: read configs/sensors.yaml (section ``errors``), else these values
     sensor_errors: SensorErrors | None = None
     paper: PaperGains = Field(default_factory=PaperGains)
+    online_bias: OnlineBiasGains = Field(default_factory=OnlineBiasGains)
+    # the paper-side variant whose gains configs/estimation.yaml ships (chosen by --tune)
+    shipped: Literal["paper", "paper_online_bias"] = "paper_online_bias"
     mahony: MahonyGains = Field(default_factory=MahonyGains)
     madgwick: MadgwickGains = Field(default_factory=MadgwickGains)
     tuning: TuningGrid = Field(default_factory=TuningGrid)
+    drift_sweep: DriftSweep = Field(default_factory=DriftSweep)
     profiles: dict[str, ProfileConfig] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _sweep_profile_is_configured(self) -> BenchConfig:
+        if self.profiles and self.drift_sweep.profile not in self.profiles:
+            raise ValueError(
+                f"drift_sweep.profile {self.drift_sweep.profile!r} is not a configured "
+                f"profile {sorted(self.profiles)}"
+            )
+        if len(set(self.tune_seeds) & set(self.drift_sweep.seeds)) > 0:
+            raise ValueError(
+                f"tune_seeds {self.tune_seeds} and drift_sweep.seeds "
+                f"{self.drift_sweep.seeds} must be disjoint (tune on other seeds than reported)"
+            )
+        return self
 
     def errors(self) -> SensorErrors:
         """The sensor errors of this run (configs/sensors.yaml unless given inline)."""

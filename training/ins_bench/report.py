@@ -1,7 +1,8 @@
-"""Reports of a bench run: the rich table, the JSON object, the goal check, the plot."""
+"""Reports of a bench run: the rich tables, the JSON object, the goal checks, the plot."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -9,6 +10,7 @@ from rich.console import Console
 from rich.table import Table
 
 from training.ins_bench.bench import ProfileResult
+from training.ins_bench.sweep import SweepResult, sweep_goal
 from training.ins_bench.variants import VARIANTS
 
 LABELS = {spec.key: spec.label for spec in VARIANTS}
@@ -48,10 +50,49 @@ def goal_check(results: list[ProfileResult]) -> dict[str, Any]:
     return goal
 
 
-def to_json(results: list[ProfileResult], meta: dict[str, Any]) -> dict[str, Any]:
-    """One JSON-ready object with every figure of the table."""
+def sweep_json(sweep: SweepResult, shipped: str) -> dict[str, Any]:
+    """The drift sweep: per level and variant the seed means and the per-seed figures."""
+    return {
+        "profile": sweep.profile,
+        "motion_seconds": sweep.motion_seconds,
+        "seeds": sweep.seeds,
+        "levels": {
+            r.name: {
+                **r.level.to_dict(),
+                "drift_sigma_at_end_deg_s": math.degrees(r.sigma_end_rad_s),
+                "variants": {
+                    key: {
+                        "tilt_rms_deg": r.tilt_rms_deg(key),
+                        "abs_heading_drift_deg_per_min": r.abs_heading_drift(key),
+                        "per_seed": [vars(c) for c in cells],
+                    }
+                    for key, cells in r.cells.items()
+                },
+            }
+            for r in sweep.levels
+        },
+        "worst_case": {
+            key: dict(
+                zip(
+                    ("tilt_rms_deg", "abs_heading_drift_deg_per_min"), sweep.worst(key), strict=True
+                )
+            )
+            for key in sweep.variant_keys
+        },
+        "goal": sweep_goal(sweep, shipped, TILT_GOAL_DEG),
+    }
+
+
+def to_json(
+    results: list[ProfileResult],
+    meta: dict[str, Any],
+    sweep: SweepResult | None = None,
+) -> dict[str, Any]:
+    """One JSON-ready object with every figure of the tables (``drift_sweep`` if run)."""
+    extra = {} if sweep is None else {"drift_sweep": sweep_json(sweep, meta["shipped"])}
     return {
         **meta,
+        **extra,
         "profiles": {
             r.name: {
                 "description": r.description,
@@ -113,6 +154,53 @@ def print_tables(results: list[ProfileResult], meta: dict[str, Any], console: Co
             f"drift; tilt RMS {t['tilt_rms_with_i4_deg']:.3f} vs "
             f"{t['tilt_rms_without_i4_deg']:.3f} deg (isolate it: --sensor-errors "
             "cross_axis_only)"
+        )
+
+
+def _level_header(r: Any) -> str:
+    level = r.level
+    kind = "GM" if level.model == "gauss_markov" else "RW"
+    return f"{r.name}\n{kind} {math.degrees(r.sigma_end_rad_s):.2f}°/s"
+
+
+def print_sweep(sweep: SweepResult, shipped: str, console: Console) -> None:
+    """Two tables (tilt RMS, |heading drift|), variants by drift level, then the goal."""
+    seeds = ", ".join(str(s) for s in sweep.seeds)
+    console.print(
+        f"[bold]drift sweep[/bold]: profile {sweep.profile}, {sweep.motion_seconds:g} s, mean "
+        f"over seeds {seeds}; GM = Gauss-Markov (tau 100 s), RW = random walk; the figure "
+        "under each level is its 1-sigma drift per axis at the end of the run"
+    )
+    for title, figure, fmt in (
+        ("tilt RMS [deg]", "tilt", "{:.3f}"),
+        ("|heading drift| [deg/min]", "drift", "{:.2f}"),
+    ):
+        table = Table(title=f"drift sweep: {title}", title_justify="left")
+        table.add_column("variant")
+        for r in sweep.levels:
+            table.add_column(_level_header(r), justify="right")
+        table.add_column("worst", justify="right")
+        for key in sweep.variant_keys:
+            values = [
+                r.tilt_rms_deg(key) if figure == "tilt" else r.abs_heading_drift(key)
+                for r in sweep.levels
+            ]
+            worst = sweep.worst(key)[0 if figure == "tilt" else 1]
+            label = LABELS.get(key, key) + (" (shipped)" if key == shipped else "")
+            table.add_row(label, *(fmt.format(v) for v in values), fmt.format(worst))
+        console.print(table)
+    goal = sweep_goal(sweep, shipped, TILT_GOAL_DEG)
+    verdicts = {shipped: "shipped_met_at_every_level", "paper": "paper_met_at_every_level"}
+    for key, met in verdicts.items():
+        failing = [
+            name
+            for name, row in goal["levels"].items()
+            if key in row and not (row[key]["under_limit"] and row[key]["at_least_as_good_as_ahrs"])
+        ]
+        verdict = "met" if goal[met] else f"NOT met (levels {', '.join(failing)})"
+        console.print(
+            f"goal (sweep), {LABELS.get(key, key)}: tilt RMS < {TILT_GOAL_DEG} deg and <= the "
+            f"best ahrs filter at every level -> {verdict}"
         )
 
 

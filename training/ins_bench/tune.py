@@ -1,125 +1,167 @@
-"""``--tune``: the small, equal-effort gain grids behind the gains in configs/ins_bench.yaml.
+"""``--tune``: equal-effort gain grids over the whole drift sweep, one rule for every filter.
 
-Each filter's gains are searched on the same data: the tuning profile (``walking`` by
-default) with the tuning seeds (``tune_seeds``, not the reported seed), each figure the
-mean over those seeds (sensor error draws). One rule for every filter: the lowest tilt
-RMS, except that among the points within ``TIE_FRACTION`` (5%) of that best tilt RMS the
-one with the smallest |heading drift| wins (an integral term can buy a hair of tilt with a
-large heading drift, e.g. Mahony's k_I):
+Data: the sweep profile (``drift_sweep.profile``, walking) at every drift level of
+``drift_sweep.levels``, on the tuning seeds (``tune_seeds``, disjoint from the reported
+``drift_sweep.seeds``). Each grid point of each filter runs on every (level, seed) run.
 
-- the paper's I8 correction: ``vertical_gain`` x ``vertical_window_s`` (full chain, I3+I4);
-- variant 6: ``online_bias_gain`` with the best I8 gains;
-- Mahony: ``k_P`` x ``k_I`` on the I3 rates (no I4);
-- Madgwick: ``gain`` on the I3 rates (no I4).
+The rule (:func:`choose`), the same for every filter and for the shipped chain:
 
-The chosen values are printed; copying them into the YAML is a deliberate step.
+1. a point's criterion is its worst case over the levels of the seed-mean tilt RMS
+   (:func:`~training.ins_bench.sweep.worst_case`); the lowest criterion wins,
+2. except that among the points within ``TIE_FRACTION`` (5 %) of it, the one with the
+   smallest worst-case seed-mean |heading drift| (compared to 0.1 deg/min) wins: an
+   integral term can buy a hair of tilt with a large heading drift (Mahony's k_I).
+
+Grids (``tuning``): variant 4, the paper's I8 as printed (k_v x tau); variant 6, I8 plus the
+online bias (k_v x tau x k_b, jointly); Mahony (k_P x k_I) and Madgwick (beta) on the I3
+rates. The shipped chain (``shipped``, whose gains go to configs/estimation.yaml) is the
+same rule applied to the chosen points of variants 4 and 6. The chosen values are printed;
+copying them into the YAML files is a deliberate step.
 """
 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
 
-from training.ins_bench.bench import PreparedProfile, prepare, score
+from estimation.config import Config
+from training.ins_bench.bench import score
 from training.ins_bench.config import (
     BenchConfig,
     MadgwickGains,
     MahonyGains,
+    OnlineBiasGains,
     PaperGains,
 )
-from training.ins_bench.variants import VARIANTS, VariantSpec, run_variant
+from training.ins_bench.sweep import prepare_level, worst_case
+from training.ins_bench.variants import VARIANTS, run_variant
 
 SPECS = {spec.key: spec for spec in VARIANTS}
-
-
 TIE_FRACTION = 0.05
 
+#: filter (= BenchConfig section) -> (variant key it runs as, its gains class)
+FILTERS: dict[str, tuple[str, type[Config]]] = {
+    "paper": ("paper", PaperGains),
+    "online_bias": ("paper_online_bias", OnlineBiasGains),
+    "mahony": ("mahony", MahonyGains),
+    "madgwick": ("madgwick", MadgwickGains),
+}
 
-def _tilt_rms(
-    spec: VariantSpec, prepared: list[PreparedProfile], config: BenchConfig
-) -> tuple[float, float]:
-    """Mean (tilt RMS deg, |heading drift| deg/min) over the tuning seeds' data."""
-    tilts, drifts = [], []
-    for data in prepared:
-        result = run_variant(spec, data.run, config)
-        figures = score(result.rotations, data.truth, data.time_s, result.saturated)
-        tilts.append(figures.tilt_rms_deg)
-        drifts.append(abs(figures.heading_drift_deg_per_min))
-    return float(np.mean(tilts)), float(np.mean(drifts))
+PerLevel = Mapping[str, Sequence[tuple[float, float]]]  # level -> (tilt RMS, drift) per seed
 
 
-def _search(
-    label: str,
-    grid: list[dict[str, float]],
-    evaluate: Callable[[dict[str, float]], tuple[float, float]],
-    report: Callable[[str], None],
-) -> dict[str, float]:
-    if not grid:
-        raise ValueError(f"empty tuning grid for {label}")
-    rows = []
-    for point in grid:
-        rms, drift = evaluate(point)
-        report(f"  {label:<9} {point}  tilt RMS {rms:.3f} deg, |heading drift| {drift:.2f} deg/min")
-        rows.append((rms, drift, point))
-    lowest = min(rms for rms, _, _ in rows)
-    ties = [row for row in rows if row[0] <= lowest * (1.0 + TIE_FRACTION)]
+def choose(candidates: Sequence[PerLevel]) -> int:
+    """Index of the candidate the rule picks (module docstring): lowest worst-case tilt RMS,
+    and among those within ``TIE_FRACTION`` of it the smallest worst-case |heading drift|."""
+    if not candidates:
+        raise ValueError("choose needs at least one candidate")
+    figures = [worst_case(c) for c in candidates]
+    lowest = min(tilt for tilt, _ in figures)
+    ties = [i for i, (tilt, _) in enumerate(figures) if tilt <= lowest * (1.0 + TIE_FRACTION)]
     # heading drift compared to 0.1 deg/min, so noise-level differences do not decide
-    rms, drift, best = min(ties, key=lambda row: (round(row[1], 1), row[0]))
-    report(f"  {label:<9} chosen {best}  tilt RMS {rms:.3f} deg, |heading drift| {drift:.2f}")
-    return best
+    return min(ties, key=lambda i: (round(figures[i][1], 1), figures[i][0]))
 
 
-def tune(config: BenchConfig, report: Callable[[str], None] = print) -> dict[str, Any]:
-    """Run the grids; return the chosen gains as a mapping shaped like the YAML sections."""
-    grid = config.tuning
-    if grid.profile not in config.profiles:
-        raise ValueError(f"tuning.profile {grid.profile!r} is not a configured profile")
-    profile = config.profiles[grid.profile]
-    prepared = [prepare(grid.profile, profile, config, seed) for seed in config.tune_seeds]
-    report(f"tuning on profile {grid.profile!r}, mean over seeds {config.tune_seeds}")
-
-    def paper(point: dict[str, float]) -> tuple[float, float]:
-        gains = config.paper.model_copy(update=point)
-        return _tilt_rms(SPECS["paper"], prepared, config.model_copy(update={"paper": gains}))
-
-    paper_grid = [
-        {"vertical_gain": g, "vertical_window_s": w}
-        for g, w in itertools.product(grid.vertical_gain, grid.vertical_window_s)
-    ]
-    best_paper = _search("paper I8", paper_grid, paper, report)
-    tuned = config.model_copy(
-        update={"paper": PaperGains(**{**config.paper.to_dict(), **best_paper})}
-    )
-
-    def online(point: dict[str, float]) -> tuple[float, float]:
-        gains = tuned.paper.model_copy(update=point)
-        return _tilt_rms(
-            SPECS["paper_online_bias"], prepared, tuned.model_copy(update={"paper": gains})
-        )
-
-    best_online = _search(
-        "online", [{"online_bias_gain": k} for k in grid.online_bias_gain], online, report
-    )
-
-    def mahony(point: dict[str, float]) -> tuple[float, float]:
-        gains = MahonyGains(**point)
-        return _tilt_rms(SPECS["mahony"], prepared, config.model_copy(update={"mahony": gains}))
-
-    mahony_grid = [
-        {"k_p": p, "k_i": i} for p, i in itertools.product(grid.mahony_k_p, grid.mahony_k_i)
-    ]
-    best_mahony = _search("Mahony", mahony_grid, mahony, report)
-
-    def madgwick(point: dict[str, float]) -> tuple[float, float]:
-        gains = MadgwickGains(**point)
-        return _tilt_rms(SPECS["madgwick"], prepared, config.model_copy(update={"madgwick": gains}))
-
-    best_madgwick = _search("Madgwick", [{"gain": g} for g in grid.madgwick_gain], madgwick, report)
+def grids(config: BenchConfig) -> dict[str, list[dict[str, float]]]:
+    """Every filter's grid points (gain mappings shaped like its YAML section)."""
+    g = config.tuning
     return {
-        "paper": {**best_paper, **best_online},
-        "mahony": best_mahony,
-        "madgwick": best_madgwick,
+        "paper": [
+            {"vertical_gain": k, "vertical_window_s": w}
+            for k, w in itertools.product(g.paper_vertical_gain, g.paper_vertical_window_s)
+        ],
+        "online_bias": [
+            {"vertical_gain": k, "vertical_window_s": w, "online_bias_gain": b}
+            for k, w, b in itertools.product(
+                g.online_vertical_gain, g.online_vertical_window_s, g.online_bias_gain
+            )
+        ],
+        "mahony": [{"k_p": p, "k_i": i} for p, i in itertools.product(g.mahony_k_p, g.mahony_k_i)],
+        "madgwick": [{"gain": b} for b in g.madgwick_gain],
+    }
+
+
+def with_gains(config: BenchConfig, name: str, point: dict[str, float]) -> BenchConfig:
+    """``config`` with filter ``name``'s gains set to ``point``."""
+    return config.model_copy(update={name: FILTERS[name][1](**point)})
+
+
+Job = tuple[BenchConfig, str, int, dict[str, list[dict[str, float]]]]
+
+
+def _evaluate(job: Job) -> dict[str, list[tuple[float, float]]]:
+    """Every grid point of every filter on one (level, seed) run: (tilt RMS, heading drift)."""
+    config, level, seed, points = job
+    data = prepare_level(config, level, seed)
+    out: dict[str, list[tuple[float, float]]] = {}
+    for name, grid in points.items():
+        spec = SPECS[FILTERS[name][0]]
+        rows = []
+        for point in grid:
+            result = run_variant(spec, data.run, with_gains(config, name, point))
+            s = score(result.rotations, data.truth, data.time_s, result.saturated)
+            rows.append((s.tilt_rms_deg, s.heading_drift_deg_per_min))
+        out[name] = rows
+    return out
+
+
+def _describe(per_level: PerLevel) -> str:
+    tilt, drift = worst_case(per_level)
+    levels = ", ".join(
+        f"{name} {np.mean([t for t, _ in rows]):.3f}" for name, rows in per_level.items()
+    )
+    return f"worst tilt RMS {tilt:.3f} deg, worst |heading drift| {drift:.2f} deg/min ({levels})"
+
+
+def tune(
+    config: BenchConfig, report: Callable[[str], None] = print, jobs: int = 1
+) -> dict[str, Any]:
+    """Run the grids over the sweep; return the chosen gains shaped like the YAML sections."""
+    sweep = config.drift_sweep
+    points = grids(config)
+    work: list[Job] = [
+        (config, level, seed, points) for level in sweep.levels for seed in config.tune_seeds
+    ]
+    report(
+        f"tuning on {sweep.profile!r} at drift levels {list(sweep.levels)}, seeds "
+        f"{config.tune_seeds}: {sum(len(g) for g in points.values())} points x {len(work)} runs"
+    )
+    if jobs <= 1:
+        results = [_evaluate(job) for job in work]
+    else:
+        with ProcessPoolExecutor(max_workers=min(jobs, len(work))) as pool:
+            results = list(pool.map(_evaluate, work))
+    # table[filter][point] = {level: [(tilt, drift) per seed]}
+    table: dict[str, list[dict[str, list[tuple[float, float]]]]] = {
+        name: [{level: [] for level in sweep.levels} for _ in grid] for name, grid in points.items()
+    }
+    for (_, level, _, _), result in zip(work, results, strict=True):
+        for name, rows in result.items():
+            for i, row in enumerate(rows):
+                table[name][i][level].append(row)
+    chosen: dict[str, Any] = {}
+    best_rows = {}
+    for name, grid in points.items():
+        for point, per_level in zip(grid, table[name], strict=True):
+            report(f"  {name:<11} {point}  {_describe(per_level)}")
+        i = choose(table[name])
+        chosen[name] = grid[i]
+        best_rows[name] = table[name][i]
+        report(f"  {name:<11} chosen {grid[i]}  {_describe(table[name][i])}")
+    paper_side = ["paper", "online_bias"]
+    winner = paper_side[choose([best_rows[name] for name in paper_side])]
+    shipped_key = FILTERS[winner][0]
+    report(f"  shipped chain: {shipped_key} {chosen[winner]}")
+    return {
+        **chosen,
+        "shipped": shipped_key,
+        "estimation_attitude": {
+            "vertical_gain": chosen[winner]["vertical_gain"],
+            "vertical_window_s": chosen[winner]["vertical_window_s"],
+            "online_bias_gain": chosen[winner].get("online_bias_gain", 0.0),
+        },
     }

@@ -82,15 +82,17 @@ class VariantResult:
     saturated: NDArray[np.bool_]  # (m,) any gyro axis flagged out of range
 
 
-def attitude_config(spec: VariantSpec, gains: PaperGains) -> AttitudeConfig:
-    """The :class:`AttitudeConfig` of a paper-side variant."""
+def attitude_config(spec: VariantSpec, config: BenchConfig) -> AttitudeConfig:
+    """The :class:`AttitudeConfig` of a paper-side variant: ``online_bias`` gains for variant
+    6, the ``paper`` gains (I8 as printed, ``online_bias_gain`` 0) for the others."""
+    gains: PaperGains = config.online_bias if spec.online_bias else config.paper
     return AttitudeConfig(
         bias_compensation=spec.bias,
         cross_axis_correction=spec.cross_axis,
         vertical_correction=spec.vertical,
         vertical_gain=gains.vertical_gain,
         vertical_window_s=gains.vertical_window_s,
-        online_bias_gain=gains.online_bias_gain if spec.online_bias else 0.0,
+        online_bias_gain=config.online_bias.online_bias_gain if spec.online_bias else 0.0,
     )
 
 
@@ -175,7 +177,7 @@ def run_variant(spec: VariantSpec, run: RunInput, config: BenchConfig) -> Varian
     """Run one variant with the gains of ``config``."""
     cal = config.imu_calibration
     if spec.kind == "paper":
-        return run_paper(run, cal, attitude_config(spec, config.paper))
+        return run_paper(run, cal, attitude_config(spec, config))
     if spec.kind == "mahony":
         return run_ahrs(run, cal, mahony_factory(config.mahony, cal.sample_hz), spec.cross_axis)
     if spec.kind == "madgwick":
