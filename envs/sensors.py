@@ -266,10 +266,10 @@ class GyroModel:
     (the frame cannot turn past ``alpha_max``, so the sensed rate clips at
     ``+-omega_max``); plus bias (constant per episode), drift (first-order Gauss-Markov or
     random walk, ``GyroErrors.drift_model``, starting at zero on :meth:`reset`; exact
-    discretisations, so its statistics do not depend on ``dt``) and white noise (``noise_density / sqrt(dt)`` RMS
-    per sample); then the per-sign potentiometer scale ``K_true = K_cal (1 + e)`` with
-    ``e`` drawn per channel and per sign; codes ``c0 + w / K_true``, rounded and clipped
-    to the ADC range.
+    discretisations, so its statistics do not depend on ``dt``) and white noise
+    (``noise_density / sqrt(dt)`` RMS per sample); then the per-sign potentiometer scale
+    ``K_true = K_cal (1 + e)`` with ``e`` drawn per channel and per sign; codes
+    ``c0 + w / K_true``, rounded and clipped to the ADC range.
     """
 
     def __init__(self, cal: ImuCalibration, errors: GyroErrors, rng: np.random.Generator) -> None:

@@ -157,7 +157,8 @@ class DriftLevel(Config):
         """1-sigma drift (rad/s) per axis ``t_s`` seconds after the start (from zero)."""
         if self.model == "random_walk":
             return self.drift_rate_rw * math.sqrt(t_s)
-        tau = float(self.drift_tau_s)  # type: ignore[arg-type]  # validated above
+        tau = self.drift_tau_s
+        assert tau is not None  # validated: a gauss_markov level has one
         return self.drift_rate_rw * math.sqrt(0.5 * tau * (1.0 - math.exp(-2.0 * t_s / tau)))
 
     def gyro_errors(self, base: GyroErrors) -> GyroErrors:

@@ -72,12 +72,9 @@ def sweep_json(sweep: SweepResult, shipped: str) -> dict[str, Any]:
             for r in sweep.levels
         },
         "worst_case": {
-            key: dict(
-                zip(
-                    ("tilt_rms_deg", "abs_heading_drift_deg_per_min"), sweep.worst(key), strict=True
-                )
-            )
+            key: {"tilt_rms_deg": tilt, "abs_heading_drift_deg_per_min": drift}
             for key in sweep.variant_keys
+            for tilt, drift in [sweep.worst(key)]
         },
         "goal": sweep_goal(sweep, shipped, TILT_GOAL_DEG),
     }
