@@ -29,13 +29,19 @@ imu:  # estimation.ins.ImuCalibration
   bias_window: 200                          # I3 n: 2 s of at-rest samples at 100 Hz
 
 attitude:  # estimation.attitude.AttitudeConfig
+  # The same gains as the bench's shipped variant (configs/ins_bench.yaml `shipped` and its
+  # `online_bias` section; tests/test_ins_bench.py checks they agree), chosen by
+  # `biped ins-bench --tune`: the lowest worst-case tilt RMS over the drift sweep (walking
+  # sway at Gauss-Markov and random-walk gyro drifts from configs/sensors.yaml's level to
+  # 10x it). I8 as printed (online_bias_gain 0) cannot hold that sweep: its standing tilt
+  # is ~|b| (1/k_v + tau); its own best gains there are k_v 2.0, tau 0.5 (bench `paper`).
   bias_compensation: true       # I3
   cross_axis_correction: true   # I4
   vertical_correction: true     # I8
-  vertical_window_s: 2.0        # I8 q-bar: first-order low-pass time constant (s), body frame,
+  vertical_window_s: 1.0        # I8 q-bar: first-order low-pass time constant (s), body frame,
                                 #   carried with the integrated rotation (a world-frame average)
-  vertical_gain: 0.5            # I8 k_v (1/s); tilt error under a gyro bias b ~ b (1/k_v + tau);
-                                #   tuned on a 1 Hz sway (tests/test_attitude.py): sway error ~1e-3 rad
-  online_bias_gain: 0.0         # beyond the paper (Mahony-style integral); 0 = paper as printed
+  vertical_gain: 1.0            # I8 k_v (1/s)
+  online_bias_gain: 1.0         # k_b (1/s^2), beyond the paper (Mahony-style integral of the I8
+                                #   residual into a gyro bias); 0 = the paper as printed
   online_bias_limit: 0.05       # clamp of the online bias estimate (rad/s)
   heading_gain: 0.5             # I9 k_h (1/s), only when a trusted heading is passed

@@ -15,29 +15,48 @@ tune_seeds: [1000, 1001, 1002, 1003, 1004]   # --tune runs on these, not the rep
 imu_calibration:
   bias_window: 400     # I3 n: the whole 4 s rest at 100 Hz
 
-# Gains: PENDING the drift-sweep tuning (biped ins-bench --tune).
+# Gains: `biped ins-bench --tune` (training/ins_bench/tune.py) over the whole drift sweep
+# below, on the tune_seeds (not the reported drift_sweep.seeds). One rule for every filter
+# and for the shipped chain: lowest worst-case (over the drift levels) seed-mean tilt RMS;
+# among the points within 5% of it, the smallest worst-case |heading drift| (to 0.1
+# deg/min). Grid results (worst-case tilt RMS deg, worst-case |heading drift| deg/min; the
+# heading worst case is rw_10x, where the z gyro's own drift gives ~17.7 for every filter):
+#   paper I8 (k_v, tau): 2.0, 0.5 -> 0.626, 17.8 (1.0/0.5: 0.684; 2.0/1.0: 0.684;
+#     4.0/1.0: 0.671; 0.5/1.0, the old bench gains: 1.266; 0.5/2.0, the old robot's: 1.669)
+#   online bias (k_v, tau, k_b): 1.0, 1.0, 1.0 -> 0.301, 18.9 (1.0/1.0/0.3: 0.328;
+#     2.0/2.0/3.0: 0.320; 0.5/0.5/0.3: 0.322 but 19.4; 1.0/0.5/1.0: 0.325; 0.5/1.0/0.05,
+#     near the issue's: 0.621; 0.5/1.0/1.0 diverges: 1.610)
+#   Mahony (k_P, k_I): 0.3, 0.3 -> 0.329, 87.1 (0.1/1.0: 0.313 but 297.7 deg/min; 0.3/0.3
+#     is within 5% of it with less heading drift, so the tie rule takes it; 0.3/0.1:
+#     0.414, 34.6; 0.3/0: 1.357, 17.8)
+#   Madgwick (beta): 0.03 -> 1.050, 17.8 (0.01: 2.024; 0.1: 1.791)
+#   shipped: variant 6 (0.301 against variant 4's 0.626): I8 as printed cannot hold the
+#     sweep, its standing tilt grows with the drift, ~|b| (1/k_v + tau).
 paper:                      # variants 4 and 4': I8 as printed (proportional only)
-  vertical_gain: 0.5        # k_v (1/s) of I8
-  vertical_window_s: 1.0    # tau (s) of the I8 long-time average
+  vertical_gain: 2.0        # k_v (1/s) of I8
+  vertical_window_s: 0.5    # tau (s) of the I8 long-time average
 online_bias:                # variant 6: I8 plus the online bias (beyond the paper)
-  vertical_gain: 0.5
+  vertical_gain: 1.0
   vertical_window_s: 1.0
-  online_bias_gain: 0.1     # k_b (1/s^2)
-shipped: paper_online_bias  # the variant whose gains configs/estimation.yaml ships
+  online_bias_gain: 1.0     # k_b (1/s^2)
+# The variant whose gains configs/estimation.yaml ships (section attitude; the same three
+# numbers, checked by tests/test_ins_bench.py). The robot's I3 window differs (2 s of
+# standing, configs/estimation.yaml imu.bias_window 200, against this bench's 4 s rest).
+shipped: paper_online_bias
 mahony:
-  k_p: 0.1
-  k_i: 0.1
+  k_p: 0.3
+  k_i: 0.3
 madgwick:
-  gain: 0.01
+  gain: 0.03
 
 tuning:  # grids of --tune (every point runs at every drift_sweep level, on tune_seeds)
   paper_vertical_gain: [0.2, 0.5, 1.0, 2.0, 4.0]
   paper_vertical_window_s: [0.1, 0.25, 0.5, 1.0, 2.0]
-  online_vertical_gain: [0.2, 0.5, 1.0, 2.0]
+  online_vertical_gain: [0.5, 1.0, 2.0]
   online_vertical_window_s: [0.5, 1.0, 2.0]
-  online_bias_gain: [0.01, 0.03, 0.05, 0.1, 0.3]
+  online_bias_gain: [0.03, 0.1, 0.3, 1.0, 3.0]
   mahony_k_p: [0.03, 0.1, 0.3, 1.0]
-  mahony_k_i: [0.0, 0.003, 0.01, 0.03, 0.1, 0.3]
+  mahony_k_i: [0.0, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0]
   madgwick_gain: [0.001, 0.003, 0.01, 0.03, 0.1]
 
 # `--sweep`: the walking profile at each gyro drift level below, every variant, mean over

@@ -20,6 +20,8 @@ G = 9.80665
 DT = 0.01
 CONFIG_FILE = Path(__file__).resolve().parents[1] / "configs" / "estimation.yaml"
 NO_CORRECTION = AttitudeConfig(vertical_correction=False)
+# I8 as printed (proportional only), with the gains the I8 tests below were written for
+PAPER = AttitudeConfig(vertical_gain=0.5, vertical_window_s=2.0, online_bias_gain=0.0)
 
 
 def tilt_error(r_est: np.ndarray, r_true: np.ndarray) -> float:
@@ -118,26 +120,41 @@ def test_reset_level_recovers_tilt_and_heading(tilt: np.ndarray, yaw: float) -> 
 def test_vertical_correction_bounds_tilt_where_plain_integration_drifts() -> None:
     bias = np.array([0.01, -0.008, 0.005])  # rad/s, ~0.5 deg/s on the tilt axes
     plain = tilt_errors(NO_CORRECTION, bias, 4000)
-    corrected = tilt_errors(AttitudeConfig(), bias, 4000)
+    corrected = tilt_errors(PAPER, bias, 4000)
     assert plain[-1] > 0.3  # 40 s of bias: ~0.5 rad of tilt
     assert np.all(np.diff(plain[::500]) > 0)  # and still growing
     # With I8 the error settles near |b_tilt| (1/k_v + τ) = 0.0128 * 4 = 0.05 rad.
-    cfg = AttitudeConfig()
-    bound = np.hypot(0.01, 0.008) * (1 / cfg.vertical_gain + cfg.vertical_window_s)
+    bound = np.hypot(0.01, 0.008) * (1 / PAPER.vertical_gain + PAPER.vertical_window_s)
     assert corrected.max() < 1.2 * bound
     assert corrected[2000:].max() < 1.2 * bound
+    assert corrected[2000:].min() > 0.5 * bound  # and it stays: proportional only
 
 
 def test_vertical_correction_is_not_fooled_by_sway() -> None:
-    errors = tilt_errors(AttitudeConfig(), np.zeros(3), 2000)
+    errors = tilt_errors(PAPER, np.zeros(3), 2000)
     assert errors.max() < 0.01  # rad, with 2 m/s^2 of horizontal sway acceleration
 
 
-def test_online_bias_removes_the_steady_tilt_error() -> None:
+@pytest.mark.parametrize(
+    "cfg",
+    [PAPER.model_copy(update={"online_bias_gain": 0.05}), AttitudeConfig()],
+    ids=["k_b 0.05", "shipped"],
+)
+def test_online_bias_removes_the_steady_tilt_error(cfg: AttitudeConfig) -> None:
     bias = np.array([0.01, -0.008, 0.005])
-    errors = tilt_errors(AttitudeConfig(online_bias_gain=0.05), bias, 4000)
-    paper = np.hypot(0.01, 0.008) * (1 / 0.5 + 2.0)
-    assert errors[-500:].max() < 0.2 * paper
+    with_bias = tilt_errors(cfg, bias, 6000)[-2000:]
+    without = tilt_errors(cfg, np.zeros(3), 6000)[-2000:]
+    rms = np.sqrt(np.mean(with_bias**2))
+    # the proportional chain would stand at |b_tilt| (1/k_v + τ) (test above)
+    standing = np.hypot(0.01, 0.008) * (1 / cfg.vertical_gain + cfg.vertical_window_s)
+    assert rms < 0.2 * standing
+    # after 40 s the bias is gone: what is left is the sway error of the same gains
+    assert rms < 1.1 * np.sqrt(np.mean(without**2)) + 1e-4
+
+
+def test_shipped_defaults_integrate_the_online_bias() -> None:
+    """configs/estimation.yaml ships variant 6 (bench drift sweep), not I8 as printed."""
+    assert AttitudeConfig().online_bias_gain > 0.0 and AttitudeConfig().vertical_correction
 
 
 # ----------------------------------------------------------------------------- I9

@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 from ahrs.filters import Mahony
 
+from envs.sensors import SensorErrors
+from estimation.attitude import AttitudeConfig
 from estimation.config import ConfigError
 from estimation.ins import STANDARD_GRAVITY
 from estimation.rotations import exp_so3, log_so3
@@ -23,13 +25,17 @@ from training.ins_bench.stand import (
     stand_motion,
     stand_orientations,
 )
-from training.ins_bench.tune import _search
+from training.ins_bench.sweep import sweep_goal, worst_case
+from training.ins_bench.tune import choose, grids
 from training.ins_bench.variants import (
     VARIANT_KEYS,
     VARIANTS,
+    attitude_config,
     matrices_from_quaternions,
     quaternion_from_matrix,
 )
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _config(seconds: float = 6.0) -> BenchConfig:
@@ -211,11 +217,159 @@ def test_config_override_merges_and_bad_values_name_the_field(tmp_path: Path) ->
         load_config(bad)
 
 
-def test_tuning_rule_prefers_small_heading_drift_among_near_ties() -> None:
-    grid = [{"k": 1.0}, {"k": 2.0}, {"k": 3.0}]
-    figures = {1.0: (0.200, 0.5), 2.0: (0.195, 30.0), 3.0: (0.300, 0.1)}
-    chosen = _search("test", grid, lambda p: figures[p["k"]], lambda _: None)
-    assert chosen == {"k": 1.0}  # 0.200 is within 5% of 0.195, with far less heading drift
+# ----------------------------------------------------------------------------- drift sweep
+
+
+def test_sweep_levels_span_the_sensors_drift_to_ten_times_it_in_both_models() -> None:
+    config = load_config()
+    base = SensorErrors.from_yaml(ROOT / "configs" / "sensors.yaml", section="errors").gyro
+    levels = config.drift_sweep.levels
+    for model in ("gauss_markov", "random_walk"):
+        drives = sorted(lv.drift_rate_rw for lv in levels.values() if lv.model == model)
+        assert drives[0] == pytest.approx(base.drift_rate_rw)  # the bench's own level
+        assert drives[-1] / drives[0] == pytest.approx(10.0)  # to 10x it
+    # a level replaces the drift only; every other gyro error is the run's
+    for level in levels.values():
+        gyro = level.gyro_errors(base)
+        assert gyro.drift_model == level.model and gyro.drift_rate_rw == level.drift_rate_rw
+        assert gyro.model_dump(exclude={"drift_model", "drift_rate_rw", "drift_tau_s"}) == (
+            base.model_dump(exclude={"drift_model", "drift_rate_rw", "drift_tau_s"})
+        )
+
+
+def test_sweep_level_sigma_is_the_process_sigma() -> None:
+    config = load_config()
+    t = 64.0  # rest + motion of the default run
+    for level in config.drift_sweep.levels.values():
+        rw = level.drift_rate_rw
+        if level.model == "random_walk":
+            expected = rw * np.sqrt(t)  # Var = rw^2 t
+        else:
+            tau = float(level.drift_tau_s or 0.0)
+            expected = rw * np.sqrt(tau / 2.0 * (1.0 - np.exp(-2.0 * t / tau)))
+            # stationary sigma of the Gauss-Markov drive, as configs/sensors.yaml states it
+            assert level.sigma_at(1e6) == pytest.approx(rw * np.sqrt(tau / 2.0))
+        assert level.sigma_at(t) == pytest.approx(expected)
+
+
+def test_bad_sweep_config_names_the_field(tmp_path: Path) -> None:
+    cases = {
+        "drift_sweep:\n  levels:\n    x: {model: gauss_markov, drift_rate_rw: 1.0e-4}\n": (
+            "drift_tau_s"
+        ),
+        "drift_sweep:\n  levels:\n    x: {model: random_walk, drift_rate_rw: -1.0}\n": (
+            "drift_rate_rw"
+        ),
+        "drift_sweep:\n  levels:\n    x: {model: pink, drift_rate_rw: 1.0e-4}\n": "model",
+        "drift_sweep:\n  profile: jogging\n": "drift_sweep.profile",
+        "drift_sweep:\n  seeds: [1000]\n": "tune_seeds",
+        "drift_sweep:\n  seeds: []\n": "seeds",
+        "tuning:\n  online_bias_gain: []\n": "online_bias_gain",
+    }
+    for i, (text, field) in enumerate(cases.items()):
+        path = tmp_path / f"bad{i}.yaml"
+        path.write_text(text)
+        with pytest.raises(ConfigError, match=field):
+            load_config(path)
+
+
+def test_worst_case_is_the_largest_seed_mean_over_levels() -> None:
+    table = {"a": [(0.2, -1.0), (0.4, 3.0)], "b": [(0.5, 0.5), (0.1, -0.5)]}
+    # level means: tilt a 0.3, b 0.3 -> 0.3; |drift| a 2.0, b 0.5 -> 2.0
+    assert worst_case(table) == pytest.approx((0.3, 2.0))
+    with pytest.raises(ValueError):
+        worst_case({})
+
+
+def test_selection_rule_picks_the_lowest_worst_case_tilt() -> None:
+    def levels(tilts: list[float], drift: float = 1.0) -> dict[str, list[tuple[float, float]]]:
+        return {f"L{i}": [(t, drift), (t, -drift)] for i, t in enumerate(tilts)}
+
+    good_on_average = levels([0.10, 0.12, 0.60])  # best mean (0.273), worst case 0.60
+    even = levels([0.30, 0.31, 0.32])  # mean 0.31, worst case 0.32: the minimiser
+    worse = levels([0.20, 0.50, 0.35])
+    assert choose([good_on_average, even, worse]) == 1
+    # a point within 5 % of the best worst case with far less heading drift wins the tie
+    near_tie = levels([0.33, 0.33, 0.33], drift=0.2)
+    assert choose([good_on_average, even, near_tie]) == 2
+    outside = levels([0.35, 0.35, 0.35], drift=0.2)  # 9 % worse: no tie
+    assert choose([good_on_average, even, outside]) == 1
+    with pytest.raises(ValueError):
+        choose([])
+
+
+def test_sweep_goal_checks_every_level_against_limit_and_best_ahrs() -> None:
+    from training.ins_bench.config import DriftLevel
+    from training.ins_bench.sweep import CellFigures, LevelResult, SweepResult
+
+    def cell(tilt: float) -> list[CellFigures]:
+        return [CellFigures(tilt, 2 * tilt, 1.0)]
+
+    level = DriftLevel(model="random_walk")
+    rows = {
+        "low": {"paper": 0.2, "paper_online_bias": 0.15, "mahony": 0.3, "madgwick": 0.4},
+        "high": {"paper": 0.6, "paper_online_bias": 0.3, "mahony": 0.25, "madgwick": 0.5},
+    }
+    sweep = SweepResult(
+        "walking",
+        60.0,
+        [0],
+        [
+            LevelResult(name, level, 1e-3, {k: cell(v) for k, v in row.items()})
+            for name, row in rows.items()
+        ],
+    )
+    goal = sweep_goal(sweep, "paper_online_bias", 0.5)
+    assert goal["levels"]["high"]["best_ahrs"] == "mahony"
+    assert goal["levels"]["high"]["paper_online_bias"]["under_limit"]
+    assert not goal["levels"]["high"]["paper_online_bias"]["at_least_as_good_as_ahrs"]
+    assert not goal["shipped_met_at_every_level"]  # 0.3 > Mahony's 0.25 at "high"
+    assert not goal["paper_met_at_every_level"]  # 0.6 > 0.5 at "high"
+
+
+def test_tuning_grids_hold_the_paper_chain_and_every_filter() -> None:
+    points = grids(load_config())
+    assert set(points) == {"paper", "online_bias", "mahony", "madgwick"}
+    assert all(points.values())
+    assert all("online_bias_gain" not in p for p in points["paper"])  # I8 as printed
+
+
+def test_cli_sweep_json_has_every_level_and_variant(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    small = tmp_path / "small.yaml"
+    small.write_text("drift_sweep:\n  seeds: [0]\n")
+    argv = ["ins-bench", "--json", "--sweep", "--seconds", "1", "--jobs", "1"]
+    code = cli.main([*argv, "--profile", "walking", "--config", str(small)])
+    assert code == 0
+    report = json.loads(capsys.readouterr().out)
+    assert set(report["profiles"]) == {"walking"}
+    sweep = report["drift_sweep"]
+    config = load_config()
+    assert set(sweep["levels"]) == set(config.drift_sweep.levels)
+    assert sweep["seeds"] == [0] and sweep["motion_seconds"] == 1.0
+    for level in sweep["levels"].values():
+        assert set(level["variants"]) == set(VARIANT_KEYS)
+        for figures in level["variants"].values():
+            assert np.isfinite(figures["tilt_rms_deg"])
+            assert np.isfinite(figures["abs_heading_drift_deg_per_min"])
+            assert len(figures["per_seed"]) == 1
+    assert set(sweep["worst_case"]) == set(VARIANT_KEYS)
+    assert set(sweep["goal"]["levels"]) == set(config.drift_sweep.levels)
+    assert report["shipped"] == config.shipped
+
+
+def test_bench_and_robot_agree_on_the_shipped_gains() -> None:
+    """configs/estimation.yaml's attitude section is the bench's shipped variant."""
+    config = load_config()
+    spec = next(s for s in VARIANTS if s.key == config.shipped)
+    shipped = attitude_config(spec, config)
+    robot = AttitudeConfig.from_yaml(ROOT / "configs" / "estimation.yaml", "attitude")
+    fields = ("vertical_gain", "vertical_window_s", "online_bias_gain")
+    assert {f: getattr(robot, f) for f in fields} == {f: getattr(shipped, f) for f in fields}
+    assert robot.bias_compensation and robot.cross_axis_correction and robot.vertical_correction
+    paper = next(s for s in VARIANTS if s.key == "paper")
+    assert attitude_config(paper, config).online_bias_gain == 0.0  # stays I8 as printed
 
 
 @pytest.mark.slow

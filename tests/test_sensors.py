@@ -221,6 +221,61 @@ def test_gyro_drift_is_gauss_markov() -> None:
     assert abs(correlation - np.exp(-1.0)) < 0.08
 
 
+def _drift_paths(errors: GyroErrors, dt: float, steps: int, models: int) -> np.ndarray:
+    """Drift (models * 3 axes, steps) of independent gyro triads, sampled every ``dt``."""
+    rng = _rng(11)
+    cal = ImuCalibration()
+    paths = np.empty((models, 3, steps))
+    for m in range(models):
+        model = GyroModel(cal, errors, rng)
+        for k in range(steps):
+            model.sensed_rate(np.zeros(3), dt)
+            paths[m, :, k] = model.drift
+    return paths.reshape(models * 3, steps)
+
+
+@pytest.mark.parametrize("dt", [0.5, 2.0])
+def test_random_walk_drift_variance_grows_linearly_in_time(dt: float) -> None:
+    rw = 3.6e-4  # rad/s/sqrt(s)
+    errors = GyroErrors.ideal().model_copy(
+        update={"drift_model": "random_walk", "drift_rate_rw": rw}
+    )
+    steps = round(40.0 / dt)
+    paths = _drift_paths(errors, dt, steps, models=300)
+    t = dt * np.arange(1, steps + 1)
+    # d' = rw w(t) from zero: Var d(t) = rw^2 t, whatever the step (exact discretisation)
+    for k in (steps // 4 - 1, steps // 2 - 1, steps - 1):
+        assert paths[:, k].var() == pytest.approx(rw**2 * t[k], rel=0.15)
+    assert abs(paths[:, -1].mean()) < 4.0 * rw * np.sqrt(t[-1] / paths.shape[0])
+    # independent increments: no decay towards zero (unlike Gauss-Markov)
+    early, late = paths[:, steps // 2 - 1], paths[:, -1]
+    assert np.corrcoef(early, late - early)[0, 1] == pytest.approx(0.0, abs=0.1)
+
+
+def test_gauss_markov_drift_from_zero_reaches_its_stationary_sigma() -> None:
+    rw, tau = 1.2e-3, 100.0  # the sweep's 10x level
+    errors = GyroErrors.ideal().model_copy(update={"drift_rate_rw": rw, "drift_tau_s": tau})
+    paths = _drift_paths(errors, 25.0, 40, models=300)  # to t = 1000 s = 10 tau
+    t = 25.0 * np.arange(1, 41)
+    for k in (1, 3, 39):  # d' = -d/tau + rw w(t): Var = rw^2 tau/2 (1 - exp(-2t/tau))
+        expected = rw**2 * tau / 2.0 * (1.0 - np.exp(-2.0 * t[k] / tau))
+        assert paths[:, k].var() == pytest.approx(expected, rel=0.15)
+    assert paths[:, -1].std() == pytest.approx(rw * np.sqrt(tau / 2.0), rel=0.08)
+
+
+def test_default_drift_model_is_gauss_markov_bit_for_bit() -> None:
+    explicit = GyroErrors().model_copy(update={"drift_model": "gauss_markov"})
+    a = GyroModel(ImuCalibration(), GyroErrors(), _rng(3))
+    b = GyroModel(ImuCalibration(), explicit, _rng(3))
+    for _ in range(50):
+        np.testing.assert_array_equal(a.codes([0.1, 0, 0], DT), b.codes([0.1, 0, 0], DT))
+
+
+def test_bad_drift_model_names_the_field() -> None:
+    with pytest.raises(ConfigError, match="drift_model"):
+        GyroErrors.from_mapping({"drift_model": "brownian"})
+
+
 # ----------------------------------------------------------------------------- accelerometers
 
 

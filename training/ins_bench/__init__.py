@@ -125,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
         json.dump(to_json(results, meta, sweep), sys.stdout, indent=2)
         print()
     else:
-        console = Console(width=max(Console().width, 110))
+        console = Console(width=max(Console().width, 110 if sweep is None else 132))
         print_tables(results, meta, console)
         if sweep is not None:
             print_sweep(sweep, config.shipped, console)

@@ -122,11 +122,11 @@ class TuningGrid(Config):
 
     paper_vertical_gain: list[float] = _grid(0.2, 0.5, 1.0, 2.0, 4.0)
     paper_vertical_window_s: list[float] = _grid(0.1, 0.25, 0.5, 1.0, 2.0)
-    online_vertical_gain: list[float] = _grid(0.2, 0.5, 1.0, 2.0)
+    online_vertical_gain: list[float] = _grid(0.5, 1.0, 2.0)
     online_vertical_window_s: list[float] = _grid(0.5, 1.0, 2.0)
-    online_bias_gain: list[float] = _grid(0.01, 0.03, 0.05, 0.1, 0.3)
+    online_bias_gain: list[float] = _grid(0.03, 0.1, 0.3, 1.0, 3.0)
     mahony_k_p: list[float] = _grid(0.03, 0.1, 0.3, 1.0)
-    mahony_k_i: list[float] = _grid(0.0, 0.003, 0.01, 0.03, 0.1, 0.3)
+    mahony_k_i: list[float] = _grid(0.0, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0)
     madgwick_gain: list[float] = _grid(0.001, 0.003, 0.01, 0.03, 0.1)
 
 

@@ -173,7 +173,7 @@ def print_sweep(sweep: SweepResult, shipped: str, console: Console) -> None:
         ("|heading drift| [deg/min]", "drift", "{:.2f}"),
     ):
         table = Table(title=f"drift sweep: {title}", title_justify="left")
-        table.add_column("variant")
+        table.add_column("variant", no_wrap=True)
         for r in sweep.levels:
             table.add_column(_level_header(r), justify="right")
         table.add_column("worst", justify="right")
