@@ -381,3 +381,14 @@ def test_default_bench_runs_every_profile_at_full_length(
     for profile in report["profiles"].values():
         assert profile["motion_seconds"] == load_config().motion_seconds
         assert all(np.isfinite(v["tilt_rms_deg"]) for v in profile["variants"].values())
+
+
+@pytest.mark.slow
+def test_shipped_chain_meets_the_drift_sweep_goal_on_the_reported_seeds() -> None:
+    """Issue 12: tilt RMS < 0.5 deg and <= the best ahrs filter at every drift level."""
+    from training.ins_bench.sweep import run_sweep
+
+    config = load_config()
+    sweep = run_sweep(config, jobs=2)
+    goal = sweep_goal(sweep, config.shipped, 0.5)
+    assert goal["shipped_met_at_every_level"], goal["levels"]

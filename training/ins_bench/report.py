@@ -18,8 +18,9 @@ TILT_GOAL_DEG = 0.5
 AHRS_UNCORRECTED = ("mahony", "madgwick")
 
 
-def goal_check(results: list[ProfileResult]) -> dict[str, Any]:
-    """The bench's goals: walking tilt of the full chain, and what I4 is worth on turning."""
+def goal_check(results: list[ProfileResult], shipped: str = "paper") -> dict[str, Any]:
+    """The bench's goals: walking tilt of the shipped chain (and of the paper's chain, I8 as
+    printed) against the limit and the best ahrs filter, and what I4 is worth on turning."""
     by_name = {r.name: r for r in results}
     goal: dict[str, Any] = {}
     walking = by_name.get("walking")
@@ -35,6 +36,16 @@ def goal_check(results: list[ProfileResult]) -> dict[str, Any]:
             "best_ahrs_tilt_rms_deg": ahrs[best] if best else None,
             "paper_at_least_as_good": bool(best is None or paper <= ahrs[best]),
         }
+        if shipped in walking.scores:
+            tilt = walking.scores[shipped].tilt_rms_deg
+            goal["walking"].update(
+                {
+                    "shipped": shipped,
+                    "shipped_tilt_rms_deg": tilt,
+                    "shipped_under_limit": tilt < TILT_GOAL_DEG,
+                    "shipped_at_least_as_good": bool(best is None or tilt <= ahrs[best]),
+                }
+            )
     turning = by_name.get("turning")
     if turning is not None and {"paper", "paper_no_xaxis"} <= turning.scores.keys():
         with_i4 = turning.scores["paper"]
@@ -100,7 +111,7 @@ def to_json(
             }
             for r in results
         },
-        "goal": goal_check(results),
+        "goal": goal_check(results, meta.get("shipped", "paper")),
     }
 
 
@@ -132,15 +143,20 @@ def print_tables(results: list[ProfileResult], meta: dict[str, Any], console: Co
                 f"{100.0 * s.saturated_fraction:.1f}",
             )
         console.print(table)
-    goal = goal_check(results)
+    goal = goal_check(results, meta.get("shipped", "paper"))
     if "walking" in goal:
         w = goal["walking"]
-        verdict = "met" if w["paper_under_limit"] and w["paper_at_least_as_good"] else "NOT met"
-        console.print(
-            f"goal (walking): full chain tilt RMS {w['paper_tilt_rms_deg']:.3f} deg "
-            f"(limit {w['limit_deg']}), best ahrs on uncorrected rates "
-            f"{w['best_ahrs_uncorrected']} {w['best_ahrs_tilt_rms_deg']:.3f} deg -> {verdict}"
-        )
+        chains = [("paper", "paper's chain (I8 as printed)")]
+        if "shipped" in w and w["shipped"] != "paper":
+            chains.insert(0, ("shipped", f"shipped chain ({LABELS.get(w['shipped'])})"))
+        for prefix, name in chains:
+            ok = w[f"{prefix}_under_limit"] and w[f"{prefix}_at_least_as_good"]
+            console.print(
+                f"goal (walking): {name} tilt RMS {w[f'{prefix}_tilt_rms_deg']:.3f} deg "
+                f"(limit {w['limit_deg']}), best ahrs on uncorrected rates "
+                f"{w['best_ahrs_uncorrected']} {w['best_ahrs_tilt_rms_deg']:.3f} deg -> "
+                f"{'met' if ok else 'NOT met'}"
+            )
     if "turning" in goal:
         t = goal["turning"]
         console.print(
