@@ -1,7 +1,8 @@
-"""Reports of a bench run: the rich table, the JSON object, the goal check, the plot."""
+"""Reports of a bench run: the rich tables, the JSON object, the goal checks, the plot."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -9,6 +10,7 @@ from rich.console import Console
 from rich.table import Table
 
 from training.ins_bench.bench import ProfileResult
+from training.ins_bench.sweep import SweepResult, sweep_goal
 from training.ins_bench.variants import VARIANTS
 
 LABELS = {spec.key: spec.label for spec in VARIANTS}
@@ -16,8 +18,9 @@ TILT_GOAL_DEG = 0.5
 AHRS_UNCORRECTED = ("mahony", "madgwick")
 
 
-def goal_check(results: list[ProfileResult]) -> dict[str, Any]:
-    """The bench's goals: walking tilt of the full chain, and what I4 is worth on turning."""
+def goal_check(results: list[ProfileResult], shipped: str = "paper") -> dict[str, Any]:
+    """The bench's goals: walking tilt of the shipped chain (and of the paper's chain, I8 as
+    printed) against the limit and the best ahrs filter, and what I4 is worth on turning."""
     by_name = {r.name: r for r in results}
     goal: dict[str, Any] = {}
     walking = by_name.get("walking")
@@ -33,6 +36,16 @@ def goal_check(results: list[ProfileResult]) -> dict[str, Any]:
             "best_ahrs_tilt_rms_deg": ahrs[best] if best else None,
             "paper_at_least_as_good": bool(best is None or paper <= ahrs[best]),
         }
+        if shipped in walking.scores:
+            tilt = walking.scores[shipped].tilt_rms_deg
+            goal["walking"].update(
+                {
+                    "shipped": shipped,
+                    "shipped_tilt_rms_deg": tilt,
+                    "shipped_under_limit": tilt < TILT_GOAL_DEG,
+                    "shipped_at_least_as_good": bool(best is None or tilt <= ahrs[best]),
+                }
+            )
     turning = by_name.get("turning")
     if turning is not None and {"paper", "paper_no_xaxis"} <= turning.scores.keys():
         with_i4 = turning.scores["paper"]
@@ -48,10 +61,46 @@ def goal_check(results: list[ProfileResult]) -> dict[str, Any]:
     return goal
 
 
-def to_json(results: list[ProfileResult], meta: dict[str, Any]) -> dict[str, Any]:
-    """One JSON-ready object with every figure of the table."""
+def sweep_json(sweep: SweepResult, shipped: str) -> dict[str, Any]:
+    """The drift sweep: per level and variant the seed means and the per-seed figures."""
+    return {
+        "profile": sweep.profile,
+        "motion_seconds": sweep.motion_seconds,
+        "seeds": sweep.seeds,
+        "levels": {
+            r.name: {
+                **r.level.to_dict(),
+                "drift_sigma_at_end_deg_s": math.degrees(r.sigma_end_rad_s),
+                "variants": {
+                    key: {
+                        "tilt_rms_deg": r.tilt_rms_deg(key),
+                        "abs_heading_drift_deg_per_min": r.abs_heading_drift(key),
+                        "per_seed": [vars(c) for c in cells],
+                    }
+                    for key, cells in r.cells.items()
+                },
+            }
+            for r in sweep.levels
+        },
+        "worst_case": {
+            key: {"tilt_rms_deg": tilt, "abs_heading_drift_deg_per_min": drift}
+            for key in sweep.variant_keys
+            for tilt, drift in [sweep.worst(key)]
+        },
+        "goal": sweep_goal(sweep, shipped, TILT_GOAL_DEG),
+    }
+
+
+def to_json(
+    results: list[ProfileResult],
+    meta: dict[str, Any],
+    sweep: SweepResult | None = None,
+) -> dict[str, Any]:
+    """One JSON-ready object with every figure of the tables (``drift_sweep`` if run)."""
+    extra = {} if sweep is None else {"drift_sweep": sweep_json(sweep, meta["shipped"])}
     return {
         **meta,
+        **extra,
         "profiles": {
             r.name: {
                 "description": r.description,
@@ -62,7 +111,7 @@ def to_json(results: list[ProfileResult], meta: dict[str, Any]) -> dict[str, Any
             }
             for r in results
         },
-        "goal": goal_check(results),
+        "goal": goal_check(results, meta.get("shipped", "paper")),
     }
 
 
@@ -94,15 +143,20 @@ def print_tables(results: list[ProfileResult], meta: dict[str, Any], console: Co
                 f"{100.0 * s.saturated_fraction:.1f}",
             )
         console.print(table)
-    goal = goal_check(results)
+    goal = goal_check(results, meta.get("shipped", "paper"))
     if "walking" in goal:
         w = goal["walking"]
-        verdict = "met" if w["paper_under_limit"] and w["paper_at_least_as_good"] else "NOT met"
-        console.print(
-            f"goal (walking): full chain tilt RMS {w['paper_tilt_rms_deg']:.3f} deg "
-            f"(limit {w['limit_deg']}), best ahrs on uncorrected rates "
-            f"{w['best_ahrs_uncorrected']} {w['best_ahrs_tilt_rms_deg']:.3f} deg -> {verdict}"
-        )
+        chains = [("paper", "paper's chain (I8 as printed)")]
+        if "shipped" in w and w["shipped"] != "paper":
+            chains.insert(0, ("shipped", f"shipped chain ({LABELS.get(w['shipped'])})"))
+        for prefix, name in chains:
+            ok = w[f"{prefix}_under_limit"] and w[f"{prefix}_at_least_as_good"]
+            console.print(
+                f"goal (walking): {name} tilt RMS {w[f'{prefix}_tilt_rms_deg']:.3f} deg "
+                f"(limit {w['limit_deg']}), best ahrs on uncorrected rates "
+                f"{w['best_ahrs_uncorrected']} {w['best_ahrs_tilt_rms_deg']:.3f} deg -> "
+                f"{'met' if ok else 'NOT met'}"
+            )
     if "turning" in goal:
         t = goal["turning"]
         console.print(
@@ -113,6 +167,53 @@ def print_tables(results: list[ProfileResult], meta: dict[str, Any], console: Co
             f"drift; tilt RMS {t['tilt_rms_with_i4_deg']:.3f} vs "
             f"{t['tilt_rms_without_i4_deg']:.3f} deg (isolate it: --sensor-errors "
             "cross_axis_only)"
+        )
+
+
+def _level_header(r: Any) -> str:
+    level = r.level
+    kind = "GM" if level.model == "gauss_markov" else "RW"
+    return f"{r.name}\n{kind} {math.degrees(r.sigma_end_rad_s):.2f}°/s"
+
+
+def print_sweep(sweep: SweepResult, shipped: str, console: Console) -> None:
+    """Two tables (tilt RMS, |heading drift|), variants by drift level, then the goal."""
+    seeds = ", ".join(str(s) for s in sweep.seeds)
+    console.print(
+        f"[bold]drift sweep[/bold]: profile {sweep.profile}, {sweep.motion_seconds:g} s, mean "
+        f"over seeds {seeds}; GM = Gauss-Markov (tau 100 s), RW = random walk; the figure "
+        "under each level is its 1-sigma drift per axis at the end of the run"
+    )
+    for title, figure, fmt in (
+        ("tilt RMS [deg]", "tilt", "{:.3f}"),
+        ("|heading drift| [deg/min]", "drift", "{:.2f}"),
+    ):
+        table = Table(title=f"drift sweep: {title}", title_justify="left")
+        table.add_column("variant", no_wrap=True)
+        for r in sweep.levels:
+            table.add_column(_level_header(r), justify="right")
+        table.add_column("worst", justify="right")
+        for key in sweep.variant_keys:
+            values = [
+                r.tilt_rms_deg(key) if figure == "tilt" else r.abs_heading_drift(key)
+                for r in sweep.levels
+            ]
+            worst = sweep.worst(key)[0 if figure == "tilt" else 1]
+            label = LABELS.get(key, key) + (" (shipped)" if key == shipped else "")
+            table.add_row(label, *(fmt.format(v) for v in values), fmt.format(worst))
+        console.print(table)
+    goal = sweep_goal(sweep, shipped, TILT_GOAL_DEG)
+    verdicts = {shipped: "shipped_met_at_every_level", "paper": "paper_met_at_every_level"}
+    for key, met in verdicts.items():
+        failing = [
+            name
+            for name, row in goal["levels"].items()
+            if key in row and not (row[key]["under_limit"] and row[key]["at_least_as_good_as_ahrs"])
+        ]
+        verdict = "met" if goal[met] else f"NOT met (levels {', '.join(failing)})"
+        console.print(
+            f"goal (sweep), {LABELS.get(key, key)}: tilt RMS < {TILT_GOAL_DEG} deg and <= the "
+            f"best ahrs filter at every level -> {verdict}"
         )
 
 
