@@ -124,7 +124,9 @@ def tune(mode: str, count: int, episodes: int, workers: int) -> list[dict[str, A
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--mode", nargs="+", choices=tuple(SEARCH), default=list(SEARCH))
+    parser.add_argument(
+        "--mode", nargs="+", choices=tuple(SEARCH), default=list(SEARCH), help="modes to tune"
+    )
     parser.add_argument("--candidates", type=positive_int, default=12, help="per mode")
     parser.add_argument("--episodes", type=positive_int, default=16, help="per candidate")
     parser.add_argument("--jobs", type=positive_int, default=2, help="worker processes")
