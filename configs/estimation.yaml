@@ -29,19 +29,24 @@ imu:  # estimation.ins.ImuCalibration
   bias_window: 200                          # I3 n: 2 s of at-rest samples at 100 Hz
 
 attitude:  # estimation.attitude.AttitudeConfig
-  # The same gains as the bench's shipped variant (configs/ins_bench.yaml `shipped` and its
-  # `online_bias` section; tests/test_ins_bench.py checks they agree), chosen by
-  # `biped ins-bench --tune`: the lowest worst-case tilt RMS over the drift sweep (walking
-  # sway at Gauss-Markov and random-walk gyro drifts from configs/sensors.yaml's level to
-  # 10x it). I8 as printed (online_bias_gain 0) cannot hold that sweep: its standing tilt
-  # is ~|b| (1/k_v + tau); its own best gains there are k_v 2.0, tau 0.5 (bench `paper`).
+  # The robot's own walk decides (the env's observations and the paper's stabiliser use
+  # these): I8 as printed, k_v 0.5 /s, tau 2 s. `biped ins-bench --sweep --tune` picks
+  # variant 6 (I8 + online bias, k_v 1, tau 1 s, k_b 1) for the bench's walking sway over
+  # its drift sweep (configs/ins_bench.yaml `shipped`), but on the robot's own walk (paper
+  # mode; flat, push_hard, tilted_tiles_hard; seeds 0-1; R_n against the simulator's torso)
+  # it gives a tilt error RMS of 0.58 deg (max 1.27) against 0.25 deg (max 0.52) for these
+  # gains, and the bench-tuned paper gains (k_v 2, tau 0.5) 0.78 deg: the robot's walking
+  # accelerations reach I8 through the accelerometer, and a shorter average or a larger
+  # k_v follows them. A small online bias (k_b 0.05) changes nothing here (0.25 deg); the
+  # 17 s episodes stay within the drift the proportional I8 holds. Checked by the slow test
+  # tests/test_ins_bench.py::test_robot_walk_decides_the_shipped_attitude_gains.
   bias_compensation: true       # I3
   cross_axis_correction: true   # I4
   vertical_correction: true     # I8
-  vertical_window_s: 1.0        # I8 q-bar: first-order low-pass time constant (s), body frame,
+  vertical_window_s: 2.0        # I8 q-bar: first-order low-pass time constant (s), body frame,
                                 #   carried with the integrated rotation (a world-frame average)
-  vertical_gain: 1.0            # I8 k_v (1/s)
-  online_bias_gain: 1.0         # k_b (1/s^2), beyond the paper (Mahony-style integral of the I8
+  vertical_gain: 0.5            # I8 k_v (1/s); tilt error under a gyro bias b ~ b (1/k_v + tau)
+  online_bias_gain: 0.0         # k_b (1/s^2), beyond the paper (Mahony-style integral of the I8
                                 #   residual into a gyro bias); 0 = the paper as printed
   online_bias_limit: 0.05       # clamp of the online bias estimate (rad/s)
   heading_gain: 0.5             # I9 k_h (1/s), only when a trusted heading is passed

@@ -39,9 +39,11 @@ online_bias:                # variant 6: I8 plus the online bias (beyond the pap
   vertical_gain: 1.0
   vertical_window_s: 1.0
   online_bias_gain: 1.0     # k_b (1/s^2)
-# The variant whose gains configs/estimation.yaml ships (section attitude; the same three
-# numbers, checked by tests/test_ins_bench.py). The robot's I3 window differs (2 s of
-# standing, configs/estimation.yaml imu.bias_window 200, against this bench's 4 s rest).
+# The bench's choice over its drift sweep (printed as "shipped" by the bench). The robot
+# does not ship it: on the robot's own walk it loses to I8 as printed (0.58 against 0.25 deg
+# tilt error RMS; configs/estimation.yaml, and a slow test, say why). The robot's I3 window
+# differs too (2 s of standing, configs/estimation.yaml imu.bias_window 200, against this
+# bench's 4 s rest).
 shipped: paper_online_bias
 mahony:
   k_p: 0.3

@@ -137,8 +137,11 @@ def test_vertical_correction_is_not_fooled_by_sway() -> None:
 
 @pytest.mark.parametrize(
     "cfg",
-    [PAPER.model_copy(update={"online_bias_gain": 0.05}), AttitudeConfig()],
-    ids=["k_b 0.05", "shipped"],
+    [
+        PAPER.model_copy(update={"online_bias_gain": 0.05}),
+        AttitudeConfig(vertical_gain=1.0, vertical_window_s=1.0, online_bias_gain=1.0),
+    ],
+    ids=["k_b 0.05", "bench variant 6"],
 )
 def test_online_bias_removes_the_steady_tilt_error(cfg: AttitudeConfig) -> None:
     bias = np.array([0.01, -0.008, 0.005])
@@ -152,9 +155,10 @@ def test_online_bias_removes_the_steady_tilt_error(cfg: AttitudeConfig) -> None:
     assert rms < 1.1 * np.sqrt(np.mean(without**2)) + 1e-4
 
 
-def test_shipped_defaults_integrate_the_online_bias() -> None:
-    """configs/estimation.yaml ships variant 6 (bench drift sweep), not I8 as printed."""
-    assert AttitudeConfig().online_bias_gain > 0.0 and AttitudeConfig().vertical_correction
+def test_shipped_defaults_are_the_paper_chain() -> None:
+    """configs/estimation.yaml ships I8 as printed (the robot's walk decides: see it)."""
+    shipped = AttitudeConfig()
+    assert shipped.online_bias_gain == 0.0 and shipped.vertical_correction
 
 
 # ----------------------------------------------------------------------------- I9

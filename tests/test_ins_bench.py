@@ -359,17 +359,45 @@ def test_cli_sweep_json_has_every_level_and_variant(
     assert report["shipped"] == config.shipped
 
 
-def test_bench_and_robot_agree_on_the_shipped_gains() -> None:
-    """configs/estimation.yaml's attitude section is the bench's shipped variant."""
+def test_robot_ships_the_paper_chain_and_the_bench_keeps_its_own_choice() -> None:
+    """configs/estimation.yaml ships I8 as printed (the robot's walk decides, slow test
+    below); the bench's own choice over the drift sweep stays the online-bias variant."""
     config = load_config()
-    spec = next(s for s in VARIANTS if s.key == config.shipped)
-    shipped = attitude_config(spec, config)
     robot = AttitudeConfig.from_yaml(ROOT / "configs" / "estimation.yaml", "attitude")
-    fields = ("vertical_gain", "vertical_window_s", "online_bias_gain")
-    assert {f: getattr(robot, f) for f in fields} == {f: getattr(shipped, f) for f in fields}
+    assert robot.online_bias_gain == 0.0
+    assert (robot.vertical_gain, robot.vertical_window_s) == (0.5, 2.0)
     assert robot.bias_compensation and robot.cross_axis_correction and robot.vertical_correction
+    assert AttitudeConfig() == robot  # the defaults are the shipped chain
+    assert config.shipped == "paper_online_bias"
     paper = next(s for s in VARIANTS if s.key == "paper")
     assert attitude_config(paper, config).online_bias_gain == 0.0  # stays I8 as printed
+
+
+@pytest.mark.slow
+def test_robot_walk_decides_the_shipped_attitude_gains() -> None:
+    """On the robot's own walk (paper mode, three scenarios, two seeds; R_n against the
+    simulator's torso orientation) the shipped gains beat the bench's choice."""
+    from envs.episode import CONFIG_DIR, RunConfig, run_episode
+    from envs.scenarios import load_suite
+
+    config = load_config()
+    bench_choice = attitude_config(next(s for s in VARIANTS if s.key == config.shipped), config)
+    suite = load_suite(CONFIG_DIR / "scenarios" / "suite.yaml")
+    scenarios = [None, suite.scenario("push_hard"), suite.scenario("tilted_tiles_hard")]
+    base = RunConfig.load()
+    errors = {}
+    for name, attitude in (("shipped", base.sensing.attitude), ("bench", bench_choice)):
+        fields = ("vertical_gain", "vertical_window_s", "online_bias_gain")
+        update = {f: getattr(attitude, f) for f in fields}
+        sensing = base.sensing.model_copy(
+            update={"attitude": base.sensing.attitude.model_copy(update=update)}
+        )
+        run = RunConfig(base.robot, base.gait, sensing, base.correction)
+        errors[name] = np.mean(
+            [run_episode(run, "paper", seed, s).attitude_error_rms_deg
+             for s in scenarios for seed in (0, 1)]
+        )  # fmt: skip
+    assert errors["shipped"] < 0.35 < errors["bench"]
 
 
 @pytest.mark.slow
