@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs.gait import PlanSample, WalkingPlan
-from envs.metrics import QualityMeter
+from envs.metrics import DoubleSupportTick, QualityMeter, double_support_tick_unchecked
 from envs.robot import ControllerConfig
 from envs.sensing import Estimates
 from envs.truth import TruthRecord
@@ -42,8 +42,6 @@ from estimation.rotations import heading_of, tilt_between
 FloatArray = NDArray[np.float64]
 GroundNormal = Callable[[float, float], FloatArray]
 _UP = np.eye(3)
-_NO_WRENCHES = np.zeros((2, 6))
-_NO_WRENCHES.setflags(write=False)
 
 
 def torso_tilt(rotation: FloatArray) -> float:
@@ -66,6 +64,64 @@ def sole_wrenches_world(truth: TruthRecord, sensor_offset: FloatArray) -> FloatA
             wrench_about_sole(truth.foot_rot[j], truth.contact_wrench[j], sensor_offset[j])
             for j in range(2)
         ]
+    )
+
+
+def sole_wrenches_world_unchecked(truth: TruthRecord, sensor_offset: FloatArray) -> FloatArray:
+    """:func:`sole_wrenches_world` without re-validating the loop's own arrays: same bits.
+
+    The same BLAS products as ``wrench_about_sole`` (``R o``, ``R F``, ``R M``), the lever
+    moment ``(R o) × F`` by hand in np.cross's own operation order; float64 truth and a
+    (2, 3) float64 ``sensor_offset``. ``tests/test_fast_paths.py`` binds it bit for bit.
+    """
+    out = np.empty((2, 6))
+    rotations, wrenches = truth.foot_rot, truth.contact_wrench
+    for j in (0, 1):
+        r, wrench = rotations[j], wrenches[j]
+        lx, ly, lz = (r @ sensor_offset[j]).tolist()
+        fx, fy, fz = (r @ wrench[:3]).tolist()
+        mx, my, mz = (r @ wrench[3:]).tolist()
+        out[j] = (
+            fx,
+            fy,
+            fz,
+            mx + (ly * fz - lz * fy),
+            my + (lz * fx - lx * fz),
+            mz + (lx * fy - ly * fx),
+        )
+    return out
+
+
+def double_support_figures(
+    sample: PlanSample,
+    truth: TruthRecord,
+    *,
+    sensor_offset: FloatArray,
+    ground_normal: GroundNormal,
+    previous_sole_positions: FloatArray | None,
+) -> DoubleSupportTick | None:
+    """The paper's double-support figures of one tick on truth (``None`` outside it).
+
+    :func:`envs.metrics.double_support_tick` of the true sole wrenches
+    (:func:`sole_wrenches_world`), sole poses and ground normals, with the plan's old foot
+    and F*, by the unchecked float paths (same bits). Computed once per tick and shared by
+    the quality meter (:meth:`EpisodeGrader.add`) and the env's reward.
+
+    ``previous_sole_positions``: the true sole centres (2, 3) one tick earlier, ``None`` on
+    the episode's first tick (no slip counted).
+    """
+    if sample.old_foot is None:
+        return None
+    foot_pos = truth.foot_pos
+    normals = np.array([ground_normal(*foot_pos[j, :2]) for j in range(2)], dtype=float)
+    return double_support_tick_unchecked(
+        sample.old_foot,
+        np.asarray(sample.normal_force_pred),
+        sole_wrenches_world_unchecked(truth, sensor_offset),
+        foot_pos,
+        truth.foot_rot,
+        normals,
+        previous_sole_positions,
     )
 
 
@@ -185,6 +241,7 @@ class EpisodeGrader:
         self._sensor_offset = sensor_offset
         self._ground_normal = ground_normal
         self.quality = QualityMeter()
+        self._previous_sole_pos: FloatArray | None = None
         # what later ticks need of the truth, not the records
         self.previous_torso_rot = start.torso_rot
         self.previous_fts_wrench = start.fts_wrench
@@ -195,36 +252,36 @@ class EpisodeGrader:
         self.force_errors: list[float] = []
         self.moment_errors: list[float] = []
 
-    def add(self, sample: PlanSample, estimates: Estimates, truth: TruthRecord) -> None:
-        """One tick: its plan sample, what the sensing stage knew, the truth at its end."""
+    def add(
+        self, sample: PlanSample, estimates: Estimates, truth: TruthRecord
+    ) -> DoubleSupportTick | None:
+        """One tick: its plan sample, what the sensing stage knew, the truth at its end.
+
+        Returns the tick's double-support figures (:func:`double_support_figures`, ``None``
+        outside double support), the ones the quality meter recorded, for the env's reward.
+        """
         est = estimates
         # the estimates were made from the sensors sampled at the end of the previous tick
         self.attitude_errors.append(tilt_between(est.attitude.rotation, self.previous_torso_rot))
-        errors = [est.feet[j].wrench - self.previous_fts_wrench[j] for j in range(2)]
-        self.force_errors.append(float(np.mean([e[:3] @ e[:3] for e in errors])))
-        self.moment_errors.append(float(np.mean([e[3:] @ e[3:] for e in errors])))
+        previous = self.previous_fts_wrench
+        left = est.feet[0].wrench - previous[0]
+        right = est.feet[1].wrench - previous[1]
+        # the mean over the two feet of each |error|², as np.mean of the pair sums it
+        self.force_errors.append((float(left[:3] @ left[:3]) + float(right[:3] @ right[:3])) / 2)
+        self.moment_errors.append((float(left[3:] @ left[3:]) + float(right[3:] @ right[3:])) / 2)
         self.previous_torso_rot, self.previous_fts_wrench = truth.torso_rot, truth.fts_wrench
         self.com_x.append(float(truth.com[0]))
         self.tilts.append(tilt_between(truth.torso_rot, _UP))
-        normals = np.array(
-            [self._ground_normal(*truth.foot_pos[j, :2]) for j in range(2)], dtype=float
+        figures = double_support_figures(
+            sample,
+            truth,
+            sensor_offset=self._sensor_offset,
+            ground_normal=self._ground_normal,
+            previous_sole_positions=self._previous_sole_pos,
         )
-        # the meter reads the wrenches only in double support (an old foot): outside it,
-        # skip the contact solver's decoding (zeros stand in, unread)
-        wrenches = (
-            _NO_WRENCHES
-            if sample.old_foot is None
-            else sole_wrenches_world(truth, self._sensor_offset)
-        )
-        self.quality.update(
-            sample.old_foot,
-            sample.step_index,
-            np.asarray(sample.normal_force_pred),
-            wrenches,
-            truth.foot_pos,
-            truth.foot_rot,
-            normals,
-        )
+        self._previous_sole_pos = truth.foot_pos
+        self.quality.record(step_index=sample.step_index, figures=figures)
+        return figures
 
     def report(
         self,

@@ -21,6 +21,7 @@ the true sole centres):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -76,6 +77,52 @@ def double_support_tick(
         if previous_sole_positions is not None:
             step = sole_positions[j, :2] - previous_sole_positions[j, :2]
             slip.append(float(np.linalg.norm(step)))
+    return DoubleSupportTick(
+        mutual_force_l=abs(float(force_n[0] - force_o[0])),
+        twist_l=float((moment_o[0] + moment_n[0]) * k_old - moment_o[0]),
+        moment_n=float(np.hypot(moment_o[2], moment_n[2])),
+        rocking=tuple(rocking),
+        slip=tuple(slip),
+    )
+
+
+def double_support_tick_unchecked(
+    old_foot: str,
+    planned_normal_forces: FloatArray,
+    wrenches: FloatArray,
+    sole_positions: FloatArray,
+    sole_rotations: FloatArray,
+    ground_normals: FloatArray,
+    previous_sole_positions: FloatArray | None,
+    loaded_force: float = LOADED_FORCE_N,
+) -> DoubleSupportTick:
+    """:func:`double_support_tick` on arrays the loop made itself: no validation, same bits.
+
+    For float64 arrays of the documented shapes with finite values (the graders' truth);
+    ``old_foot`` is ``"left"`` or ``"right"``. The same numpy operations on the same operands
+    as the readable form (D1's frame by ``lmn_frame``, the same BLAS products), with the
+    checks and the small-array overheads left out: D2's coefficient in floats, a sole is
+    loaded when its world F_z exceeds ``loaded_force`` (what ``wrench @ e_z`` is, exactly),
+    the clip and the slip's norm in floats. ``tests/test_fast_paths.py`` binds it to the
+    readable form bit for bit.
+    """
+    o = 0 if old_foot == "left" else 1
+    n = 1 - o
+    r_t = lmn_frame(sole_positions[o], sole_positions[n]).T
+    force_o, moment_o = r_t @ wrenches[o, :3], r_t @ wrenches[o, 3:]
+    force_n, moment_n = r_t @ wrenches[n, :3], r_t @ wrenches[n, 3:]
+    f_old, f_new = float(planned_normal_forces[o]), float(planned_normal_forces[n])
+    k_old = f_old / (f_old + f_new)
+    rocking = []
+    slip = []
+    for j in (0, 1):
+        if not wrenches[j, 2] > loaded_force:
+            continue
+        cos_tilt = min(max(sole_rotations[j][:, 2] @ ground_normals[j], -1.0), 1.0)
+        rocking.append(float(np.arccos(cos_tilt)))
+        if previous_sole_positions is not None:
+            step = sole_positions[j, :2] - previous_sole_positions[j, :2]
+            slip.append(math.sqrt(step.dot(step)))
     return DoubleSupportTick(
         mutual_force_l=abs(float(force_n[0] - force_o[0])),
         twist_l=float((moment_o[0] + moment_n[0]) * k_old - moment_o[0]),
@@ -145,8 +192,8 @@ class QualityMeter:
         sole_positions: NDArray[np.float64],
         sole_rotations: NDArray[np.float64],
         ground_normals: NDArray[np.float64],
-    ) -> None:
-        """Add one tick.
+    ) -> DoubleSupportTick | None:
+        """Add one tick; returns its figures (``None`` outside double support).
 
         Parameters
         ----------
@@ -163,22 +210,36 @@ class QualityMeter:
         """
         previous = self._previous_sole_pos
         self._previous_sole_pos = sole_positions.copy()
-        if old_foot is None:
+        figures = (
+            None
+            if old_foot is None
+            else double_support_tick(
+                old_foot,
+                planned_normal_forces,
+                wrenches,
+                sole_positions,
+                sole_rotations,
+                ground_normals,
+                previous,
+                self._loaded_force,
+            )
+        )
+        self.record(step_index=step_index, figures=figures)
+        return figures
+
+    def record(self, *, step_index: int, figures: DoubleSupportTick | None) -> None:
+        """Add one tick whose figures the caller computed (``None``: not double support).
+
+        For a caller that computes :func:`double_support_tick` itself and shares it (the
+        episode grader with the env's reward); such a caller keeps the previous sole
+        positions for the slip, and feeds this meter through ``record`` only.
+        """
+        if figures is None:
             self._close_phase()
             return
         if self._open is None or self._open.step_index != step_index:
             self._close_phase()
             self._open = _PhaseAccumulator(step_index)
-        figures = double_support_tick(
-            old_foot,
-            planned_normal_forces,
-            wrenches,
-            sole_positions,
-            sole_rotations,
-            ground_normals,
-            previous,
-            self._loaded_force,
-        )
         phase = self._open
         phase.mutual.append(figures.mutual_force_l)
         phase.twist.append(figures.twist_l)

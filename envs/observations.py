@@ -113,6 +113,12 @@ class Observations:
         self.high = np.concatenate([np.full(GROUPS[g].size, GROUPS[g].bound) for g in self.groups])
         self.low = self.low.astype(np.float32)
         self.high = self.high.astype(np.float32)
+        # build's per-tick work: the groups' slices and functions in order, the bounds as
+        # float64 (what np.clip of the float64 vector promotes them to), one buffer
+        self._computes = tuple((self.structure[g], GROUPS[g].compute) for g in self.groups)
+        self._low64 = self.low.astype(np.float64)
+        self._high64 = self.high.astype(np.float64)
+        self._buffer = np.empty(self.size)
 
     @property
     def units(self) -> dict[str, str]:
@@ -120,10 +126,13 @@ class Observations:
 
     def build(self, inputs: ObservationInputs) -> NDArray[np.float32]:
         """The observation vector (float32), each group clipped to its bound."""
-        out = np.empty(self.size)
-        for name in self.groups:
-            out[self.structure[name]] = GROUPS[name].compute(self, inputs)
-        return np.clip(out, self.low, self.high).astype(np.float32)
+        out = self._buffer
+        for where, compute in self._computes:
+            out[where] = compute(self, inputs)
+        # np.clip(out, low, high) is max-then-min; its ufunc calls without np.clip's dispatch
+        np.maximum(out, self._low64, out=out)
+        np.minimum(out, self._high64, out=out)
+        return out.astype(np.float32)
 
     # ------------------------------------------------------------------ groups
 

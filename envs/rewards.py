@@ -82,13 +82,19 @@ def reward_terms(
         terms["mutual_force"] = -((ds.mutual_force_l / (MUTUAL_FORCE_SHARE * body_weight)) ** 2)
         terms["twist"] = -((ds.twist_l / MOMENT_SCALE_NM) ** 2)
         terms["moment_n"] = -((ds.moment_n / MOMENT_SCALE_NM) ** 2)
-        if ds.rocking:
-            terms["rocking"] = -((float(np.mean(ds.rocking)) / ROCKING_SCALE_RAD) ** 2)
+        if ds.rocking:  # one or two soles: summed in order, as np.mean sums so few
+            terms["rocking"] = -((sum(ds.rocking) / len(ds.rocking) / ROCKING_SCALE_RAD) ** 2)
         terms["slip"] = -sum(ds.slip) / SLIP_SCALE_M
-    terms["action"] = -float(np.mean(np.square(action)))
-    terms["smoothness"] = -float(np.mean(np.square(action - previous_action)))
+    terms["action"] = -_mean_square(action)
+    terms["smoothness"] = -_mean_square(action - previous_action)
     terms["fall"] = -1.0 if fell_now else 0.0
     return terms
+
+
+def _mean_square(values: FloatArray) -> float:
+    """``np.mean(np.square(values))`` of a 1-D float64 array: the same sum and division
+    without np.mean's dispatch (it runs twice per 100 Hz tick)."""
+    return float(np.add.reduce(np.square(values))) / values.size
 
 
 def weighted(terms: dict[str, float], weights: RewardWeights) -> dict[str, float]:

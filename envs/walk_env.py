@@ -80,8 +80,7 @@ from envs.controller import Controller
 from envs.distribution import DisturbanceDistribution
 from envs.env_config import EnvConfig
 from envs.episode import RunConfig, build_controller, episode_grader, walk_program
-from envs.grading import EpisodeGrader, sole_wrenches_world, torso_tilt
-from envs.metrics import double_support_tick
+from envs.grading import EpisodeGrader, double_support_figures, torso_tilt
 from envs.observations import ObservationInputs, Observations
 from envs.render import TrackingRenderer
 from envs.rewards import reward_terms, weighted
@@ -185,7 +184,9 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self, action: NDArray[np.float32]
     ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         controller = self._require_episode()
-        given = np.clip(finite_array(action, "action", (ACTION_SIZE,)), -1.0, 1.0)
+        # validated (a policy's output), then clipped to [-1, 1] as np.clip does: max, min
+        given = finite_array(np.asarray(action, dtype=np.float64), "action", (ACTION_SIZE,))
+        given = np.minimum(np.maximum(given, -1.0), 1.0)
         # analytic modes ignore the action: its costs and the last-action group see zeros
         applied = given if controller.correction.needs_action else np.zeros(ACTION_SIZE)
         steps_before = controller.steps_on_plan
@@ -193,21 +194,17 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         policy_action = applied.reshape(2, 6) if controller.correction.needs_action else None
         result = controller.tick(action=policy_action)
         truth = result.truth
+        # the tick's double-support figures, once: the grader's quality meter records them
+        # and the reward reads them
         if self._grader is not None:
-            self._grader.add(result.sample, result.estimates, truth)
-        double_support = None
-        if result.sample.old_foot is not None:
-            normals = np.array(
-                [controller.disturbance.ground_normal(*truth.foot_pos[j, :2]) for j in range(2)]
-            )
-            double_support = double_support_tick(
-                result.sample.old_foot,
-                np.asarray(result.sample.normal_force_pred),
-                sole_wrenches_world(truth, self._sensor_offset),
-                truth.foot_pos,
-                truth.foot_rot,
-                normals,
-                self._previous_foot_pos,
+            double_support = self._grader.add(result.sample, result.estimates, truth)
+        else:
+            double_support = double_support_figures(
+                result.sample,
+                truth,
+                sensor_offset=self._sensor_offset,
+                ground_normal=controller.disturbance.ground_normal,
+                previous_sole_positions=self._previous_foot_pos,
             )
         self._previous_foot_pos = truth.foot_pos
         terms = reward_terms(
