@@ -174,6 +174,14 @@ def lmn_frame(p_old: ArrayLike, p_new: ArrayLike) -> NDArray[np.float64]:
     return np.column_stack([l_axis, m_axis, n_axis])
 
 
+def lmn_frame_unchecked(p_old: Sequence[float], p_new: Sequence[float]) -> NDArray[np.float64]:
+    """:func:`lmn_frame` of the loop's own finite poles, without validating them: the same
+    matrix (values and memory layout; D1's errors still apply), built without
+    ``np.column_stack``'s overhead (``tests/test_fast_paths.py``)."""
+    (lx, ly, lz), (mx, my, mz), (nx, ny, nz) = _lmn_axes(p_old, p_new)
+    return np.array([[lx, mx, nx], [ly, my, ny], [lz, mz, nz]])
+
+
 def _lmn_axes(po: Sequence[float], pn: Sequence[float]) -> tuple[Vec3, Vec3, Vec3]:
     """The axes l, m, n of :func:`lmn_frame` on Python floats (its errors, no validation)."""
     dx, dy, dz = pn[0] - po[0], pn[1] - po[1], pn[2] - po[2]

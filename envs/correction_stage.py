@@ -68,11 +68,12 @@ class CorrectionConfig(Config):
 def planned_loading(sample: PlanSample) -> tuple[float, float]:
     """(k_left, k_right): each foot's planned share of the normal load, D2's k_o/k_n mapped
     to the sides in double support, (1, 0) or (0, 1) in single support, (0, 0) in flight."""
-    forces = np.asarray(sample.normal_force_pred, dtype=np.float64)
-    total = float(forces.sum())
+    # on floats: the sum of two forces and the quotients are the ones numpy takes
+    f_left, f_right = np.asarray(sample.normal_force_pred, dtype=np.float64).tolist()
+    total = f_left + f_right
     if total <= 0.0:
         return 0.0, 0.0
-    return float(forces[0] / total), float(forces[1] / total)
+    return f_left / total, f_right / total
 
 
 class CorrectionStage:

@@ -37,7 +37,7 @@ from envs.robot import ControllerConfig
 from envs.sensing import Estimates
 from envs.truth import TruthRecord
 from estimation.fts import wrench_about_sole
-from estimation.rotations import heading_of, tilt_between
+from estimation.rotations import heading_of, tilts_between
 
 FloatArray = NDArray[np.float64]
 GroundNormal = Callable[[float, float], FloatArray]
@@ -123,6 +123,11 @@ def double_support_figures(
         normals,
         previous_sole_positions,
     )
+
+
+def _stack(arrays: list[Any], shape: tuple[int, ...]) -> FloatArray:
+    """The per-tick arrays as one (ticks, *shape) float64 array (empty: zero ticks)."""
+    return np.array(arrays, dtype=np.float64).reshape(-1, *shape)
 
 
 @dataclass
@@ -247,10 +252,12 @@ class EpisodeGrader:
         self.previous_fts_wrench = start.fts_wrench
         self.start_com_x = float(start.com[0])
         self.com_x: list[float] = []
-        self.tilts: list[float] = []
-        self.attitude_errors: list[float] = []
-        self.force_errors: list[float] = []
-        self.moment_errors: list[float] = []
+        # per tick, the arrays the error and tilt series are made of (all fresh per tick;
+        # the series are computed at once when read: same operations per tick, same bits)
+        self._truth_rot = [start.torso_rot]  # the truth at the start and at each tick's end
+        self._truth_fts = [start.fts_wrench]
+        self._estimated_rot: list[FloatArray] = []
+        self._estimated_fts: list[tuple[FloatArray, FloatArray]] = []
 
     def add(
         self, sample: PlanSample, estimates: Estimates, truth: TruthRecord
@@ -261,17 +268,12 @@ class EpisodeGrader:
         outside double support), the ones the quality meter recorded, for the env's reward.
         """
         est = estimates
-        # the estimates were made from the sensors sampled at the end of the previous tick
-        self.attitude_errors.append(tilt_between(est.attitude.rotation, self.previous_torso_rot))
-        previous = self.previous_fts_wrench
-        left = est.feet[0].wrench - previous[0]
-        right = est.feet[1].wrench - previous[1]
-        # the mean over the two feet of each |error|², as np.mean of the pair sums it
-        self.force_errors.append((float(left[:3] @ left[:3]) + float(right[:3] @ right[:3])) / 2)
-        self.moment_errors.append((float(left[3:] @ left[3:]) + float(right[3:] @ right[3:])) / 2)
+        self._estimated_rot.append(est.attitude.rotation)
+        self._estimated_fts.append((est.feet[0].wrench, est.feet[1].wrench))
+        self._truth_rot.append(truth.torso_rot)
+        self._truth_fts.append(truth.fts_wrench)
         self.previous_torso_rot, self.previous_fts_wrench = truth.torso_rot, truth.fts_wrench
         self.com_x.append(float(truth.com[0]))
-        self.tilts.append(tilt_between(truth.torso_rot, _UP))
         figures = double_support_figures(
             sample,
             truth,
@@ -282,6 +284,38 @@ class EpisodeGrader:
         self._previous_sole_pos = truth.foot_pos
         self.quality.record(step_index=sample.step_index, figures=figures)
         return figures
+
+    @property
+    def tilts(self) -> FloatArray:
+        """Per tick, the true torso tilt at its end, rad (``tilt_between(R, I)``)."""
+        return tilts_between(_stack(self._truth_rot[1:], (3, 3)), _UP)
+
+    @property
+    def attitude_errors(self) -> FloatArray:
+        """Per tick, the tilt error of R_n (rad) against the truth it was estimated from.
+
+        The estimates of a tick were made from the sensors sampled at the end of the
+        previous tick: ``tilt_between(R_n of tick k, true R at the end of tick k - 1)``.
+        """
+        estimated = _stack(self._estimated_rot, (3, 3))
+        return tilts_between(estimated, _stack(self._truth_rot[: len(estimated)], (3, 3)))
+
+    @property
+    def force_errors(self) -> FloatArray:
+        """Per tick, the mean over the feet of |F_est − F_true|² (N²), truth as above."""
+        return self._wrench_errors(slice(0, 3))
+
+    @property
+    def moment_errors(self) -> FloatArray:
+        """Per tick, the mean over the feet of |M_est − M_true|² (N²·m²), truth as above."""
+        return self._wrench_errors(slice(3, 6))
+
+    def _wrench_errors(self, part: slice) -> FloatArray:
+        estimated = _stack(self._estimated_fts, (2, 6))
+        errors = (estimated - _stack(self._truth_fts[: len(estimated)], (2, 6)))[..., part]
+        # |e|² per foot by the BLAS dot ``e @ e`` takes; the pair's mean as np.mean sums two
+        squared = np.vecdot(errors, errors)
+        return (squared[:, 0] + squared[:, 1]) / 2
 
     def report(
         self,
@@ -308,8 +342,8 @@ class EpisodeGrader:
             if duration > 0 and end >= first_swing
             else 0.0
         )
-        tilt = np.degrees(np.asarray(self.tilts))
-        attitude = np.degrees(np.asarray(self.attitude_errors))
+        tilt = np.degrees(self.tilts)
+        attitude = np.degrees(self.attitude_errors)
         return EpisodeReport(
             mode=mode,
             scenario=scenario,

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from correction.lmn import lmn_frame, loading_coefficients
+from correction.lmn import lmn_frame, lmn_frame_unchecked, loading_coefficients
 from envs.sides import side_index
 
 FloatArray = NDArray[np.float64]
@@ -100,7 +100,7 @@ def double_support_tick_unchecked(
 
     For float64 arrays of the documented shapes with finite values (the graders' truth);
     ``old_foot`` is ``"left"`` or ``"right"``. The same numpy operations on the same operands
-    as the readable form (D1's frame by ``lmn_frame``, the same BLAS products), with the
+    as the readable form (D1's frame, the same BLAS products on the same layouts), with the
     checks and the small-array overheads left out: D2's coefficient in floats, a sole is
     loaded when its world F_z exceeds ``loaded_force`` (what ``wrench @ e_z`` is, exactly),
     the clip and the slip's norm in floats. ``tests/test_fast_paths.py`` binds it to the
@@ -108,7 +108,7 @@ def double_support_tick_unchecked(
     """
     o = 0 if old_foot == "left" else 1
     n = 1 - o
-    r_t = lmn_frame(sole_positions[o], sole_positions[n]).T
+    r_t = lmn_frame_unchecked(sole_positions[o].tolist(), sole_positions[n].tolist()).T
     force_o, moment_o = r_t @ wrenches[o, :3], r_t @ wrenches[o, 3:]
     force_n, moment_n = r_t @ wrenches[n, :3], r_t @ wrenches[n, 3:]
     f_old, f_new = float(planned_normal_forces[o]), float(planned_normal_forces[n])

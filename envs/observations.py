@@ -136,8 +136,9 @@ class Observations:
 
     # ------------------------------------------------------------------ groups
 
-    def _attitude(self, inputs: ObservationInputs) -> FloatArray:
-        return inputs.estimates.attitude.rotation[:, :2].T.ravel()
+    def _attitude(self, inputs: ObservationInputs) -> tuple[float, ...]:
+        (r00, r01, _), (r10, r11, _), (r20, r21, _) = inputs.estimates.attitude.rotation.tolist()
+        return r00, r10, r20, r01, r11, r21  # the first column, then the second
 
     def _foot_wrenches(self, inputs: ObservationInputs) -> FloatArray:
         return (inputs.estimates.wrench_world * self._scale).ravel()

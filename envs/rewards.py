@@ -59,6 +59,7 @@ class RewardWeights(Config):
 
 
 TERMS: tuple[str, ...] = tuple(RewardWeights.model_fields)
+_INFO_KEYS = {name: f"reward_{name}" for name in TERMS}
 
 
 def reward_terms(
@@ -99,4 +100,4 @@ def _mean_square(values: FloatArray) -> float:
 
 def weighted(terms: dict[str, float], weights: RewardWeights) -> dict[str, float]:
     """Each term times its weight, keyed ``reward_<term>``."""
-    return {f"reward_{name}": getattr(weights, name) * value for name, value in terms.items()}
+    return {_INFO_KEYS[name]: getattr(weights, name) * value for name, value in terms.items()}

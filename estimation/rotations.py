@@ -71,13 +71,21 @@ def tilt_between(r_a: Matrix3, r_b: Matrix3) -> float:
     """
     up_a = r_a[2, :]
     up_b = r_b[2, :]
-    ax, ay, az = up_a.tolist()
-    bx, by, bz = up_b.tolist()
-    # |up_a x up_b|: the cross product by hand in np.cross's own operation order, the norm
-    # as np.linalg.norm takes it (sqrt of the BLAS dot): the same bits, ~5x cheaper (the
-    # episode grader runs this twice per 100 Hz tick; tests/test_rotations.py binds it)
-    cross = np.array([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx])
-    return float(np.arctan2(math.sqrt(cross.dot(cross)), float(up_a @ up_b)))
+    return float(np.arctan2(np.linalg.norm(np.cross(up_a, up_b)), float(up_a @ up_b)))
+
+
+def tilts_between(r_a: NDArray[np.float64], r_b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """:func:`tilt_between` of stacks of rotations ``(..., 3, 3)`` (broadcast), pair by pair.
+
+    The same operations on each pair, hence the same bits (``tests/test_rotations.py``): the
+    cross product elementwise, its squared norm and the dot product by the BLAS dot that
+    ``np.linalg.norm`` and ``@`` call for one pair (``np.vecdot`` calls it per pair; an
+    einsum would sum differently), then sqrt and arctan2. For float64 rotations.
+    """
+    up_a = r_a[..., 2, :]
+    up_b = r_b[..., 2, :]
+    cross = np.cross(up_a, up_b)
+    return np.arctan2(np.sqrt(np.vecdot(cross, cross)), np.vecdot(up_a, up_b))
 
 
 def heading_of(rotation: Matrix3) -> float:
