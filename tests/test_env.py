@@ -6,6 +6,7 @@ shorter ``gait.yaml``) so a whole episode takes a few seconds.
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 import warnings
 from pathlib import Path
@@ -17,14 +18,18 @@ import pytest
 import yaml
 
 import envs
+from envs import robot
 from envs.correction_stage import MODES
 from envs.distribution import DisturbanceDistribution, scale_scenario
 from envs.episode import CONFIG_DIR, RunConfig, run_episode
 from envs.gait import GaitConfig
-from envs.rewards import TERMS
+from envs.grading import sole_wrenches_world, torso_tilt
+from envs.metrics import QualityMeter, double_support_tick
+from envs.rewards import TERMS, reward_terms, weighted
 from envs.scenarios import Scenario, load_suite
 from envs.walk_env import BipedWalkEnv
 from estimation.config import ConfigError
+from estimation.rotations import tilt_between
 
 SHORT_GAIT = {"n_steps": 4, "settle_time": 0.5, "stop_time": 0.6}
 LANDING = Scenario.from_mapping(
@@ -56,6 +61,21 @@ def _episode(
 ) -> tuple[list[np.ndarray], list[float], list[dict[str, Any]]]:
     obs, info = env.reset(**reset)
     observations, rewards, infos = [obs], [], [info]
+    for action in actions:
+        obs, reward, terminated, truncated, info = env.step(action)
+        observations.append(obs)
+        rewards.append(reward)
+        infos.append(info)
+        if terminated or truncated:
+            break
+    return observations, rewards, infos
+
+
+def _episode_steps(
+    env: BipedWalkEnv, actions: np.ndarray
+) -> tuple[list[np.ndarray], list[float], list[dict[str, Any]]]:
+    """Step an env already reset through ``actions`` until its episode ends."""
+    observations, rewards, infos = [], [], []
     for action in actions:
         obs, reward, terminated, truncated, info = env.step(action)
         observations.append(obs)
@@ -273,3 +293,86 @@ def test_distribution_scales_magnitudes_and_validates(tmp_path: Path) -> None:
     bad.write_text("entries:\n  - weight: -1\n    scenario: {name: flat}\n")
     with pytest.raises(ConfigError, match="weight"):
         DisturbanceDistribution.load(bad)
+
+
+def test_rewards_and_figures_are_the_readable_forms_of_the_recorded_truth(
+    short_configs: Path,
+) -> None:
+    """The env computes each tick's double-support figures once, by unchecked float paths,
+    for its reward and its quality meter, and its error and tilt series in one pass at the
+    end. Recompute all of it tick by tick from the recorded truth with the readable forms
+    (``double_support_tick`` on ``sole_wrenches_world``, ``reward_terms``, a
+    ``QualityMeter`` fed by ``update``, ``tilt_between``, ``np.mean``): the same floats."""
+    tiles = load_suite(CONFIG_DIR / "scenarios" / "tilted_tiles.yaml").scenarios[1]
+    env = _env(short_configs, mode="hybrid")
+    env.reset(options={"scenario": tiles, "seed": 12})
+    controller = env.controller
+    start, ticks = controller.truth(), []
+    original_tick = controller.tick
+
+    def recording(*args: Any, **kwargs: Any) -> Any:
+        result = original_tick(*args, **kwargs)
+        assert result.truth.contact_wrench.shape == (2, 6)  # solved in its tick, kept
+        ticks.append(result)
+        return result
+
+    controller.tick = recording  # type: ignore[method-assign]
+    actions = _actions(400, seed=13, size=0.3)
+    _, rewards, infos = _episode_steps(env, actions)
+    assert len(ticks) == len(rewards) > 300 and "episode_figures" in infos[-1]
+
+    offsets = robot.sensor_offsets(controller.model, controller.ids)
+    ground = controller.disturbance.ground_normal
+    meter, previous_pos, previous_truth = QualityMeter(), None, start
+    tilts, attitude, force, moment = [], [], [], []
+    steps, fell, last_action, double_ticks = 0, False, np.zeros(12), 0
+    for result, action, reward, info in zip(ticks, actions, rewards, infos, strict=False):
+        truth, sample = result.truth, result.sample
+        normals = np.array([ground(*truth.foot_pos[j, :2]) for j in range(2)])
+        wrenches = sole_wrenches_world(truth, offsets)
+        figures = meter.update(
+            sample.old_foot, sample.step_index, np.asarray(sample.normal_force_pred),
+            wrenches, truth.foot_pos, truth.foot_rot, normals,
+        )  # fmt: skip
+        expected_figures = (
+            None
+            if sample.old_foot is None
+            else double_support_tick(
+                sample.old_foot, np.asarray(sample.normal_force_pred), wrenches,
+                truth.foot_pos, truth.foot_rot, normals, previous_pos,
+            )
+        )  # fmt: skip
+        assert repr(figures) == repr(expected_figures)
+        double_ticks += figures is not None
+        applied = np.clip(action.astype(np.float64), -1.0, 1.0)
+        terms = reward_terms(
+            fell=result.fell, fell_now=result.fell and not fell,
+            steps_gained=result.steps_on_plan - steps, torso_tilt=torso_tilt(truth.torso_rot),
+            double_support=expected_figures, body_weight=env.body_weight, action=applied,
+            previous_action=last_action,
+        )  # fmt: skip
+        parts = weighted(terms, env.cfg.reward)
+        assert repr(reward) == repr(float(sum(parts.values())))
+        assert repr({k: info[k] for k in parts}) == repr(parts)
+        est = result.estimates
+        attitude.append(tilt_between(est.attitude.rotation, previous_truth.torso_rot))
+        errors = [est.feet[j].wrench - previous_truth.fts_wrench[j] for j in range(2)]
+        force.append(float(np.mean([e[:3] @ e[:3] for e in errors])))
+        moment.append(float(np.mean([e[3:] @ e[3:] for e in errors])))
+        tilts.append(tilt_between(truth.torso_rot, np.eye(3)))
+        previous_pos, previous_truth, last_action = truth.foot_pos, truth, applied
+        steps, fell = result.steps_on_plan, result.fell
+    assert double_ticks > 50
+
+    figures = infos[-1]["episode_figures"]
+    assert repr(figures["quality"]) == repr(meter.summary())
+    assert repr(figures["phases"]) == repr([dataclasses.asdict(p) for p in meter.phases])
+    degrees = np.degrees(np.asarray(tilts)), np.degrees(np.asarray(attitude))
+    assert figures["tilt_rms_deg"] == float(np.sqrt(np.mean(degrees[0] ** 2)))
+    assert figures["tilt_max_deg"] == float(degrees[0].max())
+    assert figures["attitude_error_rms_deg"] == float(np.sqrt(np.mean(degrees[1] ** 2)))
+    assert figures["attitude_error_max_deg"] == float(degrees[1].max())
+    assert figures["foot_force_error_rms_pct"] == float(
+        100.0 * np.sqrt(np.mean(force)) / env.body_weight
+    )
+    assert figures["foot_moment_error_rms"] == float(np.sqrt(np.mean(moment)))

@@ -2,7 +2,9 @@
 
 The loop calls unvalidated float paths (``update_unchecked``, ``leg_fk_unchecked``, the
 sensing stage's inline frame changes) for speed; each is bound here to the readable form of
-the same SPEC item, evaluated independently on random inputs.
+the same SPEC item, evaluated independently on random inputs. The graders' paths (the
+double-support figures the quality meter and the env's reward share, the reward's float
+sums) must give the readable forms' floats exactly: episode records do not change with them.
 """
 
 from __future__ import annotations
@@ -19,9 +21,16 @@ from correction.lmn import (
     compensated_wrenches,
     foot_displacement,
     lmn_frame,
+    lmn_frame_unchecked,
     loading_coefficients,
     to_lmn,
 )
+from envs.correction_stage import planned_loading
+from envs.gait import PlanSample
+from envs.grading import sole_wrenches_world, sole_wrenches_world_unchecked
+from envs.metrics import DoubleSupportTick, double_support_tick, double_support_tick_unchecked
+from envs.rewards import reward_terms
+from envs.truth import ContactWrenches, TruthRecord
 from estimation.fts import wrench_about_sole
 
 STIFFNESS = FootStiffnessConfig().stiffness()
@@ -127,3 +136,98 @@ def test_wrench_about_sole_is_a_change_of_point(seed: int) -> None:
     via_sensor = rot @ wrench[3:] + np.cross(sensor_centre - point, force)
     via_sole = about_sole[3:] + np.cross(sole_centre - point, about_sole[:3])
     np.testing.assert_allclose(via_sole, via_sensor, atol=1e-12)
+
+
+# ------------------------------------------------------------------ the graders' paths
+
+
+def _truth(rng: np.random.Generator, contact_wrench: np.ndarray) -> TruthRecord:
+    """A truth record of random sole poses and given (already solved) contact wrenches."""
+    feet = np.array([[0.0, 0.09, 0.0], [0.15, -0.09, 0.0]]) + rng.uniform(-0.02, 0.02, (2, 3))
+    return TruthRecord(
+        time=0.0,
+        torso_pos=np.array([0.0, 0.0, 0.8]),
+        torso_rot=_random_rotation(rng, 0.05),
+        torso_vel=np.zeros(3),
+        com=np.array([0.0, 0.0, 0.75]),
+        foot_pos=feet,
+        foot_rot=np.stack([_random_rotation(rng, 0.1) for _ in range(2)]),
+        fts_wrench=np.zeros((2, 6)),
+        _contact=ContactWrenches(None, contact_wrench),
+    )
+
+
+def _wrenches(rng: np.random.Generator) -> np.ndarray:
+    """(2, 6) ground-on-foot wrenches; a foot unloaded, lightly or fully loaded at random."""
+    wrench = rng.normal(0.0, [30, 30, 1, 5, 5, 2], (2, 6))
+    wrench[:, 2] = rng.choice([0.0, 10.0, 19.999, 20.0, 20.001, 200.0, 380.0], 2)
+    return wrench
+
+
+def test_lmn_frame_fast_path_is_d1_to_the_bit() -> None:
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        p_old, p_new = rng.uniform(-0.3, 0.3, (2, 3))
+        fast = lmn_frame_unchecked(p_old.tolist(), p_new.tolist())
+        readable = lmn_frame(p_old, p_new)
+        assert fast.tobytes() == readable.tobytes()  # bit for bit, signed zeros too
+        assert fast.strides == readable.strides  # the BLAS products see the same layout
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_grader_sole_wrenches_fast_path_is_f4_to_the_bit(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    offsets = rng.normal(scale=0.05, size=(2, 3))
+    for _ in range(100):
+        truth = _truth(rng, _wrenches(rng))
+        fast = sole_wrenches_world_unchecked(truth, offsets)
+        assert fast.tobytes() == sole_wrenches_world(truth, offsets).tobytes()
+
+
+@pytest.mark.parametrize("old_foot", ["left", "right"])
+def test_double_support_fast_path_is_the_readable_figures_to_the_bit(old_foot: str) -> None:
+    """Every figure of every tick: loaded and unloaded soles, tilted ground, with and
+    without a previous tick, a sole at exactly the loaded threshold."""
+    rng = np.random.default_rng(1 if old_foot == "left" else 2)
+    for k in range(300):
+        wrenches = _wrenches(rng)
+        truth = _truth(rng, wrenches)
+        normals = np.stack([_random_rotation(rng, 0.05)[:, 2] for _ in range(2)])
+        previous = None if k % 10 == 0 else truth.foot_pos + rng.normal(0, 1e-3, (2, 3))
+        forces = rng.uniform(0.0, 400.0, 2)
+        args = (old_foot, forces, wrenches, truth.foot_pos, truth.foot_rot, normals, previous)
+        fast = double_support_tick_unchecked(*args)
+        assert isinstance(fast, DoubleSupportTick)
+        assert repr(fast) == repr(double_support_tick(*args))  # every float's repr: its bits
+
+
+def _plan_sample(forces: tuple[float, float]) -> PlanSample:
+    zero2, zero3 = np.zeros(2), np.zeros(3)
+    return PlanSample(
+        t=0.0, com=zero3, com_vel=zero3, zmp=zero2, foot_pos=np.zeros((2, 3)), foot_yaw=zero2,
+        contact=np.ones(2, dtype=bool), support="double", old_foot="left",
+        normal_force_pred=np.array(forces), step_index=0, swing_phase=float("nan"),
+    )  # fmt: skip
+
+
+def test_planned_loading_and_reward_sums_are_numpys_to_the_bit() -> None:
+    """The float forms of D2's shares and of the reward's means are numpy's own floats."""
+    rng = np.random.default_rng(4)
+    for _ in range(500):
+        forces = rng.uniform(0.0, 400.0, 2)
+        forces[rng.integers(2)] *= rng.integers(2)  # single support: one planned force is 0
+        total = forces.sum()
+        assert planned_loading(_plan_sample(tuple(forces))) == (
+            float(forces[0] / total),
+            float(forces[1] / total),
+        )
+        action, previous = rng.uniform(-1.0, 1.0, (2, 12))
+        rocking = tuple(rng.uniform(0.0, 0.05, rng.integers(1, 3)).tolist())
+        ds = DoubleSupportTick(1.0, 0.1, 0.2, rocking, (1e-4,))
+        terms = reward_terms(
+            fell=False, fell_now=False, steps_gained=0, torso_tilt=0.01, double_support=ds,
+            body_weight=392.4, action=action, previous_action=previous,
+        )  # fmt: skip
+        assert terms["action"] == -float(np.mean(np.square(action)))
+        assert terms["smoothness"] == -float(np.mean(np.square(action - previous)))
+        assert terms["rocking"] == -((float(np.mean(rocking)) / np.radians(1.0)) ** 2)
