@@ -70,17 +70,17 @@ def sole_wrenches_world(truth: TruthRecord, sensor_offset: FloatArray) -> FloatA
 def sole_wrenches_world_unchecked(truth: TruthRecord, sensor_offset: FloatArray) -> FloatArray:
     """:func:`sole_wrenches_world` without re-validating the loop's own arrays: same bits.
 
-    The same BLAS products as ``wrench_about_sole`` (``R o``, ``R F``, ``R M``), the lever
-    moment ``(R o) × F`` by hand in np.cross's own operation order; float64 truth and a
-    (2, 3) float64 ``sensor_offset``. ``tests/test_fast_paths.py`` binds it bit for bit.
+    ``wrench_about_sole``'s products ``R o``, ``R F``, ``R M`` of both feet by one stacked
+    matmul (it makes, per vector, the BLAS call ``R @ v`` makes), the lever moment
+    ``(R o) × F`` by hand in np.cross's own operation order; float64 truth and a (2, 3)
+    float64 ``sensor_offset``. ``tests/test_fast_paths.py`` binds it bit for bit.
     """
+    vectors = np.concatenate(  # (foot, [o, F, M], xyz)
+        [sensor_offset[:, None, :], truth.contact_wrench.reshape(2, 2, 3)], axis=1
+    )
+    rotated = (truth.foot_rot[:, None] @ vectors[..., None])[..., 0].tolist()
     out = np.empty((2, 6))
-    rotations, wrenches = truth.foot_rot, truth.contact_wrench
-    for j in (0, 1):
-        r, wrench = rotations[j], wrenches[j]
-        lx, ly, lz = (r @ sensor_offset[j]).tolist()
-        fx, fy, fz = (r @ wrench[:3]).tolist()
-        mx, my, mz = (r @ wrench[3:]).tolist()
+    for j, ((lx, ly, lz), (fx, fy, fz), (mx, my, mz)) in enumerate(rotated):
         out[j] = (
             fx,
             fy,
@@ -113,7 +113,8 @@ def double_support_figures(
     if sample.old_foot is None:
         return None
     foot_pos = truth.foot_pos
-    normals = np.array([ground_normal(*foot_pos[j, :2]) for j in range(2)], dtype=float)
+    (x_left, y_left), (x_right, y_right) = foot_pos[:, :2].tolist()
+    normals = np.array([ground_normal(x_left, y_left), ground_normal(x_right, y_right)], float)
     return double_support_tick_unchecked(
         sample.old_foot,
         np.asarray(sample.normal_force_pred),

@@ -103,14 +103,16 @@ def double_support_tick_unchecked(
     as the readable form (D1's frame, the same BLAS products on the same layouts), with the
     checks and the small-array overheads left out: D2's coefficient in floats, a sole is
     loaded when its world F_z exceeds ``loaded_force`` (what ``wrench @ e_z`` is, exactly),
-    the clip and the slip's norm in floats. ``tests/test_fast_paths.py`` binds it to the
-    readable form bit for bit.
+    the four D3 products at once, the clip and the slip's norm in floats.
+    ``tests/test_fast_paths.py`` binds it to the readable form bit for bit.
     """
     o = 0 if old_foot == "left" else 1
     n = 1 - o
     r_t = lmn_frame_unchecked(sole_positions[o].tolist(), sole_positions[n].tolist()).T
-    force_o, moment_o = r_t @ wrenches[o, :3], r_t @ wrenches[o, 3:]
-    force_n, moment_n = r_t @ wrenches[n, :3], r_t @ wrenches[n, 3:]
+    # D3's R_lmnᵀ w of the four 3-vectors (F, M of each foot) by one stacked matmul: per
+    # vector the BLAS call ``r_t @ v`` makes
+    lmn = (r_t @ wrenches.reshape(4, 3, 1))[..., 0].tolist()
+    force_o, moment_o, force_n, moment_n = lmn[2 * o], lmn[2 * o + 1], lmn[2 * n], lmn[2 * n + 1]
     f_old, f_new = float(planned_normal_forces[o]), float(planned_normal_forces[n])
     k_old = f_old / (f_old + f_new)
     rocking = []
@@ -124,8 +126,8 @@ def double_support_tick_unchecked(
             step = sole_positions[j, :2] - previous_sole_positions[j, :2]
             slip.append(math.sqrt(step.dot(step)))
     return DoubleSupportTick(
-        mutual_force_l=abs(float(force_n[0] - force_o[0])),
-        twist_l=float((moment_o[0] + moment_n[0]) * k_old - moment_o[0]),
+        mutual_force_l=abs(force_n[0] - force_o[0]),
+        twist_l=(moment_o[0] + moment_n[0]) * k_old - moment_o[0],
         moment_n=float(np.hypot(moment_o[2], moment_n[2])),
         rocking=tuple(rocking),
         slip=tuple(slip),
@@ -235,7 +237,8 @@ class QualityMeter:
         positions for the slip, and feeds this meter through ``record`` only.
         """
         if figures is None:
-            self._close_phase()
+            if self._open is not None:
+                self._close_phase()
             return
         if self._open is None or self._open.step_index != step_index:
             self._close_phase()

@@ -188,10 +188,11 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         given = finite_array(np.asarray(action, dtype=np.float64), "action", (ACTION_SIZE,))
         given = np.minimum(np.maximum(given, -1.0), 1.0)
         # analytic modes ignore the action: its costs and the last-action group see zeros
-        applied = given if controller.correction.needs_action else np.zeros(ACTION_SIZE)
+        needs_action = controller.correction.needs_action
+        applied = given if needs_action else np.zeros(ACTION_SIZE)
         steps_before = controller.steps_on_plan
         was_fallen = controller.fell
-        policy_action = applied.reshape(2, 6) if controller.correction.needs_action else None
+        policy_action = applied.reshape(2, 6) if needs_action else None
         result = controller.tick(action=policy_action)
         truth = result.truth
         # the tick's double-support figures, once: the grader's quality meter records them
@@ -210,7 +211,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         terms = reward_terms(
             fell=result.fell,
             fell_now=result.fell and not was_fallen,
-            steps_gained=controller.steps_on_plan - steps_before,
+            steps_gained=result.steps_on_plan - steps_before,
             torso_tilt=torso_tilt(truth.torso_rot),
             double_support=double_support,
             body_weight=self.body_weight,
@@ -226,8 +227,8 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             self._fall_time = result.sample.t
         info: dict[str, Any] = {
             **parts,
-            "steps_taken": controller.steps_taken,
-            "steps_on_plan": controller.steps_on_plan,
+            "steps_taken": result.steps_taken,
+            "steps_on_plan": result.steps_on_plan,
             "tick": result.index,
             "ik_clipped": result.ik_clipped,
         }
