@@ -494,6 +494,11 @@ def fts_true_wrench(sensordata: FloatArray, ids: RobotIds, side: str) -> FloatAr
     return -np.asarray(sensordata[ids.fts_index[side_index(side)]], dtype=np.float64)
 
 
+_PYRAMIDAL = int(mujoco.mjtCone.mjCONE_PYRAMIDAL)
+_SIDE_ROWS = np.arange(2)[:, None]  # [left, right] against a row of contacts
+_YZX, _ZXY = [1, 2, 0], [2, 0, 1]  # the cross product's index orders
+
+
 def _cross_sum(levers: FloatArray, forces: FloatArray) -> FloatArray:
     """Σ levers[i] × forces[i] (cheaper than np.cross on the 100 Hz path)."""
     x, y, z = levers.T
@@ -515,9 +520,10 @@ def contact_local_forces(model: mujoco.MjModel, data: mujoco.MjData, rows: IntAr
     address = contact.efc_address[rows]
     dims = contact.dim[rows]
     efc = data.efc_force
-    pyramidal = model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
-    first = int(dims[0])
-    if address.min() >= 0 and dims.max() == first == dims.min():
+    pyramidal = int(model.opt.cone) == _PYRAMIDAL  # (an int compare: the enum's costs ~1 µs)
+    addresses, dim_list = address.tolist(), dims.tolist()
+    first = dim_list[0]
+    if min(addresses) >= 0 and min(dim_list) == first == max(dim_list):
         groups: list[tuple[int, NDArray[np.intp] | slice]] = [(first, slice(None))]  # usual
     else:
         active = address >= 0
@@ -565,43 +571,35 @@ def contact_wrenches(
     """
     if about not in ("fts", "sole_centre") or frame not in ("sensor", "world"):
         raise ValueError(f"about/frame must be fts|sole_centre / sensor|world: {about}, {frame}")
-    out = np.zeros((2, 6))
     if data.ncon == 0:
-        return out
+        return np.zeros((2, 6))
     contact = data.contact
     owner = ids.foot_of_geom[contact.geom]  # (ncon, 2): side of geom1 / geom2, -1 if none
-    rows = np.flatnonzero((owner[:, 0] >= 0) | (owner[:, 1] >= 0))
+    rows = np.flatnonzero(owner.max(axis=1) >= 0)
     if rows.size == 0:
-        return out
+        return np.zeros((2, 6))
     owner = owner[rows]
     # sign[j, k]: contact k's force counted on foot j, as ground on foot; the force is
-    # geom1's on geom2, so it is flipped where the foot is geom1 (set last: it wins)
-    sign = np.zeros((2, rows.size))
-    columns = np.arange(rows.size)
-    for end, flip in ((1, 1.0), (0, -1.0)):
-        on_foot = owner[:, end] >= 0
-        sign[owner[on_foot, end], columns[on_foot]] = flip
+    # geom1's on geom2, so it is flipped where the foot is geom1 (that wins over geom2)
+    sign = np.where(owner[:, 0] == _SIDE_ROWS, -1.0, owner[:, 1] == _SIDE_ROWS)
     local = contact_local_forces(model, data, rows)
     axes = contact.frame[rows].reshape(-1, 3, 3)  # rows: normal, tangent 1, tangent 2 (world)
     forces = np.einsum("ni,nij->nj", local[:, :3], axes)
     torsions = np.einsum("ni,nij->nj", local[:, 3:], axes)
-    # Σ s (p − c) × f = Σ s (p × f) − c × Σ s f, with c the point of each foot
-    px, py, pz = contact.pos[rows].T
-    fx, fy, fz = forces.T
-    torsions[:, 0] += py * fz - pz * fy
-    torsions[:, 1] += pz * fx - px * fz
-    torsions[:, 2] += px * fy - py * fx
-    out[:, :3] = sign @ forces
-    out[:, 3:] = sign @ torsions
+    # Σ s (p − c) × f = Σ s (p × f) − c × Σ s f, with c the point of each foot; p × f
+    # componentwise in np.cross's operation order (y fz − z fy, z fx − x fz, x fy − y fx)
+    pos = contact.pos[rows]
+    torsions += pos[:, _YZX] * forces[:, _ZXY] - pos[:, _ZXY] * forces[:, _YZX]
+    out = np.concatenate([sign @ forces, sign @ torsions], axis=1)
     sites = ids.fts_sites if about == "fts" else ids.sole_centre_sites
-    for j in range(2):
-        cx, cy, cz = data.site_xpos[sites[j]].tolist()
-        sx, sy, sz = out[j, :3].tolist()
-        out[j, 3:] -= (cy * sz - cz * sy, cz * sx - cx * sz, cx * sy - cy * sx)
-        if frame == "sensor":
-            rot = data.site_xmat[ids.fts_sites[j]].reshape(3, 3)
-            out[j, :3] = rot.T @ out[j, :3]
-            out[j, 3:] = rot.T @ out[j, 3:]
+    for j, ((cx, cy, cz), (sx, sy, sz, mx, my, mz)) in enumerate(
+        zip(data.site_xpos[sites].tolist(), out.tolist(), strict=True)
+    ):
+        out[j, 3:] = (mx - (cy * sz - cz * sy), my - (cz * sx - cx * sz), mz - (cx * sy - cy * sx))
+    if frame == "sensor":
+        # Rᵀ F and Rᵀ M of both feet by one stacked matmul: per vector the BLAS call Rᵀ @ v
+        rot_t = data.site_xmat[ids.fts_sites].reshape(2, 1, 3, 3).transpose(0, 1, 3, 2)
+        out = (rot_t @ out.reshape(2, 2, 3, 1)).reshape(2, 6)
     return out
 
 
