@@ -376,3 +376,7 @@ def test_rewards_and_figures_are_the_readable_forms_of_the_recorded_truth(
         100.0 * np.sqrt(np.mean(force)) / env.body_weight
     )
     assert figures["foot_moment_error_rms"] == float(np.sqrt(np.mean(moment)))
+    # without the grader the env computes the same figures itself: the same rewards
+    ungraded = _env(short_configs, mode="hybrid", episode_figures=False)
+    ungraded.reset(options={"scenario": tiles, "seed": 12})
+    assert repr(_episode_steps(ungraded, actions)[1]) == repr(rewards)
