@@ -252,7 +252,7 @@ class EpisodeGrader:
         self.previous_torso_rot = start.torso_rot
         self.previous_fts_wrench = start.fts_wrench
         self.start_com_x = float(start.com[0])
-        self.com_x: list[float] = []
+        self._com: list[FloatArray] = []
         # per tick, the arrays the error and tilt series are made of (all fresh per tick;
         # the series are computed at once when read: same operations per tick, same bits)
         self._truth_rot = [start.torso_rot]  # the truth at the start and at each tick's end
@@ -274,7 +274,7 @@ class EpisodeGrader:
         self._truth_rot.append(truth.torso_rot)
         self._truth_fts.append(truth.fts_wrench)
         self.previous_torso_rot, self.previous_fts_wrench = truth.torso_rot, truth.fts_wrench
-        self.com_x.append(float(truth.com[0]))
+        self._com.append(truth.com)
         figures = double_support_figures(
             sample,
             truth,
@@ -285,6 +285,11 @@ class EpisodeGrader:
         self._previous_sole_pos = truth.foot_pos
         self.quality.record(step_index=sample.step_index, figures=figures)
         return figures
+
+    @property
+    def com_x(self) -> list[float]:
+        """Per tick, the whole robot's CoM x (m) at its end."""
+        return _stack(self._com, (3,))[:, 0].tolist()
 
     @property
     def tilts(self) -> FloatArray:
@@ -331,7 +336,8 @@ class EpisodeGrader:
         description: str,
     ) -> EpisodeReport:
         plan = self.plan
-        ticks = len(self.com_x)
+        com_x = self.com_x
+        ticks = len(com_x)
         swinging = np.asarray(~np.all(plan.contact, axis=1), dtype=bool)
         first_swing = int(np.argmax(swinging))
         last_swing = len(plan) - 1 - int(np.argmax(swinging[::-1]))
@@ -339,7 +345,7 @@ class EpisodeGrader:
         stepping_end = min(last_swing, end)
         duration = (stepping_end - first_swing) * plan.dt
         speed = (
-            (self.com_x[stepping_end] - self.com_x[first_swing]) / duration
+            (com_x[stepping_end] - com_x[first_swing]) / duration
             if duration > 0 and end >= first_swing
             else 0.0
         )
@@ -354,7 +360,7 @@ class EpisodeGrader:
             steps_planned=steps_planned,
             fell=walk.fell,
             fall_time=fall_time,
-            distance=float(self.com_x[end] - self.start_com_x),
+            distance=float(com_x[end] - self.start_com_x),
             mean_speed=float(speed),
             tilt_rms_deg=float(np.sqrt(np.mean(tilt**2))),
             tilt_max_deg=float(tilt.max()),

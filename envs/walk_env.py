@@ -184,9 +184,10 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self, action: NDArray[np.float32]
     ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         controller = self._require_episode()
-        # validated (a policy's output), then clipped to [-1, 1] as np.clip does: max, min
-        given = finite_array(np.asarray(action, dtype=np.float64), "action", (ACTION_SIZE,))
-        given = np.minimum(np.maximum(given, -1.0), 1.0)
+        # validated (a policy's output), then clipped to [-1, 1] as np.clip does (max, min),
+        # in place on the env's own float64 copy
+        given = finite_array(np.array(action, dtype=np.float64), "action", (ACTION_SIZE,))
+        np.minimum(np.maximum(given, -1.0, out=given), 1.0, out=given)
         # analytic modes ignore the action: its costs and the last-action group see zeros
         needs_action = controller.correction.needs_action
         applied = given if needs_action else np.zeros(ACTION_SIZE)
