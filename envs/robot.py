@@ -584,8 +584,9 @@ def contact_wrenches(
     sign = np.where(owner[:, 0] == _SIDE_ROWS, -1.0, owner[:, 1] == _SIDE_ROWS)
     local = contact_local_forces(model, data, rows)
     axes = contact.frame[rows].reshape(-1, 3, 3)  # rows: normal, tangent 1, tangent 2 (world)
-    forces = np.einsum("ni,nij->nj", local[:, :3], axes)
-    torsions = np.einsum("ni,nij->nj", local[:, 3:], axes)
+    # each contact's force and torsion in world axes, by one einsum (the sums of two)
+    world = np.einsum("nki,nij->nkj", local.reshape(-1, 2, 3), axes)
+    forces, torsions = world[:, 0], world[:, 1]
     # Σ s (p − c) × f = Σ s (p × f) − c × Σ s f, with c the point of each foot; p × f
     # componentwise in np.cross's operation order (y fz − z fy, z fx − x fz, x fy − y fx)
     pos = contact.pos[rows]
