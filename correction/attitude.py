@@ -50,8 +50,8 @@ class AttitudeStabiliserConfig(Config):
     """Gains and limits of :class:`AttitudeStabiliser` (project's choices, see YAML)."""
 
     enabled: bool = Field(default=True, description="S1-S2 act in paper/hybrid mode")
-    kp: float = Field(default=100.0, ge=0.0, description="moment per tilt error (N·m/rad)")
-    kd: float = Field(default=10.0, ge=0.0, description="moment per tilt rate (N·m·s/rad)")
+    kp: float = Field(default=397.0, ge=0.0, description="moment per tilt error (N·m/rad); tuned")
+    kd: float = Field(default=37.9, ge=0.0, description="moment per tilt rate (N·m·s/rad); tuned")
     max_moment: float = Field(default=40.0, gt=0.0, description="norm limit on τ (N·m)")
     max_rotation: float = Field(default=0.1, gt=0.0, description="per component (rad)")
     max_rate: float = Field(default=1.0, gt=0.0, description="per component (rad/s)")

@@ -39,15 +39,17 @@ _IDENTITY = np.eye(3)
 
 
 class KajitaConfig(Config):
-    """Gains of :class:`KajitaStabiliser` (hrpsys defaults unless the YAML says otherwise)."""
+    """Gains of :class:`KajitaStabiliser`: hrpsys' structure, gains tuned for this robot by
+    the comparison's fair-baseline rule (``configs/corrector.yaml``; hrpsys: D 100, T 1.5 s,
+    D_z 3500-35000, T_z 1.5 s)."""
 
     rot_damping: tuple[PositiveFloat, PositiveFloat] = Field(
-        default=(100.0, 100.0), description="D about foot x, y (N·m·s/rad)"
+        default=(146.0, 146.0), description="D about foot x, y (N·m·s/rad)"
     )
-    rot_time_constant: float = Field(default=1.5, gt=0.0, description="T (s)")
+    rot_time_constant: float = Field(default=0.79, gt=0.0, description="T (s)")
     rot_limit: float = Field(default=np.deg2rad(10.0), gt=0.0, description="|θ| max (rad)")
-    pos_damping: float = Field(default=35000.0, gt=0.0, description="D_z (N·s/m)")
-    pos_time_constant: float = Field(default=1.5, gt=0.0, description="T_z (s)")
+    pos_damping: float = Field(default=9800.0, gt=0.0, description="D_z (N·s/m)")
+    pos_time_constant: float = Field(default=0.39, gt=0.0, description="T_z (s)")
     pos_limit: float = Field(default=0.025, gt=0.0, description="|z| max (m)")
 
 

@@ -46,8 +46,12 @@ from estimation.config import Config
 class TimeLawConfig(Config):
     """Gains and limits of :class:`CorrectionIntegrator` (project's choices, see YAML)."""
 
-    gain: float = Field(default=10.0, gt=0.0, description="integrator gain (1/s)")
-    leak_time: float = Field(default=1.5, gt=0.0, description="T_leak in double support (s)")
+    gain: float = Field(
+        default=13.8, gt=0.0, description="integrator gain (1/s); tuned (corrector.yaml)"
+    )
+    leak_time: float = Field(
+        default=1.09, gt=0.0, description="T_leak in double support (s); tuned"
+    )
     release_time: float = Field(
         default=0.2, gt=0.0, description="decay time constant outside double support (s)"
     )

@@ -32,18 +32,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs.gait import PlanSample, WalkingPlan
-from envs.metrics import QualityMeter
+from envs.metrics import DoubleSupportTick, QualityMeter, double_support_tick_unchecked
 from envs.robot import ControllerConfig
 from envs.sensing import Estimates
 from envs.truth import TruthRecord
 from estimation.fts import wrench_about_sole
-from estimation.rotations import heading_of, tilt_between
+from estimation.rotations import heading_of, tilts_between
 
 FloatArray = NDArray[np.float64]
 GroundNormal = Callable[[float, float], FloatArray]
 _UP = np.eye(3)
-_NO_WRENCHES = np.zeros((2, 6))
-_NO_WRENCHES.setflags(write=False)
 
 
 def torso_tilt(rotation: FloatArray) -> float:
@@ -67,6 +65,70 @@ def sole_wrenches_world(truth: TruthRecord, sensor_offset: FloatArray) -> FloatA
             for j in range(2)
         ]
     )
+
+
+def sole_wrenches_world_unchecked(truth: TruthRecord, sensor_offset: FloatArray) -> FloatArray:
+    """:func:`sole_wrenches_world` without re-validating the loop's own arrays: same bits.
+
+    ``wrench_about_sole``'s products ``R o``, ``R F``, ``R M`` of both feet by one stacked
+    matmul (it makes, per vector, the BLAS call ``R @ v`` makes), the lever moment
+    ``(R o) × F`` by hand in np.cross's own operation order; float64 truth and a (2, 3)
+    float64 ``sensor_offset``. ``tests/test_fast_paths.py`` binds it bit for bit.
+    """
+    vectors = np.concatenate(  # (foot, [o, F, M], xyz)
+        [sensor_offset[:, None, :], truth.contact_wrench.reshape(2, 2, 3)], axis=1
+    )
+    rotated = (truth.foot_rot[:, None] @ vectors[..., None])[..., 0].tolist()
+    out = np.empty((2, 6))
+    for j, ((lx, ly, lz), (fx, fy, fz), (mx, my, mz)) in enumerate(rotated):
+        out[j] = (
+            fx,
+            fy,
+            fz,
+            mx + (ly * fz - lz * fy),
+            my + (lz * fx - lx * fz),
+            mz + (lx * fy - ly * fx),
+        )
+    return out
+
+
+def double_support_figures(
+    sample: PlanSample,
+    truth: TruthRecord,
+    *,
+    sensor_offset: FloatArray,
+    ground_normal: GroundNormal,
+    previous_sole_positions: FloatArray | None,
+) -> DoubleSupportTick | None:
+    """The paper's double-support figures of one tick on truth (``None`` outside it).
+
+    :func:`envs.metrics.double_support_tick` of the true sole wrenches
+    (:func:`sole_wrenches_world`), sole poses and ground normals, with the plan's old foot
+    and F*, by the unchecked float paths (same bits). Computed once per tick and shared by
+    the quality meter (:meth:`EpisodeGrader.add`) and the env's reward.
+
+    ``previous_sole_positions``: the true sole centres (2, 3) one tick earlier, ``None`` on
+    the episode's first tick (no slip counted).
+    """
+    if sample.old_foot is None:
+        return None
+    foot_pos = truth.foot_pos
+    (x_left, y_left), (x_right, y_right) = foot_pos[:, :2].tolist()
+    normals = np.array([ground_normal(x_left, y_left), ground_normal(x_right, y_right)], float)
+    return double_support_tick_unchecked(
+        sample.old_foot,
+        np.asarray(sample.normal_force_pred),
+        sole_wrenches_world_unchecked(truth, sensor_offset),
+        foot_pos,
+        truth.foot_rot,
+        normals,
+        previous_sole_positions,
+    )
+
+
+def _stack(arrays: list[Any], shape: tuple[int, ...]) -> FloatArray:
+    """The per-tick arrays as one (ticks, *shape) float64 array (empty: zero ticks)."""
+    return np.array(arrays, dtype=np.float64).reshape(-1, *shape)
 
 
 @dataclass
@@ -185,46 +247,81 @@ class EpisodeGrader:
         self._sensor_offset = sensor_offset
         self._ground_normal = ground_normal
         self.quality = QualityMeter()
+        self._previous_sole_pos: FloatArray | None = None
         # what later ticks need of the truth, not the records
         self.previous_torso_rot = start.torso_rot
         self.previous_fts_wrench = start.fts_wrench
         self.start_com_x = float(start.com[0])
-        self.com_x: list[float] = []
-        self.tilts: list[float] = []
-        self.attitude_errors: list[float] = []
-        self.force_errors: list[float] = []
-        self.moment_errors: list[float] = []
+        self._com: list[FloatArray] = []
+        # per tick, the arrays the error and tilt series are made of (all fresh per tick;
+        # the series are computed at once when read: same operations per tick, same bits)
+        self._truth_rot = [start.torso_rot]  # the truth at the start and at each tick's end
+        self._truth_fts = [start.fts_wrench]
+        self._estimated_rot: list[FloatArray] = []
+        self._estimated_fts: list[tuple[FloatArray, FloatArray]] = []
 
-    def add(self, sample: PlanSample, estimates: Estimates, truth: TruthRecord) -> None:
-        """One tick: its plan sample, what the sensing stage knew, the truth at its end."""
+    def add(
+        self, sample: PlanSample, estimates: Estimates, truth: TruthRecord
+    ) -> DoubleSupportTick | None:
+        """One tick: its plan sample, what the sensing stage knew, the truth at its end.
+
+        Returns the tick's double-support figures (:func:`double_support_figures`, ``None``
+        outside double support), the ones the quality meter recorded, for the env's reward.
+        """
         est = estimates
-        # the estimates were made from the sensors sampled at the end of the previous tick
-        self.attitude_errors.append(tilt_between(est.attitude.rotation, self.previous_torso_rot))
-        errors = [est.feet[j].wrench - self.previous_fts_wrench[j] for j in range(2)]
-        self.force_errors.append(float(np.mean([e[:3] @ e[:3] for e in errors])))
-        self.moment_errors.append(float(np.mean([e[3:] @ e[3:] for e in errors])))
+        self._estimated_rot.append(est.attitude.rotation)
+        self._estimated_fts.append((est.feet[0].wrench, est.feet[1].wrench))
+        self._truth_rot.append(truth.torso_rot)
+        self._truth_fts.append(truth.fts_wrench)
         self.previous_torso_rot, self.previous_fts_wrench = truth.torso_rot, truth.fts_wrench
-        self.com_x.append(float(truth.com[0]))
-        self.tilts.append(tilt_between(truth.torso_rot, _UP))
-        normals = np.array(
-            [self._ground_normal(*truth.foot_pos[j, :2]) for j in range(2)], dtype=float
+        self._com.append(truth.com)
+        figures = double_support_figures(
+            sample,
+            truth,
+            sensor_offset=self._sensor_offset,
+            ground_normal=self._ground_normal,
+            previous_sole_positions=self._previous_sole_pos,
         )
-        # the meter reads the wrenches only in double support (an old foot): outside it,
-        # skip the contact solver's decoding (zeros stand in, unread)
-        wrenches = (
-            _NO_WRENCHES
-            if sample.old_foot is None
-            else sole_wrenches_world(truth, self._sensor_offset)
-        )
-        self.quality.update(
-            sample.old_foot,
-            sample.step_index,
-            np.asarray(sample.normal_force_pred),
-            wrenches,
-            truth.foot_pos,
-            truth.foot_rot,
-            normals,
-        )
+        self._previous_sole_pos = truth.foot_pos
+        self.quality.record(step_index=sample.step_index, figures=figures)
+        return figures
+
+    @property
+    def com_x(self) -> list[float]:
+        """Per tick, the whole robot's CoM x (m) at its end."""
+        return _stack(self._com, (3,))[:, 0].tolist()
+
+    @property
+    def tilts(self) -> FloatArray:
+        """Per tick, the true torso tilt at its end, rad (``tilt_between(R, I)``)."""
+        return tilts_between(_stack(self._truth_rot[1:], (3, 3)), _UP)
+
+    @property
+    def attitude_errors(self) -> FloatArray:
+        """Per tick, the tilt error of R_n (rad) against the truth it was estimated from.
+
+        The estimates of a tick were made from the sensors sampled at the end of the
+        previous tick: ``tilt_between(R_n of tick k, true R at the end of tick k - 1)``.
+        """
+        estimated = _stack(self._estimated_rot, (3, 3))
+        return tilts_between(estimated, _stack(self._truth_rot[: len(estimated)], (3, 3)))
+
+    @property
+    def force_errors(self) -> FloatArray:
+        """Per tick, the mean over the feet of |F_est − F_true|² (N²), truth as above."""
+        return self._wrench_errors(slice(0, 3))
+
+    @property
+    def moment_errors(self) -> FloatArray:
+        """Per tick, the mean over the feet of |M_est − M_true|² (N²·m²), truth as above."""
+        return self._wrench_errors(slice(3, 6))
+
+    def _wrench_errors(self, part: slice) -> FloatArray:
+        estimated = _stack(self._estimated_fts, (2, 6))
+        errors = (estimated - _stack(self._truth_fts[: len(estimated)], (2, 6)))[..., part]
+        # |e|² per foot by the BLAS dot ``e @ e`` takes; the pair's mean as np.mean sums two
+        squared = np.vecdot(errors, errors)
+        return (squared[:, 0] + squared[:, 1]) / 2
 
     def report(
         self,
@@ -239,7 +336,8 @@ class EpisodeGrader:
         description: str,
     ) -> EpisodeReport:
         plan = self.plan
-        ticks = len(self.com_x)
+        com_x = self.com_x
+        ticks = len(com_x)
         swinging = np.asarray(~np.all(plan.contact, axis=1), dtype=bool)
         first_swing = int(np.argmax(swinging))
         last_swing = len(plan) - 1 - int(np.argmax(swinging[::-1]))
@@ -247,12 +345,12 @@ class EpisodeGrader:
         stepping_end = min(last_swing, end)
         duration = (stepping_end - first_swing) * plan.dt
         speed = (
-            (self.com_x[stepping_end] - self.com_x[first_swing]) / duration
+            (com_x[stepping_end] - com_x[first_swing]) / duration
             if duration > 0 and end >= first_swing
             else 0.0
         )
-        tilt = np.degrees(np.asarray(self.tilts))
-        attitude = np.degrees(np.asarray(self.attitude_errors))
+        tilt = np.degrees(self.tilts)
+        attitude = np.degrees(self.attitude_errors)
         return EpisodeReport(
             mode=mode,
             scenario=scenario,
@@ -262,7 +360,7 @@ class EpisodeGrader:
             steps_planned=steps_planned,
             fell=walk.fell,
             fall_time=fall_time,
-            distance=float(self.com_x[end] - self.start_com_x),
+            distance=float(com_x[end] - self.start_com_x),
             mean_speed=float(speed),
             tilt_rms_deg=float(np.sqrt(np.mean(tilt**2))),
             tilt_max_deg=float(tilt.max()),

@@ -68,6 +68,7 @@ class RewardWeights(Config):
 
 
 TERMS: tuple[str, ...] = tuple(RewardWeights.model_fields)
+_INFO_KEYS = {name: f"reward_{name}" for name in TERMS}
 
 
 def _saturated(ratio: float) -> float:
@@ -95,15 +96,21 @@ def reward_terms(
         terms["mutual_force"] = _saturated(ds.mutual_force_l / (MUTUAL_FORCE_SHARE * body_weight))
         terms["twist"] = _saturated(ds.twist_l / MOMENT_SCALE_NM)
         terms["moment_n"] = _saturated(ds.moment_n / MOMENT_SCALE_NM)
-        if ds.rocking:
-            terms["rocking"] = _saturated(float(np.mean(ds.rocking)) / ROCKING_SCALE_RAD)
+        if ds.rocking:  # one or two soles: summed in order, as np.mean sums so few
+            terms["rocking"] = _saturated(sum(ds.rocking) / len(ds.rocking) / ROCKING_SCALE_RAD)
         terms["slip"] = -(1.0 - math.exp(-sum(ds.slip) / SLIP_SCALE_M))
-    terms["action"] = -float(np.mean(np.square(action)))
-    terms["smoothness"] = -float(np.mean(np.square(action - previous_action))) / 4.0
+    terms["action"] = -_mean_square(action)
+    terms["smoothness"] = -_mean_square(action - previous_action) / 4.0
     terms["fall"] = -1.0 if fell_now else 0.0
     return terms
 
 
+def _mean_square(values: FloatArray) -> float:
+    """``np.mean(np.square(values))`` of a 1-D float64 array: the same sum and division
+    without np.mean's dispatch (it runs twice per 100 Hz tick)."""
+    return float(np.add.reduce(np.square(values))) / values.size
+
+
 def weighted(terms: dict[str, float], weights: RewardWeights) -> dict[str, float]:
     """Each term times its weight, keyed ``reward_<term>``."""
-    return {f"reward_{name}": getattr(weights, name) * value for name, value in terms.items()}
+    return {_INFO_KEYS[name]: getattr(weights, name) * value for name, value in terms.items()}

@@ -74,6 +74,20 @@ def tilt_between(r_a: Matrix3, r_b: Matrix3) -> float:
     return float(np.arctan2(np.linalg.norm(np.cross(up_a, up_b)), float(up_a @ up_b)))
 
 
+def tilts_between(r_a: NDArray[np.float64], r_b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """:func:`tilt_between` of stacks of rotations ``(..., 3, 3)`` (broadcast), pair by pair.
+
+    The same operations on each pair, hence the same bits (``tests/test_rotations.py``): the
+    cross product elementwise, its squared norm and the dot product by the BLAS dot that
+    ``np.linalg.norm`` and ``@`` call for one pair (``np.vecdot`` calls it per pair; an
+    einsum would sum differently), then sqrt and arctan2. For float64 rotations.
+    """
+    up_a = r_a[..., 2, :]
+    up_b = r_b[..., 2, :]
+    cross = np.cross(up_a, up_b)
+    return np.arctan2(np.sqrt(np.vecdot(cross, cross)), np.vecdot(up_a, up_b))
+
+
 def heading_of(rotation: Matrix3) -> float:
     """Heading (yaw, rad) of the body x axis projected on the horizontal plane."""
     return float(np.arctan2(rotation[1, 0], rotation[0, 0]))

@@ -15,13 +15,19 @@ YAML = Path(__file__).resolve().parents[1] / "configs" / "corrector.yaml"
 DT = 0.01
 LOADED = np.array([0.0, 0.0, 400.0, 0.0, 0.0, 0.0])
 
+# hrpsys-base's gains (the hand-worked expectations below use them; the shipped defaults
+# are tuned for this robot, configs/corrector.yaml)
+HRPSYS = KajitaConfig(
+    rot_damping=(100.0, 100.0), rot_time_constant=1.5, pos_damping=35000.0, pos_time_constant=1.5
+)
+
 
 def wrench(fz: float = 400.0, mx: float = 0.0, my: float = 0.0) -> np.ndarray:
     return np.array([0.0, 0.0, fz, mx, my, 0.0])
 
 
 def test_damping_first_step_and_steady_state() -> None:
-    cfg = KajitaConfig()  # D = 100 N·m·s/rad, T = 1.5 s
+    cfg = HRPSYS  # D = 100 N·m·s/rad, T = 1.5 s
     stabiliser = KajitaStabiliser(cfg)
     left, _ = stabiliser.update(wrench(mx=5.0, my=-3.0), LOADED, 400, 400, True, True, DT)
     # θ₁ = dt (τ_d − τ)/D = 0.01 · (−5, 3)/100; output (−θ_x, −θ_y) in the world
@@ -36,7 +42,7 @@ def test_damping_first_step_and_steady_state() -> None:
 
 
 def test_wanted_moment_cancels_the_drive() -> None:
-    stabiliser = KajitaStabiliser(KajitaConfig())
+    stabiliser = KajitaStabiliser(HRPSYS)
     tau = wanted_moment_from_cop([0.03, -0.01], 400.0)
     np.testing.assert_allclose(tau, [-4.0, -12.0])  # (y F, −x F)
     for _ in range(10):
@@ -57,7 +63,7 @@ def test_damping_leaks_without_contact() -> None:
 
 
 def test_limits_hold() -> None:
-    stabiliser = KajitaStabiliser(KajitaConfig())
+    stabiliser = KajitaStabiliser(HRPSYS)
     for _ in range(500):
         left, right = stabiliser.update(
             wrench(mx=500.0, my=-500.0), wrench(fz=2000.0), 400, 400, True, True, DT
@@ -70,7 +76,7 @@ def test_limits_hold() -> None:
 def test_force_difference_sign_and_steady_state() -> None:
     """Left foot overloaded (500 N against 300 N, 400/400 planned): the left foot must rise
     and the right sink, equally; z → T_z (ΔF_d − ΔF)/D_z = 1.5 (0 − 200)/35000."""
-    stabiliser = KajitaStabiliser(KajitaConfig())
+    stabiliser = KajitaStabiliser(HRPSYS)
     for _ in range(3000):
         left, right = stabiliser.update(wrench(500.0), wrench(300.0), 400, 400, True, True, DT)
     z = 1.5 * (0.0 - 200.0) / 35000.0
@@ -84,7 +90,7 @@ def test_force_difference_sign_and_steady_state() -> None:
 
 
 def test_force_difference_only_in_double_support_and_uses_world_vertical() -> None:
-    stabiliser = KajitaStabiliser(KajitaConfig())
+    stabiliser = KajitaStabiliser(HRPSYS)
     _, right = stabiliser.update(wrench(800.0), wrench(0.0), 800, 0, True, False, DT)
     assert stabiliser.z == 0.0 and right[2] == 0.0
     # A sole tilted by 0.3 rad about x carrying a foot-frame force whose world vertical part
@@ -97,7 +103,7 @@ def test_force_difference_only_in_double_support_and_uses_world_vertical() -> No
 
 
 def test_rotation_is_expressed_in_the_world() -> None:
-    stabiliser = KajitaStabiliser(KajitaConfig())
+    stabiliser = KajitaStabiliser(HRPSYS)
     left, _ = stabiliser.update(
         wrench(mx=5.0), LOADED, 400, 400, True, True, DT, R_left=rot_z(np.pi / 2)
     )
@@ -106,7 +112,7 @@ def test_rotation_is_expressed_in_the_world() -> None:
 
 
 def test_bad_input_names_the_argument() -> None:
-    stabiliser = KajitaStabiliser(KajitaConfig())
+    stabiliser = KajitaStabiliser(HRPSYS)
     with pytest.raises(ValueError, match="w_left"):
         stabiliser.update(np.zeros(5), LOADED, 400, 400, True, True, DT)
     with pytest.raises(ValueError, match="dt"):
