@@ -36,7 +36,10 @@ from training.provenance import provenance, provenance_line
 from training.report import print_table, push_rows, walk_rows
 
 ANALYTIC_MODES = tuple(m for m in MODES if m not in POLICY_MODES)
-MODES_NOT_YET = f"{', '.join(POLICY_MODES)}: not yet (they need the Gymnasium env and training)"
+MODES_NOT_YET = (
+    f"{', '.join(POLICY_MODES)}: run a trained policy with biped evaluate --model DIR "
+    "(biped train makes one)"
+)
 VIDEO_FPS = 50  # every other 100 Hz tick
 DEFAULT_SIZE = "320x240"
 MAX_SIZE = (3840, 2160)
