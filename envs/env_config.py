@@ -82,14 +82,17 @@ class EnvConfig(Config):
     def resolve(
         cls, config: EnvConfig | Mapping[str, Any] | str | Path | None, overrides: dict[str, Any]
     ) -> EnvConfig:
-        """``config`` (a model, a mapping, a YAML path; None: ``configs/env.yaml`` if it
-        exists, else the defaults) with the ``overrides`` fields on top, validated."""
+        """``config`` (a model, a mapping, a YAML path; None: the ``env.yaml`` of the
+        ``config_dir`` the overrides name, else of ``configs/``, if it exists, else the
+        defaults) with the ``overrides`` fields on top, validated."""
         source = "BipedWalkEnv arguments"
         if isinstance(config, EnvConfig):
             base = config.to_dict()
         elif config is None:
-            base = read_yaml_mapping(ENV_FILE) if ENV_FILE.is_file() else {}
-            source = f"{ENV_FILE} + arguments"
+            directory = overrides.get("config_dir")
+            env_file = Path(directory) / "env.yaml" if directory else ENV_FILE
+            base = read_yaml_mapping(env_file) if env_file.is_file() else {}
+            source = f"{env_file} + arguments"
         elif isinstance(config, str | Path):
             base = read_yaml_mapping(config)
             source = f"{config} + arguments"

@@ -11,6 +11,7 @@ steps planned)`` in [0, 2]: a task measure, independent of the reward's weights.
 from __future__ import annotations
 
 import csv
+import json
 import math
 import time
 from pathlib import Path
@@ -71,14 +72,26 @@ class RunCallbacks(BaseCallback):
     """Metrics rows each rollout, checkpoints and validation on their step schedules."""
 
     def __init__(
-        self, cfg: TrainConfig, seed: int, out: Path, venv: Any, elapsed_before: float
+        self,
+        cfg: TrainConfig,
+        seed: int,
+        out: Path,
+        venv: Any,
+        elapsed_before: float,
+        resumed_at: int | None = None,
     ) -> None:
         super().__init__()
         self.cfg, self.seed, self.out, self.venv = cfg, seed, out, venv
         self.elapsed_before = elapsed_before
-        # a resumed run keeps its best so far (best/ is replaced only by a better model)
-        previous = [row["score"] for row in read_validation(out)]
-        self.best_score: float | None = max(previous) if previous else None
+        if resumed_at is not None:  # rows logged after the checkpoint are collected again
+            for name in ("metrics.csv", "validation.csv"):
+                _truncate_after(out / name, resumed_at)
+        # a resumed run keeps its best so far: the score saved with best/ itself (runs
+        # saved before best/ carried it: the best validation row)
+        self.best_score: float | None = _best_score(out / BEST)
+        if self.best_score is None and (out / BEST).is_dir():
+            previous = [row["score"] for row in read_validation(out)]
+            self.best_score = max(previous) if previous else None
         self._start = time.perf_counter()
         self._metrics = _Csv(out / "metrics.csv", METRICS)
         self._validation = _Csv(out / "validation.csv", VALIDATION)
@@ -139,8 +152,14 @@ class RunCallbacks(BaseCallback):
             self._episodes = []
         self._on_training_end()
 
-    def _checkpoint(self, name: str) -> None:
-        state = {"timesteps": int(self.num_timesteps), "seed": self.seed, "wall_s": self._wall()}
+    def _checkpoint(self, name: str, score: float | None = None) -> None:
+        state: dict[str, Any] = {
+            "timesteps": int(self.num_timesteps),
+            "seed": self.seed,
+            "wall_s": self._wall(),
+        }
+        if score is not None:
+            state["score"] = score
         save_atomically(self.model, self.venv, self.out / name, state)
 
     def validate(self) -> float:
@@ -148,7 +167,7 @@ class RunCallbacks(BaseCallback):
         from envs.walk_env import BipedWalkEnv
 
         if self._eval_env is None:
-            self._eval_env = BipedWalkEnv(**self.cfg.env_fields())
+            self._eval_env = BipedWalkEnv(**{**self.cfg.env_fields(), "episode_figures": True})
         venv, model = self.venv, self.model
 
         def act(obs: np.ndarray) -> np.ndarray:
@@ -172,15 +191,50 @@ class RunCallbacks(BaseCallback):
         )
         if self.best_score is None or score > self.best_score:
             self.best_score = score
-            self._checkpoint(BEST)
+            self._checkpoint(BEST, score)
         return score
 
 
+def _best_score(best: Path) -> float | None:
+    """The validation score saved with ``best/`` (None: no best model yet)."""
+    state = best / "state.json"
+    if not state.is_file():
+        return None
+    score = json.loads(state.read_text()).get("score")
+    return None if score is None else float(score)
+
+
+def _truncate_after(path: Path, timesteps: int) -> None:
+    """Drop the rows of ``path`` (csv) logged after ``timesteps`` (kept atomically)."""
+    if not path.is_file():
+        return
+    with path.open() as handle:
+        rows = list(csv.DictReader(handle))
+        columns = rows[0].keys() if rows else None
+    if columns is None:
+        return
+    kept = [r for r in rows if float(r["timesteps"]) <= timesteps]
+    if len(kept) == len(rows):
+        return
+    partial = path.with_suffix(".csv.partial")
+    with partial.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(columns))
+        writer.writeheader()
+        writer.writerows(kept)
+    partial.replace(path)
+
+
 def training_callbacks(
-    cfg: TrainConfig, seed: int, out: Path, venv: Any, *, elapsed_before: float
+    cfg: TrainConfig,
+    seed: int,
+    out: Path,
+    venv: Any,
+    *,
+    elapsed_before: float,
+    resumed_at: int | None = None,
 ) -> RunCallbacks:
     """The run's callbacks (one object; SB3 also takes a ``CallbackList`` of several)."""
-    return RunCallbacks(cfg, seed, out, venv, elapsed_before)
+    return RunCallbacks(cfg, seed, out, venv, elapsed_before, resumed_at)
 
 
 __all__ = ["CallbackList", "RunCallbacks", "training_callbacks", "validation_score"]

@@ -24,6 +24,7 @@ from envs.env_config import CONFIG_DIR
 from envs.scenarios import load_suite
 from training.compare_config import CompareConfig
 from training.evaluate import episode_list, model_contender, run_episodes
+from training.train_config import TrainConfig
 
 RUNS = "runs"
 EVALUATION = "evaluation"
@@ -61,6 +62,8 @@ def train_arms(
             if seed not in cfg.arm_seeds(arm):
                 continue
             directory = run_directory(out, arm.name, seed)
+            if directory.exists():
+                _check_same_config(directory, cfg.train_config(arm, configs))
             if complete_checkpoint(directory / FINAL):
                 runs[arm.name].append(directory)
                 continue
@@ -71,6 +74,23 @@ def train_arms(
             train(train_cfg, seed, directory, resume=directory.exists())
             runs[arm.name].append(directory)
     return runs
+
+
+def _check_same_config(directory: Path, wanted: TrainConfig) -> None:
+    """A kept or resumed run must have the experiment's config (paths aside)."""
+    card_file = directory / "run_card.json"
+    if not card_file.is_file():
+        return
+    had = json.loads(card_file.read_text())["config"]
+    now = wanted.to_dict()
+    for config in (had, now):
+        config.get("env", {}).pop("config_dir", None)
+    if had != now:
+        changed = sorted(k for k in set(had) | set(now) if had.get(k) != now.get(k))
+        raise ValueError(
+            f"{directory}: trained with another config (fields {changed}); use another --out "
+            "or the experiment's original config"
+        )
 
 
 def compare(cfg: CompareConfig, out: Path) -> Path:
@@ -97,6 +117,10 @@ def compare(cfg: CompareConfig, out: Path) -> Path:
     records = run_episodes(
         jobs, evaluation / "episodes.jsonl", config_dir=configs, workers=cfg.jobs
     )
+    wanted = {(c, s.name, seed) for c, s, seed in jobs}
+    records = [  # an earlier invocation's other scenarios or contenders are not reported
+        r for r in records if (r.get("contender", r["mode"]), r["scenario"], r["seed"]) in wanted
+    ]
     for record in records:
         contender = record.get("contender", record["mode"])
         record["arm"] = arm_of.get(contender, contender)

@@ -42,7 +42,9 @@ def _task_scores(records: list[dict[str, Any]]) -> dict[str, float]:
     }
 
 
-def score_matrix(records: list[dict[str, Any]], scenarios: list[str]) -> np.ndarray:
+def score_matrix(
+    records: list[dict[str, Any]], scenarios: list[str], *, analytic: bool = False
+) -> np.ndarray:
     """(runs, scenarios) task scores of one arm; a run is a trained model (or the mode).
 
     An analytic mode has no training seeds: its one run is repeated, which the stratified
@@ -58,7 +60,7 @@ def score_matrix(records: list[dict[str, Any]], scenarios: list[str]) -> np.ndar
         scores = _task_scores(run_records)
         rows.append([scores[s] for s in scenarios])
     matrix = np.asarray(rows, dtype=float)
-    return np.repeat(matrix, 2, axis=0) if matrix.shape[0] == 1 else matrix
+    return np.repeat(matrix, 2, axis=0) if analytic and matrix.shape[0] == 1 else matrix
 
 
 def _fall_cell(records: list[dict[str, Any]]) -> str:
@@ -199,17 +201,27 @@ def write_report(
         "planned) / 2, in [0, 1]. IQM over runs x scenarios with its 95 % stratified-bootstrap "
         f"interval ({cfg.evaluation.bootstrap_reps} replicates); P(arm > {cfg.reference}): the "
         "probability that a run of the arm scores above one of the reference on a random "
-        "scenario (Mann-Whitney per scenario, averaged), with its interval.",
+        "scenario (Mann-Whitney per scenario, averaged), with its interval. An analytic mode is "
+        "one fixed run: intervals against it are conditional on the evaluation episodes.",
         "",
     ]
-    reference = score_matrix(by_arm[cfg.reference], scenarios) if by_arm[cfg.reference] else None
+    analytic = set(cfg.analytic)
+    reference = (
+        score_matrix(by_arm[cfg.reference], scenarios, analytic=cfg.reference in analytic)
+        if by_arm[cfg.reference]
+        else None
+    )
     rows = []
     for arm in arms:
         if not by_arm[arm]:
             continue
-        matrix = score_matrix(by_arm[arm], scenarios)
-        estimate = stratified_bootstrap_ci(matrix, iqm, reps=cfg.evaluation.bootstrap_reps, rng=rng)
+        matrix = score_matrix(by_arm[arm], scenarios, analytic=arm in analytic)
         runs_of_arm = len({str(r.get("model", r["mode"])) for r in by_arm[arm]})
+        if matrix.shape[0] < 2 or (reference is not None and reference.shape[0] < 2):
+            summary["arms"][arm] = {"runs": runs_of_arm, "iqm": [iqm(matrix)] * 3}
+            rows.append([arm, str(runs_of_arm), f"{iqm(matrix):.3f} (1 run: no interval)", "-"])
+            continue
+        estimate = stratified_bootstrap_ci(matrix, iqm, reps=cfg.evaluation.bootstrap_reps, rng=rng)
         entry: dict[str, Any] = {"runs": runs_of_arm, "iqm": list(estimate)}
         improvement = "-"
         if reference is not None and arm != cfg.reference:

@@ -46,8 +46,20 @@ class SavedPolicy:
             raise FileNotFoundError(f"no model.zip in {self.directory}")
         self.model = PPO.load(model_file, device="cpu")
         self.card = _run_card(self.directory)
-        self.mode: str = self.card.get("config", {}).get("mode", "hybrid")
-        self.env_fields: dict[str, Any] = self.card.get("config", {}).get("env", {})
+        if not self.card:
+            raise FileNotFoundError(
+                f"no run_card.json in {self.directory} or its parent: the policy's mode and "
+                "observation groups are unknown"
+            )
+        self.mode: str = self.card["config"]["mode"]
+        # what the policy was trained on: the resolved env (observation groups, action unit)
+        # where the card has it, else the training config's env overrides
+        resolved = self.card.get("env_resolved")
+        self.env_fields: dict[str, Any] = (
+            {k: resolved[k] for k in ("observation", "residual")}
+            if resolved
+            else self.card["config"].get("env", {})
+        )
         stats = self.directory / "vecnormalize.pkl"
         self._normaliser = None
         if stats.is_file():

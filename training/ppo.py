@@ -89,8 +89,18 @@ class _EnvFactory:
         return Monitor(BipedWalkEnv(**self.fields))
 
 
+def worker_seed(seed: int, n_envs: int, timesteps: int = 0) -> int:
+    """The first worker's reset seed (worker i takes it + i): ``seed · n_envs`` from the
+    start, so runs of neighbouring seeds never share a worker's episode stream; a resume
+    at ``timesteps`` takes a fresh block of its own rather than replaying the first."""
+    if timesteps == 0:
+        return seed * n_envs
+    state = np.random.SeedSequence([seed, timesteps]).generate_state(1, dtype=np.uint32)
+    return int(state[0]) * n_envs
+
+
 def make_vec_env(cfg: TrainConfig, seed: int) -> Any:
-    """The ``n_envs`` workers, seeded ``seed + i``, under a fresh ``VecNormalize``."""
+    """The ``n_envs`` workers under a fresh ``VecNormalize`` (seeded by the caller)."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     factories = [_EnvFactory(cfg.env_fields(), cfg.torch_threads) for _ in range(cfg.n_envs)]
@@ -98,7 +108,7 @@ def make_vec_env(cfg: TrainConfig, seed: int) -> Any:
         venv: Any = DummyVecEnv(factories)  # type: ignore[arg-type]
     else:
         venv = SubprocVecEnv(factories, start_method=cfg.start_method)  # type: ignore[arg-type]
-    venv.seed(seed)
+    venv.seed(worker_seed(seed, cfg.n_envs))
     return VecNormalize(
         venv,
         norm_obs=cfg.normalize.obs,
@@ -186,14 +196,21 @@ def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> Tr
         model.tensorboard_log = str(out / "tensorboard")
         done = int(state["timesteps"])
         elapsed = float(state.get("wall_s", 0.0))
+        # PPO.load re-seeds torch and the workers with the run's seed: take fresh streams
+        # for the rest of the run, not the start's again
+        model.set_random_seed(int(np.random.SeedSequence([seed, done]).generate_state(1)[0]))
+        venv.seed(worker_seed(seed, cfg.n_envs, done))
     else:
         if resume:
             print(f"--resume: no complete checkpoint in {out}, starting from scratch")
         venv = make_vec_env(cfg, seed)
         model = build_model(cfg, venv, seed, out / "tensorboard")
+        venv.seed(worker_seed(seed, cfg.n_envs))  # PPO's set_random_seed gave them seed + i
         done, elapsed = 0, 0.0
     write_run_card(out, cfg, seed, status="running")
-    callbacks = training_callbacks(cfg, seed, out, venv, elapsed_before=elapsed)
+    callbacks = training_callbacks(
+        cfg, seed, out, venv, elapsed_before=elapsed, resumed_at=done if done else None
+    )
     remaining = max(0, cfg.timesteps - done)
     try:
         if remaining:

@@ -31,6 +31,17 @@ def package_versions() -> dict[str, str]:
     return versions
 
 
+def resolved_env(cfg: TrainConfig) -> dict[str, Any]:
+    """The env's every field as the run resolves it (``env.yaml`` of its config dir and the
+    run's overrides), with the action unit made explicit: what a policy was trained on."""
+    from envs.env_config import EnvConfig
+    from envs.episode import RunConfig
+
+    env = EnvConfig.resolve(None, cfg.env_fields())
+    residual = env.residual or RunConfig.load(env.configs).correction.residual
+    return {**env.to_dict(), "residual": residual.to_dict()}
+
+
 def write_run_card(out: Path, cfg: TrainConfig, seed: int, **fields: Any) -> dict[str, Any]:
     """Write ``out/run_card.json`` (fields: status, wall_s, steps_per_s, best, ...)."""
     path = out / "run_card.json"
@@ -39,6 +50,7 @@ def write_run_card(out: Path, cfg: TrainConfig, seed: int, **fields: Any) -> dic
     card = {
         **previous,
         "config": cfg.to_dict(),
+        "env_resolved": resolved_env(cfg),
         "seed": seed,
         "packages": package_versions(),
         "provenance": provenance(env_dir or CONFIG_DIR),
