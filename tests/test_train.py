@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -173,3 +174,36 @@ def test_killed_run_resumes_to_the_same_step_count(short_configs: Path, tmp_path
 
     policy = SavedPolicy(out / "final")
     assert policy(np.zeros(20, np.float32)).shape == (12,)
+
+
+def test_worker_seeds_of_different_runs_never_meet() -> None:
+    """Runs of seeds 0-9 with 2 or 4 workers: no two workers share a reset seed (episode
+    stream); a resume takes a block of its own."""
+    from training.ppo import worker_seed
+
+    for n_envs in (2, 4):
+        blocks = [{worker_seed(seed, n_envs) + i for i in range(n_envs)} for seed in range(10)]
+        assert len(set().union(*blocks)) == 10 * n_envs
+        resumed = {worker_seed(3, n_envs, 50_000) + i for i in range(n_envs)}
+        assert not resumed & set().union(*blocks)
+
+
+def test_resume_drops_rows_logged_after_the_checkpoint(tmp_path: Path) -> None:
+    from training.callbacks import _truncate_after
+
+    path = tmp_path / "metrics.csv"
+    path.write_text("timesteps,score\n1024,1.0\n2048,1.5\n3072,1.2\n")
+    _truncate_after(path, 2048)
+    assert path.read_text().splitlines() == ["timesteps,score", "1024,1.0", "2048,1.5"]
+
+
+def test_a_model_without_run_card_is_an_error(tmp_path: Path) -> None:
+    from training.policy import SavedPolicy
+
+    shipped = CONFIG_DIR.parent / "models" / "hybrid" / "model.zip"
+    (tmp_path / "model").mkdir()
+    shutil.copy(shipped, tmp_path / "model" / "model.zip")
+    with pytest.raises(FileNotFoundError, match="run_card"):
+        SavedPolicy(tmp_path / "model")
+    policy = SavedPolicy(CONFIG_DIR.parent / "models" / "hybrid")
+    assert policy.mode == "hybrid" and policy.env_fields["residual"]["max_translation"] == 0.003
