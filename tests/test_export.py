@@ -180,10 +180,10 @@ def test_an_episode_with_the_onnx_policy_needs_no_torch_and_matches(
 
 
 def _assert_same_figures(got: Any, expected: Any, where: str = "record") -> None:
-    """Counts, flags and names equal; real-valued figures to 1 % (the actions differ by
-    ~1e-7 between the two runtimes' float32 kernels, and a 17 s walk with contacts grows
-    that chaotically: measured up to 1.4e-4 relative on the distance and 1.2e-3 on the
-    heading; the action parity itself is checked to 1e-5 above)."""
+    """Counts, flags and names equal; real-valued figures to 1e-3 relative (the actions
+    differ by ~1e-7 between the two runtimes' float32 kernels, which the short walk's
+    contacts grow to ~1e-4: measured 1.4e-4 on the distance; a whole 24-step walk grows it
+    to a few % of the heading; the action parity itself is checked to 1e-5 above)."""
     if isinstance(expected, dict):
         for key, value in expected.items():
             _assert_same_figures(got[key], value, f"{where}.{key}")
@@ -192,7 +192,7 @@ def _assert_same_figures(got: Any, expected: Any, where: str = "record") -> None
         for k, (a, b) in enumerate(zip(got, expected, strict=True)):
             _assert_same_figures(a, b, f"{where}[{k}]")
     elif isinstance(expected, float):
-        assert got == pytest.approx(expected, rel=1e-2, abs=1e-3, nan_ok=True), where
+        assert got == pytest.approx(expected, rel=1e-3, abs=1e-4, nan_ok=True), where
     else:
         assert got == expected, where
 

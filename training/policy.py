@@ -54,12 +54,11 @@ class SavedPolicy:
         self.mode: str = self.card["config"]["mode"]
         # what the policy was trained on: the resolved env (observation groups, action unit)
         # where the card has it, else the training config's env overrides
-        resolved = self.card.get("env_resolved")
-        self.env_fields: dict[str, Any] = (
-            {k: resolved[k] for k in ("observation", "residual")}
-            if resolved
-            else self.card["config"].get("env", {})
-        )
+        resolved = self.card.get("env_resolved") or {}
+        self.env_fields: dict[str, Any] = {
+            **self.card["config"].get("env", {}),
+            **{k: resolved[k] for k in ("observation", "residual") if k in resolved},
+        }
         stats = self.directory / "vecnormalize.pkl"
         self._normaliser = None
         if stats.is_file():
