@@ -1,7 +1,7 @@
 """The training run's callbacks: checkpoints, ``metrics.csv``, validation and the best model.
 
 Subclasses of stable-baselines3's ``BaseCallback`` (SB3's way of extending a run), combined
-by :func:`training_callbacks`. Validation runs the current deterministic policy on the
+in :class:`RunCallbacks`. Validation runs the current deterministic policy on the
 validation suite's fixed (scenario, seed) episodes in one in-process env, observations
 normalised with the training ``VecNormalize``'s current statistics without updating them
 (frozen and synced by construction). Its score is ``mean(stood) + mean(steps on plan /
@@ -224,17 +224,4 @@ def _truncate_after(path: Path, timesteps: int) -> None:
     partial.replace(path)
 
 
-def training_callbacks(
-    cfg: TrainConfig,
-    seed: int,
-    out: Path,
-    venv: Any,
-    *,
-    elapsed_before: float,
-    resumed_at: int | None = None,
-) -> RunCallbacks:
-    """The run's callbacks (one object; SB3 also takes a ``CallbackList`` of several)."""
-    return RunCallbacks(cfg, seed, out, venv, elapsed_before, resumed_at)
-
-
-__all__ = ["CallbackList", "RunCallbacks", "training_callbacks", "validation_score"]
+__all__ = ["CallbackList", "RunCallbacks", "validation_score"]

@@ -176,7 +176,7 @@ def complete_checkpoint(directory: Path) -> bool:
 
 def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> TrainResult:
     """Train one PPO policy (module docstring); outputs under ``out``."""
-    from training.callbacks import training_callbacks
+    from training.callbacks import RunCallbacks
     from training.run_card import write_run_card
 
     _limit_threads(cfg.torch_threads)
@@ -208,7 +208,7 @@ def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> Tr
         venv.seed(worker_seed(seed, cfg.n_envs))  # PPO's set_random_seed gave them seed + i
         done, elapsed = 0, 0.0
     write_run_card(out, cfg, seed, status="running")
-    callbacks = training_callbacks(
+    callbacks = RunCallbacks(
         cfg, seed, out, venv, elapsed_before=elapsed, resumed_at=done if done else None
     )
     remaining = max(0, cfg.timesteps - done)
