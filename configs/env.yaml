@@ -22,6 +22,13 @@ reward:                    # weight of each term (envs/rewards.py); reward = sum
   action: 0.05
   smoothness: 0.1
   fall: 100.0
+reward_scales:             # where each saturating cost reaches u = 1 (envs/rewards.py)
+  tilt_rad: 0.05
+  mutual_force_share: 0.1  # of the body weight
+  twist_nm: 2.0
+  moment_n_nm: 2.0
+  rocking_deg: 1.0
+  slip_m: 0.001
 residual: null             # one action unit; null = corrector.yaml's residual section
 episode_figures: true      # grade the episode as run_episode does (info at its end)
 render_width: 320

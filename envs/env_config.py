@@ -15,7 +15,7 @@ from pydantic import Field, field_validator
 
 from envs.correction_stage import MODES, Mode, ResidualConfig
 from envs.observations import DEFAULT_GROUPS, GROUPS
-from envs.rewards import RewardWeights
+from envs.rewards import RewardScales, RewardWeights
 from estimation.config import Config, read_yaml_mapping
 
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
@@ -53,6 +53,7 @@ class EnvConfig(Config):
     disturbances: str | None = "disturbances/training.yaml"
     observation: ObservationConfig = Field(default_factory=ObservationConfig)
     reward: RewardWeights = Field(default_factory=RewardWeights)
+    reward_scales: RewardScales = Field(default_factory=RewardScales)
     residual: ResidualConfig | None = None
     episode_figures: bool = Field(
         default=True, description="grade the episode as run_episode does (info at the end)"

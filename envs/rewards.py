@@ -17,19 +17,24 @@ term         per tick
 ===========  ===================================================================
 alive        1 while standing
 progress     steps on plan gained this tick (``envs/grading.py``)
-upright      sat(torso tilt / 0.05 rad)
-mutual_force sat(|F_ln − F_lo| / (0.1 m g)) in double support (D4's objective)
-twist        sat(ΔM_l / 2 N·m) in double support (D6)
-moment_n     sat(√(M_no² + M_nn²) / 2 N·m) in double support (D8)
-rocking      sat(mean loaded-sole tilt against the ground / 1°) in double support
-slip         −(1 − exp(−path / 1 mm)), the loaded soles' horizontal path this tick, in
+upright      sat(torso tilt / tilt_rad)
+mutual_force sat(|F_ln − F_lo| / (mutual_force_share · m g)) in double support (D4's
+             objective)
+twist        sat(ΔM_l / twist_nm) in double support (D6)
+moment_n     sat(√(M_no² + M_nn²) / moment_n_nm) in double support (D8)
+rocking      sat(mean loaded-sole tilt against the ground / rocking_deg) in double support
+slip         −(1 − exp(−path / slip_m)), the loaded soles' horizontal path this tick, in
              double support
 action       −mean(a²)              (a in [-1, 1])
 smoothness   −mean((a − a_previous)²) / 4
 fall         −1 on the tick the robot falls (the episode then terminates)
 ===========  ===================================================================
 
-``sat(u) = −(1 − exp(−u²))``.
+``sat(u) = −(1 − exp(−u²))``; its slope is largest at u = 0.71 and nearly gone past
+u = 2, so a scale (:class:`RewardScales`, defaults 0.05 rad, 0.1 m g, 2 N·m, 2 N·m, 1°,
+1 mm) says where a term stops teaching: set it above the paper's own operating point (on
+flat ground its twist and moment about n are ~2 N·m RMS, u ≈ 1) if the policy is to be
+pulled back towards the paper's figures from worse ones.
 """
 
 from __future__ import annotations
@@ -44,11 +49,20 @@ from envs.metrics import DoubleSupportTick
 from estimation.config import Config
 
 FloatArray = NDArray[np.float64]
-TILT_SCALE_RAD = 0.05
-MUTUAL_FORCE_SHARE = 0.1  # of the body weight
-MOMENT_SCALE_NM = 2.0
-ROCKING_SCALE_RAD = math.radians(1.0)
-SLIP_SCALE_M = 1e-3
+
+
+class RewardScales(Config):
+    """Where each saturating cost reaches u = 1 (module docstring); every scale > 0."""
+
+    tilt_rad: float = Field(default=0.05, gt=0.0)
+    mutual_force_share: float = Field(default=0.1, gt=0.0, description="of the body weight")
+    twist_nm: float = Field(default=2.0, gt=0.0)
+    moment_n_nm: float = Field(default=2.0, gt=0.0)
+    rocking_deg: float = Field(default=1.0, gt=0.0)
+    slip_m: float = Field(default=1e-3, gt=0.0)
+
+
+DEFAULT_SCALES = RewardScales()
 
 
 class RewardWeights(Config):
@@ -85,20 +99,23 @@ def reward_terms(
     body_weight: float,
     action: FloatArray,
     previous_action: FloatArray,
+    scales: RewardScales = DEFAULT_SCALES,
 ) -> dict[str, float]:
     """The unweighted terms of one tick (module docstring)."""
     terms = dict.fromkeys(TERMS, 0.0)
     terms["alive"] = 0.0 if fell else 1.0
     terms["progress"] = float(steps_gained)
-    terms["upright"] = _saturated(torso_tilt / TILT_SCALE_RAD)
+    terms["upright"] = _saturated(torso_tilt / scales.tilt_rad)
     if double_support is not None:
         ds = double_support
-        terms["mutual_force"] = _saturated(ds.mutual_force_l / (MUTUAL_FORCE_SHARE * body_weight))
-        terms["twist"] = _saturated(ds.twist_l / MOMENT_SCALE_NM)
-        terms["moment_n"] = _saturated(ds.moment_n / MOMENT_SCALE_NM)
+        force_scale = scales.mutual_force_share * body_weight
+        terms["mutual_force"] = _saturated(ds.mutual_force_l / force_scale)
+        terms["twist"] = _saturated(ds.twist_l / scales.twist_nm)
+        terms["moment_n"] = _saturated(ds.moment_n / scales.moment_n_nm)
         if ds.rocking:  # one or two soles: summed in order, as np.mean sums so few
-            terms["rocking"] = _saturated(sum(ds.rocking) / len(ds.rocking) / ROCKING_SCALE_RAD)
-        terms["slip"] = -(1.0 - math.exp(-sum(ds.slip) / SLIP_SCALE_M))
+            rocking_rad = math.radians(scales.rocking_deg)
+            terms["rocking"] = _saturated(sum(ds.rocking) / len(ds.rocking) / rocking_rad)
+        terms["slip"] = -(1.0 - math.exp(-sum(ds.slip) / scales.slip_m))
     terms["action"] = -_mean_square(action)
     terms["smoothness"] = -_mean_square(action - previous_action) / 4.0
     terms["fall"] = -1.0 if fell_now else 0.0

@@ -33,8 +33,8 @@ processed sensor outputs and the plan: never simulator truth.
 ``reward = Σ weight_t · term_t`` over ``alive``, ``progress`` (steps on plan), ``upright``,
 ``mutual_force``, ``twist``, ``moment_n`` (the paper's double-support objective),
 ``rocking``, ``slip``, ``action``, ``smoothness``, ``fall`` (``envs/rewards.py``); every
-weighted term is in ``info`` as ``reward_<term>``. The reward reads simulator truth (it
-grades).
+weighted term is in ``info`` as ``reward_<term>``; the costs saturate at configured scales
+(``reward_scales``). The reward reads simulator truth (it grades).
 
 ## Starting state
 ``reset`` draws a scenario and a magnitude factor from the disturbance distribution
@@ -58,7 +58,7 @@ episode's graded figures (``envs.grading.EpisodeReport.to_dict()``), equal to
 ``BipedWalkEnv(config=None, render_mode=None, **fields)``: ``config`` an
 :class:`envs.env_config.EnvConfig`, a mapping or a YAML path (default ``configs/env.yaml``);
 ``fields`` override it: ``mode``, ``config_dir``, ``ideal_sensors``, ``disturbances``,
-``observation``, ``reward``, ``residual``, ``episode_figures``, ``render_width``,
+``observation``, ``reward``, ``reward_scales``, ``residual``, ``episode_figures``, ``render_width``,
 ``render_height``. ``render_mode="rgb_array"``: frames from the tracking camera (headless:
 ``MUJOCO_GL=egl``).
 """
@@ -218,6 +218,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             body_weight=self.body_weight,
             action=applied,
             previous_action=self._last_action,
+            scales=self.cfg.reward_scales,
         )
         parts = weighted(terms, self.cfg.reward)
         reward = float(sum(parts.values()))

@@ -71,8 +71,9 @@ def test_bad_train_config_names_the_field(tmp_path: Path, change: dict, field: s
 
 
 def test_shipped_train_and_compare_configs_load() -> None:
-    for name in ("hybrid", "learned"):
-        assert TrainConfig.load(CONFIG_DIR / "train" / f"{name}.yaml").mode == name
+    for file in (CONFIG_DIR / "train").glob("*.yaml"):
+        cfg = TrainConfig.load(file)
+        assert file.stem.startswith(cfg.mode) or file.stem == "demo", file
     for file in (CONFIG_DIR / "compare").glob("*.yaml"):
         cfg = CompareConfig.load(file)
         assert cfg.reference == "paper" and len(cfg.seeds) >= 1
