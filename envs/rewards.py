@@ -31,10 +31,17 @@ fall         −1 on the tick the robot falls (the episode then terminates)
 ===========  ===================================================================
 
 ``sat(u) = −(1 − exp(−u²))``; its slope is largest at u = 0.71 and nearly gone past
-u = 2, so a scale (:class:`RewardScales`, defaults 0.05 rad, 0.1 m g, 2 N·m, 2 N·m, 1°,
-1 mm) says where a term stops teaching: set it above the paper's own operating point (on
-flat ground its twist and moment about n are ~2 N·m RMS, u ≈ 1) if the policy is to be
-pulled back towards the paper's figures from worse ones.
+u = 2, so a scale (:class:`RewardScales`, defaults 0.05 rad, 0.1 m g, 4 N·m, 4 N·m, 1°,
+1 mm) says where a term stops teaching. The twist and moment scales sit above the paper's
+own operating point (on flat ground ~2 N·m RMS each, u = 0.5): with the first reward's
+2 N·m a residual that doubled them (5.5 and 4.0 N·m) was at u ≈ 2-2.7, where the costs had
+no slope left, and nothing pulled it back (``docs/results/compare-reward1/README.md``).
+The default weights (double-support 0.3 / 0.1 / 0.1, action 0.1; the costs' weights sum to
+0.9) were chosen on the validation suite against the first reward's (0.2 / 0.05 / 0.05,
+action 0.05, upright 0.2, smoothness 0.1): one 400k-step hybrid run each, on the validation
+suite's flat and severe-like scenarios (36 episodes, seeds 5000-5003) the new one fell 2
+times (paper 2, the first reward 4) and held the mutual force nearer the paper's (43.9 N
+RMS, the first 46.1, paper 39.2); ``docs/results/reward_pilot/``.
 """
 
 from __future__ import annotations
@@ -56,8 +63,8 @@ class RewardScales(Config):
 
     tilt_rad: float = Field(default=0.05, gt=0.0)
     mutual_force_share: float = Field(default=0.1, gt=0.0, description="of the body weight")
-    twist_nm: float = Field(default=2.0, gt=0.0)
-    moment_n_nm: float = Field(default=2.0, gt=0.0)
+    twist_nm: float = Field(default=4.0, gt=0.0)
+    moment_n_nm: float = Field(default=4.0, gt=0.0)
     rocking_deg: float = Field(default=1.0, gt=0.0)
     slip_m: float = Field(default=1e-3, gt=0.0)
 
@@ -70,14 +77,14 @@ class RewardWeights(Config):
 
     alive: float = Field(default=1.0, ge=0.0)
     progress: float = Field(default=10.0, ge=0.0)
-    upright: float = Field(default=0.2, ge=0.0)
-    mutual_force: float = Field(default=0.2, ge=0.0)
-    twist: float = Field(default=0.05, ge=0.0)
-    moment_n: float = Field(default=0.05, ge=0.0)
+    upright: float = Field(default=0.1, ge=0.0)
+    mutual_force: float = Field(default=0.3, ge=0.0)
+    twist: float = Field(default=0.1, ge=0.0)
+    moment_n: float = Field(default=0.1, ge=0.0)
     rocking: float = Field(default=0.05, ge=0.0)
     slip: float = Field(default=0.1, ge=0.0)
-    action: float = Field(default=0.05, ge=0.0)
-    smoothness: float = Field(default=0.1, ge=0.0)
+    action: float = Field(default=0.1, ge=0.0)
+    smoothness: float = Field(default=0.05, ge=0.0)
     fall: float = Field(default=100.0, ge=0.0)
 
 

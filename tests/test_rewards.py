@@ -57,9 +57,9 @@ def test_each_cost_is_the_saturated_ratio_to_its_scale(scales: RewardScales) -> 
 
 
 def test_the_defaults_are_the_documented_scales() -> None:
-    """0.05 rad, 0.1 m g, 2 N·m, 2 N·m, 1 deg, 1 mm (the module docstring's table)."""
+    """0.05 rad, 0.1 m g, 4 N·m, 4 N·m, 1 deg, 1 mm (the module docstring)."""
     terms = _terms(RewardScales())
-    assert terms["twist"] == pytest.approx(_sat(2.5 / 2.0))
+    assert terms["twist"] == pytest.approx(_sat(2.5 / 4.0))
     assert terms["mutual_force"] == pytest.approx(_sat(30.0 / 45.0))
     assert terms["rocking"] == pytest.approx(_sat(0.02 / (math.pi / 180.0)))
 
@@ -95,3 +95,26 @@ def test_the_env_uses_its_configured_scales(short_configs: Path) -> None:
         for term in ("alive", "upright", "action", "slip", "rocking"):
             assert wide_info[f"reward_{term}"] == narrow_info[f"reward_{term}"]
     assert acted > 30
+
+
+def test_a_tick_standing_is_worth_more_than_any_costs() -> None:
+    """The documented invariant of the default weights: bounded costs in [-1, 0] whose
+    weights sum below ``alive``, so every standing tick's reward is positive."""
+    from envs.rewards import RewardWeights
+
+    weights = RewardWeights()
+    costs = ("upright", "mutual_force", "twist", "moment_n", "rocking", "slip", "action",
+             "smoothness")  # fmt: skip
+    assert sum(getattr(weights, c) for c in costs) < weights.alive
+    worst = reward_terms(
+        fell=False,
+        fell_now=False,
+        steps_gained=0,
+        torso_tilt=1.0,
+        double_support=DoubleSupportTick(1e4, 1e3, 1e3, (1.0, 1.0), (1.0, 1.0)),
+        body_weight=BODY_WEIGHT,
+        action=np.ones(12),
+        previous_action=-np.ones(12),
+    )
+    assert all(-1.0 <= worst[c] <= 0.0 for c in costs)
+    assert sum(getattr(weights, t) * v for t, v in worst.items()) > 0.0

@@ -2,11 +2,14 @@
 # training seeds each with one budget, the observation ablation for hybrid (the card's
 # default plus the gait phase and the paper's own dS), all evaluated with paper, kajita and
 # open loop on the hard and severe levels of every family (seeds 0-5: never seen in training,
-# whose episode seeds are hashed from the run seed, nor in validation, seeds 5000+).
-#   biped compare --config configs/compare/full.yaml --out runs/compare-full [--resume]
-# Wall time on 2 cores: about 3 h of training (13 runs x 400k steps at 400-500 steps/s) and
-# 15 min of evaluation; resumable (finished runs are kept, an interrupted one continues from
-# its last checkpoint, evaluated episodes are kept).
+# whose episode seeds are hashed from the run seed, nor in validation, seeds 5000+). The
+# reward is configs/env.yaml's (the second one; the first one's stopped experiment is
+# docs/results/compare-reward1/), the severe levels those recalibrated on the tuned paper
+# corrector (configs/scenarios/suite.yaml).
+#   biped compare --config configs/compare/full.yaml --out docs/results/compare-full [--resume]
+# Wall time on 2 cores: about 3.5 h of training (13 runs x 400k steps, ~16 min a run with
+# its validation) and about 25 min of evaluation; resumable (finished runs are kept, an
+# interrupted one continues from its last checkpoint, evaluated episodes are kept).
 name: full
 description: "hybrid and learned-only x 5 seeds, hybrid with phase + analytic dS x 3 seeds, 400k steps each; paper, kajita, open loop; flat, hard and severe levels"
 seeds: [0, 1, 2, 3, 4]
