@@ -15,22 +15,22 @@ entries:
     scale: [0.0, 1.25]
     scenario:
       name: tilted_tiles
-      families: [{family: tiles, max_tilt_deg: 3.5}]
+      families: [{family: tiles, max_tilt_deg: 4.375}]
   - weight: 1.0
     scale: [0.0, 1.25]
     scenario:
       name: stepped_tiles
-      families: [{family: tiles, max_step_m: 0.0055}]
+      families: [{family: tiles, max_step_m: 0.00825}]
   - weight: 1.0
     scale: [0.0, 1.25]
     scenario:
       name: heightfield
-      families: [{family: heightfield, amplitude_m: 0.008}]
+      families: [{family: heightfield, amplitude_m: 0.012}]
   - weight: 1.0
     scale: [0.0, 1.25]
     scenario:
       name: push
-      families: [{family: push, force_n: 135.0, duration_s: 0.1, start_window_s: [3.0, 12.0]}]
+      families: [{family: push, force_n: 148.5, duration_s: 0.1, start_window_s: [3.0, 12.0]}]
   - weight: 1.0
     scale: [0.0, 1.25]
     scenario:
@@ -47,12 +47,12 @@ entries:
     scenario:
       name: landing_errors
       families:
-        - {family: landing_errors, position_m: 0.009, height_m: 0.0035, tilt_deg: 1.75, yaw_deg: 1.75}
+        - {family: landing_errors, position_m: 0.0135, height_m: 0.00525, tilt_deg: 2.625, yaw_deg: 2.625}
   - weight: 1.5
     scale: [0.0, 1.25]
     scenario:
       name: combined
       families:
-        - {family: tiles, max_tilt_deg: 1.75, max_step_m: 0.0025}
-        - {family: push, force_n: 90.0, duration_s: 0.1, start_window_s: [3.0, 12.0]}
-        - {family: mass_errors, added_mass_kg: 5.0, com_offset_m: 0.025, inertia_fraction: 0.25}
+        - {family: tiles, max_tilt_deg: 2.1875, max_step_m: 0.003125}
+        - {family: push, force_n: 112.5, duration_s: 0.1, start_window_s: [3.0, 12.0]}
+        - {family: mass_errors, added_mass_kg: 6.25, com_offset_m: 0.03125, inertia_fraction: 0.3125}

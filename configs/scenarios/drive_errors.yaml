@@ -21,7 +21,7 @@ scenarios:
   # lower kp makes it shuffle, not fall); it falls only from a lag of about 110 ms up, at
   # nominal kp (suite.yaml, SEVERE CALIBRATION).
   - name: drive_errors_severe
-    level: severe                # paper mode: 4/6 falls (suite.yaml, SEVERE CALIBRATION)
+    level: severe                # tuned paper: 2/12 falls (suite.yaml, SEVERE RECALIBRATION)
     episodes: 6
     families:
       - family: drive_errors

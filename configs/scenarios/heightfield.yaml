@@ -14,8 +14,8 @@ scenarios:
       - family: heightfield
         amplitude_m: 0.002
   - name: heightfield_severe
-    level: severe                # paper mode: 3/6 falls (suite.yaml, SEVERE CALIBRATION)
+    level: severe                # tuned paper: 6/12 falls (suite.yaml, SEVERE RECALIBRATION)
     episodes: 6
     families:
       - family: heightfield
-        amplitude_m: 0.008
+        amplitude_m: 0.012

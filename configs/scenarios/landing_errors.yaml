@@ -21,11 +21,11 @@ scenarios:
         tilt_deg: 0.5
         yaw_deg: 0.5
   - name: landing_errors_severe
-    level: severe                # paper mode: 2/6 falls (suite.yaml, SEVERE CALIBRATION)
+    level: severe                # tuned paper: 9/12 falls (suite.yaml, SEVERE RECALIBRATION)
     episodes: 6
     families:
       - family: landing_errors
-        position_m: 0.009
-        height_m: 0.0035
-        tilt_deg: 1.75
-        yaw_deg: 1.75
+        position_m: 0.0135
+        height_m: 0.00525
+        tilt_deg: 2.625
+        yaw_deg: 2.625

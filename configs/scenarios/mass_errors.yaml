@@ -19,7 +19,7 @@ scenarios:
         com_offset_m: 0.05
         inertia_fraction: 0.4
   - name: mass_errors_severe
-    level: severe                # paper mode: 3/6 falls (suite.yaml, SEVERE CALIBRATION)
+    level: severe                # tuned paper: 5/12 falls (suite.yaml, SEVERE RECALIBRATION)
     episodes: 6
     families:
       - family: mass_errors

@@ -19,10 +19,10 @@ scenarios:
         duration_s: 0.1
         start_window_s: [3.0, 12.0]
   - name: push_severe
-    level: severe                # paper mode: 2/6 falls (suite.yaml, SEVERE CALIBRATION)
+    level: severe                # tuned paper: 7/12 falls (suite.yaml, SEVERE RECALIBRATION)
     episodes: 6
     families:
       - family: push
-        force_n: 135.0
+        force_n: 148.5
         duration_s: 0.1
         start_window_s: [3.0, 12.0]

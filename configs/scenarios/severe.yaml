@@ -1,6 +1,7 @@
 # The severe levels only (and the nominal walk): the levels at which the paper's corrector
 # falls in about a third to two thirds of the episodes, for comparing it with learned
-# policies. Calibration and sweeps: the SEVERE CALIBRATION block of suite.yaml.
+# policies. Calibration and sweeps: the SEVERE RECALIBRATION (tuned corrector) and SEVERE
+# CALIBRATION blocks of suite.yaml.
 name: severe
 description: "nominal + each family of the paper's list and one combination, severe level"
 levels: [nominal, severe]

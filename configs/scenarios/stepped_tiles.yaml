@@ -14,8 +14,8 @@ scenarios:
       - family: tiles
         max_step_m: 0.002
   - name: stepped_tiles_severe
-    level: severe                # paper mode: 3/6 falls (suite.yaml, SEVERE CALIBRATION)
+    level: severe                # tuned paper: 7/12 falls (suite.yaml, SEVERE RECALIBRATION)
     episodes: 6
     families:
       - family: tiles
-        max_step_m: 0.0055
+        max_step_m: 0.00825

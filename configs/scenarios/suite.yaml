@@ -53,6 +53,28 @@
 #   landing_errors_hard   3/6    8.5
 # The hard levels stay in 3/6 to 5/6 (heightfield_hard 5/6, a little above 2/3).
 #
+# SEVERE RECALIBRATION on the tuned paper corrector (biped tune-baselines; the calibration
+# below was made with the hand-picked gains, where paper fell in 23 of 48 severe episodes;
+# tuned, it fell in 7 of 54). Each family's old severe level times a factor, the factor
+# whose tuned-paper fall rate is nearest 1/2 (within 1/3-2/3 where any is), on seeds
+# 100-111 (not the evaluation seeds 0-5; 12 episodes a point), paper mode, realistic sensors:
+#   .venv/bin/python docs/results/severe_recalibration.py  (records in the .jsonl beside it)
+#   family          falls/12 at x1.0  x1.25  x1.5  x2.0   chosen   new severe magnitude
+#   tilted_tiles        3        5      10     11      x1.25    tilt <= 4.375 deg
+#   stepped_tiles       0        4       7     12      x1.5     step <= 8.25 mm
+#   heightfield         0        3       6      8      x1.5     bumps <= 12 mm
+#   push (x1.1: 7, x1.15: 6/8)  3        8      11     12      x1.1     148.5 N x 0.1 s
+#   mass_errors         5        6       7      -      x1.0     12 kg, 8 cm, 60 % (kept)
+#   drive_errors        2        1      10      8      x1.0     115 ms lag (kept: a cliff;
+#                                                               at x1.25 it stands still,
+#                                                               2.8 of 24 steps)
+#   landing_errors      0        2       9     12      x1.5     13.5 mm xy, 5.25 mm z, 2.625 deg
+#   combined            3        5       9     12      x1.25    tiles 2.19 deg / 3.1 mm,
+#                                                               112.5 N, 6.25 kg / 3.1 cm / 31 %
+# drive_errors (2/12) and landing_errors (9/12) have no factor inside 1/3-2/3 on this grid.
+# The training distribution (configs/disturbances/training.yaml) and the validation suite's
+# severe-like scenarios moved by the same factors. The table below is the old calibration's.
+#
 # SEVERE (paper mode) CALIBRATION (the paper's corrector, realistic sensors; same walk and
 # seeds 0-5; target: "severe" makes paper mode fall in about 1/3 to 2/3 of the episodes, as
 # the open-loop "hard" levels above, where paper mode falls 0 of 90). Measured at commit

@@ -14,8 +14,8 @@ scenarios:
       - family: tiles
         max_tilt_deg: 0.875
   - name: tilted_tiles_severe
-    level: severe                # paper mode: 3/6 falls (suite.yaml, SEVERE CALIBRATION)
+    level: severe                # tuned paper: 5/12 falls (suite.yaml, SEVERE RECALIBRATION)
     episodes: 6
     families:
       - family: tiles
-        max_tilt_deg: 3.5
+        max_tilt_deg: 4.375

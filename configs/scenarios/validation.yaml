@@ -3,7 +3,9 @@
 # measured on suite.yaml / severe.yaml (seeds 0-5) and on held-out scenarios and seeds that
 # are not in the repository.
 #
-# The same families as the evaluation suites at mild-, hard- and severe-like magnitudes
+# The same families as the evaluation suites at mild-, hard- and severe-like magnitudes (the
+# severe-like ones moved with the severe recalibration on the tuned paper corrector, by the
+# same factor per family, suite.yaml)
 # (near each level's, deliberately not equal to them, so that selection does not favour a
 # policy tuned to the exact evaluation magnitudes; a little below severe where the fall
 # rate grows slowly with magnitude, a little above it for pushes and drives, where paper
@@ -39,7 +41,7 @@ scenarios:
     first_seed: 5000
     families:
       - family: tiles
-        max_tilt_deg: 3.25
+        max_tilt_deg: 4.0625
   - name: val_stepped_tiles_mild
     level: mild
     episodes: 4
@@ -60,7 +62,7 @@ scenarios:
     first_seed: 5000
     families:
       - family: tiles
-        max_step_m: 0.005
+        max_step_m: 0.0075
   - name: val_heightfield_mild
     level: mild
     episodes: 4
@@ -81,7 +83,7 @@ scenarios:
     first_seed: 5000
     families:
       - family: heightfield
-        amplitude_m: 0.0075
+        amplitude_m: 0.01125
   - name: val_push_mild
     level: mild
     episodes: 4
@@ -106,7 +108,7 @@ scenarios:
     first_seed: 5000
     families:
       - family: push
-        force_n: 140.0
+        force_n: 154.0
         duration_s: 0.1
         start_window_s: [3.0, 12.0]
   - name: val_mass_errors_mild
@@ -189,23 +191,23 @@ scenarios:
     first_seed: 5000
     families:
       - family: landing_errors
-        position_m: 0.0085
-        height_m: 0.00325
-        tilt_deg: 1.6
-        yaw_deg: 1.6
+        position_m: 0.01275
+        height_m: 0.004875
+        tilt_deg: 2.4
+        yaw_deg: 2.4
   - name: val_combined_severe
     level: severe
     episodes: 4
     first_seed: 5000
     families:
       - family: tiles
-        max_tilt_deg: 1.6
-        max_step_m: 0.00225
+        max_tilt_deg: 2.0
+        max_step_m: 0.0028125
       - family: push
-        force_n: 85.0
+        force_n: 106.25
         duration_s: 0.1
         start_window_s: [3.0, 12.0]
       - family: mass_errors
-        added_mass_kg: 4.5
-        com_offset_m: 0.0225
-        inertia_fraction: 0.22
+        added_mass_kg: 5.625
+        com_offset_m: 0.028125
+        inertia_fraction: 0.275
