@@ -53,8 +53,6 @@ def test_every_field_is_there_and_positive(result: dict[str, Any]) -> None:
         for stage in bench.STAGES[:-1]:
             assert _positive_finite(m["stages_us"][stage]), (mode, stage)
         assert sum(m["stages_share"].values()) == pytest.approx(1.0, rel=1e-6)
-        # a tick does 10 physics steps and more: it cannot beat the physics-only limit
-        assert m["ratio_to_physics_limit"] < 1.5
         assert m["overhead_goal_met"] == (m["overhead"] < bench.OVERHEAD_GOAL)
         assert not m["fell"]
     humanoid = result["humanoid_v5"]

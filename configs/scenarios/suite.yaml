@@ -58,7 +58,7 @@
 # tuned, it fell in 7 of 54). Each family's old severe level times a factor, the factor
 # whose tuned-paper fall rate is nearest 1/2 (within 1/3-2/3 where any is), on seeds
 # 100-111 (not the evaluation seeds 0-5; 12 episodes a point), paper mode, realistic sensors:
-#   .venv/bin/python docs/results/severe_recalibration.py  (records in the .jsonl beside it)
+#   .venv/bin/python docs/results/severe_recalibration.py OUT.jsonl (records: the .jsonl beside it)
 #   family          falls/12 at x1.0  x1.25  x1.5  x2.0   chosen   new severe magnitude
 #   tilted_tiles        3        5      10     11      x1.25    tilt <= 4.375 deg
 #   stepped_tiles       0        4       7     12      x1.5     step <= 8.25 mm
