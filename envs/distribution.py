@@ -96,10 +96,18 @@ class DisturbanceDistribution(Config):
         data: dict[str, Any] = read_yaml_mapping(file)
         return cls.from_mapping(data, source=str(file))
 
-    def draw(self, rng: np.random.Generator) -> tuple[Scenario, float]:
-        """One episode's scenario (magnitudes scaled, named ``<entry>_x<factor>``) and factor."""
+    def draw(self, rng: np.random.Generator, magnitude: float = 1.0) -> tuple[Scenario, float]:
+        """One episode's scenario (magnitudes scaled, named ``<entry>_x<factor>``) and factor.
+
+        ``magnitude`` in [0, 1] multiplies the drawn factor (a curriculum's cap): the same
+        entry and the same uniform draw, every magnitude ``magnitude`` times as large; 1 is
+        the distribution as written."""
+        if not (np.isfinite(magnitude) and 0.0 <= magnitude <= 1.0):
+            raise ValueError(f"magnitude must be in [0, 1], got {magnitude!r}")
         weights = np.array([entry.weight for entry in self.entries])
         entry = self.entries[int(rng.choice(len(self.entries), p=weights / weights.sum()))]
         factor = float(rng.uniform(*entry.scale))
+        if magnitude != 1.0:
+            factor *= magnitude
         name = f"{entry.scenario.name}_x{factor:.2f}".replace(".", "p")
         return scale_scenario(entry.scenario, factor, name), factor

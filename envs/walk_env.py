@@ -141,6 +141,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._episode_info: dict[str, Any] = {}
         self._fall_time = math.nan
         self._renderer = TrackingRenderer(self.cfg.render_width, self.cfg.render_height)
+        self.disturbance_magnitude = 1.0
 
     # ------------------------------------------------------------------ gymnasium API
 
@@ -262,6 +263,15 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             raise RuntimeError("BipedWalkEnv.reset() must be called before step() or render()")
         return self._controller
 
+    def set_disturbance_magnitude(self, magnitude: float) -> None:
+        """Scale the distribution's magnitudes from the next drawn episode on (a curriculum,
+        ``training/train_config.py`` ``curriculum``); 1 = as written, pinned scenarios are
+        never scaled."""
+        value = float(magnitude)
+        if not (math.isfinite(value) and 0.0 <= value <= 1.0):
+            raise ValueError(f"disturbance magnitude must be in [0, 1], got {magnitude!r}")
+        self.disturbance_magnitude = value
+
     def _scenario(self, pinned: Scenario | str | None, seed: int) -> tuple[Scenario | None, float]:
         """The episode's scenario: pinned, or drawn from the distribution with ``seed``."""
         if isinstance(pinned, Scenario):
@@ -273,7 +283,9 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if self.distribution is None:
             return None, 0.0
         # a stream of its own: the episode's own draws (build_controller) stay run_episode's
-        scenario, scale = self.distribution.draw(np.random.default_rng([seed, 1]))
+        scenario, scale = self.distribution.draw(
+            np.random.default_rng([seed, 1]), magnitude=self.disturbance_magnitude
+        )
         return scenario, scale
 
     def _observe(self) -> NDArray[np.float32]:

@@ -109,6 +109,11 @@ class RunCallbacks(BaseCallback):
         every = self.cfg.validation.every_steps if self.cfg.validation else 0
         self._next_validation = now + every if every else math.inf
 
+    def _on_rollout_start(self) -> None:
+        if self.cfg.curriculum is not None:
+            magnitude = self.cfg.curriculum.magnitude(self.num_timesteps, self.cfg.timesteps)
+            self.training_env.env_method("set_disturbance_magnitude", magnitude)
+
     def _on_step(self) -> bool:
         if self.num_timesteps >= self._next_checkpoint:
             self._checkpoint(CHECKPOINT)

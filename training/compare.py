@@ -83,6 +83,10 @@ def _check_same_config(directory: Path, wanted: TrainConfig) -> None:
         return
     had = json.loads(card_file.read_text())["config"]
     now = wanted.to_dict()
+    defaults = TrainConfig().to_dict()
+    for field, value in now.items():  # a field added since the run, at its default, is the same
+        if field not in had and value == defaults.get(field):
+            had[field] = value
     for config in (had, now):
         config.get("env", {}).pop("config_dir", None)
     if had != now:

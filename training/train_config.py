@@ -68,6 +68,19 @@ class ValidationConfig(Config):
     every_steps: int = Field(default=100_000, ge=1)
 
 
+class CurriculumConfig(Config):
+    """Disturbance magnitudes grown over training: the env's distribution is drawn with its
+    magnitudes times ``start`` at step 0, rising linearly to 1 at ``full_at`` of the budget
+    (then 1). Set on every rollout, from the step count, so a resumed run continues it."""
+
+    start: float = Field(default=0.25, ge=0.0, le=1.0)
+    full_at: float = Field(default=0.5, gt=0.0, le=1.0, description="fraction of timesteps")
+
+    def magnitude(self, timesteps: int, total: int) -> float:
+        progress = min(1.0, timesteps / (self.full_at * total))
+        return self.start + (1.0 - self.start) * progress
+
+
 class TrainConfig(Config):
     """One PPO run: the env, the algorithm, the budget, checkpoints and validation."""
 
@@ -84,12 +97,15 @@ class TrainConfig(Config):
     normalize: NormalizeConfig = Field(default_factory=NormalizeConfig)
     validation: ValidationConfig | None = Field(default_factory=ValidationConfig)
     checkpoint_every_steps: int = Field(default=50_000, ge=1)
+    curriculum: CurriculumConfig | None = None
 
     @model_validator(mode="after")
     def _consistent(self) -> TrainConfig:
         env_mode = self.env.get("mode")
         if env_mode is not None and env_mode != self.mode:
             raise ValueError(f"env.mode {env_mode!r} contradicts mode {self.mode!r}")
+        if self.curriculum is not None and self.env.get("disturbances", "") is None:
+            raise ValueError("curriculum needs env.disturbances (a distribution to grow)")
         rollout = self.ppo.n_steps * self.n_envs
         if rollout % self.ppo.batch_size:
             raise ValueError(

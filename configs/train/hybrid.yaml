@@ -30,3 +30,5 @@ validation:                  # model selection only: seeds 5000+, never evaluate
   episodes: 1
   every_steps: 100000
 checkpoint_every_steps: 50000
+curriculum: null             # or {start: 0.25, full_at: 0.5}: disturbance magnitudes times a
+                             #   cap rising from start to 1 at full_at of the budget
