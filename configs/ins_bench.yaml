@@ -54,9 +54,9 @@ madgwick:
 tuning:  # grids of --tune (every point runs at every drift_sweep level, on tune_seeds)
   paper_vertical_gain: [0.2, 0.5, 1.0, 2.0, 4.0]
   paper_vertical_window_s: [0.1, 0.25, 0.5, 1.0, 2.0]
-  online_vertical_gain: [0.5, 1.0, 2.0]
-  online_vertical_window_s: [0.5, 1.0, 2.0]
-  online_bias_gain: [0.03, 0.1, 0.3, 1.0, 3.0]
+  online_vertical_gain: [0.25, 0.5, 1.0, 2.0]
+  online_vertical_window_s: [0.5, 1.0, 2.0, 4.0]
+  online_bias_gain: [0.01, 0.03, 0.1, 0.3, 1.0, 3.0]
   mahony_k_p: [0.03, 0.1, 0.3, 1.0]
   mahony_k_i: [0.0, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0]
   madgwick_gain: [0.001, 0.003, 0.01, 0.03, 0.1]
@@ -70,8 +70,8 @@ tuning:  # grids of --tune (every point runs at every drift_sweep level, on tune
 # gm_10x 7.2e-3 (0.41 deg/s); rw_1x 9.6e-4 (0.06 deg/s), rw_3x 2.9e-3 (0.16 deg/s, about
 # the issue's "0.2 deg/s over two minutes"), rw_10x 9.6e-3 (0.55 deg/s).
 drift_sweep:
-  profile: walking
-  motion_seconds: null   # null: the profile's (the bench's motion_seconds)
+  profiles: [walking, robot_walk]   # every profile at every level
+  motion_seconds: null   # null: each profile's (the bench's motion_seconds)
   seeds: [0, 1, 2, 3, 4]
   levels:
     gm_1x: {model: gauss_markov, drift_rate_rw: 1.2e-4, drift_tau_s: 100.0}
@@ -149,3 +149,21 @@ profiles:
       bumps: [{amplitude_deg: -25.0, duration_s: 0.8, at_fraction: 0.65}]
     translation:
       y: [{amplitude: 0.76, frequency_hz: 0.8}]
+
+  robot_walk:
+    # The robot's own simulated walk (training/ins_bench/robot_walk.py): paper mode, the
+    # shipped controller and estimators in the loop; the true torso rate, specific force
+    # (IMU site, tick means) and orientation of every 100 Hz tick, replayed through the
+    # bench's sensor models. The episodes walk back to back (the next one turned to the
+    # heading the last one ended at, a 1 s standing bridge closing the ~0.1-0.2 deg tilt
+    # difference of the two standing poses) until the profile's 60 s are filled: flat,
+    # push_hard, tilted_tiles_hard (16.9 s each) and the first 6.3 s of heightfield_hard.
+    # The rest is the robot standing still for rest_s before its first step. A bench seed
+    # walks the episodes of that seed (reported 0-4, tuning 1000-1004: different walks).
+    kind: robot_walk
+    description: the robot's own walk (paper mode), four scenarios back to back
+    mode: paper
+    suite: scenarios/suite.yaml
+    scenarios: [flat, push_hard, tilted_tiles_hard, heightfield_hard]
+    episode_seconds: null  # null: the whole plan (16.9 s)
+    bridge_s: 1.0

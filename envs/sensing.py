@@ -125,6 +125,9 @@ class Sensing:
         self._fts_models: list[FootSensorModel] = []
         self._gyro: GyroModel | None = None
         self._accel: AccelModel | None = None
+        # the tick means of the sensor vector the last calibration used (truth, never an
+        # observation; the INS bench's robot-walk recorder replays them as its rest)
+        self.calibration_sensordata: FloatArray = np.zeros((0, model.nsensordata))
 
     def reset(self, rng: np.random.Generator, tick_dt: float, rest: FloatArray) -> None:
         """New episode: draw the hardware's errors, calibrate, level R_n.
@@ -135,6 +138,7 @@ class Sensing:
         """
         errors = self.cfg.sensor_errors
         self._dt = tick_dt
+        self.calibration_sensordata = np.array(rest, dtype=np.float64)
         self._fts_models = [FootSensorModel(self.cfg.fts, errors.fts, rng) for _ in robot.SIDES]
         self._gyro = GyroModel(self.cfg.imu, errors.gyro, rng)
         self._accel = AccelModel(self.cfg.imu, errors.accel, rng)

@@ -13,7 +13,7 @@ from envs.sensors import SensorErrors
 from estimation.attitude import AttitudeConfig
 from estimation.config import ConfigError
 from estimation.ins import STANDARD_GRAVITY
-from estimation.rotations import exp_so3, log_so3
+from estimation.rotations import exp_so3, log_so3, tilt_between
 from estimation.stand import stand_orientation
 from training import cli
 from training.ins_bench.bench import run_profile
@@ -217,6 +217,115 @@ def test_config_override_merges_and_bad_values_name_the_field(tmp_path: Path) ->
         load_config(bad)
 
 
+# ----------------------------------------------------------------------------- robot walk
+
+
+def _constant_rate_segment(start: np.ndarray, rate: np.ndarray, ticks: int, dt: float):
+    """Ticks of a constant body rate from ``start`` (standing still: force R(t)^T g)."""
+    from training.ins_bench.robot_walk import Segment
+
+    rotation = np.array([start @ exp_so3(rate * dt * (k + 1)) for k in range(ticks)])
+    middle = np.array([start @ exp_so3(rate * dt * (k + 0.5)) for k in range(ticks)])
+    force = np.einsum("nji,j->ni", middle, [0.0, 0.0, STANDARD_GRAVITY])
+    return Segment(start, np.tile(rate, (ticks, 1)), force, rotation)
+
+
+def _rates_from_rotations(start: np.ndarray, rotation: np.ndarray, dt: float) -> np.ndarray:
+    """The body rate that turns each orientation into the next in one tick (exact log)."""
+    previous = np.concatenate([start[None], rotation[:-1]])
+    return np.array([log_so3(a.T @ b) / dt for a, b in zip(previous, rotation, strict=True)])
+
+
+def test_standing_bridge_turns_start_into_end_at_a_constant_rate_under_gravity() -> None:
+    from training.ins_bench.robot_walk import standing_bridge
+
+    start = exp_so3(np.array([0.002, -0.001, 0.3]))
+    end = exp_so3(np.array([-0.001, 0.003, 0.31]))
+    dt = 0.01
+    bridge = standing_bridge(start, end, ticks=100, dt=dt, gravity=STANDARD_GRAVITY)
+    np.testing.assert_allclose(bridge.rotation[-1], end, atol=1e-12)
+    # its rates are the ones that carry each orientation to the next (and constant)
+    np.testing.assert_allclose(
+        _rates_from_rotations(start, bridge.rotation, dt), bridge.omega_body, atol=1e-9
+    )
+    # standing still: the specific force, seen in the world halfway through a tick, is +g up
+    halfway = np.array(
+        [
+            r @ exp_so3(-0.5 * dt * w)
+            for r, w in zip(bridge.rotation, bridge.omega_body, strict=True)
+        ]
+    )
+    world = np.einsum("nij,nj->ni", halfway, bridge.specific_force)
+    np.testing.assert_allclose(world, np.tile([0, 0, STANDARD_GRAVITY], (100, 1)), atol=1e-9)
+    with pytest.raises(ValueError, match="ticks"):
+        standing_bridge(start, end, ticks=0, dt=dt, gravity=STANDARD_GRAVITY)
+
+
+def test_joined_episodes_keep_the_truth_continuous_and_the_body_signals() -> None:
+    from training.ins_bench.robot_walk import join
+
+    dt = 0.01
+    # two "episodes" with their own starts: different headings and a 0.2 deg tilt apart
+    first = _constant_rate_segment(exp_so3([0.0, 0.0, 0.5]), np.array([0.01, -0.02, 0.05]), 80, dt)
+    second_start = exp_so3([0.0, 0.0, -1.0]) @ exp_so3([np.radians(0.2), 0.0, 0.0])
+    second = _constant_rate_segment(second_start, np.array([-0.03, 0.01, -0.04]), 60, dt)
+    joined = join([first, second], bridge_ticks=50, dt=dt, gravity=STANDARD_GRAVITY)
+    assert joined.ticks == 80 + 50 + 60
+    # the rates integrate to the truth across both joins (no jump in the orientation)
+    np.testing.assert_allclose(
+        _rates_from_rotations(first.start_rotation, joined.rotation, dt),
+        joined.omega_body,
+        atol=1e-9,
+    )
+    # the episodes' body-frame signals are theirs, unchanged
+    np.testing.assert_array_equal(joined.omega_body[:80], first.omega_body)
+    np.testing.assert_array_equal(joined.omega_body[130:], second.omega_body)
+    np.testing.assert_array_equal(joined.specific_force[130:], second.specific_force)
+    # the second episode is only turned about the vertical: its tilt history is its own...
+    np.testing.assert_allclose(joined.rotation[130:, 2, :], second.rotation[:, 2, :], atol=1e-12)
+    # ... and it starts at the heading the first one ended at
+    from estimation.rotations import heading_of
+
+    bridge_end = joined.rotation[129]
+    assert heading_of(bridge_end) == pytest.approx(heading_of(first.rotation[-1]), abs=1e-9)
+    assert tilt_between(bridge_end, second_start) == pytest.approx(0.0, abs=1e-12)
+    # the world-frame specific force stays gravity while standing (every tick here)
+    assert np.allclose(
+        np.einsum("nij,nj->ni", joined.rotation, joined.specific_force)[:, 2],
+        STANDARD_GRAVITY,
+        atol=1e-3,
+    )
+
+
+def test_robot_walk_profile_names_scenarios_of_its_suite() -> None:
+    from envs.episode import CONFIG_DIR
+    from envs.scenarios import load_suite
+    from training.ins_bench.config import RobotWalkProfile
+
+    config = load_config()
+    walks = {n: p for n, p in config.profiles.items() if isinstance(p, RobotWalkProfile)}
+    assert "robot_walk" in walks and "robot_walk" in config.drift_sweep.profiles
+    for profile in walks.values():
+        suite = load_suite(CONFIG_DIR / profile.suite)
+        for name in profile.scenarios:
+            suite.scenario(name)  # raises, naming the known ones, if it is not there
+    assert config.profiles["walking"].kind == "stand"  # no kind: a stand profile
+
+
+def test_synthesize_rejects_mismatched_truth_naming_the_fields() -> None:
+    from training.ins_bench.synth import synthesize
+
+    config = load_config()
+    with pytest.raises(ValueError, match="specific_force"):
+        synthesize(
+            omega_body=np.zeros((5, 3)),
+            specific_force=np.zeros((4, 3)),
+            cal=config.imu_calibration,
+            errors=config.errors(),
+            rng=np.random.default_rng(0),
+        )
+
+
 # ----------------------------------------------------------------------------- drift sweep
 
 
@@ -261,7 +370,13 @@ def test_bad_sweep_config_names_the_field(tmp_path: Path) -> None:
             "drift_rate_rw"
         ),
         "drift_sweep:\n  levels:\n    x: {model: pink, drift_rate_rw: 1.0e-4}\n": "model",
-        "drift_sweep:\n  profile: jogging\n": "drift_sweep.profile",
+        "drift_sweep:\n  profiles: [walking, jogging]\n": "jogging",
+        "drift_sweep:\n  profiles: [walking, walking]\n": "twice",
+        "drift_sweep:\n  profiles: []\n": "profiles",
+        "profiles:\n  r:\n    kind: robot_walk\n    bridge_s: 0\n": "bridge_s",
+        "profiles:\n  r:\n    kind: robot_walk\n    scenarios: []\n": "scenarios",
+        "profiles:\n  r:\n    kind: robot_walk\n    q1: {offset_deg: 1}\n": "q1",
+        "profiles:\n  r:\n    kind: treadmill\n": "treadmill",
         "drift_sweep:\n  seeds: [1000]\n": "tune_seeds",
         "drift_sweep:\n  seeds: []\n": "seeds",
         "tuning:\n  online_bias_gain: []\n": "online_bias_gain",
@@ -307,22 +422,28 @@ def test_sweep_goal_checks_every_level_against_limit_and_best_ahrs() -> None:
 
     level = DriftLevel(model="random_walk")
     rows = {
-        "low": {"paper": 0.2, "paper_online_bias": 0.15, "mahony": 0.3, "madgwick": 0.4},
-        "high": {"paper": 0.6, "paper_online_bias": 0.3, "mahony": 0.25, "madgwick": 0.5},
-    }
+        ("walking", "low"): {
+            "paper": 0.2, "paper_online_bias": 0.15, "mahony": 0.3, "madgwick": 0.4
+        },
+        ("robot_walk", "high"): {
+            "paper": 0.6, "paper_online_bias": 0.3, "mahony": 0.25, "madgwick": 0.5
+        },
+    }  # fmt: skip
     sweep = SweepResult(
-        "walking",
-        60.0,
+        ["walking", "robot_walk"],
         [0],
         [
-            LevelResult(name, level, 1e-3, {k: cell(v) for k, v in row.items()})
-            for name, row in rows.items()
+            LevelResult(profile, name, level, 60.0, 1e-3, {k: cell(v) for k, v in row.items()})
+            for (profile, name), row in rows.items()
         ],
     )
     goal = sweep_goal(sweep, "paper_online_bias", 0.5)
-    assert goal["levels"]["high"]["best_ahrs"] == "mahony"
-    assert goal["levels"]["high"]["paper_online_bias"]["under_limit"]
-    assert not goal["levels"]["high"]["paper_online_bias"]["at_least_as_good_as_ahrs"]
+    assert set(goal["levels"]) == {"walking/low", "robot_walk/high"}
+    high = goal["levels"]["robot_walk/high"]
+    assert high["best_ahrs"] == "mahony"
+    assert high["paper_online_bias"]["under_limit"]
+    assert not high["paper_online_bias"]["at_least_as_good_as_ahrs"]
+    assert goal["levels"]["walking/low"]["paper_online_bias"]["at_least_as_good_as_ahrs"]
     assert not goal["shipped_met_at_every_level"]  # 0.3 > Mahony's 0.25 at "high"
     assert not goal["paper_met_at_every_level"]  # 0.6 > 0.5 at "high"
 
@@ -343,19 +464,26 @@ def test_cli_sweep_json_has_every_level_and_variant(
     code = cli.main([*argv, "--profile", "walking", "--config", str(small)])
     assert code == 0
     report = json.loads(capsys.readouterr().out)
-    assert set(report["profiles"]) == {"walking"}
+    assert set(report["profiles"]) == {"walking"}  # --profile limits the per-profile tables
     sweep = report["drift_sweep"]
     config = load_config()
-    assert set(sweep["levels"]) == set(config.drift_sweep.levels)
-    assert sweep["seeds"] == [0] and sweep["motion_seconds"] == 1.0
-    for level in sweep["levels"].values():
-        assert set(level["variants"]) == set(VARIANT_KEYS)
-        for figures in level["variants"].values():
-            assert np.isfinite(figures["tilt_rms_deg"])
-            assert np.isfinite(figures["abs_heading_drift_deg_per_min"])
-            assert len(figures["per_seed"]) == 1
+    # the sweep runs every drift_sweep profile, the robot's walk included, at every level
+    assert list(sweep["profiles"]) == config.drift_sweep.profiles
+    assert "robot_walk" in sweep["profiles"]
+    assert sweep["seeds"] == [0]
+    for profile in sweep["profiles"].values():
+        assert profile["motion_seconds"] == 1.0
+        assert set(profile["levels"]) == set(config.drift_sweep.levels)
+        for level in profile["levels"].values():
+            assert set(level["variants"]) == set(VARIANT_KEYS)
+            for figures in level["variants"].values():
+                assert np.isfinite(figures["tilt_rms_deg"])
+                assert np.isfinite(figures["abs_heading_drift_deg_per_min"])
+                assert len(figures["per_seed"]) == 1
     assert set(sweep["worst_case"]) == set(VARIANT_KEYS)
-    assert set(sweep["goal"]["levels"]) == set(config.drift_sweep.levels)
+    assert set(sweep["goal"]["levels"]) == {
+        f"{p}/{lv}" for p in config.drift_sweep.profiles for lv in config.drift_sweep.levels
+    }
     assert report["shipped"] == config.shipped
 
 
@@ -371,6 +499,29 @@ def test_robot_ships_the_paper_chain_and_the_bench_keeps_its_own_choice() -> Non
     assert config.shipped == "paper_online_bias"
     paper = next(s for s in VARIANTS if s.key == "paper")
     assert attitude_config(paper, config).online_bias_gain == 0.0  # stays I8 as printed
+
+
+@pytest.mark.slow
+def test_recorded_robot_walk_is_the_simulators_motion() -> None:
+    """The robot_walk profile's truth: episodes of the configured scenarios and seeds, body
+    rates that integrate to the simulator's torso orientation tick by tick, and a specific
+    force whose long-time world average is gravity (the premise of I8)."""
+    from training.ins_bench.robot_walk import record_walk
+
+    config = load_config()
+    profile = config.profiles["robot_walk"]
+    walk = record_walk(profile, 3, motion_s=60.0, rest_s=config.rest_s, sample_hz=100.0)
+    assert walk.motion.ticks == 6000 and walk.rest_omega_body.shape == (400, 3)
+    assert [e[:2] for e in walk.episodes] == [(name, 3) for name in profile.scenarios]
+    assert sum(e[2] for e in walk.episodes) + 100 * (len(walk.episodes) - 1) == 6000
+    rates = _rates_from_rotations(walk.motion.start_rotation, walk.motion.rotation, 0.01)
+    error = np.linalg.norm(rates - walk.motion.omega_body, axis=1)
+    peak = np.max(np.linalg.norm(walk.motion.omega_body, axis=1))
+    assert peak > 0.3  # real walking motion (the push), not a stand-still
+    assert np.max(error) < 1e-3 * peak  # the tick mean of the rate is the tick's rotation
+    world = np.einsum("nij,nj->ni", walk.motion.rotation, walk.motion.specific_force)
+    np.testing.assert_allclose(world.mean(axis=0), [0.0, 0.0, walk.gravity], atol=0.05)
+    assert np.max(np.abs(walk.rest_omega_body.mean(axis=0))) < 1e-3  # standing still
 
 
 @pytest.mark.slow

@@ -1,4 +1,10 @@
-"""One bench run: per profile, truth -> codes -> every variant -> tilt and heading figures."""
+"""One bench run: per profile, truth -> codes -> every variant -> tilt and heading figures.
+
+A profile's truth is the stand's (:mod:`.stand`, ``kind: stand``) or a recording of the
+robot's walk (:mod:`.robot_walk`, ``kind: robot_walk``); both reach the variants the same
+way: seeded codes (:mod:`.synth`), the rest's codes for I3, the true start, and the truth
+at the instants each estimate refers to.
+"""
 
 from __future__ import annotations
 
@@ -10,8 +16,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from estimation.rotations import heading_of, tilt_between
-from training.ins_bench.config import BenchConfig, ProfileConfig
-from training.ins_bench.stand import StandMotion, stand_motion
+from training.ins_bench.config import AnyProfile, BenchConfig, ProfileConfig, RobotWalkProfile
+from training.ins_bench.robot_walk import record_walk
+from training.ins_bench.stand import stand_motion
 from training.ins_bench.synth import SensorRecord, profile_rng, synthesize
 from training.ins_bench.variants import VARIANTS, RunInput, VariantSpec, run_variant
 
@@ -85,21 +92,86 @@ class PreparedProfile:
     """Truth and codes of one profile: the variants' common input and the scoring truth."""
 
     run: RunInput
-    samples: StandMotion  # truth at the sample instants (rest and motion)
-    truth: FloatArray  # (m, 3, 3) R_dat at the half-tick instants t_k + dt/2, motion phase
+    truth: FloatArray  # (m, 3, 3) true attitude at the half-tick instants t_k + dt/2, motion
     time_s: FloatArray  # (m,) motion time of those instants
     motion_s: float
+    peak_rate_deg_s: float  # largest true body-rate component over the run
+    peak_accel_m_s2: float  # largest |acceleration| (world) over the run
 
 
-def prepare(name: str, profile: ProfileConfig, config: BenchConfig, seed: int) -> PreparedProfile:
-    """Stand truth, then codes through the seeded sensor models (:mod:`.synth`)."""
-    motion_s = profile.seconds if profile.seconds is not None else config.motion_seconds
+def motion_seconds(profile: AnyProfile, config: BenchConfig) -> float:
+    """The profile's own ``seconds``, else the bench's ``motion_seconds``."""
+    return profile.seconds if profile.seconds is not None else config.motion_seconds
+
+
+def prepare(name: str, profile: AnyProfile, config: BenchConfig, seed: int) -> PreparedProfile:
+    """Truth of the profile (stand or robot walk), then codes through the seeded sensor
+    models (:mod:`.synth`), one generator per (seed, profile name)."""
+    if isinstance(profile, RobotWalkProfile):
+        return prepare_robot_walk(name, profile, config, seed)
+    return prepare_stand(name, profile, config, seed)
+
+
+def _codes(
+    omega: FloatArray, force: FloatArray, config: BenchConfig, seed: int, name: str
+) -> SensorRecord:
+    return synthesize(
+        omega_body=omega,
+        specific_force=force,
+        cal=config.imu_calibration,
+        errors=config.errors(),
+        rng=profile_rng(seed, name),
+    )
+
+
+def prepare_robot_walk(
+    name: str, profile: RobotWalkProfile, config: BenchConfig, seed: int
+) -> PreparedProfile:
+    """The recorded walk of bench seed ``seed`` (:func:`.robot_walk.record_walk`): sample k
+    is the mean over tick k, graded against the truth at that tick's end (its midpoint plus
+    half a tick, as the stand's)."""
+    motion_s = motion_seconds(profile, config)
+    dt = 1.0 / config.sample_hz
+    walk = record_walk(
+        profile, seed, motion_s=motion_s, rest_s=config.rest_s, sample_hz=config.sample_hz
+    )
+    motion = walk.motion
+    n_rest = walk.rest_omega_body.shape[0]
+    record = _codes(
+        np.concatenate([walk.rest_omega_body, motion.omega_body]),
+        np.concatenate([walk.rest_specific_force, motion.specific_force]),
+        config,
+        seed,
+        name,
+    )
+    world_force = np.einsum("nij,nj->ni", motion.rotation, motion.specific_force)
+    accel_world = world_force - np.array([0.0, 0.0, walk.gravity])
+    run = RunInput(
+        rest_gyro_codes=record.gyro_codes[:n_rest],
+        gyro_codes=record.gyro_codes[n_rest:],
+        accel_codes=record.accel_codes[n_rest:],
+        start_rotation=motion.start_rotation,
+        dt=dt,
+    )
+    return PreparedProfile(
+        run=run,
+        truth=motion.rotation,
+        time_s=(np.arange(motion.ticks, dtype=np.float64) + 1.0) * dt,
+        motion_s=motion.ticks * dt,
+        peak_rate_deg_s=float(np.degrees(np.max(np.abs(motion.omega_body)))),
+        peak_accel_m_s2=float(np.max(np.linalg.norm(accel_world, axis=1))),
+    )
+
+
+def prepare_stand(
+    name: str, profile: ProfileConfig, config: BenchConfig, seed: int
+) -> PreparedProfile:
+    """Stand truth (:func:`.stand.stand_motion`) at the sample instants and half a tick on."""
+    motion_s = motion_seconds(profile, config)
     t, n_rest = timeline(config, motion_s)
     dt = 1.0 / config.sample_hz
     samples = stand_motion(profile, t, config.rest_s, motion_s)
-    record: SensorRecord = synthesize(
-        samples, config.imu_calibration, config.errors(), profile_rng(seed, name)
-    )
+    record = _codes(samples.omega_body, samples.specific_force, config, seed, name)
     # half-tick instants from just before the first motion sample: [0] is the start
     halfway_t = t[n_rest - 1 :] + 0.5 * dt
     halfway = stand_motion(profile, halfway_t, config.rest_s, motion_s)
@@ -112,16 +184,17 @@ def prepare(name: str, profile: ProfileConfig, config: BenchConfig, seed: int) -
     )
     return PreparedProfile(
         run=run,
-        samples=samples,
         truth=halfway.rotation[1:],
         time_s=halfway_t[1:] - config.rest_s,
         motion_s=motion_s,
+        peak_rate_deg_s=float(np.degrees(np.max(np.abs(samples.omega_body)))),
+        peak_accel_m_s2=float(np.max(np.linalg.norm(samples.accel_world, axis=1))),
     )
 
 
 def run_profile(
     name: str,
-    profile: ProfileConfig,
+    profile: AnyProfile,
     config: BenchConfig,
     seed: int,
     variants: Sequence[VariantSpec] = VARIANTS,
@@ -134,19 +207,18 @@ def run_profile(
         scores[spec.key] = score(
             result.rotations, prepared.truth, prepared.time_s, result.saturated
         )
-    samples = prepared.samples
     return ProfileResult(
         name=name,
         description=profile.description,
         motion_seconds=prepared.motion_s,
-        peak_rate_deg_s=float(np.degrees(np.max(np.abs(samples.omega_body)))),
-        peak_accel_m_s2=float(np.max(np.linalg.norm(samples.accel_world, axis=1))),
+        peak_rate_deg_s=prepared.peak_rate_deg_s,
+        peak_accel_m_s2=prepared.peak_accel_m_s2,
         time_s=prepared.time_s,
         scores=scores,
     )
 
 
-def _run_one(job: tuple[str, ProfileConfig, BenchConfig, int]) -> ProfileResult:
+def _run_one(job: tuple[str, AnyProfile, BenchConfig, int]) -> ProfileResult:
     name, profile, config, seed = job
     return run_profile(name, profile, config, seed)
 

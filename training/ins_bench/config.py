@@ -1,4 +1,8 @@
-"""Configuration of the INS bench: stand motion profiles, sensors, and the variants' gains.
+"""Configuration of the INS bench: motion profiles, sensors, and the variants' gains.
+
+A profile is either a stand profile (``kind: stand``, the default: joint trajectories of the
+I5 stand) or a recording of the robot's own walk (``kind: robot_walk``,
+:mod:`training.ins_bench.robot_walk`).
 
 Everything has an embedded default; ``configs/ins_bench.yaml`` restates and documents it, and
 ``--config FILE`` merges a YAML file over it (mappings merge key by key, other values
@@ -9,9 +13,9 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Discriminator, Field, Tag, model_validator
 
 from envs.sensors import GyroErrors, SensorErrors
 from estimation.config import Config, ConfigError, read_yaml_mapping
@@ -74,6 +78,7 @@ class ProfileConfig(Config):
     yaw about world z, q2 and q3 tilt the platform about two horizontal axes.
     """
 
+    kind: Literal["stand"] = "stand"
     description: str = ""
     seconds: float | None = Field(default=None, gt=0.0)  # None: the bench's motion_seconds
     ramp_s: float = Field(default=2.0, ge=0.0, allow_inf_nan=False)
@@ -81,6 +86,39 @@ class ProfileConfig(Config):
     q2: JointMotion = Field(default_factory=lambda: _level(90.0))
     q3: JointMotion = Field(default_factory=lambda: _level(-90.0))
     translation: TranslationMotion = Field(default_factory=TranslationMotion)
+
+
+class RobotWalkProfile(Config):
+    """The robot's own simulated walk, replayed through the bench's sensor models.
+
+    ``scenarios`` (names in ``suite``, a file under configs/) walk back to back in order,
+    cycling, until the profile's motion seconds are filled (``seconds``; None: the bench's
+    ``motion_seconds``); each episode is the whole plan, or its first ``episode_seconds``.
+    Between episodes a standing bridge of ``bridge_s`` closes the tilt difference of the two
+    standing poses. How the recording is made: :mod:`training.ins_bench.robot_walk`.
+    """
+
+    kind: Literal["robot_walk"]
+    description: str = ""
+    seconds: float | None = Field(default=None, gt=0.0)  # None: the bench's motion_seconds
+    mode: Literal["open-loop", "paper", "kajita"] = "paper"
+    suite: str = Field(default="scenarios/suite.yaml", min_length=1)  # relative to configs/
+    scenarios: list[str] = Field(default_factory=lambda: ["flat"], min_length=1)
+    episode_seconds: float | None = Field(default=None, gt=0.0)  # None: the whole plan
+    bridge_s: float = Field(default=1.0, gt=0.0, allow_inf_nan=False)
+
+
+def _profile_kind(value: Any) -> str:
+    if isinstance(value, dict):
+        return str(value.get("kind", "stand"))
+    return str(getattr(value, "kind", "stand"))
+
+
+AnyProfile = Annotated[
+    Annotated[ProfileConfig, Tag("stand")] | Annotated[RobotWalkProfile, Tag("robot_walk")],
+    Discriminator(_profile_kind),
+]
+"""A stand profile (no ``kind``, or ``kind: stand``) or a robot walk (``kind: robot_walk``)."""
 
 
 class PaperGains(Config):
@@ -181,14 +219,15 @@ def _default_levels() -> dict[str, DriftLevel]:
 
 
 class DriftSweep(Config):
-    """``--sweep``: one profile at several gyro drift levels, every variant, several seeds.
+    """``--sweep``: profiles at several gyro drift levels, every variant, several seeds.
 
-    Each level replaces only the gyro drift of the run's sensor errors. The data of one seed
-    use the same generator at every level (common random numbers), so levels differ by the
-    drift alone. Reported figures are means over ``seeds``; ``--tune`` uses ``tune_seeds``.
+    Every profile runs at every level. Each level replaces only the gyro drift of the run's
+    sensor errors. The data of one (profile, seed) use the same generator at every level
+    (common random numbers), so levels differ by the drift alone. Reported figures are means
+    over ``seeds``; ``--tune`` uses ``tune_seeds``.
     """
 
-    profile: str = "walking"
+    profiles: list[str] = Field(default_factory=lambda: ["walking"], min_length=1)
     motion_seconds: float | None = Field(default=None, gt=0.0)  # None: the profile's
     seeds: list[int] = Field(default_factory=lambda: [0, 1, 2, 3, 4], min_length=1)
     levels: dict[str, DriftLevel] = Field(default_factory=_default_levels, min_length=1)
@@ -213,15 +252,19 @@ class BenchConfig(Config):
     madgwick: MadgwickGains = Field(default_factory=MadgwickGains)
     tuning: TuningGrid = Field(default_factory=TuningGrid)
     drift_sweep: DriftSweep = Field(default_factory=DriftSweep)
-    profiles: dict[str, ProfileConfig] = Field(default_factory=dict)
+    profiles: dict[str, AnyProfile] = Field(default_factory=dict)
 
     @model_validator(mode="after")
-    def _sweep_profile_is_configured(self) -> BenchConfig:
-        if self.profiles and self.drift_sweep.profile not in self.profiles:
+    def _sweep_profiles_are_configured(self) -> BenchConfig:
+        names = self.drift_sweep.profiles
+        unknown = [name for name in names if name not in self.profiles]
+        if self.profiles and unknown:
             raise ValueError(
-                f"drift_sweep.profile {self.drift_sweep.profile!r} is not a configured "
-                f"profile {sorted(self.profiles)}"
+                f"drift_sweep.profiles {unknown} are not configured profiles "
+                f"{sorted(self.profiles)}"
             )
+        if len(set(names)) != len(names):
+            raise ValueError(f"drift_sweep.profiles {names} names a profile twice")
         if len(set(self.tune_seeds) & set(self.drift_sweep.seeds)) > 0:
             raise ValueError(
                 f"tune_seeds {self.tune_seeds} and drift_sweep.seeds "

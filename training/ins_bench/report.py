@@ -62,26 +62,31 @@ def goal_check(results: list[ProfileResult], shipped: str = "paper") -> dict[str
 
 
 def sweep_json(sweep: SweepResult, shipped: str) -> dict[str, Any]:
-    """The drift sweep: per level and variant the seed means and the per-seed figures."""
+    """The drift sweep: per profile and level, each variant's seed means and per-seed figures;
+    the worst cases over the whole sweep; the goal per (profile, level)."""
     return {
-        "profile": sweep.profile,
-        "motion_seconds": sweep.motion_seconds,
-        "seeds": sweep.seeds,
-        "levels": {
-            r.name: {
-                **r.level.to_dict(),
-                "drift_sigma_at_end_deg_s": math.degrees(r.sigma_end_rad_s),
-                "variants": {
-                    key: {
-                        "tilt_rms_deg": r.tilt_rms_deg(key),
-                        "abs_heading_drift_deg_per_min": r.abs_heading_drift(key),
-                        "per_seed": [vars(c) for c in cells],
+        "profiles": {
+            profile: {
+                "motion_seconds": sweep.of_profile(profile)[0].motion_seconds,
+                "levels": {
+                    r.name: {
+                        **r.level.to_dict(),
+                        "drift_sigma_at_end_deg_s": math.degrees(r.sigma_end_rad_s),
+                        "variants": {
+                            key: {
+                                "tilt_rms_deg": r.tilt_rms_deg(key),
+                                "abs_heading_drift_deg_per_min": r.abs_heading_drift(key),
+                                "per_seed": [vars(c) for c in cells],
+                            }
+                            for key, cells in r.cells.items()
+                        },
                     }
-                    for key, cells in r.cells.items()
+                    for r in sweep.of_profile(profile)
                 },
             }
-            for r in sweep.levels
+            for profile in sweep.profiles
         },
+        "seeds": sweep.seeds,
         "worst_case": {
             key: {"tilt_rms_deg": tilt, "abs_heading_drift_deg_per_min": drift}
             for key in sweep.variant_keys
@@ -177,31 +182,48 @@ def _level_header(r: Any) -> str:
 
 
 def print_sweep(sweep: SweepResult, shipped: str, console: Console) -> None:
-    """Two tables (tilt RMS, |heading drift|), variants by drift level, then the goal."""
+    """Per profile two tables (tilt RMS, |heading drift|), variants by drift level; then the
+    worst cases over the whole sweep and the goal."""
     seeds = ", ".join(str(s) for s in sweep.seeds)
     console.print(
-        f"[bold]drift sweep[/bold]: profile {sweep.profile}, {sweep.motion_seconds:g} s, mean "
-        f"over seeds {seeds}; GM = Gauss-Markov (tau 100 s), RW = random walk; the figure "
-        "under each level is its 1-sigma drift per axis at the end of the run"
+        f"[bold]drift sweep[/bold]: profiles {', '.join(sweep.profiles)}, mean over seeds "
+        f"{seeds}; GM = Gauss-Markov (tau 100 s), RW = random walk; the figure under each "
+        "level is its 1-sigma drift per axis at the end of the run"
     )
-    for title, figure, fmt in (
-        ("tilt RMS [deg]", "tilt", "{:.3f}"),
-        ("|heading drift| [deg/min]", "drift", "{:.2f}"),
-    ):
-        table = Table(title=f"drift sweep: {title}", title_justify="left")
-        table.add_column("variant", no_wrap=True)
-        for r in sweep.levels:
-            table.add_column(_level_header(r), justify="right")
-        table.add_column("worst", justify="right")
-        for key in sweep.variant_keys:
-            values = [
-                r.tilt_rms_deg(key) if figure == "tilt" else r.abs_heading_drift(key)
-                for r in sweep.levels
-            ]
-            worst = sweep.worst(key)[0 if figure == "tilt" else 1]
-            label = LABELS.get(key, key) + (" (shipped)" if key == shipped else "")
-            table.add_row(label, *(fmt.format(v) for v in values), fmt.format(worst))
-        console.print(table)
+    for profile in sweep.profiles:
+        rows = sweep.of_profile(profile)
+        for title, figure, fmt in (
+            ("tilt RMS [deg]", "tilt", "{:.3f}"),
+            ("|heading drift| [deg/min]", "drift", "{:.2f}"),
+        ):
+            table = Table(
+                title=f"drift sweep, {profile} ({rows[0].motion_seconds:g} s): {title}",
+                title_justify="left",
+            )
+            table.add_column("variant", no_wrap=True)
+            for r in rows:
+                table.add_column(_level_header(r), justify="right")
+            table.add_column("worst", justify="right")
+            for key in sweep.variant_keys:
+                values = [
+                    r.tilt_rms_deg(key) if figure == "tilt" else r.abs_heading_drift(key)
+                    for r in rows
+                ]
+                worst = sweep.worst(key, profile)[0 if figure == "tilt" else 1]
+                label = LABELS.get(key, key) + (" (shipped)" if key == shipped else "")
+                table.add_row(label, *(fmt.format(v) for v in values), fmt.format(worst))
+            console.print(table)
+    table = Table(
+        title="drift sweep: worst case over every profile and level", title_justify="left"
+    )
+    table.add_column("variant", no_wrap=True)
+    table.add_column("tilt RMS [deg]", justify="right")
+    table.add_column("|heading drift| [deg/min]", justify="right")
+    for key in sweep.variant_keys:
+        tilt, drift = sweep.worst(key)
+        label = LABELS.get(key, key) + (" (shipped)" if key == shipped else "")
+        table.add_row(label, f"{tilt:.3f}", f"{drift:.2f}")
+    console.print(table)
     goal = sweep_goal(sweep, shipped, TILT_GOAL_DEG)
     verdicts = {shipped: "shipped_met_at_every_level", "paper": "paper_met_at_every_level"}
     for key, met in verdicts.items():
@@ -213,7 +235,7 @@ def print_sweep(sweep: SweepResult, shipped: str, console: Console) -> None:
         verdict = "met" if goal[met] else f"NOT met (levels {', '.join(failing)})"
         console.print(
             f"goal (sweep), {LABELS.get(key, key)}: tilt RMS < {TILT_GOAL_DEG} deg and <= the "
-            f"best ahrs filter at every level -> {verdict}"
+            f"best ahrs filter at every profile and level -> {verdict}"
         )
 
 

@@ -1,13 +1,15 @@
 """``--tune``: equal-effort gain grids over the whole drift sweep, one rule for every filter.
 
-Data: the sweep profile (``drift_sweep.profile``, walking) at every drift level of
-``drift_sweep.levels``, on the tuning seeds (``tune_seeds``, disjoint from the reported
-``drift_sweep.seeds``). Each grid point of each filter runs on every (level, seed) run.
+Data: every sweep profile (``drift_sweep.profiles``: the walking sway and the robot's own
+walk) at every drift level of ``drift_sweep.levels``, on the tuning seeds (``tune_seeds``,
+disjoint from the reported ``drift_sweep.seeds``; for the robot walk a seed also picks the
+walked episodes, so tuning and reporting see different walks). Each grid point of each
+filter runs on every (profile, level, seed) run.
 
 The rule (:func:`choose`), the same for every filter and for the shipped chain:
 
-1. a point's criterion is its worst case over the levels of the seed-mean tilt RMS
-   (:func:`~training.ins_bench.sweep.worst_case`); the lowest criterion wins,
+1. a point's criterion is its worst case over the (profile, level) cells of the seed-mean
+   tilt RMS (:func:`~training.ins_bench.sweep.worst_case`); the lowest criterion wins,
 2. except that among the points within ``TIE_FRACTION`` (5 %) of it, the one with the
    smallest worst-case seed-mean |heading drift| (compared to 0.1 deg/min) wins: an
    integral term can buy a hair of tilt with a large heading drift (Mahony's k_I).
@@ -37,7 +39,7 @@ from training.ins_bench.config import (
     OnlineBiasGains,
     PaperGains,
 )
-from training.ins_bench.sweep import prepare_level, worst_case
+from training.ins_bench.sweep import cell_name, prepare_level, sweep_cells, worst_case
 from training.ins_bench.variants import VARIANTS, run_variant
 
 SPECS = {spec.key: spec for spec in VARIANTS}
@@ -51,7 +53,7 @@ FILTERS: dict[str, tuple[str, type[Config]]] = {
     "madgwick": ("madgwick", MadgwickGains),
 }
 
-PerLevel = Mapping[str, Sequence[tuple[float, float]]]  # level -> (tilt RMS, drift) per seed
+PerLevel = Mapping[str, Sequence[tuple[float, float]]]  # cell -> (tilt RMS, drift) per seed
 
 
 def choose(candidates: Sequence[PerLevel]) -> int:
@@ -90,13 +92,14 @@ def with_gains(config: BenchConfig, name: str, point: dict[str, float]) -> Bench
     return config.model_copy(update={name: FILTERS[name][1](**point)})
 
 
-Job = tuple[BenchConfig, str, int, dict[str, list[dict[str, float]]]]
+Job = tuple[BenchConfig, str, str, int, dict[str, list[dict[str, float]]]]
 
 
 def _evaluate(job: Job) -> dict[str, list[tuple[float, float]]]:
-    """Every grid point of every filter on one (level, seed) run: (tilt RMS, heading drift)."""
-    config, level, seed, points = job
-    data = prepare_level(config, level, seed)
+    """Every grid point of every filter on one (profile, level, seed) run: (tilt RMS,
+    heading drift)."""
+    config, profile, level, seed, points = job
+    data = prepare_level(config, profile, level, seed)
     out: dict[str, list[tuple[float, float]]] = {}
     for name, grid in points.items():
         spec = SPECS[FILTERS[name][0]]
@@ -123,11 +126,15 @@ def tune(
     """Run the grids over the sweep; return the chosen gains shaped like the YAML sections."""
     sweep = config.drift_sweep
     points = grids(config)
+    cells = sweep_cells(config)
+    # seed-major: a worker that records a robot walk reuses it for the levels that follow
     work: list[Job] = [
-        (config, level, seed, points) for level in sweep.levels for seed in config.tune_seeds
+        (config, profile, level, seed, points)
+        for seed in config.tune_seeds
+        for profile, level in cells
     ]
     report(
-        f"tuning on {sweep.profile!r} at drift levels {list(sweep.levels)}, seeds "
+        f"tuning on {list(sweep.profiles)} at drift levels {list(sweep.levels)}, seeds "
         f"{config.tune_seeds}: {sum(len(g) for g in points.values())} points x {len(work)} runs"
     )
     if jobs <= 1:
@@ -135,14 +142,15 @@ def tune(
     else:
         with ProcessPoolExecutor(max_workers=min(jobs, len(work))) as pool:
             results = list(pool.map(_evaluate, work))
-    # table[filter][point] = {level: [(tilt, drift) per seed]}
+    # table[filter][point] = {cell: [(tilt, drift) per seed]}
+    names = [cell_name(profile, level) for profile, level in cells]
     table: dict[str, list[dict[str, list[tuple[float, float]]]]] = {
-        name: [{level: [] for level in sweep.levels} for _ in grid] for name, grid in points.items()
+        name: [{cell: [] for cell in names} for _ in grid] for name, grid in points.items()
     }
-    for (_, level, _, _), result in zip(work, results, strict=True):
+    for (_, profile, level, _, _), result in zip(work, results, strict=True):
         for name, rows in result.items():
             for i, row in enumerate(rows):
-                table[name][i][level].append(row)
+                table[name][i][cell_name(profile, level)].append(row)
     chosen: dict[str, Any] = {}
     best_rows = {}
     for name, grid in points.items():
