@@ -29,17 +29,18 @@ imu:  # estimation.ins.ImuCalibration
   bias_window: 200                          # I3 n: 2 s of at-rest samples at 100 Hz
 
 attitude:  # estimation.attitude.AttitudeConfig
-  # The robot's own walk decides (the env's observations and the paper's stabiliser use
-  # these): I8 as printed, k_v 0.5 /s, tau 2 s. `biped ins-bench --sweep --tune` picks
-  # variant 6 (I8 + online bias, k_v 1, tau 1 s, k_b 1) for the bench's walking sway over
-  # its drift sweep (configs/ins_bench.yaml `shipped`), but on the robot's own walk (paper
-  # mode; flat, push_hard, tilted_tiles_hard; seeds 0-1; R_n against the simulator's torso)
-  # it gives a tilt error RMS of 0.58 deg (max 1.27) against 0.25 deg (max 0.52) for these
-  # gains, and the bench-tuned paper gains (k_v 2, tau 0.5) 0.78 deg: the robot's walking
-  # accelerations reach I8 through the accelerometer, and a shorter average or a larger
-  # k_v follows them. A small online bias (k_b 0.05) changes nothing here (0.25 deg); the
-  # 17 s episodes stay within the drift the proportional I8 holds. Checked by the slow test
-  # tests/test_ins_bench.py::test_robot_walk_decides_the_shipped_attitude_gains.
+  # I8 as printed, k_v 0.5 /s, tau 2 s (the env's observations and the paper's stabiliser
+  # use these; trained policies were trained with them). NOT the choice of the drift
+  # sweep's rule: `biped ins-bench --sweep --tune`, whose sweep now holds the robot's own
+  # walk (configs/ins_bench.yaml, profile robot_walk) beside the walking sway, picks
+  # variant 6 (I8 + online bias, k_v 1, tau 1 s, k_b 0.3) by lowest worst-case tilt RMS up
+  # to 10x drift. The bench and the robot agree at the robot's own drift: these gains win
+  # there (robot, paper mode; flat, push_hard, tilted_tiles_hard; seeds 0-1; R_n against
+  # the simulator's torso: 0.25 deg RMS, max 0.52, against 0.38, max 0.79; bench
+  # robot_walk/gm_1x, seeds 0-4: 0.26 against 0.41), but they do not hold from 3x drift on
+  # (bench worst case 1.77 deg at robot_walk/rw_10x, against 0.50): the 17 s episodes at
+  # 1x drift never show that. Which to ship is a decision, not a measurement; checked by
+  # the slow tests tests/test_ins_bench.py::test_robot_walk_ranks_the_gains_as_the_bench.
   bias_compensation: true       # I3
   cross_axis_correction: true   # I4
   vertical_correction: true     # I8

@@ -16,34 +16,43 @@ imu_calibration:
   bias_window: 400     # I3 n: the whole 4 s rest at 100 Hz
 
 # Gains: `biped ins-bench --tune` (training/ins_bench/tune.py) over the whole drift sweep
-# below, on the tune_seeds (not the reported drift_sweep.seeds). One rule for every filter
-# and for the shipped chain: lowest worst-case (over the drift levels) seed-mean tilt RMS;
-# among the points within 5% of it, the smallest worst-case |heading drift| (to 0.1
-# deg/min). Grid results (worst-case tilt RMS deg, worst-case |heading drift| deg/min; the
-# heading worst case is rw_10x, where the z gyro's own drift gives ~17.7 for every filter):
-#   paper I8 (k_v, tau): 2.0, 0.5 -> 0.626, 17.8 (1.0/0.5: 0.684; 2.0/1.0: 0.684;
-#     4.0/1.0: 0.671; 0.5/1.0, the old bench gains: 1.266; 0.5/2.0, the old robot's: 1.669)
-#   online bias (k_v, tau, k_b): 1.0, 1.0, 1.0 -> 0.301, 18.9 (1.0/1.0/0.3: 0.328;
-#     2.0/2.0/3.0: 0.320; 0.5/0.5/0.3: 0.322 but 19.4; 1.0/0.5/1.0: 0.325; 0.5/1.0/0.05,
-#     near the issue's: 0.621; 0.5/1.0/1.0 diverges: 1.610)
-#   Mahony (k_P, k_I): 0.3, 0.3 -> 0.329, 87.1 (0.1/1.0: 0.313 but 297.7 deg/min; 0.3/0.3
-#     is within 5% of it with less heading drift, so the tie rule takes it; 0.3/0.1:
-#     0.414, 34.6; 0.3/0: 1.357, 17.8)
-#   Madgwick (beta): 0.03 -> 1.050, 17.8 (0.01: 2.024; 0.1: 1.791)
-#   shipped: variant 6 (0.301 against variant 4's 0.626): I8 as printed cannot hold the
+# below: both its profiles (the walking sway and the robot's own walk, robot_walk) at every
+# drift level, on the tune_seeds (not the reported drift_sweep.seeds; for robot_walk a seed
+# also picks the walked episodes). One rule for every filter and for the shipped chain:
+# lowest worst-case (over every profile and level) seed-mean tilt RMS; among the points
+# within 5% of it, the smallest worst-case |heading drift| (to 0.1 deg/min). Grid results
+# (154 points x 60 runs; worst-case tilt RMS deg, worst-case |heading drift| deg/min; every
+# filter's tilt worst case is on robot_walk at 10x drift, the heading worst case is walking
+# rw_10x, where the z gyro's own drift gives ~17.8 for every filter):
+#   paper I8 (k_v, tau): 1.0, 0.5 -> 0.829, 17.8 (2.0/1.0: 0.830; 2.0/0.5, the bench's
+#     choice before robot_walk: 0.834; 0.5/1.0: 1.338; 0.5/2.0, the robot's: 1.718, though
+#     0.284 at robot_walk/gm_1x)
+#   online bias (k_v, tau, k_b): 1.0, 1.0, 0.3 -> 0.530, 17.9 (2.0/2.0/1.0: 0.544;
+#     0.5/0.5/0.3: 0.552; 1.0/0.5/0.3: 0.554; 1.0/1.0/1.0, the choice before robot_walk:
+#     0.830, 0.795 at robot_walk/gm_1x; 0.5/2.0/0.1: 0.813; 0.5/2.0/0.03: 1.156). No point
+#     of any grid is under 0.5 on robot_walk at 10x drift: this one is the lowest there
+#     (gm_10x 0.527, rw_10x 0.530); at 1x the lowest is 0.251 (0.25/1.0/0.03).
+#   Mahony (k_P, k_I): 0.3, 0.3 -> 0.576, 87.1 (0.3/0.1: 0.614, 34.6; 0.1/0.3: 0.621)
+#   Madgwick (beta): 0.03 -> 1.296, 17.8 (0.1: 1.827; 0.01: 2.658)
+#   shipped: variant 6 (0.530 against variant 4's 0.829): I8 as printed cannot hold the
 #     sweep, its standing tilt grows with the drift, ~|b| (1/k_v + tau).
+# On the reported seeds (README, INS table) variant 6 stays under 0.5 deg at every profile
+# and level (worst 0.498, robot_walk/rw_10x) and beats the best ahrs filter everywhere but
+# walking at 10x drift (0.356 / 0.364 against Mahony's 0.355 / 0.359).
 paper:                      # variants 4 and 4': I8 as printed (proportional only)
-  vertical_gain: 2.0        # k_v (1/s) of I8
+  vertical_gain: 1.0        # k_v (1/s) of I8
   vertical_window_s: 0.5    # tau (s) of the I8 long-time average
 online_bias:                # variant 6: I8 plus the online bias (beyond the paper)
   vertical_gain: 1.0
   vertical_window_s: 1.0
-  online_bias_gain: 1.0     # k_b (1/s^2)
-# The bench's choice over its drift sweep (printed as "shipped" by the bench). The robot
-# does not ship it: on the robot's own walk it loses to I8 as printed (0.58 against 0.25 deg
-# tilt error RMS; configs/estimation.yaml, and a slow test, say why). The robot's I3 window
-# differs too (2 s of standing, configs/estimation.yaml imu.bias_window 200, against this
-# bench's 4 s rest).
+  online_bias_gain: 0.3     # k_b (1/s^2)
+# The rule's choice over the whole sweep (printed as "shipped" by the bench). The robot
+# (configs/estimation.yaml) does not ship it yet: it ships I8 as printed, k_v 0.5, tau 2 s,
+# which the robot_walk profile ranks as the robot does at the robot's own drift (gm_1x:
+# 0.26 against 0.41 deg here; on the robot's 17 s episodes 0.25 against 0.38 deg), but
+# which fails from 3x drift on (worst 1.77 deg, robot_walk/rw_10x). The slow tests in
+# tests/test_ins_bench.py re-measure both. The robot's I3 differs too (1 s of calibration
+# standing, against this bench's 4 s rest).
 shipped: paper_online_bias
 mahony:
   k_p: 0.3
