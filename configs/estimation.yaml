@@ -39,8 +39,11 @@ attitude:  # estimation.attitude.AttitudeConfig
   # the simulator's torso: 0.25 deg RMS, max 0.52, against 0.38, max 0.79; bench
   # robot_walk/gm_1x, seeds 0-4: 0.26 against 0.41), but they do not hold from 3x drift on
   # (bench worst case 1.77 deg at robot_walk/rw_10x, against 0.50): the 17 s episodes at
-  # 1x drift never show that. Which to ship is a decision, not a measurement; checked by
-  # the slow tests tests/test_ins_bench.py::test_robot_walk_ranks_the_gains_as_the_bench.
+  # 1x drift never show that. Kept for now: the comparison experiment in progress
+  # (docs/results/compare-full) and the severe calibration and fair tuning run on these, and
+  # the robot's configured gyro (sensors.yaml) drifts at 1x, where these gains are the best;
+  # the rule's choice becomes the shipped one with the next experiment (issue 12). Checked
+  # by the slow test tests/test_ins_bench.py::test_robot_walk_ranks_the_gains_as_the_bench.
   bias_compensation: true       # I3
   cross_axis_correction: true   # I4
   vertical_correction: true     # I8
