@@ -106,8 +106,6 @@ class DisturbanceDistribution(Config):
             raise ValueError(f"magnitude must be in [0, 1], got {magnitude!r}")
         weights = np.array([entry.weight for entry in self.entries])
         entry = self.entries[int(rng.choice(len(self.entries), p=weights / weights.sum()))]
-        factor = float(rng.uniform(*entry.scale))
-        if magnitude != 1.0:
-            factor *= magnitude
+        factor = float(rng.uniform(*entry.scale)) * magnitude  # x 1.0 is exact
         name = f"{entry.scenario.name}_x{factor:.2f}".replace(".", "p")
         return scale_scenario(entry.scenario, factor, name), factor

@@ -37,6 +37,7 @@ A fall is an error naming the scenario and the seed: a fall's motion is not walk
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass
 
@@ -167,11 +168,8 @@ def record_episode(
 
     run = RunConfig.load(CONFIG_DIR)
     controller_cfg = run.robot.controller.model_copy(update={"calibration_ticks": rest_ticks})
-    run = RunConfig(
-        run.robot.model_copy(update={"controller": controller_cfg}),
-        run.gait,
-        run.sensing,
-        run.correction,
+    run = dataclasses.replace(
+        run, robot=run.robot.model_copy(update={"controller": controller_cfg})
     )
     chosen = load_suite(CONFIG_DIR / profile.suite).scenario(scenario)
     controller, _, _ = build_controller(run, profile.mode, seed, chosen)
