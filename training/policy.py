@@ -40,6 +40,12 @@ class SavedPolicy:
     def __init__(self, directory: str | Path) -> None:
         from stable_baselines3 import PPO
 
+        import torch
+
+        # one torch thread: the env ticks in this process between two calls, and a small
+        # MLP on one observation gains nothing from more; on a busy 2-core machine two
+        # threads made a call ~13x slower (5.4 ms against 0.4 ms of CPU, measured)
+        torch.set_num_threads(1)
         self.directory = Path(directory)
         model_file = self.directory / "model.zip"
         if not model_file.is_file():
