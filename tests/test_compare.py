@@ -69,6 +69,7 @@ def test_tiny_compare_end_to_end_and_resume(tmp_path: Path) -> None:
     for arm in ("paper", "open-loop", "hybrid"):
         assert f"| {arm} |" in text
     assert "IQM" in text and "P(arm > paper)" in text
+    assert "## By level" in text and "| nominal | hybrid | 2 |" in text
     assert (out / "learning_curves.png").stat().st_size > 0
     assert (out / "scenarios.png").stat().st_size > 0
     assert (out / "configs" / "robot.yaml").read_text() == (CONFIG_DIR / "robot.yaml").read_text()

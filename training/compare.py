@@ -129,7 +129,8 @@ def compare(cfg: CompareConfig, out: Path) -> Path:
         contender = record.get("contender", record["mode"])
         record["arm"] = arm_of.get(contender, contender)
     wall = time.perf_counter() - start
-    return write_report(cfg, out, records, runs, wall_s=wall, baselines=baselines)
+    levels = {scenario.name: scenario.level for scenario in suite.scenarios}
+    return write_report(cfg, out, records, runs, wall_s=wall, baselines=baselines, levels=levels)
 
 
 def validation_baselines(cfg: CompareConfig, out: Path, configs: Path) -> dict[str, float]:

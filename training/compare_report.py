@@ -15,12 +15,14 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from training.compare_config import CompareConfig
+from training.compare_levels import LEVEL_HEADER, LEVEL_ORDER, level_rows
 from training.report import mode_colour, save_figure, scenario_figure
 from training.stats import binomial_ci, iqm, probability_of_improvement_ci, stratified_bootstrap_ci
 
@@ -134,6 +136,87 @@ def learning_curves(
     save_figure(figure, path)
 
 
+def _score_header(reference: str) -> list[str]:
+    return ["arm", "runs", f"IQM {SCORE} [95 %]", f"P(arm > {reference}) [95 %]"]
+
+
+def _score_rows(
+    cfg: CompareConfig,
+    by_arm: dict[str, list[dict[str, Any]]],
+    arms: list[str],
+    scenarios: list[str],
+    rng: np.random.Generator,
+) -> tuple[list[list[str]], dict[str, Any]]:
+    """The across-seeds table over ``scenarios`` (IQM of the task score with its
+    stratified-bootstrap interval, P(arm > reference)) and its JSON summary."""
+    analytic = set(cfg.analytic)
+    by_arm = {arm: [r for r in rs if r["scenario"] in scenarios] for arm, rs in by_arm.items()}
+    reference = (
+        score_matrix(by_arm[cfg.reference], scenarios, analytic=cfg.reference in analytic)
+        if by_arm[cfg.reference]
+        else None
+    )
+    rows, summary = [], {}
+    for arm in arms:
+        if not by_arm[arm]:
+            continue
+        matrix = score_matrix(by_arm[arm], scenarios, analytic=arm in analytic)
+        runs_of_arm = len({str(r.get("model", r["mode"])) for r in by_arm[arm]})
+        if matrix.shape[0] < 2 or (reference is not None and reference.shape[0] < 2):
+            summary[arm] = {"runs": runs_of_arm, "iqm": [iqm(matrix)] * 3}
+            rows.append([arm, str(runs_of_arm), f"{iqm(matrix):.3f} (1 run: no interval)", "-"])
+            continue
+        estimate = stratified_bootstrap_ci(matrix, iqm, reps=cfg.evaluation.bootstrap_reps, rng=rng)
+        entry: dict[str, Any] = {"runs": runs_of_arm, "iqm": list(estimate)}
+        improvement = "-"
+        if reference is not None and arm != cfg.reference:
+            poi = probability_of_improvement_ci(
+                matrix, reference, reps=cfg.evaluation.bootstrap_reps, rng=rng
+            )
+            entry["p_improvement"] = list(poi)
+            improvement = f"{poi.point:.2f} [{poi.low:.2f}, {poi.high:.2f}]"
+        summary[arm] = entry
+        rows.append([
+            arm, str(runs_of_arm),
+            f"{estimate.point:.3f} [{estimate.low:.3f}, {estimate.high:.3f}]", improvement,
+        ])  # fmt: skip
+    return rows, summary
+
+
+def _level_sections(
+    cfg: CompareConfig,
+    records: list[dict[str, Any]],
+    by_arm: dict[str, list[dict[str, Any]]],
+    arms: list[str],
+    scenarios: list[str],
+    levels: Mapping[str, str],
+    rng: np.random.Generator,
+    summary: dict[str, Any],
+) -> list[str]:
+    """The by-level answer (``training/compare_levels.py``): paired falls and mutual
+    loading against the reference, then the task score's IQM and P(improvement) per level."""
+    reps = cfg.evaluation.bootstrap_reps
+    lines = [
+        f"## By level: against {cfg.reference} on the same episodes",
+        "",
+        "Δ: per trained run, its figure minus the reference's on the same (scenario, seed) "
+        "episodes; mutual F_l only over episodes in which both stood (a fall shortens the "
+        "RMS window). Mean over runs, 95 % bootstrap interval over runs; negative = better.",
+        "",
+        _table(LEVEL_HEADER, level_rows(records, levels, arms, cfg.reference, reps=reps, rng=rng)),
+        "",
+    ]
+    summary["levels"] = {}
+    for level in LEVEL_ORDER:
+        subset = [s for s in scenarios if levels.get(s) == level]
+        if not subset:
+            continue
+        rows, summary["levels"][level] = _score_rows(cfg, by_arm, arms, subset, rng)
+        lines += [f"{SCORE} over the {level} scenarios ({len(subset)}):", ""]
+        lines += [_table(_score_header(cfg.reference), rows), ""]
+    return lines
+
+
 def _read_csv(path: Path) -> list[dict[str, float]]:
     import csv
 
@@ -156,9 +239,11 @@ def write_report(
     wall_s: float,
     title: str = "Comparison",
     baselines: dict[str, float] | None = None,
+    levels: Mapping[str, str] | None = None,
 ) -> Path:
     """Write ``report.md``, ``report.json``, ``learning_curves.png``, ``scenarios.png``
-    (``title``: the report's heading, ``biped sweep``'s says Sweep)."""
+    (``title``: the report's heading, ``biped sweep``'s says Sweep; ``levels``: each
+    scenario's level, for the by-level answer)."""
     from training.evaluate import aggregate
 
     arms = [*cfg.analytic, *(a.name for a in cfg.arms)]
@@ -187,13 +272,11 @@ def write_report(
         for arm in arms:
             group = [r for r in by_arm[arm] if r["scenario"] == scenario]
             if group:
-                rows.append([
-                    scenario, arm, _fall_cell(group),
-                    _mean_std(group, "steps_on_plan"), _mean_std(group, "mutual_force_l_rms"),
-                ])  # fmt: skip
-    lines += [_table(["scenario", "arm", "falls", "steps on plan", "mutual F_l RMS, N"], rows), ""]
+                figures = (_mean_std(group, k, s) for _, k, s in COLUMNS)
+                rows.append([scenario, arm, _fall_cell(group), *figures])
+    lines += [_table(["scenario", "arm", "falls", *(c for c, _, _ in COLUMNS)], rows), ""]
 
-    summary: dict[str, Any] = {"arms": {}}
+    summary: dict[str, Any] = {}
     lines += [
         "## Across seeds (IQM, stratified bootstrap, probability of improvement)",
         "",
@@ -205,40 +288,10 @@ def write_report(
         "one fixed run: intervals against it are conditional on the evaluation episodes.",
         "",
     ]
-    analytic = set(cfg.analytic)
-    reference = (
-        score_matrix(by_arm[cfg.reference], scenarios, analytic=cfg.reference in analytic)
-        if by_arm[cfg.reference]
-        else None
-    )
-    rows = []
-    for arm in arms:
-        if not by_arm[arm]:
-            continue
-        matrix = score_matrix(by_arm[arm], scenarios, analytic=arm in analytic)
-        runs_of_arm = len({str(r.get("model", r["mode"])) for r in by_arm[arm]})
-        if matrix.shape[0] < 2 or (reference is not None and reference.shape[0] < 2):
-            summary["arms"][arm] = {"runs": runs_of_arm, "iqm": [iqm(matrix)] * 3}
-            rows.append([arm, str(runs_of_arm), f"{iqm(matrix):.3f} (1 run: no interval)", "-"])
-            continue
-        estimate = stratified_bootstrap_ci(matrix, iqm, reps=cfg.evaluation.bootstrap_reps, rng=rng)
-        entry: dict[str, Any] = {"runs": runs_of_arm, "iqm": list(estimate)}
-        improvement = "-"
-        if reference is not None and arm != cfg.reference:
-            poi = probability_of_improvement_ci(
-                matrix, reference, reps=cfg.evaluation.bootstrap_reps, rng=rng
-            )
-            entry["p_improvement"] = list(poi)
-            improvement = f"{poi.point:.2f} [{poi.low:.2f}, {poi.high:.2f}]"
-        summary["arms"][arm] = entry
-        rows.append([
-            arm, str(runs_of_arm),
-            f"{estimate.point:.3f} [{estimate.low:.3f}, {estimate.high:.3f}]", improvement,
-        ])  # fmt: skip
-    lines += [
-        _table(["arm", "runs", f"IQM {SCORE} [95 %]", f"P(arm > {cfg.reference}) [95 %]"], rows),
-        "",
-    ]
+    rows, summary["arms"] = _score_rows(cfg, by_arm, arms, scenarios, rng)
+    lines += [_table(_score_header(cfg.reference), rows), ""]
+    if levels:
+        lines += _level_sections(cfg, records, by_arm, arms, scenarios, levels, rng, summary)
     learning_curves(runs, out / "learning_curves.png", baselines)
     if baselines:
         lines += [

@@ -1,0 +1,62 @@
+"""The by-level answer of the comparison (training/compare_levels.py): paired differences
+against the reference, worked by hand on synthetic episode records."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from training.compare_levels import level_rows, paired_differences
+
+
+def _record(arm: str, model: str, scenario: str, seed: int, fell: bool, mutual: float) -> dict:
+    return {"arm": arm, "mode": arm, "model": model, "scenario": scenario, "seed": seed,
+            "fell": fell, "mutual_force_l_rms": mutual}  # fmt: skip
+
+
+def test_paired_differences_by_hand() -> None:
+    """Falls: (1 - 0) + (0 - 1) + (0 - 0) + (1 - 1) over 4 pairs = 0; mutual force only
+    where both stood (seed 2): 30 - 40 = -10; the reference's unmatched episode is ignored."""
+    reference = [(False, 40), (True, 99), (False, 40), (True, 50), (False, 1)]
+    walked = [(True, 5), (False, 20), (False, 30), (True, 0)]
+    paper = [_record("paper", "paper", "s", i, f, m) for i, (f, m) in enumerate(reference)]
+    run = [_record("hybrid", "h0", "s", i, f, m) for i, (f, m) in enumerate(walked)]
+    falls, mutual = paired_differences(run, paper)
+    assert falls == pytest.approx(0.0)
+    assert mutual == pytest.approx(-10.0)
+
+
+def test_paired_differences_need_common_episodes() -> None:
+    with pytest.raises(ValueError, match="no episode"):
+        paired_differences([_record("h", "h0", "a", 0, False, 1.0)],
+                           [_record("paper", "paper", "b", 0, False, 1.0)])  # fmt: skip
+
+
+def test_level_rows_mean_over_runs_and_level_split() -> None:
+    """Two runs on the severe level: Δ falls -50 and 0 pp, mean -25; the hard level's rows
+    are separate; an unknown scenario's level is an error naming it."""
+    levels = {"a_hard": "hard", "a_severe": "severe"}
+    records = []
+    for seed in (0, 1):
+        records.append(_record("paper", "paper", "a_severe", seed, True, 50.0))
+        records.append(_record("paper", "paper", "a_hard", seed, False, 30.0))
+    for seed, fell in ((0, False), (1, True)):  # run h0: one fall fewer than paper
+        records.append(_record("hybrid", "h0", "a_severe", seed, fell, 40.0))
+    for seed in (0, 1):  # run h1: as many falls as paper
+        records.append(_record("hybrid", "h1", "a_severe", seed, True, 0.0))
+        records.append(_record("hybrid", "h1", "a_hard", seed, False, 20.0))
+    rows = level_rows(records, levels, ["paper", "hybrid"], "paper", reps=200,
+                      rng=np.random.default_rng(0))  # fmt: skip
+    by = {(row[0], row[1]): row for row in rows}
+    assert [row[0] for row in rows] == ["hard", "hard", "severe", "severe"]
+    severe = by[("severe", "hybrid")]
+    assert severe[2] == "2" and severe[3].startswith("3/4")
+    assert severe[4].startswith("-25.0 [")  # mean of -50 and 0 pp; interval within [-50, 0]
+    low, high = (float(x) for x in severe[4].split("[")[1].rstrip("]").split(","))
+    assert -50.0 <= low <= -25.0 <= high <= 0.0
+    assert severe[6] == "-"  # paper fell in every severe episode: no pair stood in both
+    assert by[("hard", "hybrid")][6] == "-10.0"  # one run on the hard level: no interval
+    assert by[("severe", "paper")][4] == "-"
+    with pytest.raises(ValueError, match="b_flat"):
+        level_rows([_record("paper", "paper", "b_flat", 0, False, 1.0)], levels, ["paper"],
+                   "paper", reps=10, rng=np.random.default_rng(0))  # fmt: skip
