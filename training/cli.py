@@ -54,6 +54,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "train": ("training.train", "train a PPO residual (hybrid) or learned-only policy"),
     "compare": ("training.compare", "train arms over seeds, compare them with the analytic modes"),
     "sweep": ("training.sweep", "Ray Tune trials over modes x seeds x config values, reported"),
+    "ship": ("training.ship", "a run's best-validated policy as a self-contained model dir"),
     "export": ("training.export", "a trained policy as an ONNX graph (normalisation folded in)"),
     "demo": ("training.demo", "the short end-to-end demo on the shipped configs"),
 }

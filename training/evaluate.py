@@ -296,6 +296,8 @@ def run(args: argparse.Namespace) -> int:
             default=str,
         )
     )
+    for model in args.model or ():
+        _note_robot_differences(Path(model), args.config_dir)
     run_episodes(
         jobs,
         results,
@@ -321,6 +323,18 @@ def run(args: argparse.Namespace) -> int:
     saved = "episodes.jsonl, aggregate.json, config.json, suite.yaml"
     print(f"results: {out} ({saved})" + (f"; plot: {args.plot}" if args.plot else ""))
     return 0
+
+
+def _note_robot_differences(model: Path, config_dir: Path, shown: int = 6) -> None:
+    from training.policy import SavedPolicy
+
+    differences = SavedPolicy(model_directory(model)).robot_differences(config_dir)
+    if differences:
+        listed = "; ".join(differences[:shown]) + (" ..." if len(differences) > shown else "")
+        print(
+            f"note: {model} was trained on a robot configured otherwise than {config_dir} "
+            f"({len(differences)} field(s), trained -> here): {listed}"
+        )
 
 
 def run_episodes(

@@ -59,12 +59,23 @@ class SavedPolicy:
             **self.card["config"].get("env", {}),
             **{k: resolved[k] for k in ("observation", "residual") if k in resolved},
         }
+        # the robot it was trained on (cards written before it was recorded have none)
+        self.robot: dict[str, Any] | None = self.card.get("robot")
         stats = self.directory / "vecnormalize.pkl"
         self._normaliser = None
         if stats.is_file():
             with stats.open("rb") as handle:
                 self._normaliser = pickle.load(handle)
             self._normaliser.training = False
+
+    def robot_differences(self, config_dir: str | Path) -> list[str]:
+        """What the robot of ``config_dir`` configures otherwise than the one the policy was
+        trained on (``training/run_card.py``); empty when it is the same or not recorded."""
+        from training.run_card import robot_config, robot_differences
+
+        if self.robot is None:
+            return []
+        return robot_differences(self.robot, robot_config(Path(config_dir)))
 
     @property
     def normalisation(self) -> Normalisation | None:

@@ -2,6 +2,12 @@
 
 Resolved config, seed, package versions, commit, wall time and steps/s; ``status`` is
 ``running`` until the run finishes. Written atomically (temporary file, then rename).
+
+``robot`` is the robot a policy was trained on: the resolved robot, gait, sensor, estimator
+and corrector configuration (``RunConfig``) of the run's config dir. A policy evaluated on a
+robot configured otherwise (another estimator gain, say, which changes its observations) is
+still evaluated, but :func:`robot_differences` names what differs, and ``biped evaluate``
+prints it.
 """
 
 from __future__ import annotations
@@ -42,6 +48,31 @@ def resolved_env(cfg: TrainConfig) -> dict[str, Any]:
     return {**env.to_dict(), "residual": residual.to_dict()}
 
 
+def robot_config(config_dir: Path) -> dict[str, Any]:
+    """The resolved robot configuration of ``config_dir`` (the card's ``robot``), as JSON."""
+    from envs.episode import RunConfig
+
+    resolved: dict[str, Any] = json.loads(
+        json.dumps(RunConfig.load(config_dir).to_dict(), default=str)
+    )
+    return resolved
+
+
+def robot_differences(trained: dict[str, Any], now: dict[str, Any]) -> list[str]:
+    """Every leaf where two robot configurations differ, as ``path: trained -> now``."""
+    differences: list[str] = []
+
+    def walk(a: Any, b: Any, path: str) -> None:
+        if isinstance(a, dict) and isinstance(b, dict):
+            for key in sorted(set(a) | set(b)):
+                walk(a.get(key), b.get(key), f"{path}.{key}" if path else str(key))
+        elif a != b:
+            differences.append(f"{path}: {a!r} -> {b!r}")
+
+    walk(trained, now, "")
+    return differences
+
+
 def write_run_card(out: Path, cfg: TrainConfig, seed: int, **fields: Any) -> dict[str, Any]:
     """Write ``out/run_card.json`` (fields: status, wall_s, steps_per_s, best, ...)."""
     path = out / "run_card.json"
@@ -54,6 +85,7 @@ def write_run_card(out: Path, cfg: TrainConfig, seed: int, **fields: Any) -> dic
         "seed": seed,
         "packages": package_versions(),
         "provenance": provenance(env_dir or CONFIG_DIR),
+        "robot": robot_config(Path(env_dir) if env_dir else CONFIG_DIR),
         **fields,
     }
     partial = path.with_suffix(".json.partial")

@@ -1,0 +1,103 @@
+"""biped ship: the best-validated run as a model dir that carries the robot it was trained
+on, and the evaluation's note when the robot it walks is configured otherwise."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+import yaml
+
+from envs.walk_env import BipedWalkEnv
+from training.train_config import TrainConfig
+
+
+def _finished_run(directory: Path, configs: Path, score: float, step: int) -> Path:
+    """A run directory as ``train()`` leaves it: ``best/`` (model, statistics, state with its
+    validation score) and a finished run card."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from training.ppo import build_model, save_atomically
+    from training.run_card import write_run_card
+
+    cfg = TrainConfig.from_mapping(
+        {"mode": "hybrid", "env": {"config_dir": str(configs)}, "n_envs": 1,
+         "ppo": {"n_steps": 64, "batch_size": 32}}
+    )  # fmt: skip
+    fields = cfg.env_fields() | {"disturbances": None}
+    venv = VecNormalize(DummyVecEnv([lambda: BipedWalkEnv(**fields)]))
+    model = build_model(cfg, venv, seed=0, tensorboard=None)
+    save_atomically(model, venv, directory / "best", {"timesteps": step, "seed": 0, "score": score})
+    write_run_card(directory, cfg, 0, status="finished")
+    return directory
+
+
+@pytest.fixture(scope="module")
+def two_runs(short_configs: Path, tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
+    root = tmp_path_factory.mktemp("runs")
+    return [
+        _finished_run(root / "hybrid-0", short_configs, score=1.5, step=100),
+        _finished_run(root / "hybrid-1", short_configs, score=1.8, step=300),
+    ]
+
+
+def test_ship_takes_the_best_validated_run(two_runs: list[Path], tmp_path: Path) -> None:
+    from training.policy import SavedPolicy
+    from training.ship import ship
+
+    shipped = ship(two_runs, tmp_path / "models" / "hybrid")
+    card = json.loads((shipped / "run_card.json").read_text())
+    assert card["trained_in"]["run"] == str(two_runs[1])
+    assert card["trained_in"]["validation_score"] == 1.8
+    assert card["trained_in"]["validation_step"] == 300
+    assert set(card["trained_in"]["chosen_among"].values()) == {1.5, 1.8}
+    for name in ("model.zip", "vecnormalize.pkl", "state.json"):
+        assert (shipped / name).read_bytes() == (two_runs[1] / "best" / name).read_bytes()
+    assert SavedPolicy(shipped).mode == "hybrid"
+
+
+def test_robot_differences_name_the_changed_field(
+    two_runs: list[Path], short_configs: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The same config dir: no difference; one estimator gain changed: exactly that field,
+    with both values; a card from before ``robot`` was recorded gets it from its config dir."""
+    from training.policy import SavedPolicy
+    from training.ship import ship
+
+    card_file = two_runs[0] / "run_card.json"
+    card = json.loads(card_file.read_text())
+    card.pop("robot")  # as the cards written before the field
+    card_file.write_text(json.dumps(card))
+    shipped = ship(two_runs[:1], tmp_path / "model")
+    policy = SavedPolicy(shipped)
+    assert policy.robot_differences(short_configs) == []
+
+    other = tmp_path / "other_configs"
+    shutil.copytree(short_configs, other)
+    estimation = yaml.safe_load((other / "estimation.yaml").read_text())
+    trained_gain = estimation["attitude"]["vertical_gain"]
+    estimation["attitude"]["vertical_gain"] = trained_gain * 2
+    (other / "estimation.yaml").write_text(yaml.safe_dump(estimation))
+    differences = policy.robot_differences(other)
+    assert len(differences) == 1
+    assert "attitude.vertical_gain" in differences[0]
+    assert f"{trained_gain!r} -> {trained_gain * 2!r}" in differences[0]
+    from training.evaluate import _note_robot_differences
+
+    _note_robot_differences(shipped, other)
+    assert "trained on a robot configured otherwise" in capsys.readouterr().out
+
+
+def test_ship_refuses_what_is_not_a_finished_run(two_runs: list[Path], tmp_path: Path) -> None:
+    from training.ship import ship
+
+    with pytest.raises(FileNotFoundError, match="not a finished run"):
+        ship([tmp_path], tmp_path / "out")
+    unfinished = tmp_path / "running"
+    shutil.copytree(two_runs[1], unfinished)
+    card = json.loads((unfinished / "run_card.json").read_text())
+    (unfinished / "run_card.json").write_text(json.dumps({**card, "status": "running"}))
+    with pytest.raises(ValueError, match="'running', not finished"):
+        ship([unfinished], tmp_path / "out")

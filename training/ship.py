@@ -1,0 +1,103 @@
+"""``biped ship RUN... --to DIR``: a trained run's chosen policy as a self-contained model dir.
+
+What ``models/`` holds and ``biped evaluate --model`` loads on a fresh clone: ``model.zip``,
+``vecnormalize.pkl`` and ``state.json`` of the run's ``best/`` (the best validation, seeds
+5000+: chosen without the evaluation suite), and its run card with
+
+- ``trained_in``: the run directory, the checkpoint shipped, its validation score and step
+  (``best/state.json``), and the scores of the runs it was chosen among;
+- ``robot``: the robot it was trained on (``training/run_card.py``), taken from the run's
+  config dir when the card predates the field, so that an evaluation on a robot configured
+  otherwise says so.
+
+Given several runs of one arm (the seeds of an experiment), ships the one whose best
+validation score is highest (ties: the first given): model selection on validation only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+from pathlib import Path
+from typing import Any
+
+from training.ppo import BEST, MODEL_FILE, NORMALISATION_FILE, STATE_FILE
+
+CARD = "run_card.json"
+
+
+def best_validation(run: Path) -> tuple[float, int]:
+    """(score, step) of the validation a run's ``best/`` was saved at (its ``state.json``)."""
+    state_file = run / BEST / STATE_FILE
+    state = json.loads(state_file.read_text()) if state_file.is_file() else {}
+    if "score" not in state:
+        raise ValueError(f"{state_file}: no validation score, so no best model to ship")
+    return float(state["score"]), int(state["timesteps"])
+
+
+def _robot_of(card: dict[str, Any], run: Path) -> dict[str, Any]:
+    from training.run_card import robot_config
+
+    if card.get("robot"):
+        robot: dict[str, Any] = card["robot"]
+        return robot
+    config_dir = card.get("config", {}).get("env", {}).get("config_dir")
+    if not config_dir or not Path(config_dir).is_dir():
+        raise ValueError(
+            f"{run / CARD}: no 'robot' recorded and its config_dir {config_dir!r} is not a "
+            "directory here: the robot the policy was trained on is unknown"
+        )
+    return robot_config(Path(config_dir))
+
+
+def ship(runs: list[Path], to: Path) -> Path:
+    """Copy the best-validated of ``runs`` into ``to`` (module docstring)."""
+    if not runs:
+        raise ValueError("ship: give at least one run directory")
+    for run in runs:
+        missing = [f for f in (MODEL_FILE, NORMALISATION_FILE) if not (run / BEST / f).is_file()]
+        if missing or not (run / CARD).is_file():
+            raise FileNotFoundError(f"{run}: not a finished run (missing best/{missing} or {CARD})")
+    scored = [(best_validation(run), run) for run in runs]
+    (score, step), chosen = max(scored, key=lambda item: item[0][0])
+    card: dict[str, Any] = json.loads((chosen / CARD).read_text())
+    if card.get("status") != "finished":
+        raise ValueError(f"{chosen}: its run card says {card.get('status')!r}, not finished")
+    card["robot"] = _robot_of(card, chosen)
+    card["trained_in"] = {
+        "run": str(chosen),
+        "checkpoint": BEST,
+        "validation_score": score,
+        "validation_step": step,
+        "chosen_among": {str(run): s for (s, _), run in scored},
+    }
+    partial = to.with_name(to.name + ".partial")
+    if partial.exists():
+        shutil.rmtree(partial)
+    partial.mkdir(parents=True)
+    for name in (MODEL_FILE, NORMALISATION_FILE, STATE_FILE):
+        if (chosen / BEST / name).is_file():
+            shutil.copy2(chosen / BEST / name, partial / name)
+    (partial / CARD).write_text(json.dumps(card, indent=2, default=str))
+    if to.exists():
+        shutil.rmtree(to)
+    os.replace(partial, to)
+    return to
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("runs", type=Path, nargs="+", help="run directories (seeds of one arm)")
+    parser.add_argument("--to", type=Path, required=True, help="the model directory to write")
+
+
+def run(args: argparse.Namespace) -> int:
+    to = ship(list(args.runs), args.to)
+    trained_in = json.loads((to / CARD).read_text())["trained_in"]
+    print(
+        f"shipped {trained_in['run']} ({BEST}/, validation score "
+        f"{trained_in['validation_score']:.3f} at {trained_in['validation_step']:,} steps) "
+        f"to {to}"
+    )
+    return 0
