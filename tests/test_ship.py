@@ -56,6 +56,8 @@ def test_ship_takes_the_best_validated_run(two_runs: list[Path], tmp_path: Path)
     for name in ("model.zip", "vecnormalize.pkl", "state.json"):
         assert (shipped / name).read_bytes() == (two_runs[1] / "best" / name).read_bytes()
     assert SavedPolicy(shipped).mode == "hybrid"
+    # the robot's files come along: walking on them is walking on the trained robot
+    assert SavedPolicy(shipped).robot_differences(shipped / "configs") == []
 
 
 def test_robot_differences_name_the_changed_field(

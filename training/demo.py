@@ -8,7 +8,8 @@
 4. a short PPO training run of a hybrid residual (``biped train``, a few thousand steps:
    the machinery, not a trained policy);
 5. the shipped hybrid policy (``models/hybrid``, trained by ``configs/compare/full.yaml``)
-   against paper-only on severe scenarios (``biped evaluate --model``), when it is there.
+   against paper-only on severe scenarios (``biped evaluate --model``), both on the robot
+   the policy was trained on (``models/hybrid/configs``), when it is there.
 
 Everything is written under ``--out`` (default ``runs/demo-<time>``).
 """
@@ -37,6 +38,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--seconds", type=positive_float, default=10.0, help="walk length per episode"
     )
+
+
+def _trained_robot(model: Path) -> list[str]:
+    """``--config-dir`` of the robot a shipped policy was trained on (``biped ship`` copies
+    it beside the model), so that paper and the policy walk the same robot as in its
+    experiment; none if the model dir has no copy."""
+    configs = model / "configs"
+    return ["--config-dir", str(configs)] if (configs / "robot.yaml").is_file() else []
 
 
 def run(args: argparse.Namespace) -> int:
@@ -72,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
                 "5/5 the shipped hybrid policy against paper-only on severe disturbances",
                 [
                     "evaluate", "--mode", "paper", "--model", str(SHIPPED_HYBRID),
+                    *_trained_robot(SHIPPED_HYBRID),
                     "--suite", str(CONFIG_DIR / "scenarios" / "severe.yaml"),
                     "--only", "push_severe", "landing_errors_severe", "combined_severe",
                     "--episodes", str(args.episodes), "--out", str(out / "shipped"),

@@ -38,9 +38,8 @@ class SavedPolicy:
     """A saved run directory (``final/``, ``best/``, ``checkpoint/`` or a model dir)."""
 
     def __init__(self, directory: str | Path) -> None:
-        from stable_baselines3 import PPO
-
         import torch
+        from stable_baselines3 import PPO
 
         # one torch thread: the env ticks in this process between two calls, and a small
         # MLP on one observation gains nothing from more; on a busy 2-core machine two

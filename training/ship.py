@@ -8,7 +8,11 @@ What ``models/`` holds and ``biped evaluate --model`` loads on a fresh clone: ``
   (``best/state.json``), and the scores of the runs it was chosen among;
 - ``robot``: the robot it was trained on (``training/run_card.py``), taken from the run's
   config dir when the card predates the field, so that an evaluation on a robot configured
-  otherwise says so.
+  otherwise says so;
+
+and ``configs/``, the top-level files of the run's config dir (robot, gait, sensors,
+estimator, corrector, env), when that dir is here: ``biped evaluate --config-dir
+<model>/configs`` walks every contender on the robot the policy was trained on.
 
 Given several runs of one arm (the seeds of an experiment), ships the one whose best
 validation score is highest (ties: the first given): model selection on validation only.
@@ -26,6 +30,7 @@ from typing import Any
 from training.ppo import BEST, MODEL_FILE, NORMALISATION_FILE, STATE_FILE
 
 CARD = "run_card.json"
+CONFIGS = "configs"
 
 
 def best_validation(run: Path) -> tuple[float, int]:
@@ -81,6 +86,11 @@ def ship(runs: list[Path], to: Path) -> Path:
         if (chosen / BEST / name).is_file():
             shutil.copy2(chosen / BEST / name, partial / name)
     (partial / CARD).write_text(json.dumps(card, indent=2, default=str))
+    config_dir = card.get("config", {}).get("env", {}).get("config_dir")
+    if config_dir and Path(config_dir).is_dir():
+        (partial / CONFIGS).mkdir()
+        for file in sorted(Path(config_dir).glob("*.yaml")):
+            shutil.copy2(file, partial / CONFIGS / file.name)
     if to.exists():
         shutil.rmtree(to)
     os.replace(partial, to)
