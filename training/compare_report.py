@@ -23,7 +23,7 @@ import numpy as np
 
 from training.compare_config import CompareConfig
 from training.compare_levels import LEVEL_HEADER, LEVEL_ORDER, level_rows
-from training.report import mode_colour, save_figure, scenario_figure
+from training.report import MODE_COLOURS, mode_colour, save_figure, scenario_figure
 from training.stats import binomial_ci, iqm, probability_of_improvement_ci, stratified_bootstrap_ci
 
 SCORE = "task score"
@@ -109,19 +109,21 @@ def learning_curves(
     score_axis, return_axis = figure.subplots(1, 2)
     for arm, directories in runs.items():
         colour = _arm_colour(arm)
+        # an arm that varies a mode (hybrid_phase_ds) shares its colour: tell it by its line
+        style = "o-" if arm in MODE_COLOURS else "s:"
         for k, directory in enumerate(directories):
             label = arm if k == 0 else None
             validation = _read_csv(directory / "validation.csv")
             if validation:
                 score_axis.plot(
                     [r["timesteps"] for r in validation], [r["score"] for r in validation],
-                    "o-", color=colour, alpha=0.8, label=label, markersize=3,
+                    style, color=colour, alpha=0.8, label=label, markersize=3,
                 )  # fmt: skip
             metrics = read_metrics(directory)
             if metrics:
                 return_axis.plot(
                     [r["timesteps"] for r in metrics], [r["ep_rew_mean"] for r in metrics],
-                    "o-", color=colour, alpha=0.8, label=label, markersize=3,
+                    style, color=colour, alpha=0.8, label=label, markersize=3,
                 )  # fmt: skip
     for mode, score in (baselines or {}).items():
         score_axis.axhline(score, color=mode_colour(mode), linestyle="--", label=mode)
@@ -217,6 +219,17 @@ def _level_sections(
     return lines
 
 
+def _training_wall_s(runs: dict[str, list[Path]]) -> float:
+    """The runs' own wall times (``run_card.json``), across every resume of them."""
+    total = 0.0
+    for directories in runs.values():
+        for directory in directories:
+            card = directory / "run_card.json"
+            if card.is_file():
+                total += float(json.loads(card.read_text()).get("wall_s") or 0.0)
+    return total
+
+
 def _read_csv(path: Path) -> list[dict[str, float]]:
     import csv
 
@@ -254,8 +267,9 @@ def write_report(
     lines += [
         f"Budget {cfg.timesteps:,} environment steps per run; training seeds "
         f"{list(cfg.seeds)}; evaluation on `{cfg.evaluation.suite}` (its own seeds, disjoint "
-        f"from the validation suite's 5000+ and the training draws); wall time "
-        f"{wall_s / 3600:.2f} h.",
+        f"from the validation suite's 5000+ and the training draws); training wall time "
+        f"{_training_wall_s(runs) / 3600:.2f} h (the runs' cards, summed), this invocation "
+        f"{wall_s / 3600:.2f} h (a resumed experiment's last part).",
         "",
         "## Every evaluation episode, per arm",
         "",
