@@ -26,31 +26,27 @@ imu:  # estimation.ins.ImuCalibration
   adc_bits: 12
   sample_hz: 100.0                          # paper
   accel_cutoff_hz: 5.0                      # I1 "after first filtering": F1-type biquad
-  bias_window: 200                          # I3 n: 2 s of at-rest samples at 100 Hz
+  bias_window: 100                          # I3 n: the robot's 1 s standing calibration
+                                            #   (robot.yaml calibration_ticks) at 100 Hz
 
 attitude:  # estimation.attitude.AttitudeConfig
-  # I8 as printed, k_v 0.5 /s, tau 2 s (the env's observations and the paper's stabiliser
-  # use these; trained policies were trained with them). NOT the choice of the drift
-  # sweep's rule: `biped ins-bench --sweep --tune`, whose sweep now holds the robot's own
-  # walk (configs/ins_bench.yaml, profile robot_walk) beside the walking sway, picks
-  # variant 6 (I8 + online bias, k_v 1, tau 1 s, k_b 0.3) by lowest worst-case tilt RMS up
-  # to 10x drift. The bench and the robot agree at the robot's own drift: these gains win
-  # there (robot, paper mode; flat, push_hard, tilted_tiles_hard; seeds 0-1; R_n against
-  # the simulator's torso: 0.25 deg RMS, max 0.52, against 0.38, max 0.79; bench
-  # robot_walk/gm_1x, seeds 0-4: 0.26 against 0.41), but they do not hold from 3x drift on
-  # (bench worst case 1.77 deg at robot_walk/rw_10x, against 0.50): the 17 s episodes at
-  # 1x drift never show that. Kept for now: the comparison experiment in progress
-  # (docs/results/compare-full) and the severe calibration and fair tuning run on these, and
-  # the robot's configured gyro (sensors.yaml) drifts at 1x, where these gains are the best;
-  # the rule's choice becomes the shipped one with the next experiment (issue 12). Checked
-  # by the slow test tests/test_ins_bench.py::test_robot_walk_ranks_the_gains_as_the_bench.
+  # Variant 6 of `biped ins-bench` (I8 plus an online gyro bias, beyond the paper): the
+  # choice of one rule over the bench's drift sweep (the walking sway and the robot's own
+  # walk, Gauss-Markov and random-walk drift from 1x to 10x the configured gyro's): the
+  # lowest worst-case tilt RMS, on tune seeds other than the reported ones
+  # (configs/ins_bench.yaml, `shipped`). Reported: < 0.5 deg at every profile and level
+  # (worst 0.498, robot_walk at 10x random-walk drift). I8 as printed (online_bias_gain 0)
+  # stands at |b| (1/k_v + tau) under a residual gyro bias b: the robot's earlier choice,
+  # k_v 0.5 /s, tau 2 s, was the best at 1x drift (0.25 deg against 0.38 on the robot's
+  # 17 s episodes) and 1.77 deg at 10x. Policies trained before this change were trained on
+  # that chain; their run cards say so, and `biped evaluate` notes the difference.
   bias_compensation: true       # I3
   cross_axis_correction: true   # I4
   vertical_correction: true     # I8
-  vertical_window_s: 2.0        # I8 q-bar: first-order low-pass time constant (s), body frame,
+  vertical_window_s: 1.0        # I8 q-bar: first-order low-pass time constant (s), body frame,
                                 #   carried with the integrated rotation (a world-frame average)
-  vertical_gain: 0.5            # I8 k_v (1/s); tilt error under a gyro bias b ~ b (1/k_v + tau)
-  online_bias_gain: 0.0         # k_b (1/s^2), beyond the paper (Mahony-style integral of the I8
+  vertical_gain: 1.0            # I8 k_v (1/s); tilt error under a gyro bias b ~ b (1/k_v + tau)
+  online_bias_gain: 0.3         # k_b (1/s^2), beyond the paper (Mahony-style integral of the I8
                                 #   residual into a gyro bias); 0 = the paper as printed
   online_bias_limit: 0.05       # clamp of the online bias estimate (rad/s)
   heading_gain: 0.5             # I9 k_h (1/s), only when a trusted heading is passed

@@ -65,11 +65,12 @@ class AttitudeConfig(Config):
         k_b (1/s^2), beyond the paper: integral of the I8 residual into a gyro-bias estimate
         (Mahony-style, world-horizontal error axes). 0 is the paper as printed.
 
-    The defaults (k_v 0.5 /s, τ 2 s, k_b 0: I8 as printed) are the robot's shipped chain,
-    chosen on the robot's own walk (configs/estimation.yaml says why). The bench's drift
-    sweep prefers variant 6 (k_v 1, τ 1 s, k_b 1, configs/ins_bench.yaml), whose standing
-    tilt does not grow with the drift as I8's ``|b| (1/k_v + τ)`` does; on the robot's walk
-    it follows the walking accelerations and loses.
+    The defaults (k_v 1 /s, τ 1 s, k_b 0.3 /s²: I8 plus the online bias, the INS bench's
+    variant 6) are the robot's shipped chain, chosen by one rule over the bench's drift
+    sweep, the robot's own walk included (lowest worst-case tilt RMS up to 10x the gyro
+    drift; configs/ins_bench.yaml): I8 as printed stands at ``|b| (1/k_v + τ)`` under a
+    residual gyro bias b, so the proportional chain that wins at one drift level loses at
+    another. The paper's chain is ``online_bias_gain=0`` (variants 4 and 4' of the bench).
     online_bias_limit
         Clamp (rad/s) of each component of the online bias estimate.
     heading_gain
@@ -79,9 +80,9 @@ class AttitudeConfig(Config):
     bias_compensation: bool = True
     cross_axis_correction: bool = True
     vertical_correction: bool = True
-    vertical_window_s: float = Field(default=2.0, gt=0.0, allow_inf_nan=False)
-    vertical_gain: float = Field(default=0.5, ge=0.0, allow_inf_nan=False)
-    online_bias_gain: float = Field(default=0.0, ge=0.0, allow_inf_nan=False)
+    vertical_window_s: float = Field(default=1.0, gt=0.0, allow_inf_nan=False)
+    vertical_gain: float = Field(default=1.0, ge=0.0, allow_inf_nan=False)
+    online_bias_gain: float = Field(default=0.3, ge=0.0, allow_inf_nan=False)
     online_bias_limit: float = Field(default=0.05, gt=0.0, allow_inf_nan=False)
     heading_gain: float = Field(default=0.5, ge=0.0, allow_inf_nan=False)
 

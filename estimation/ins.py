@@ -66,7 +66,8 @@ class ImuCalibration(Config):
     accel_cutoff_hz
         Cut-off of the I1 "first filtering" (F1-type Butterworth biquad).
     bias_window
-        n of I3: number of at-rest samples averaged into the gyro bias.
+        n of I3: number of at-rest samples averaged into the gyro bias (100: the robot's 1 s
+        standing calibration at 100 Hz).
     """
 
     accel_zero_codes: Vector3 = (DEFAULT_IMU_ZERO_CODE,) * 3
@@ -79,7 +80,7 @@ class ImuCalibration(Config):
     adc_bits: int = Field(default=12, ge=2, le=32)
     sample_hz: float = Field(default=100.0, gt=0.0, allow_inf_nan=False)
     accel_cutoff_hz: float = Field(default=5.0, gt=0.0, allow_inf_nan=False)
-    bias_window: int = Field(default=200, ge=1)
+    bias_window: int = Field(default=100, ge=1)
 
     @field_validator("accel_gains", "gyro_gain_pos", "gyro_gain_neg", "k_alpha")
     @classmethod

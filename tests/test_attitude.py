@@ -155,10 +155,12 @@ def test_online_bias_removes_the_steady_tilt_error(cfg: AttitudeConfig) -> None:
     assert rms < 1.1 * np.sqrt(np.mean(without**2)) + 1e-4
 
 
-def test_shipped_defaults_are_the_paper_chain() -> None:
-    """configs/estimation.yaml ships I8 as printed (the robot's walk decides: see it)."""
+def test_shipped_defaults_are_the_drift_sweeps_choice() -> None:
+    """The embedded defaults are configs/estimation.yaml's chain: I3, I4, I8 plus the online
+    bias (variant 6 of the INS bench; tests/test_ins_bench.py binds it to the bench's rule)."""
     shipped = AttitudeConfig()
-    assert shipped.online_bias_gain == 0.0 and shipped.vertical_correction
+    assert shipped == AttitudeConfig.from_yaml(CONFIG_FILE, "attitude")
+    assert shipped.vertical_correction and shipped.online_bias_gain > 0.0
 
 
 # ----------------------------------------------------------------------------- I9

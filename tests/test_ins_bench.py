@@ -487,16 +487,17 @@ def test_cli_sweep_json_has_every_level_and_variant(
     assert report["shipped"] == config.shipped
 
 
-def test_robot_ships_the_paper_chain_and_the_bench_keeps_its_own_choice() -> None:
-    """configs/estimation.yaml ships I8 as printed (the lead's decision, slow tests below);
-    the rule's choice over the drift sweep (robot walk included) is the online-bias variant."""
+def test_robot_ships_the_benchs_choice() -> None:
+    """configs/estimation.yaml ships the chain the drift sweep's rule chose (the bench's
+    ``shipped`` variant, the robot's walk in its sweep), with the bench's own gains: the bench
+    and the robot do not disagree; the paper's chain stays selectable as I8 as printed."""
     config = load_config()
     robot = AttitudeConfig.from_yaml(ROOT / "configs" / "estimation.yaml", "attitude")
-    assert robot.online_bias_gain == 0.0
-    assert (robot.vertical_gain, robot.vertical_window_s) == (0.5, 2.0)
+    shipped = next(s for s in VARIANTS if s.key == config.shipped)
+    assert robot == attitude_config(shipped, config)
+    assert robot.online_bias_gain > 0.0
     assert robot.bias_compensation and robot.cross_axis_correction and robot.vertical_correction
     assert AttitudeConfig() == robot  # the defaults are the shipped chain
-    assert config.shipped == "paper_online_bias"
     assert "robot_walk" in config.drift_sweep.profiles  # the rule saw the robot's walk
     paper = next(s for s in VARIANTS if s.key == "paper")
     assert attitude_config(paper, config).online_bias_gain == 0.0  # stays I8 as printed
@@ -530,12 +531,17 @@ def _robot_gains(attitude: AttitudeConfig) -> dict[str, float]:
     return {f: getattr(attitude, f) for f in fields}
 
 
+#: The robot's chain before the drift sweep's choice shipped: I8 as printed, k_v 0.5, τ 2 s.
+EARLIER_ROBOT_GAINS = {"vertical_gain": 0.5, "vertical_window_s": 2.0, "online_bias_gain": 0.0}
+
+
 @pytest.mark.slow
 def test_robot_walk_ranks_the_gains_as_the_bench() -> None:
-    """The robot's shipped gains against the sweep rule's choice, two ways: on the robot's
-    own walk (paper mode, three scenarios, two seeds; R_n against the simulator's torso) and
-    on the bench's robot_walk profile. Both rank the robot's gains first at the robot's own
-    drift (gm_1x, configs/sensors.yaml's); at 10x drift the bench ranks them far behind."""
+    """The trade the shipped chain makes, measured two ways: on the robot's own walk (paper
+    mode, three scenarios, two seeds; R_n against the simulator's torso) and on the bench's
+    robot_walk profile, the earlier proportional chain wins at the robot's own drift (gm_1x,
+    configs/sensors.yaml's) and the shipped one stays under 0.5 deg; at 10x drift the bench
+    ranks the proportional chain far behind (README, INS table)."""
     from envs.episode import CONFIG_DIR, RunConfig, run_episode
     from envs.scenarios import load_suite
     from training.ins_bench.config import PaperGains
@@ -543,13 +549,12 @@ def test_robot_walk_ranks_the_gains_as_the_bench() -> None:
 
     config = load_config()
     spec = next(s for s in VARIANTS if s.key == config.shipped)
-    rule = _robot_gains(attitude_config(spec, config))
     suite = load_suite(CONFIG_DIR / "scenarios" / "suite.yaml")
     scenarios = [None, suite.scenario("push_hard"), suite.scenario("tilted_tiles_hard")]
     base = RunConfig.load()
-    robot_gains = _robot_gains(base.sensing.attitude)
+    assert _robot_gains(base.sensing.attitude) == _robot_gains(attitude_config(spec, config))
     robot: dict[str, float] = {}
-    for name, gains in (("robot", robot_gains), ("rule", rule)):
+    for name, gains in (("earlier", EARLIER_ROBOT_GAINS), ("shipped", {})):
         sensing = base.sensing.model_copy(
             update={"attitude": base.sensing.attitude.model_copy(update=gains)}
         )
@@ -558,14 +563,14 @@ def test_robot_walk_ranks_the_gains_as_the_bench() -> None:
             [run_episode(run, "paper", seed, s).attitude_error_rms_deg
              for s in scenarios for seed in (0, 1)]
         ))  # fmt: skip
-    assert robot["robot"] < 0.3 < robot["rule"] < 0.5  # README: 0.25 against 0.38
+    assert robot["earlier"] < 0.3 < robot["shipped"] < 0.5  # README: 0.25 against 0.38
 
-    # the bench's robot_walk profile, the robot's gains as variant 4 beside variant 6
+    # the bench's robot_walk profile, the earlier gains as variant 4 beside variant 6
     bench_config = config.model_copy(
         update={
             "paper": PaperGains(
-                vertical_gain=robot_gains["vertical_gain"],
-                vertical_window_s=robot_gains["vertical_window_s"],
+                vertical_gain=EARLIER_ROBOT_GAINS["vertical_gain"],
+                vertical_window_s=EARLIER_ROBOT_GAINS["vertical_window_s"],
             )
         }
     )
