@@ -46,13 +46,15 @@ online_bias:                # variant 6: I8 plus the online bias (beyond the pap
   vertical_gain: 1.0
   vertical_window_s: 1.0
   online_bias_gain: 0.3     # k_b (1/s^2)
-# The rule's choice over the whole sweep (printed as "shipped" by the bench). The robot
-# (configs/estimation.yaml) does not ship it yet: it ships I8 as printed, k_v 0.5, tau 2 s,
-# which the robot_walk profile ranks as the robot does at the robot's own drift (gm_1x:
-# 0.26 against 0.41 deg here; on the robot's 17 s episodes 0.25 against 0.38 deg), but
-# which fails from 3x drift on (worst 1.77 deg, robot_walk/rw_10x). The slow tests in
-# tests/test_ins_bench.py re-measure both. The robot's I3 differs too (1 s of calibration
-# standing, against this bench's 4 s rest).
+# The rule's choice over the whole sweep (printed as "shipped" by the bench), which the robot
+# ships too (configs/estimation.yaml, the same gains; a test binds the two). The trade: the
+# robot's earlier chain, I8 as printed with k_v 0.5, tau 2 s, was better at the robot's own
+# drift (on the robot's 17 s episodes 0.25 against 0.38 deg) and fails from 3x drift on
+# (1.77 deg at robot_walk/rw_10x); tests/test_ins_bench.py re-measures both. The robot's
+# walk is recorded with the shipped chain in its loop: with variant 6 there, robot_walk's
+# 10x cells read 0.500 / 0.501 on the reported seeds (0.497 / 0.498 on the walk recorded
+# with the earlier chain). The robot's I3 averages its 1 s of standing calibration, this
+# bench's the 4 s rest.
 shipped: paper_online_bias
 mahony:
   k_p: 0.3
