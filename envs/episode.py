@@ -91,15 +91,8 @@ class RunConfig:
             _sections(corrector_file, tuple(CorrectionConfig.model_fields)),
             source=str(corrector_file),
         )
-        robot_config = _whole(robot.RobotConfig, d / "robot.yaml")
-        window, ticks = sensing.imu.bias_window, robot_config.controller.calibration_ticks
-        if window > ticks:  # I3 would average fewer samples than its n says
-            raise ConfigError(
-                f"{d / 'estimation.yaml'}: imu.bias_window {window} is longer than the robot's "
-                f"standing calibration, {d / 'robot.yaml'} controller.calibration_ticks {ticks}"
-            )
         return cls(
-            robot=robot_config,
+            robot=_whole(robot.RobotConfig, d / "robot.yaml"),
             gait=_whole(GaitConfig, d / "gait.yaml"),
             sensing=sensing,
             correction=correction,

@@ -67,7 +67,8 @@ class ImuCalibration(Config):
         Cut-off of the I1 "first filtering" (F1-type Butterworth biquad).
     bias_window
         n of I3: number of at-rest samples averaged into the gyro bias (100: the robot's 1 s
-        standing calibration at 100 Hz).
+        standing calibration at 100 Hz; a longer window averages every sample there is, so
+        the configs of earlier experiments, which said 200, walk the same).
     """
 
     accel_zero_codes: Vector3 = (DEFAULT_IMU_ZERO_CODE,) * 3
