@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from training.compare_config import CompareConfig
-from training.compare_levels import LEVEL_HEADER, LEVEL_ORDER, level_rows
+from training.compare_levels import LEVEL_HEADER, LEVEL_ORDER, level_rows, run_key
 from training.report import MODE_COLOURS, mode_colour, save_figure, scenario_figure
 from training.stats import binomial_ci, iqm, probability_of_improvement_ci, stratified_bootstrap_ci
 
@@ -56,7 +56,7 @@ def score_matrix(
     """
     by_run: dict[str, list[dict[str, Any]]] = {}
     for record in records:
-        by_run.setdefault(str(record.get("model", record["mode"])), []).append(record)
+        by_run.setdefault(run_key(record), []).append(record)
     rows = []
     for run_records in by_run.values():
         scores = _task_scores(run_records)
@@ -163,7 +163,7 @@ def _score_rows(
         if not by_arm[arm]:
             continue
         matrix = score_matrix(by_arm[arm], scenarios, analytic=arm in analytic)
-        runs_of_arm = len({str(r.get("model", r["mode"])) for r in by_arm[arm]})
+        runs_of_arm = len({run_key(r) for r in by_arm[arm]})
         if matrix.shape[0] < 2 or (reference is not None and reference.shape[0] < 2):
             summary[arm] = {"runs": runs_of_arm, "iqm": [iqm(matrix)] * 3}
             rows.append([arm, str(runs_of_arm), f"{iqm(matrix):.3f} (1 run: no interval)", "-"])
