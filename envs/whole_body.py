@@ -17,6 +17,11 @@ disturbance (DESIGN, "One control tick").
 The mapping is built once per plan and model (its CoM gain is a property of the plan's first
 pose) and holds no episode state: the controller keeps the torso warm start, so one mapping
 serves any number of controllers. (Its scratch ``MjData`` is fully rewritten by every use.)
+
+The three per-tick methods run compiled kernels when ``envs.kernels`` is enabled
+(:mod:`envs.kernels`: the same arithmetic, numpy's BLAS calls and MuJoCo's C functions, so
+the same bits; ``tests/test_kernels.py`` binds them); the readable code below is what they
+compute, and what runs without numba.
 """
 
 from __future__ import annotations
@@ -27,7 +32,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from envs import robot
+from envs import kernels, robot
 from envs.gait import PlanSample, WalkingPlan
 from envs.kinematics import LegGeometry, geometry_from_model, leg_ik_clipped
 from estimation.rotations import exp_so3, rot_z
@@ -118,6 +123,13 @@ class WholeBodyMapping:
         self._jacp = np.zeros((3, internal_model.nv))
         self.com_gain = self._com_gain_at_start()
         self.com_offset = np.zeros((len(plan), 2)) if com_offset is None else com_offset
+        # the compiled kernels' constants and views (envs.kernels); the planned foot rotations
+        # rot_z(yaw) by yaw pair, computed by the readable code once
+        self._leg_constants = kernels.leg_constants(self.geometry)
+        self._joint_qpos = np.ascontiguousarray(self.ids.joint_qpos.ravel(), dtype=np.int64)
+        self._joint_qvel = np.ascontiguousarray(self.ids.joint_qvel.ravel(), dtype=np.int64)
+        self._sole_sites = np.ascontiguousarray(self.ids.sole_centre_sites, dtype=np.int64)
+        self._planned_rot: dict[tuple[float, float], FloatArray] = {}
 
     # ------------------------------------------------------------------ the tick's stages
 
@@ -140,7 +152,19 @@ class WholeBodyMapping:
         self, sample: PlanSample, correction: FloatArray | None
     ) -> tuple[FloatArray, FloatArray]:
         """:func:`foot_targets`: planned sole-centre poses, plus ΔS when given."""
-        return foot_targets(sample, correction)
+        if correction is None or not kernels.enabled():
+            return foot_targets(sample, correction)
+        yaw = sample.foot_yaw
+        key = (float(yaw[0]), float(yaw[1]))
+        planned_rot = self._planned_rot.get(key)
+        if planned_rot is None:
+            planned_rot = self._planned_rot[key] = foot_targets(sample, None)[1]
+        pos, rot = np.empty((2, 3)), np.empty((2, 3, 3))
+        kernels.foot_targets(
+            np.asarray(sample.foot_pos, dtype=np.float64), planned_rot,
+            np.ascontiguousarray(correction, dtype=np.float64), pos, rot, np.empty(9),
+        )  # fmt: skip
+        return pos, rot
 
     def planned_com(self, sample: PlanSample) -> FloatArray:
         """The plan's CoM plus the dynamics filter's offset at this sample."""
@@ -167,6 +191,10 @@ class WholeBodyMapping:
         fixed point ``G = I`` (error ×0.2 per round) needed three rounds for 0.03 mm. The leg
         IK of the last round is the tick's joint targets.
         """
+        if kernels.enabled():
+            compiled = self._torso_target_compiled(sample, torso_rot, foot_pos, foot_rot, guess)
+            if compiled is not None:
+                return compiled
         pos, q, clipped = self.com_fixed_point(
             self.planned_com(sample), guess, torso_rot, foot_pos, foot_rot,
             self.com_iterations, self.com_gain,
@@ -187,6 +215,8 @@ class WholeBodyMapping:
         """
         if not self.deflection_compensation:
             return np.zeros((2, 6))
+        if kernels.enabled():
+            return self._servo_feedforward_compiled(sample, torso_pos, torso_rot, q)
         model, data, ids = self.model, self._scratch, self.ids
         set_pose(data, ids, torso_pos, torso_rot, q)
         data.qvel[:] = 0.0
@@ -205,6 +235,50 @@ class WholeBodyMapping:
             mujoco.mj_jacSite(model, data, self._jacp, None, int(ids.sole_centre_sites[j]))
             generalized -= self._jacp.T @ force
         return generalized[ids.joint_qvel]
+
+    # ------------------------------------------------------------------ compiled paths
+
+    def _torso_target_compiled(
+        self,
+        sample: PlanSample,
+        torso_rot: FloatArray,
+        foot_pos: FloatArray,
+        foot_rot: FloatArray,
+        guess: FloatArray,
+    ) -> TorsoTarget | None:
+        """:meth:`torso_target` by ``envs.kernels.torso_target`` (same bits); ``None`` when an
+        IK target is not finite (the readable path then raises its error)."""
+        scratch = self._scratch
+        pos, q = np.empty(3), np.empty((2, 6))
+        status = kernels.torso_target(
+            self.model._address, scratch._address, scratch.qpos, scratch.xipos,
+            self._body_mass, self.mass, self.ids.root_qpos, self._joint_qpos,
+            self.planned_com(sample), np.ascontiguousarray(guess, dtype=np.float64),
+            np.ascontiguousarray(torso_rot, dtype=np.float64),
+            np.ascontiguousarray(foot_pos, dtype=np.float64),
+            np.ascontiguousarray(foot_rot, dtype=np.float64), self.com_iterations,
+            self.com_gain, self._leg_constants, pos, q,
+        )  # fmt: skip
+        if status == 4:
+            return None
+        return TorsoTarget(pos, q, bool(status))
+
+    def _servo_feedforward_compiled(
+        self, sample: PlanSample, torso_pos: FloatArray, torso_rot: FloatArray, q: FloatArray
+    ) -> FloatArray:
+        """:meth:`servo_feedforward` by ``envs.kernels.servo_feedforward`` (same bits)."""
+        scratch = self._scratch
+        out = np.empty((2, 6))
+        kernels.servo_feedforward(
+            self.model._address, scratch._address, scratch.qpos, scratch.qvel,
+            self.ids.root_qpos, self._joint_qpos, self._joint_qvel, self._sole_sites,
+            np.ascontiguousarray(torso_pos, dtype=np.float64),
+            np.ascontiguousarray(torso_rot, dtype=np.float64),
+            np.ascontiguousarray(q, dtype=np.float64),
+            np.asarray(sample.normal_force_pred, dtype=np.float64),
+            np.asarray(sample.com_acc, dtype=np.float64), self.mass, self._bias, self._jacp, out,
+        )  # fmt: skip
+        return out
 
     # ------------------------------------------------------------------ building blocks
 

@@ -40,7 +40,7 @@ import math
 import statistics
 import time
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
 from typing import Any
 
@@ -49,6 +49,7 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
+from envs import kernels
 from envs.controller import Controller
 from envs.correction_stage import Mode
 from envs.episode import CONFIG_DIR, RunConfig, build_controller
@@ -198,35 +199,82 @@ def measure_physics(settings: BenchSettings, run: RunConfig) -> dict[str, float]
     }
 
 
+def _path_context(path: str) -> AbstractContextManager[None]:
+    """The compiled kernels (``envs.kernels``) on, or the readable paths."""
+    return kernels.disabled() if path == "readable" else nullcontext()
+
+
 def measure_mode(mode: Mode, settings: BenchSettings, run: RunConfig) -> dict[str, Any]:
-    """Unwrapped tick time and the per-stage split (wrapped), interleaved per repetition."""
-    controller, _, _ = build_controller(run, mode, settings.seed)
-    _walk_in(controller, settings)
+    """Unwrapped tick time and the per-stage split (wrapped), interleaved per repetition.
+
+    Where the compiled kernels (``envs.kernels``) are enabled, the readable paths are measured
+    beside them in the same run: a second controller from the same seed, ticked in lockstep
+    with the first inside ``kernels.disabled()`` (both paths give the same bits, so the two
+    controllers walk the same states), the two alternating within every repetition. The
+    readable path's figures are under ``"readable"``, and ``"speedup"`` is readable / compiled
+    per stage and for the tick.
+    """
+    paths = ("compiled", "readable") if kernels.enabled() else ("readable",)
+    controllers: dict[str, Controller] = {}
+    for path in paths:
+        with _path_context(path):
+            controllers[path], _, _ = build_controller(run, mode, settings.seed)
+            _walk_in(controllers[path], settings)
     timers = StageTimers()
     n = settings.ticks_per_repetition
-    tick_s: list[float] = []
-    wrapped_s: list[float] = []
-    stage_s: dict[str, list[float]] = {stage: [] for stage in STAGES}
+    tick_s: dict[str, list[float]] = {path: [] for path in paths}
+    wrapped_s: dict[str, list[float]] = {path: [] for path in paths}
+    stage_s: dict[str, dict[str, list[float]]] = {
+        path: {stage: [] for stage in STAGES} for path in paths
+    }
     for repetition in range(settings.repetitions + 1):  # the first is the warm-up
-        start = time.perf_counter()
-        for _ in range(n):
-            controller.tick()
-        plain = (time.perf_counter() - start) / n
-        timers.clear()
-        with timers.installed(controller):
-            start = time.perf_counter()
-            for _ in range(n):
-                controller.tick()
-            wrapped = (time.perf_counter() - start) / n
-        if not repetition:
-            continue
-        tick_s.append(plain)
-        wrapped_s.append(wrapped)
-        timed = 0.0
-        for stage in STAGES[:-1]:
-            stage_s[stage].append(timers.seconds[stage] / n)
-            timed += timers.seconds[stage] / n
-        stage_s["rest"].append(wrapped - timed)
+        order = paths if repetition % 2 else paths[::-1]
+        for path in order:
+            controller = controllers[path]
+            with _path_context(path):
+                start = time.perf_counter()
+                for _ in range(n):
+                    controller.tick()
+                plain = (time.perf_counter() - start) / n
+                timers.clear()
+                with timers.installed(controller):
+                    start = time.perf_counter()
+                    for _ in range(n):
+                        controller.tick()
+                    wrapped = (time.perf_counter() - start) / n
+            if not repetition:
+                continue
+            tick_s[path].append(plain)
+            wrapped_s[path].append(wrapped)
+            timed = 0.0
+            for stage in STAGES[:-1]:
+                stage_s[path][stage].append(timers.seconds[stage] / n)
+                timed += timers.seconds[stage] / n
+            stage_s[path]["rest"].append(wrapped - timed)
+    results = {
+        path: _mode_result(controllers[path], tick_s[path], wrapped_s[path], stage_s[path])
+        for path in paths
+    }
+    result = results[paths[0]]
+    result["path"] = paths[0]
+    if "compiled" in results:
+        readable = results["readable"]
+        result["readable"] = readable
+        result["speedup"] = {
+            "tick": readable["tick_us"] / result["tick_us"],
+            **{
+                stage: readable["stages_us"][stage] / result["stages_us"][stage] for stage in STAGES
+            },
+        }
+    return result
+
+
+def _mode_result(
+    controller: Controller,
+    tick_s: list[float],
+    wrapped_s: list[float],
+    stage_s: dict[str, list[float]],
+) -> dict[str, Any]:
     tick = statistics.median(tick_s)
     wrapped_tick = statistics.median(wrapped_s)
     stages_us = {stage: 1e6 * statistics.median(values) for stage, values in stage_s.items()}
@@ -312,11 +360,14 @@ def bench_sim(settings: BenchSettings, run: RunConfig | None = None) -> dict[str
     modes: dict[str, Any] = {}
     for mode in MODES:
         result = measure_mode(mode, settings, run)
-        result["ratio_to_physics_limit"] = result["ticks_per_s"] / physics["tick_limit_per_s"]
-        result["overhead_vs_raw_physics"] = (
-            result["tick_us"] - physics["mj_step_us"] * physics["substeps"]
-        ) / (physics["mj_step_us"] * physics["substeps"])
-        result["overhead_goal_met"] = bool(result["overhead"] < OVERHEAD_GOAL)
+        for figures in (result, result.get("readable")):
+            if figures is None:
+                continue
+            figures["ratio_to_physics_limit"] = figures["ticks_per_s"] / physics["tick_limit_per_s"]
+            figures["overhead_vs_raw_physics"] = (
+                figures["tick_us"] - physics["mj_step_us"] * physics["substeps"]
+            ) / (physics["mj_step_us"] * physics["substeps"])
+            figures["overhead_goal_met"] = bool(figures["overhead"] < OVERHEAD_GOAL)
         modes[mode] = result
     humanoid = measure_humanoid(settings)
     return {
@@ -330,6 +381,7 @@ def bench_sim(settings: BenchSettings, run: RunConfig | None = None) -> dict[str
             "seed": settings.seed,
         },
         "physics": physics,
+        "kernels": kernels.enabled(),
         "modes": modes,
         "humanoid_v5": humanoid,
         "overhead_goal": OVERHEAD_GOAL,
@@ -341,6 +393,17 @@ def bench_sim(settings: BenchSettings, run: RunConfig | None = None) -> dict[str
 # ---------------------------------------------------------------------------------------------
 # report
 # ---------------------------------------------------------------------------------------------
+
+
+def _columns(modes: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
+    """(label, figures) of every measured path: each mode, and its readable path beside it."""
+    columns: list[tuple[str, dict[str, Any]]] = []
+    for mode, m in modes.items():
+        if "readable" in m:
+            columns += [(f"{mode} (compiled)", m), (f"{mode} (readable)", m["readable"])]
+        else:
+            columns.append((mode, m))
+    return columns
 
 
 def print_report(result: dict[str, Any], console: Console) -> None:
@@ -366,9 +429,10 @@ def print_report(result: dict[str, Any], console: Console) -> None:
         f"{physics['tick_limit_per_s'] * physics['timestep_s'] * substeps:.1f}",
         "1.00",
     )
-    for mode, m in modes.items():
+    columns = _columns(modes)
+    for label, m in columns:
         rates.add_row(
-            f"controller tick, {mode}",
+            f"controller tick, {label}",
             f"{m['tick_us']:.0f}",
             f"{m['ticks_per_s']:,.0f}",
             f"{m['ticks_per_s'] * physics['timestep_s'] * substeps:.1f}",
@@ -388,25 +452,37 @@ def print_report(result: dict[str, Any], console: Console) -> None:
 
     stages = Table(title="tick cost by stage: µs per tick (share of the tick)")
     stages.add_column("stage")
-    for mode in modes:
-        stages.add_column(mode, justify="right")
+    for label, _ in columns:
+        stages.add_column(label, justify="right")
+    speedups = [(mode, m["speedup"]) for mode, m in modes.items() if "speedup" in m]
+    for mode, _ in speedups:
+        stages.add_column(f"{mode}: readable / compiled", justify="right")
     for stage in STAGES:
         stages.add_row(
             stage,
             *(
                 f"{m['stages_us'][stage]:.0f} ({100 * m['stages_share'][stage]:.1f} %)"
-                for m in modes.values()
+                for _, m in columns
             ),
+            *(f"{speedup[stage]:.2f}" for _, speedup in speedups),
         )
-    stages.add_row("total (timed)", *(f"{m['wrapped_tick_us']:.0f}" for m in modes.values()))
-    stages.add_row("total (untimed)", *(f"{m['tick_us']:.0f}" for m in modes.values()))
+    stages.add_row(
+        "total (timed)",
+        *(f"{m['wrapped_tick_us']:.0f}" for _, m in columns),
+        *("" for _ in speedups),
+    )
+    stages.add_row(
+        "total (untimed)",
+        *(f"{m['tick_us']:.0f}" for _, m in columns),
+        *(f"{speedup['tick']:.2f}" for _, speedup in speedups),
+    )
     console.print(stages)
 
     goal = 100 * result["overhead_goal"]
-    for mode, m in modes.items():
+    for label, m in columns:
         verdict = "[green]holds[/]" if m["overhead_goal_met"] else "[red]fails[/]"
         console.print(
-            f"{mode}: overhead (tick - physics) / physics = {100 * m['overhead']:.0f} % "
+            f"{label}: overhead (tick - physics) / physics = {100 * m['overhead']:.0f} % "
             f"(vs raw replay physics {100 * m['overhead_vs_raw_physics']:.0f} %); "
             f"goal < {goal:.0f} %: {verdict}"
         )

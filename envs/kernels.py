@@ -1,0 +1,557 @@
+"""Compiled kernels of the control tick (numba), each bound bit for bit to its readable form.
+
+The tick's stages are a few hundred small numpy and Python-float operations; their interpreter
+overhead, not their arithmetic, is most of the tick's own cost. The kernels here run the same
+arithmetic compiled, and give the same bits as the readable forms they stand in for, so the
+episode records do not change with them (``tests/test_kernels.py`` binds each kernel to its
+readable form on random and on recorded inputs, and whole episodes tick for tick):
+
+- the same IEEE operations in the same order as the readable Python: numba compiles without
+  fast-math, so nothing is reassociated or contracted into fused multiply-adds;
+- numpy's matrix products (``@`` of float64 arrays) by numpy's own OpenBLAS entry points,
+  called with the arguments numpy's ``matmul`` passes for the same layouts (``gemm``, and
+  ``gemv`` for a matrix-vector product): the BLAS kernels fuse multiply-adds in their own
+  order, which scalar code cannot reproduce on every processor, but the same call can;
+- MuJoCo's functions (``mj_kinematics``, ``mj_rne``, ``mj_jacSite``, ...) by libmujoco's C
+  entry points on the model's and data's own structures (the Python bindings call the same);
+- the C library's ``sin``, ``cos``, ``atan2``, ``acos``, ``sqrt`` as Python's ``math`` calls
+  them, and CPython's own ``math.hypot`` algorithm (``py_hypot``), which is not C's ``hypot``.
+
+What the kernels cover (the stages the readable modules still hold, and test against):
+
+- ``envs/whole_body.py``: the foot targets with ΔS, the CoM fixed point with its leg IK
+  (:func:`torso_target`; the IK is ``envs.kinematics._solve``) and the servo feed-forward
+  (:func:`servo_feedforward`).
+
+Optional by design: without numba (or with ``BIPED_KERNELS=0`` in the environment, or inside
+:func:`disabled`) the loop runs the readable paths, which give the same bits; the kernels are
+an accelerator, never the only implementation of a formula. Compiled code is cached on disk
+(numba's ``cache=True``, beside this file); a first call in a fresh checkout compiles.
+"""
+
+from __future__ import annotations
+
+import glob
+import math
+import os
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+numba: Any  # the module, or None where it is not installed
+_llvm: Any
+_t: Any
+try:  # the accelerator is optional: the readable paths give the same bits
+    import llvmlite.binding as _llvm_binding
+    import numba as _numba
+    from numba import types as _numba_types
+
+    numba, _llvm, _t = _numba, _llvm_binding, _numba_types
+except ImportError:  # pragma: no cover - exercised where numba is not installed
+    numba = _llvm = _t = None
+
+_ENABLED = numba is not None and os.environ.get("BIPED_KERNELS", "1") != "0"
+
+
+def available() -> bool:
+    """Whether the compiled kernels can run here (numba importable, libraries found)."""
+    return numba is not None
+
+
+def enabled() -> bool:
+    """Whether the loop uses the compiled kernels now (see :func:`disabled`)."""
+    return _ENABLED
+
+
+@contextmanager
+def disabled() -> Iterator[None]:
+    """Run the readable paths inside this block (the bench's side-by-side, the tests)."""
+    global _ENABLED
+    saved = _ENABLED
+    _ENABLED = False
+    try:
+        yield
+    finally:
+        _ENABLED = saved
+
+
+def _jit(function: Callable[..., Any]) -> Any:
+    """``numba.njit(cache=True)``: no fast-math, so no reassociation and no FMA contraction."""
+    if numba is None:  # pragma: no cover
+        return function
+    return numba.njit(cache=True, nogil=False)(function)
+
+
+# ---------------------------------------------------------------------------------------------
+# external C functions: numpy's OpenBLAS and libmujoco, resolved by symbol name (cacheable)
+# ---------------------------------------------------------------------------------------------
+
+# CBLAS enums
+_ROW_MAJOR, _COL_MAJOR, _NO_TRANS, _TRANS = 101, 102, 111, 112
+
+
+def _numpy_openblas() -> tuple[str, str]:
+    """numpy's own OpenBLAS library and its symbol prefix/suffix convention."""
+    libs = os.path.join(os.path.dirname(np.__file__), os.pardir, "numpy.libs")
+    found = sorted(glob.glob(os.path.join(libs, "libscipy_openblas64_*.so")))
+    if found:
+        return found[0], "64"
+    found = sorted(glob.glob(os.path.join(libs, "libscipy_openblas-*.so")))
+    if found:
+        return found[0], ""
+    raise ImportError("numpy's bundled OpenBLAS was not found (numpy.libs)")
+
+
+if numba is not None:
+    try:
+        _blas_path, _blas_width = _numpy_openblas()
+        _llvm.load_library_permanently(_blas_path)
+        _mujoco_libs = sorted(
+            glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*"))
+        )
+        if not _mujoco_libs:
+            raise ImportError("libmujoco not found beside the mujoco package")
+        _llvm.load_library_permanently(_mujoco_libs[0])
+    except (ImportError, RuntimeError, OSError):  # pragma: no cover
+        numba = None
+        _ENABLED = False
+
+_dgemm: Any
+_dgemv: Any
+_mj_kinematics: Any
+_mj_com_pos: Any
+_mj_com_vel: Any
+_mj_rne: Any
+_mj_jac_site: Any
+_mju_mat2quat: Any
+if numba is not None:
+    _u, _i32, _f64, _void = _t.uintp, _t.int32, _t.float64, _t.void
+    # blasint: 64-bit for numpy's ILP64 OpenBLAS
+    _bi = _t.int64 if _blas_width == "64" else _t.int32
+    _suffix = "64_" if _blas_width == "64" else ""
+    _dgemm = _t.ExternalFunction(
+        f"scipy_cblas_dgemm{_suffix}",
+        _void(_i32, _i32, _i32, _bi, _bi, _bi, _f64, _u, _bi, _u, _bi, _f64, _u, _bi),
+    )
+    _dgemv = _t.ExternalFunction(
+        f"scipy_cblas_dgemv{_suffix}",
+        _void(_i32, _i32, _bi, _bi, _f64, _u, _bi, _u, _bi, _f64, _u, _bi),
+    )
+    _mj_kinematics = _t.ExternalFunction("mj_kinematics", _void(_u, _u))
+    _mj_com_pos = _t.ExternalFunction("mj_comPos", _void(_u, _u))
+    _mj_com_vel = _t.ExternalFunction("mj_comVel", _void(_u, _u))
+    _mj_rne = _t.ExternalFunction("mj_rne", _void(_u, _u, _i32, _u))
+    _mj_jac_site = _t.ExternalFunction("mj_jacSite", _void(_u, _u, _u, _u, _i32))
+    _mju_mat2quat = _t.ExternalFunction("mju_mat2Quat", _void(_u, _u))
+else:  # pragma: no cover
+    _dgemm = _dgemv = _mj_kinematics = _mj_com_pos = _mj_com_vel = None
+    _mj_rne = _mj_jac_site = _mju_mat2quat = None
+
+
+# ---------------------------------------------------------------------------------------------
+# numpy's products, as numpy's matmul calls BLAS for these layouts
+# ---------------------------------------------------------------------------------------------
+
+
+@_jit
+def matmul33(a: FloatArray, b: FloatArray, out: FloatArray) -> None:
+    """``out = a @ b`` for C-contiguous (3, 3) arrays (numpy: ``gemm``, no transposes)."""
+    _dgemm(
+        _ROW_MAJOR, _NO_TRANS, _NO_TRANS, 3, 3, 3, 1.0, a.ctypes.data, 3, b.ctypes.data, 3,
+        0.0, out.ctypes.data, 3,
+    )  # fmt: skip
+
+
+@_jit
+def matmul33_at(a: FloatArray, b: FloatArray, out: FloatArray) -> None:
+    """``out = a.T @ b`` for C-contiguous (3, 3) ``a``, ``b`` (numpy: ``gemm``, a transposed)."""
+    _dgemm(
+        _ROW_MAJOR, _TRANS, _NO_TRANS, 3, 3, 3, 1.0, a.ctypes.data, 3, b.ctypes.data, 3,
+        0.0, out.ctypes.data, 3,
+    )  # fmt: skip
+
+
+@_jit
+def matvec(a: FloatArray, v: FloatArray, out: FloatArray) -> None:
+    """``out = a @ v`` for a C-contiguous (m, n) ``a`` and contiguous ``v`` (numpy: ``gemv``)."""
+    m, n = a.shape
+    _dgemv(_COL_MAJOR, _TRANS, n, m, 1.0, a.ctypes.data, n, v.ctypes.data, 1, 0.0,
+           out.ctypes.data, 1)  # fmt: skip
+
+
+@_jit
+def matvec_t(a: FloatArray, v: FloatArray, out: FloatArray) -> None:
+    """``out = a.T @ v`` (= ``v @ a``) for a C-contiguous (n, m) ``a`` (numpy: ``gemv``)."""
+    n, m = a.shape
+    _dgemv(_ROW_MAJOR, _TRANS, n, m, 1.0, a.ctypes.data, m, v.ctypes.data, 1, 0.0,
+           out.ctypes.data, 1)  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------------
+# scalar helpers: CPython's hypot, the exponential map
+# ---------------------------------------------------------------------------------------------
+
+_T27 = 134217729.0  # 2**27 + 1, Veltkamp's splitting constant
+_PY312 = sys.version_info >= (3, 12)
+
+
+@_jit
+def _hypot_311(x: float, y: float) -> float:
+    """CPython 3.10/3.11 ``math.hypot(x, y)`` (``vector_norm``, Veltkamp splitting), finite."""
+    a, b = abs(x), abs(y)
+    top = a if a > b else b
+    if top == 0.0:
+        return top
+    max_e = math.frexp(top)[1]
+    csum, frac1, frac2, frac3 = 1.0, 0.0, 0.0, 0.0
+    if max_e >= -1023:
+        scale = math.ldexp(1.0, -max_e)
+        for value in (a, b):
+            v = value * scale
+            t = v * _T27
+            hi = t - (t - v)
+            lo = v - hi
+            v = hi * hi
+            old = csum
+            csum += v
+            frac1 += (old - csum) + v
+            v = 2.0 * hi * lo
+            old = csum
+            csum += v
+            frac2 += (old - csum) + v
+            frac3 += lo * lo
+        h = math.sqrt(csum - 1.0 + (frac1 + frac2 + frac3))
+        v = h
+        t = v * _T27
+        hi = t - (t - v)
+        lo = v - hi
+        v = -hi * hi
+        old = csum
+        csum += v
+        frac1 += (old - csum) + v
+        v = -2.0 * hi * lo
+        old = csum
+        csum += v
+        frac2 += (old - csum) + v
+        v = -lo * lo
+        old = csum
+        csum += v
+        frac3 += (old - csum) + v
+        v = csum - 1.0 + (frac1 + frac2 + frac3)
+        return (h + v / (2.0 * h)) / scale
+    for value in (a, b):
+        v = value / top
+        v = v * v
+        old = csum
+        csum += v
+        frac1 += (old - csum) + v
+    return top * math.sqrt(csum - 1.0 + frac1)
+
+
+if _PY312:  # pragma: no cover - the venv is 3.11; 3.12's vector_norm uses fma
+    _hypot = None
+else:
+    _hypot = _hypot_311
+
+
+def py_hypot(x: float, y: float) -> float:
+    """``math.hypot`` as compiled code computes it (the test binds it to CPython's)."""
+    return float(_hypot(x, y)) if _hypot is not None else math.hypot(x, y)
+
+
+@_jit
+def exp_so3_into(x: float, y: float, z: float, out: FloatArray) -> None:
+    """``estimation.rotations.exp_so3((x, y, z))`` written into ``out`` (3, 3)."""
+    angle_sq = x * x + y * y + z * z
+    if angle_sq < 1e-16:
+        out[0, 0] = 1.0 - 0.5 * (y * y + z * z)
+        out[0, 1] = -z + 0.5 * x * y
+        out[0, 2] = y + 0.5 * x * z
+        out[1, 0] = z + 0.5 * x * y
+        out[1, 1] = 1.0 - 0.5 * (x * x + z * z)
+        out[1, 2] = -x + 0.5 * y * z
+        out[2, 0] = -y + 0.5 * x * z
+        out[2, 1] = x + 0.5 * y * z
+        out[2, 2] = 1.0 - 0.5 * (x * x + y * y)
+        return
+    angle = math.sqrt(angle_sq)
+    a = math.sin(angle) / angle
+    b = (1.0 - math.cos(angle)) / angle_sq
+    out[0, 0] = 1.0 - b * (y * y + z * z)
+    out[0, 1] = -a * z + b * x * y
+    out[0, 2] = a * y + b * x * z
+    out[1, 0] = a * z + b * x * y
+    out[1, 1] = 1.0 - b * (x * x + z * z)
+    out[1, 2] = -a * x + b * y * z
+    out[2, 0] = -a * y + b * x * z
+    out[2, 1] = a * x + b * y * z
+    out[2, 2] = 1.0 - b * (x * x + y * y)
+
+
+# ---------------------------------------------------------------------------------------------
+# leg IK (envs.kinematics._solve, clip=True)
+# ---------------------------------------------------------------------------------------------
+
+# layout of the geometry vector (:func:`leg_constants`)
+_G_HIP = 0  # 6: left hip (x, y, z), right hip (x, y, z)
+_G_THIGH, _G_SHANK, _G_HEIGHT, _G_MAX, _G_MIN = 6, 7, 8, 9, 10
+_G_LOW, _G_HIGH = 11, 17  # 6 each
+GEOMETRY_SIZE = 23
+
+
+def leg_constants(geometry: Any) -> FloatArray:
+    """The scalars of ``envs.kinematics.LegGeometry._constants`` as one float vector."""
+    k = geometry._constants
+    return np.array(
+        [*k.hip["left"], *k.hip["right"], k.thigh, k.shank, k.ankle_height, k.max_reach,
+         k.min_reach, *k.low, *k.high],
+        dtype=np.float64,
+    )  # fmt: skip
+
+
+@_jit
+def _solve_clipped(side: int, p: FloatArray, rot: FloatArray, g: FloatArray, q: FloatArray) -> int:
+    """``envs.kinematics._solve(side, p, rot.ravel(), geometry, clip=True)`` into ``q`` (6,).
+
+    Returns bit 0: reach clipped, bit 1: limits clipped.
+    """
+    thigh, shank, height = g[_G_THIGH], g[_G_SHANK], g[_G_HEIGHT]
+    r00, r01, r02 = rot[0, 0], rot[0, 1], rot[0, 2]
+    r10, r11, r12 = rot[1, 0], rot[1, 1], rot[1, 2]
+    r20, r21, r22 = rot[2, 0], rot[2, 1], rot[2, 2]
+    hx, hy, hz = g[_G_HIP + 3 * side], g[_G_HIP + 3 * side + 1], g[_G_HIP + 3 * side + 2]
+    dx = hx - (p[0] + height * r02)
+    dy = hy - (p[1] + height * r12)
+    dz = hz - (p[2] + height * r22)
+    rx = r00 * dx + r10 * dy + r20 * dz
+    ry = r01 * dx + r11 * dy + r21 * dz
+    rz = r02 * dx + r12 * dy + r22 * dz
+    distance = math.sqrt(rx * rx + ry * ry + rz * rz)
+    flags = 0
+    max_reach, min_reach = g[_G_MAX], g[_G_MIN]
+    if distance > max_reach or distance < min_reach:
+        flags = 1
+        scale = min(max(distance, min_reach), max_reach) / max(distance, 1e-12)
+        rx, ry, rz = rx * scale, ry * scale, rz * scale
+        distance = math.sqrt(rx * rx + ry * ry + rz * rz)
+    cos_knee = (distance * distance - thigh * thigh - shank * shank) / (2.0 * thigh * shank)
+    knee = math.acos(min(max(cos_knee, -1.0), 1.0))
+    flip = 1.0 if rz >= 0.0 else -1.0
+    ankle_roll = math.atan2(flip * ry, flip * rz)
+    u_z = flip * _hypot_311(ry, rz)
+    ankle_pitch = math.atan2(-thigh * math.sin(knee), thigh * math.cos(knee) + shank) - math.atan2(
+        rx, u_z
+    )
+    c, s = math.cos(ankle_roll), -math.sin(ankle_roll)
+    m01, m11, m21 = c * r01 + s * r02, c * r11 + s * r12, c * r21 + s * r22
+    m22 = c * r22 - s * r21
+    bend = -(knee + ankle_pitch)
+    c, s = math.cos(bend), math.sin(bend)
+    h20 = c * r20 - s * m22
+    h22 = s * r20 + c * m22
+    q[0] = math.atan2(-m01, m11)
+    q[1] = math.atan2(m21, _hypot_311(m01, m11))
+    q[2] = math.atan2(-h20, h22)
+    q[3] = knee
+    q[4] = ankle_pitch
+    q[5] = ankle_roll
+    for i in range(6):
+        low, high = g[_G_LOW + i], g[_G_HIGH + i]
+        if q[i] < low or q[i] > high:
+            flags |= 2
+            q[i] = min(max(q[i], low), high)
+    return flags
+
+
+@_jit
+def _finite(values: FloatArray) -> bool:
+    for v in values.ravel():
+        if not math.isfinite(v):
+            return False
+    return True
+
+
+@_jit
+def _ik(
+    torso_pos: FloatArray,
+    torso_rot: FloatArray,
+    foot_pos: FloatArray,
+    foot_rot: FloatArray,
+    g: FloatArray,
+    q: FloatArray,
+    work: FloatArray,
+) -> int:
+    """``WholeBodyMapping.ik``: both legs into ``q`` (2, 6); bit 0 clipped, bit 2 non-finite.
+
+    ``torso_rot.T @ (foot_pos[j] - torso_pos)`` and ``torso_rot.T @ foot_rot[j]`` by numpy's
+    BLAS calls; ``work`` is scratch (≥ 15 floats).
+    """
+    delta = work[0:3]
+    local_p = work[3:6]
+    local_r = work[6:15].reshape(3, 3)
+    clipped = 0
+    for j in range(2):
+        for i in range(3):
+            delta[i] = foot_pos[j, i] - torso_pos[i]
+        matvec_t(torso_rot, delta, local_p)
+        matmul33_at(torso_rot, foot_rot[j], local_r)
+        if not (_finite(local_p) and _finite(local_r)):
+            return 4
+        if _solve_clipped(j, local_p, local_r, g, q[j]) != 0:
+            clipped = 1
+    return clipped
+
+
+# ---------------------------------------------------------------------------------------------
+# whole-body mapping (envs.whole_body)
+# ---------------------------------------------------------------------------------------------
+
+
+@_jit
+def foot_targets(
+    planned_pos: FloatArray,
+    planned_rot: FloatArray,
+    correction: FloatArray,
+    pos: FloatArray,
+    rot: FloatArray,
+    work: FloatArray,
+) -> None:
+    """``envs.whole_body.foot_targets(sample, correction)`` into ``pos`` (2, 3), ``rot`` (2, 3, 3).
+
+    ``planned_rot`` (2, 3, 3) is the plan's ``rot_z`` of each foot yaw (cached per tick by the
+    mapping); ``work`` is scratch (≥ 9 floats).
+    """
+    turn = work[0:9].reshape(3, 3)
+    for j in range(2):
+        for i in range(3):
+            pos[j, i] = planned_pos[j, i] + correction[j, i]
+        exp_so3_into(correction[j, 3], correction[j, 4], correction[j, 5], turn)
+        matmul33(turn, planned_rot[j], rot[j])
+
+
+@_jit
+def _set_pose(
+    qpos: FloatArray,
+    root: int,
+    joint_qpos: NDArray[np.int64],
+    torso_pos: FloatArray,
+    torso_rot: FloatArray,
+    q: FloatArray,
+    quat: FloatArray,
+) -> None:
+    """``envs.whole_body.set_pose`` on the scratch data's ``qpos``."""
+    quat[:] = 0.0
+    _mju_mat2quat(quat.ctypes.data, torso_rot.ctypes.data)
+    for i in range(3):
+        qpos[root + i] = torso_pos[i]
+    for i in range(4):
+        qpos[root + 3 + i] = quat[i]
+    flat = q.ravel()
+    for i in range(joint_qpos.size):
+        qpos[joint_qpos[i]] = flat[i]
+
+
+@_jit
+def torso_target(
+    model: int,
+    data: int,
+    qpos: FloatArray,
+    xipos: FloatArray,
+    body_mass: FloatArray,
+    mass: float,
+    root: int,
+    joint_qpos: NDArray[np.int64],
+    com_target: FloatArray,
+    guess: FloatArray,
+    torso_rot: FloatArray,
+    foot_pos: FloatArray,
+    foot_rot: FloatArray,
+    rounds: int,
+    gain: FloatArray,
+    g: FloatArray,
+    pos: FloatArray,
+    q: FloatArray,
+) -> int:
+    """``WholeBodyMapping.com_fixed_point`` into ``pos`` (3,) and ``q`` (2, 6).
+
+    Returns 1 if the last IK was clipped, 0 if not, 4 if an IK target was not finite (the
+    caller then runs the readable path, which raises its error).
+    """
+    work = np.empty(32)
+    com = np.empty(3)
+    error = np.empty(3)
+    step = np.empty(3)
+    quat = np.empty(4)
+    for i in range(3):
+        pos[i] = guess[i]
+    status = _ik(pos, torso_rot, foot_pos, foot_rot, g, q, work)
+    if status == 4:
+        return status
+    for _ in range(rounds):
+        _set_pose(qpos, root, joint_qpos, pos, torso_rot, q, quat)
+        _mj_kinematics(model, data)
+        matvec_t(xipos, body_mass, com)  # body_mass @ xipos
+        for i in range(3):
+            error[i] = com_target[i] - com[i] / mass
+        matvec(gain, error, step)
+        for i in range(3):
+            pos[i] = pos[i] + step[i]
+        status = _ik(pos, torso_rot, foot_pos, foot_rot, g, q, work)
+        if status == 4:
+            return status
+    return status
+
+
+@_jit
+def servo_feedforward(
+    model: int,
+    data: int,
+    qpos: FloatArray,
+    qvel: FloatArray,
+    root: int,
+    joint_qpos: NDArray[np.int64],
+    joint_qvel: NDArray[np.int64],
+    sites: NDArray[np.int64],
+    torso_pos: FloatArray,
+    torso_rot: FloatArray,
+    q: FloatArray,
+    normal: FloatArray,
+    com_acc: FloatArray,
+    mass: float,
+    bias: FloatArray,
+    jacp: FloatArray,
+    out: FloatArray,
+) -> None:
+    """``WholeBodyMapping.servo_feedforward`` (deflection compensation on) into ``out`` (2, 6)."""
+    quat = np.empty(4)
+    force = np.empty(3)
+    pulled = np.empty(bias.size)
+    _set_pose(qpos, root, joint_qpos, torso_pos, torso_rot, q, quat)
+    qvel[:] = 0.0
+    _mj_kinematics(model, data)
+    _mj_com_pos(model, data)
+    _mj_com_vel(model, data)
+    _mj_rne(model, data, 0, bias.ctypes.data)
+    generalized = bias.copy()
+    total = normal[0] + normal[1]
+    h0, h1 = mass * com_acc[0], mass * com_acc[1]
+    for j in range(2):
+        if normal[j] <= 0.0:
+            continue
+        force[0] = h0 * normal[j] / total
+        force[1] = h1 * normal[j] / total
+        force[2] = normal[j]
+        _mj_jac_site(model, data, jacp.ctypes.data, 0, sites[j])
+        matvec_t(jacp, force, pulled)
+        for i in range(generalized.size):
+            generalized[i] = generalized[i] - pulled[i]
+    flat = out.ravel()
+    for i in range(joint_qvel.size):
+        flat[i] = generalized[joint_qvel[i]]
