@@ -56,6 +56,9 @@ try:  # the accelerator is optional: the readable paths give the same bits
     numba, _llvm, _t = _numba, _llvm_binding, _numba_types
 except ImportError:  # pragma: no cover - exercised where numba is not installed
     numba = _llvm = _t = None
+if sys.version_info >= (3, 12):  # pragma: no cover
+    # CPython 3.12 changed math.hypot's algorithm (fma-based); only 3.11's is ported here
+    numba = None
 
 _ENABLED = numba is not None and os.environ.get("BIPED_KERNELS", "1") != "0"
 
@@ -199,7 +202,6 @@ def matvec_t(a: FloatArray, v: FloatArray, out: FloatArray) -> None:
 # ---------------------------------------------------------------------------------------------
 
 _T27 = 134217729.0  # 2**27 + 1, Veltkamp's splitting constant
-_PY312 = sys.version_info >= (3, 12)
 
 
 @_jit
@@ -255,15 +257,9 @@ def _hypot_311(x: float, y: float) -> float:
     return top * math.sqrt(csum - 1.0 + frac1)
 
 
-if _PY312:  # pragma: no cover - the venv is 3.11; 3.12's vector_norm uses fma
-    _hypot = None
-else:
-    _hypot = _hypot_311
-
-
 def py_hypot(x: float, y: float) -> float:
     """``math.hypot`` as compiled code computes it (the test binds it to CPython's)."""
-    return float(_hypot(x, y)) if _hypot is not None else math.hypot(x, y)
+    return float(_hypot_311(x, y)) if numba is not None else math.hypot(x, y)
 
 
 @_jit
@@ -555,3 +551,121 @@ def servo_feedforward(
     flat = out.ravel()
     for i in range(joint_qvel.size):
         flat[i] = generalized[joint_qvel[i]]
+
+
+# ---------------------------------------------------------------------------------------------
+# sensor hardware (envs.sensors via envs.sensing.Sensing.sample_codes)
+# ---------------------------------------------------------------------------------------------
+
+# layout of the parameter vector (envs.sensing.Sensing packs it at reset)
+_S_K_ALPHA, _S_OMEGA_MAX, _S_BIAS, _S_GYRO_ZERO, _S_GAIN_POS, _S_GAIN_NEG = 0, 3, 6, 9, 12, 15
+_S_SCALE, _S_OFFSET, _S_ACCEL_ZERO, _S_ACCEL_GAIN = 18, 21, 24, 27
+_S_ACCEL_NOISE, _S_ACCEL_RANGE, _S_IMU_TOP = 30, 31, 32
+_S_FTS_GAIN, _S_FTS_ZERO = 33, 49  # 2 x 8 each
+_S_FTS_NOISE, _S_FTS_LIMIT, _S_FTS_TOP = 65, 66, 67
+_S_DECAY, _S_STEP_STD, _S_GYRO_NOISE = 68, 69, 70
+# switches (1.0 on): cross axis, gimbal stop, drift, gyro noise, accel noise, fts noise, stop
+_S_SWITCHES = 71
+SENSOR_PARAMETERS = 78
+
+
+@_jit
+def _quantise(code: float, top: float) -> float:
+    """``envs.sensors._adc_quantise`` of one code."""
+    return min(max(np.rint(code), 0.0), top)
+
+
+@_jit
+def sensor_codes(
+    sensordata: FloatArray,
+    fts_index: NDArray[np.int64],
+    gyro_adr: int,
+    accel_adr: int,
+    p: FloatArray,
+    split: FloatArray,
+    normals: FloatArray,
+    drift: FloatArray,
+    gyro: FloatArray,
+    accel: FloatArray,
+    fts: FloatArray,
+) -> int:
+    """``Sensing.sample_codes``: the gyro, accelerometer and both foot sensors' codes.
+
+    ``normals`` are this tick's standard normal draws in the models' order (gyro drift, gyro
+    noise, accelerometer noise, left and right foot noise, each only when on); ``drift`` is
+    the gyro drift, advanced in place. Returns 0, or 1 when an input is not finite or the I4
+    forward model is singular (the caller runs the readable models, which raise).
+    """
+    k = 0
+    w = np.empty(3)
+    for i in range(3):
+        w[i] = sensordata[gyro_adr + i]
+        if not math.isfinite(w[i]) or not math.isfinite(sensordata[accel_adr + i]):
+            return 1
+    s = np.empty(3)
+    if p[_S_SWITCHES] != 0.0:  # I4 forward model
+        d0 = 1.0 + p[_S_K_ALPHA] * w[2]
+        d1 = 1.0 + p[_S_K_ALPHA + 1] * w[2]
+        d2 = 1.0 + p[_S_K_ALPHA + 2] * w[1]
+        if min(abs(d0), abs(d1), abs(d2)) < 1e-9:
+            return 1
+        s[0], s[1], s[2] = w[0] / d0, w[1] / d1, w[2] / d2
+    else:
+        s[:] = w
+    if p[_S_SWITCHES + 1] != 0.0:  # gimbal stop
+        for i in range(3):
+            limit = p[_S_OMEGA_MAX + i]
+            s[i] = min(max(s[i], -limit), limit)
+    if p[_S_SWITCHES + 2] != 0.0:  # drift
+        for i in range(3):
+            drift[i] = p[_S_DECAY] * drift[i] + p[_S_STEP_STD] * normals[k + i]
+        k += 3
+    for i in range(3):
+        s[i] = s[i] + p[_S_BIAS + i] + drift[i]
+    if p[_S_SWITCHES + 3] != 0.0:  # gyro white noise
+        for i in range(3):
+            s[i] = s[i] + p[_S_GYRO_NOISE] * normals[k + i]
+        k += 3
+    top = p[_S_IMU_TOP]
+    for i in range(3):
+        gain = p[_S_GAIN_POS + i] if s[i] >= 0.0 else p[_S_GAIN_NEG + i]
+        gyro[i] = _quantise(p[_S_GYRO_ZERO + i] + s[i] / gain, top)
+    for i in range(3):
+        s[i] = sensordata[accel_adr + i] * p[_S_SCALE + i] + p[_S_OFFSET + i]
+    if p[_S_SWITCHES + 4] != 0.0:
+        for i in range(3):
+            s[i] = s[i] + p[_S_ACCEL_NOISE] * normals[k + i]
+        k += 3
+    reach = p[_S_ACCEL_RANGE]
+    for i in range(3):
+        measured = min(max(s[i], -reach), reach)
+        accel[i] = _quantise(p[_S_ACCEL_ZERO + i] + measured / p[_S_ACCEL_GAIN + i], top)
+    wrench = np.empty(6)
+    forces = np.empty(8)
+    on_stop = np.zeros(8, dtype=np.bool_)
+    fts_top, limit = p[_S_FTS_TOP], p[_S_FTS_LIMIT]
+    for j in range(2):
+        for i in range(6):
+            wrench[i] = -sensordata[fts_index[j, i]]
+            if not math.isfinite(wrench[i]):
+                return 1
+        matvec(split, wrench, forces)
+        stopped = False
+        if p[_S_SWITCHES + 6] != 0.0:  # F5 overload stop on the vertical beams 5-8
+            if max(forces[4], forces[5], forces[6], forces[7]) > limit:
+                stopped = True
+                for i in range(4, 8):
+                    on_stop[i] = forces[i] > limit
+                    forces[i] = min(forces[i], limit)
+        for i in range(8):
+            raw = forces[i] / p[_S_FTS_GAIN + 8 * j + i] + p[_S_FTS_ZERO + 8 * j + i]
+            if p[_S_SWITCHES + 5] != 0.0:
+                raw = raw + p[_S_FTS_NOISE] * normals[k + i]
+            fts[j, i] = _quantise(raw, fts_top)
+        if p[_S_SWITCHES + 5] != 0.0:
+            k += 8
+        if stopped:
+            for i in range(4, 8):
+                if on_stop[i]:
+                    fts[j, i] = fts_top if p[_S_FTS_GAIN + 8 * j + i] > 0.0 else 0.0
+    return 0

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import Field
 
-from envs import kinematics, robot
+from envs import kernels, kinematics, robot
 from envs.sensors import AccelModel, FootSensorModel, GyroModel, SensorErrors
 from estimation.attitude import AttitudeConfig, AttitudeEstimate, AttitudeEstimator
 from estimation.checks import finite_array
@@ -128,6 +128,12 @@ class Sensing:
         # the tick means of the sensor vector the last calibration used (truth, never an
         # observation; the INS bench's robot-walk recorder replays them as its rest)
         self.calibration_sensordata: FloatArray = np.zeros((0, model.nsensordata))
+        # the compiled hardware models' inputs (envs.kernels.sensor_codes), packed on reset
+        self._fts_index = np.ascontiguousarray(ids.fts_index, dtype=np.int64)
+        self._sensor_parameters: FloatArray | None = None
+        self._split: FloatArray = np.zeros((8, 6))
+        self._draws = 0
+        self._rng: np.random.Generator | None = None  # the models' generator, from reset
 
     def reset(self, rng: np.random.Generator, tick_dt: float, rest: FloatArray) -> None:
         """New episode: draw the hardware's errors, calibrate, level R_n.
@@ -154,6 +160,53 @@ class Sensing:
         self.attitude.calibrate_bias(np.array([self._gyro.codes(w, tick_dt) for w, _ in imu]))
         accel_codes = np.mean([self._accel.codes(f) for _, f in imu], axis=0)
         self.attitude.reset_level(specific_force_of(accel_codes, self.cfg.imu), heading=0.0)
+        self._rng = rng
+        self._pack_sensor_parameters()
+
+    def _pack_sensor_parameters(self) -> None:
+        """The models' settings and this episode's drawn errors, for ``kernels.sensor_codes``.
+
+        The models are not changed after :meth:`reset` (their drawn errors are the episode's
+        hardware); the drift is state and is passed on each tick.
+        """
+        gyro, accel, feet = self._gyro, self._accel, self._fts_models
+        assert gyro is not None and accel is not None
+        split = feet[0]._split
+        if not (split.flags.c_contiguous and np.array_equal(split, feet[1]._split)):
+            self._sensor_parameters = None  # the kernel's layout assumptions do not hold
+            return
+        g, a, f = gyro.errors, accel.errors, feet[0].errors
+        decay, step_std, noise = gyro.step_factors(self._dt)
+        switches = (
+            g.cross_axis, g.gimbal_stop, g.drift_rate_rw > 0.0, g.noise_density > 0.0,
+            a.noise_std > 0.0, f.noise_codes > 0.0, f.overload_stop,
+        )  # fmt: skip
+        packed = np.concatenate(
+            [
+                gyro._k_alpha,
+                gyro._omega_max,
+                gyro.bias,
+                gyro._zero,
+                gyro.true_gain_pos,
+                gyro.true_gain_neg,
+                accel.scale,
+                accel.offset,
+                accel._zero,
+                accel._gains,
+                [a.noise_std, a.range_m_s2, float(2**accel.cal.adc_bits - 1)],
+                feet[0].true_gains,
+                feet[1].true_gains,
+                feet[0].true_zero_codes,
+                feet[1].true_zero_codes,
+                [f.noise_codes, f.overload_fz / 4.0, float(2 ** feet[0].cal.adc_bits - 1)],
+                [decay, step_std, noise],
+                [float(on) for on in switches],
+            ]
+        ).astype(np.float64)
+        assert packed.size == kernels.SENSOR_PARAMETERS
+        self._sensor_parameters = packed
+        self._split = np.asarray(split, dtype=np.float64)
+        self._draws = 3 * sum(switches[2:5]) + 16 * int(switches[5])
 
     def _true_fts(self, sensordata: FloatArray, j: int) -> FloatArray:
         return robot.fts_true_wrench(sensordata, self._ids, robot.SIDES[j])
@@ -175,6 +228,10 @@ class Sensing:
         """The hardware: true signals -> raw ADC codes (``envs/sensors.py`` forward models)."""
         if self._gyro is None or self._accel is None:
             raise RuntimeError("Sensing.sample_codes() before reset()")
+        if kernels.enabled() and self._sensor_parameters is not None:
+            codes = self._sample_codes_compiled(sensordata)
+            if codes is not None:
+                return codes
         gyro, accel = self._ids.gyro_adr, self._ids.accel_adr
         wrenches = -sensordata[self._ids.fts_index]  # (2, 6) = robot.fts_true_wrench per foot
         gyro_codes = self._gyro.codes(sensordata[gyro : gyro + 3], self._dt)
@@ -183,6 +240,30 @@ class Sensing:
         fts[0] = self._fts_models[0].codes(wrenches[0])
         fts[1] = self._fts_models[1].codes(wrenches[1])
         return RawCodes(gyro=gyro_codes, accel=accel_codes, fts=fts)
+
+    def _sample_codes_compiled(self, sensordata: FloatArray) -> RawCodes | None:
+        """:meth:`sample_codes` by ``envs.kernels.sensor_codes`` (same bits, same draws).
+
+        The models' standard normal draws of one tick, taken as one draw of their total count
+        (a ``Generator`` draws them one after another either way: the same numbers); ``None``
+        when the kernel refuses an input (the readable models then raise their error).
+        """
+        assert self._gyro is not None and self._sensor_parameters is not None
+        assert self._rng is not None
+        if self._gyro._factors[0] != self._dt:
+            self._pack_sensor_parameters()
+        normals = self._rng.standard_normal(self._draws) if self._draws else np.empty(0)
+        drift = self._gyro.drift.copy()
+        gyro, accel, fts = np.empty(3), np.empty(3), np.empty((2, 8))
+        status = kernels.sensor_codes(
+            np.ascontiguousarray(sensordata, dtype=np.float64), self._fts_index,
+            self._ids.gyro_adr, self._ids.accel_adr, self._sensor_parameters, self._split,
+            normals, drift, gyro, accel, fts,
+        )  # fmt: skip
+        if status != 0:
+            return None
+        self._gyro.drift = drift
+        return RawCodes(gyro=gyro, accel=accel, fts=fts)
 
     def estimate(self, codes: RawCodes, joint_targets: FloatArray) -> Estimates:
         """The paper's processing of one tick's codes (F1-F5, I1-I8), then the frame changes."""

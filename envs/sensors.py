@@ -301,6 +301,18 @@ class GyroModel:
         )
         self.drift = np.zeros(3)
 
+    def step_factors(self, dt: float) -> tuple[Any, Any, Any]:
+        """(drift decay, drift step std, white noise per sample) over a step ``dt``."""
+        if self._factors[0] != dt:  # the same numpy expressions, once per dt
+            e = self.errors
+            if e.drift_model == "random_walk":  # variance rw^2 dt per step, no decay
+                decay, step_std = np.float64(1.0), e.drift_rate_rw * np.sqrt(dt)
+            else:  # exact first-order Gauss-Markov step
+                decay = np.exp(-dt / e.drift_tau_s)
+                step_std = e.drift_rate_rw * np.sqrt(0.5 * e.drift_tau_s * (1.0 - decay**2))
+            self._factors = (dt, decay, step_std, e.noise_density / np.sqrt(dt))
+        return self._factors[1], self._factors[2], self._factors[3]
+
     def sensed_rate(self, omega_true_body: ArrayLike, dt: float) -> FloatArray:
         """The rate the pick-offs sense (rad/s), before scaling and quantisation."""
         omega = finite_array(omega_true_body, "omega_true_body", (3,))
@@ -309,14 +321,7 @@ class GyroModel:
         sensed = _cross_axis_forward(omega, self._k_alpha) if e.cross_axis else omega.copy()
         if e.gimbal_stop:
             sensed = np.minimum(np.maximum(sensed, -self._omega_max), self._omega_max)
-        if self._factors[0] != dt:  # the same numpy expressions, once per dt
-            if e.drift_model == "random_walk":  # variance rw^2 dt per step, no decay
-                decay, step_std = np.float64(1.0), e.drift_rate_rw * np.sqrt(dt)
-            else:  # exact first-order Gauss-Markov step
-                decay = np.exp(-dt / e.drift_tau_s)
-                step_std = e.drift_rate_rw * np.sqrt(0.5 * e.drift_tau_s * (1.0 - decay**2))
-            self._factors = (dt, decay, step_std, e.noise_density / np.sqrt(dt))
-        _, decay, step_std, noise = self._factors
+        decay, step_std, noise = self.step_factors(dt)
         if e.drift_rate_rw > 0.0:
             self.drift = decay * self.drift + step_std * self._rng.standard_normal(3)
         sensed = sensed + self.bias + self.drift

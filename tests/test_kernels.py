@@ -179,3 +179,31 @@ def _lockstep(mode: str, scenario: str | None, ticks: int) -> None:
 )
 def test_episodes_tick_in_lockstep_with_the_readable_paths(mode: str, scenario: str | None) -> None:
     _lockstep(mode, scenario, 250)
+
+
+@pytest.mark.parametrize("ideal", [False, True])
+def test_sensor_models_are_the_readable_ones_with_the_same_draws(ideal: bool) -> None:
+    """Random signals (some past the F5 stop, the gimbal stop and the accelerometer range);
+    the two generators must stay in step (the kernel takes the same draws)."""
+    run = RunConfig.load(ideal_sensors=ideal)
+    fast, _, fast_rng = build_controller(run, "paper", 11)
+    with kernels.disabled():
+        slow, _, slow_rng = build_controller(run, "paper", 11)
+    ids = fast.ids
+    rng = np.random.default_rng(12)
+    base = fast.physics.sensor_mean.copy()
+    for k in range(400):
+        data = base + rng.normal(scale=0.5, size=base.size)
+        data[ids.gyro_adr : ids.gyro_adr + 3] = rng.normal(scale=[0.3, 0.3, 0.9])
+        data[ids.accel_adr : ids.accel_adr + 3] = rng.normal(scale=12.0, size=3)
+        load = rng.choice([100.0, 400.0, 2500.0])  # 2500 N closes the F5 stop
+        data[ids.fts_index[:, 2]] = -load + rng.normal(scale=20.0, size=2)
+        data[ids.fts_index[:, 3:]] = rng.normal(scale=15.0, size=(2, 3))
+        a = fast.sensing.sample_codes(data)
+        with kernels.disabled():
+            b = slow.sensing.sample_codes(data)
+        for name in ("gyro", "accel", "fts"):
+            assert _same(getattr(a, name), getattr(b, name)), (k, name)
+        assert fast_rng.bit_generator.state == slow_rng.bit_generator.state
+    assert fast.sensing._gyro is not None and slow.sensing._gyro is not None
+    assert _same(fast.sensing._gyro.drift, slow.sensing._gyro.drift)
