@@ -669,3 +669,132 @@ def sensor_codes(
                 if on_stop[i]:
                     fts[j, i] = fts_top if p[_S_FTS_GAIN + 8 * j + i] > 0.0 else 0.0
     return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# the sensing stage's frame changes (envs.sensing.Sensing.estimate)
+# ---------------------------------------------------------------------------------------------
+
+
+@_jit
+def _times_ry(m: FloatArray, c: float, s: float, out: FloatArray) -> None:
+    """``envs.kinematics._times_ry`` on a flat (9,) matrix."""
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = (
+        m[0],
+        m[1],
+        m[2],
+        m[3],
+        m[4],
+        m[5],
+        m[6],
+        m[7],
+        m[8],
+    )
+    out[0], out[1], out[2] = c * m00 - s * m02, m01, s * m00 + c * m02
+    out[3], out[4], out[5] = c * m10 - s * m12, m11, s * m10 + c * m12
+    out[6], out[7], out[8] = c * m20 - s * m22, m21, s * m20 + c * m22
+
+
+@_jit
+def _times_rx(m: FloatArray, c: float, s: float, out: FloatArray) -> None:
+    """``envs.kinematics._times_rx`` on a flat (9,) matrix."""
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = (
+        m[0],
+        m[1],
+        m[2],
+        m[3],
+        m[4],
+        m[5],
+        m[6],
+        m[7],
+        m[8],
+    )
+    out[0], out[1], out[2] = m00, c * m01 + s * m02, c * m02 - s * m01
+    out[3], out[4], out[5] = m10, c * m11 + s * m12, c * m12 - s * m11
+    out[6], out[7], out[8] = m20, c * m21 + s * m22, c * m22 - s * m21
+
+
+@_jit
+def leg_fk(side: int, q: FloatArray, g: FloatArray, pos: FloatArray, rot: FloatArray) -> None:
+    """``envs.kinematics.leg_fk_unchecked`` into ``pos`` (3,) and ``rot`` (9,), row-major."""
+    hx, hy, hz = g[_G_HIP + 3 * side], g[_G_HIP + 3 * side + 1], g[_G_HIP + 3 * side + 2]
+    ca, sa, cb, sb = math.cos(q[0]), math.sin(q[0]), math.cos(q[1]), math.sin(q[1])
+    base = np.empty(9)
+    base[0], base[1], base[2] = ca, -sa * cb, sa * sb
+    base[3], base[4], base[5] = sa, ca * cb, -ca * sb
+    base[6], base[7], base[8] = 0.0, sb, cb
+    r_hip, r_shank, r_ankle = np.empty(9), np.empty(9), np.empty(9)
+    _times_ry(base, math.cos(q[2]), math.sin(q[2]), r_hip)
+    _times_ry(r_hip, math.cos(q[3]), math.sin(q[3]), r_shank)
+    _times_ry(r_shank, math.cos(q[4]), math.sin(q[4]), r_ankle)
+    _times_rx(r_ankle, math.cos(q[5]), math.sin(q[5]), rot)
+    thigh, shank, height = g[_G_THIGH], g[_G_SHANK], g[_G_HEIGHT]
+    pos[0] = hx - thigh * r_hip[2] - shank * r_shank[2] - height * rot[2]
+    pos[1] = hy - thigh * r_hip[5] - shank * r_shank[5] - height * rot[5]
+    pos[2] = hz - thigh * r_hip[8] - shank * r_shank[8] - height * rot[8]
+
+
+@_jit
+def frame_changes(
+    rotation: FloatArray,
+    imu: FloatArray,
+    joint_targets: FloatArray,
+    g: FloatArray,
+    sensor_offset: FloatArray,
+    wrench_left: FloatArray,
+    wrench_right: FloatArray,
+    sole_pos: FloatArray,
+    sole_rot: FloatArray,
+    wrench_world: FloatArray,
+) -> int:
+    """The frame changes of ``Sensing.estimate``: leg FK, R_n times it, each sensor wrench
+    rotated into the world and carried to its sole centre. Returns 1 (nothing written) when
+    a joint target is not finite (the readable path raises), else 0."""
+    if not _finite(joint_targets):
+        return 1
+    n = rotation.ravel()
+    n00, n01, n02, n10, n11, n12, n20, n21, n22 = (
+        n[0],
+        n[1],
+        n[2],
+        n[3],
+        n[4],
+        n[5],
+        n[6],
+        n[7],
+        n[8],
+    )
+    p = np.empty(3)
+    t = np.empty(9)
+    for j in range(2):
+        leg_fk(j, joint_targets[j], g, p, t)
+        px, py, pz = p[0] - imu[0], p[1] - imu[1], p[2] - imu[2]
+        sole_pos[j, 0] = n00 * px + n01 * py + n02 * pz
+        sole_pos[j, 1] = n10 * px + n11 * py + n12 * pz
+        sole_pos[j, 2] = n20 * px + n21 * py + n22 * pz
+        r = sole_rot[j].ravel()
+        r[0] = n00 * t[0] + n01 * t[3] + n02 * t[6]
+        r[1] = n00 * t[1] + n01 * t[4] + n02 * t[7]
+        r[2] = n00 * t[2] + n01 * t[5] + n02 * t[8]
+        r[3] = n10 * t[0] + n11 * t[3] + n12 * t[6]
+        r[4] = n10 * t[1] + n11 * t[4] + n12 * t[7]
+        r[5] = n10 * t[2] + n11 * t[5] + n12 * t[8]
+        r[6] = n20 * t[0] + n21 * t[3] + n22 * t[6]
+        r[7] = n20 * t[1] + n21 * t[4] + n22 * t[7]
+        r[8] = n20 * t[2] + n21 * t[5] + n22 * t[8]
+        w = wrench_left if j == 0 else wrench_right
+        fx, fy, fz, mx, my, mz = w[0], w[1], w[2], w[3], w[4], w[5]
+        ox, oy, oz = sensor_offset[j, 0], sensor_offset[j, 1], sensor_offset[j, 2]
+        wx = r[0] * fx + r[1] * fy + r[2] * fz
+        wy = r[3] * fx + r[4] * fy + r[5] * fz
+        wz = r[6] * fx + r[7] * fy + r[8] * fz
+        lx = r[0] * ox + r[1] * oy + r[2] * oz
+        ly = r[3] * ox + r[4] * oy + r[5] * oz
+        lz = r[6] * ox + r[7] * oy + r[8] * oz
+        wrench_world[j, 0] = wx
+        wrench_world[j, 1] = wy
+        wrench_world[j, 2] = wz
+        wrench_world[j, 3] = (r[0] * mx + r[1] * my + r[2] * mz) + (ly * wz - lz * wy)
+        wrench_world[j, 4] = (r[3] * mx + r[4] * my + r[5] * mz) + (lz * wx - lx * wz)
+        wrench_world[j, 5] = (r[6] * mx + r[7] * my + r[8] * mz) + (lx * wy - ly * wx)
+    return 0

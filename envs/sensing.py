@@ -130,6 +130,8 @@ class Sensing:
         self.calibration_sensordata: FloatArray = np.zeros((0, model.nsensordata))
         # the compiled hardware models' inputs (envs.kernels.sensor_codes), packed on reset
         self._fts_index = np.ascontiguousarray(ids.fts_index, dtype=np.int64)
+        self._leg_constants = kernels.leg_constants(geometry)
+        self._sensor_offset_c = np.ascontiguousarray(self._sensor_offset, dtype=np.float64)
         self._sensor_parameters: FloatArray | None = None
         self._split: FloatArray = np.zeros((8, 6))
         self._draws = 0
@@ -270,6 +272,17 @@ class Sensing:
         attitude = self.attitude.update(codes.gyro, codes.accel, self._dt)
         fts = finite_array(codes.fts, "fts codes", (2, 8))  # once for both feet
         feet = (self._feet[0].update_unchecked(fts[0]), self._feet[1].update_unchecked(fts[1]))
+        if kernels.enabled():  # the same frame changes compiled (envs.kernels, same bits)
+            sole_pos_out, sole_rot_out = np.empty((2, 3)), np.empty((2, 3, 3))
+            wrench_out = np.empty((2, 6))
+            status = kernels.frame_changes(
+                attitude.rotation, self._imu_in_torso,
+                np.ascontiguousarray(joint_targets, dtype=np.float64), self._leg_constants,
+                self._sensor_offset_c, feet[0].wrench, feet[1].wrench, sole_pos_out,
+                sole_rot_out, wrench_out,
+            )  # fmt: skip
+            if status == 0:
+                return Estimates(attitude, feet, sole_pos_out, sole_rot_out, wrench_out)
         # the frame changes on Python floats (``joint_targets`` is the loop's own finite
         # (2, 6) array): FK of each leg, R_n times it, the wrench rotated into the world and
         # its moment carried from the sensor centre down to the sole centre (shift_wrench)

@@ -17,7 +17,7 @@ from scipy.spatial.transform import Rotation
 
 from envs import kernels
 from envs.episode import CONFIG_DIR, RunConfig, build_controller
-from envs.kinematics import DEFAULT_GEOMETRY, _solve
+from envs.kinematics import DEFAULT_GEOMETRY, _solve, leg_fk_unchecked
 from envs.scenarios import load_suite
 from envs.whole_body import foot_targets
 from estimation.rotations import exp_so3
@@ -87,6 +87,17 @@ def test_leg_ik_is_the_readable_solve_to_the_bit(side: int) -> None:
         assert flags == int(readable.reach_clipped) + 2 * int(readable.limits_clipped)
         flags_seen.add(flags)
     assert flags_seen >= {0, 1, 2}
+
+
+def test_leg_fk_is_the_readable_fk_to_the_bit() -> None:
+    rng = np.random.default_rng(6)
+    g = kernels.leg_constants(DEFAULT_GEOMETRY)
+    pos, rot = np.empty(3), np.empty(9)
+    for q in rng.uniform(-2.0, 2.0, (2000, 6)):
+        for side, name in enumerate(("left", "right")):
+            kernels.leg_fk(side, q, g, pos, rot)
+            readable_pos, readable_rot = leg_fk_unchecked(name, q.tolist(), DEFAULT_GEOMETRY)
+            assert _same(pos, readable_pos) and _same(rot, readable_rot)
 
 
 def _recorded(mode: str, ticks: int) -> list[dict[str, Any]]:
@@ -169,7 +180,8 @@ def _lockstep(mode: str, scenario: str | None, ticks: int) -> None:
             b = slow.tick()
         for name in ("applied_correction", "foot_target_pos", "torso_target_pos", "joint_targets"):
             assert _same(getattr(a, name), getattr(b, name)), (a.index, name)
-        assert _same(a.estimates.wrench_world, b.estimates.wrench_world), a.index
+        for name in ("wrench_world", "sole_pos", "sole_rot"):
+            assert _same(getattr(a.estimates, name), getattr(b.estimates, name)), (a.index, name)
         assert _same(a.estimates.attitude.rotation, b.estimates.attitude.rotation), a.index
         assert _same(fast_data.qpos, slow_data.qpos) and _same(fast_data.ctrl, slow_data.ctrl)
 
