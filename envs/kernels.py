@@ -97,7 +97,7 @@ def _jit(function: Callable[..., Any]) -> Any:
 # ---------------------------------------------------------------------------------------------
 
 # CBLAS enums
-_ROW_MAJOR, _COL_MAJOR, _NO_TRANS, _TRANS = 101, 102, 111, 112
+_ROW_MAJOR, _COL_MAJOR, _NO_TRANS, _TRANS, _UPPER = 101, 102, 111, 112, 121
 
 
 def _numpy_openblas() -> tuple[str, str]:
@@ -128,6 +128,8 @@ if numba is not None:
 
 _dgemm: Any
 _dgemv: Any
+_dsyrk: Any
+_ddot: Any
 _mj_kinematics: Any
 _mj_com_pos: Any
 _mj_com_vel: Any
@@ -147,6 +149,11 @@ if numba is not None:
         f"scipy_cblas_dgemv{_suffix}",
         _void(_i32, _i32, _bi, _bi, _f64, _u, _bi, _u, _bi, _f64, _u, _bi),
     )
+    _dsyrk = _t.ExternalFunction(
+        f"scipy_cblas_dsyrk{_suffix}",
+        _void(_i32, _i32, _i32, _bi, _bi, _f64, _u, _bi, _f64, _u, _bi),
+    )
+    _ddot = _t.ExternalFunction(f"scipy_cblas_ddot{_suffix}", _f64(_bi, _u, _bi, _u, _bi))
     _mj_kinematics = _t.ExternalFunction("mj_kinematics", _void(_u, _u))
     _mj_com_pos = _t.ExternalFunction("mj_comPos", _void(_u, _u))
     _mj_com_vel = _t.ExternalFunction("mj_comVel", _void(_u, _u))
@@ -154,7 +161,7 @@ if numba is not None:
     _mj_jac_site = _t.ExternalFunction("mj_jacSite", _void(_u, _u, _u, _u, _i32))
     _mju_mat2quat = _t.ExternalFunction("mju_mat2Quat", _void(_u, _u))
 else:  # pragma: no cover
-    _dgemm = _dgemv = _mj_kinematics = _mj_com_pos = _mj_com_vel = None
+    _dgemm = _dgemv = _dsyrk = _ddot = _mj_kinematics = _mj_com_pos = _mj_com_vel = None
     _mj_rne = _mj_jac_site = _mju_mat2quat = None
 
 
@@ -195,6 +202,21 @@ def matvec_t(a: FloatArray, v: FloatArray, out: FloatArray) -> None:
     n, m = a.shape
     _dgemv(_ROW_MAJOR, _TRANS, n, m, 1.0, a.ctypes.data, m, v.ctypes.data, 1, 0.0,
            out.ctypes.data, 1)  # fmt: skip
+
+
+@_jit
+def gram33(a: FloatArray, out: FloatArray) -> None:
+    """``out = a.T @ a`` for a C-contiguous (3, 3) ``a`` (numpy: ``syrk``, then the triangle)."""
+    _dsyrk(_ROW_MAJOR, _UPPER, _TRANS, 3, 3, 1.0, a.ctypes.data, 3, 0.0, out.ctypes.data, 3)
+    for i in range(3):
+        for j in range(i + 1, 3):
+            out[j, i] = out[i, j]
+
+
+@_jit
+def dot(a: FloatArray, b: FloatArray) -> float:
+    """``a.dot(b)`` of contiguous 1-D arrays (numpy: ``ddot``)."""
+    return _ddot(a.size, a.ctypes.data, 1, b.ctypes.data, 1)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -797,4 +819,112 @@ def frame_changes(
         wrench_world[j, 3] = (r[0] * mx + r[1] * my + r[2] * mz) + (ly * wz - lz * wy)
         wrench_world[j, 4] = (r[3] * mx + r[4] * my + r[5] * mz) + (lz * wx - lx * wz)
         wrench_world[j, 5] = (r[6] * mx + r[7] * my + r[8] * mz) + (lx * wy - ly * wx)
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# the attitude tick (estimation.attitude.AttitudeEstimator.update, I1-I8, no I9 heading)
+# ---------------------------------------------------------------------------------------------
+
+# layout of the parameter vector (envs.sensing packs it)
+_A_ACCEL_ZERO, _A_ACCEL_GAIN, _A_GYRO_ZERO, _A_GAIN_POS, _A_GAIN_NEG = 0, 3, 6, 9, 12
+_A_OMEGA_MAX, _A_K_ALPHA, _A_FULL_SCALE, _A_WINDOW, _A_GAIN = 15, 18, 21, 22, 23
+_A_SWITCHES = 24  # bias compensation, cross-axis correction, vertical correction
+ATTITUDE_PARAMETERS = 27
+
+
+@_jit
+def attitude_step(
+    gyro_codes: FloatArray,
+    accel_codes: FloatArray,
+    dt: float,
+    p: FloatArray,
+    sections: FloatArray,
+    z1: FloatArray,
+    z2: FloatArray,
+    static_bias: FloatArray,
+    online_bias: FloatArray,
+    rotation: FloatArray,
+    q_bar: FloatArray,
+    omega: FloatArray,
+    q: FloatArray,
+    saturated: NDArray[np.bool_],
+) -> int:
+    """One ``AttitudeEstimator.update`` without a heading and without the online bias (its
+    gain 0, the paper's I8): updates ``z1``, ``z2`` (the I1 filter's delays, (sections, 3)),
+    ``rotation`` (R_n) and ``q_bar`` in place, writes ``omega``, ``q``, ``saturated``.
+
+    Returns 0, or 1 (nothing changed) when a code is not finite or I4 is singular (the
+    caller runs the readable estimator, which raises).
+    """
+    for i in range(3):
+        if not (math.isfinite(gyro_codes[i]) and math.isfinite(accel_codes[i])):
+            return 1
+    rate = np.empty(3)
+    for i in range(3):  # I2, I3 and the range check
+        offset = gyro_codes[i] - p[_A_GYRO_ZERO + i]
+        rate[i] = offset * (p[_A_GAIN_POS + i] if offset >= 0.0 else p[_A_GAIN_NEG + i])
+        if p[_A_SWITCHES] != 0.0:
+            rate[i] = rate[i] - static_bias[i]
+        c = gyro_codes[i]
+        saturated[i] = c <= 0.0 or c >= p[_A_FULL_SCALE] or abs(rate[i]) > p[_A_OMEGA_MAX + i]
+    if p[_A_SWITCHES + 1] != 0.0:  # I4
+        m_x, m_y, m_z = rate[0], rate[1], rate[2]
+        k_x, k_y, k_z = p[_A_K_ALPHA], p[_A_K_ALPHA + 1], p[_A_K_ALPHA + 2]
+        alpha_x, alpha_y, alpha_z = k_x * m_x, k_y * m_y, k_z * m_z
+        denominator = 1.0 - alpha_y * alpha_z
+        if abs(denominator) < 1e-9:
+            return 1
+        omega_z = m_z * (1.0 + k_z * m_y) / denominator
+        rate[0], rate[1], rate[2] = m_x + alpha_x * omega_z, m_y + alpha_y * omega_z, omega_z
+    # I1 and its filter (LowPassBiquad._update)
+    for i in range(3):
+        q[i] = (accel_codes[i] - p[_A_ACCEL_ZERO + i]) * p[_A_ACCEL_GAIN + i]
+    for k in range(sections.shape[0]):
+        b0, b1, b2, a1, a2 = (
+            sections[k, 0],
+            sections[k, 1],
+            sections[k, 2],
+            sections[k, 3],
+            sections[k, 4],
+        )
+        for i in range(3):
+            x = q[i]
+            y = b0 * x + z1[k, i]
+            z1[k, i] = b1 * x - a1 * y + z2[k, i]
+            z2[k, i] = b2 * x - a2 * y
+            q[i] = y
+    # _step: I7 and the I8 average
+    for i in range(3):
+        omega[i] = rate[i] - online_bias[i]
+    increment = np.empty((3, 3))
+    exp_so3_into(omega[0] * dt, omega[1] * dt, omega[2] * dt, increment)
+    turned = np.empty((3, 3))
+    matmul33(rotation, increment, turned)
+    carried = np.empty(3)
+    matvec_t(increment, q_bar, carried)
+    blend = 1.0 - math.exp(-dt / p[_A_WINDOW])
+    for i in range(3):
+        q_bar[i] = carried[i] + blend * (q[i] - carried[i])
+    if p[_A_SWITCHES + 2] != 0.0:  # I8
+        norm = math.sqrt(dot(q_bar, q_bar))
+        if norm >= 1e-6:
+            up = np.empty(3)
+            matvec(turned, q_bar, up)
+            implied_x, implied_y = up[0] / norm, up[1] / norm
+            gain = min(p[_A_GAIN] * dt, 1.0)
+            turn = np.empty((3, 3))
+            exp_so3_into(gain * implied_y, gain * -implied_x, gain * 0.0, turn)
+            vertical = np.empty((3, 3))
+            matmul33(turn, turned, vertical)
+            turned[:, :] = vertical
+    # _renormalise: 0.5 R (3 I - RᵀR)
+    gram = np.empty((3, 3))
+    gram33(turned, gram)
+    half = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            half[i, j] = 0.5 * turned[i, j]
+            gram[i, j] = (3.0 if i == j else 0.0) - gram[i, j]
+    matmul33(half, gram, rotation)
     return 0

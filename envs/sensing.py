@@ -122,6 +122,7 @@ class Sensing:
         self._sensor_offset_list: list[list[float]] = self._sensor_offset.tolist()
         self._feet = [FootSensorProcessor(cfg.fts) for _ in robot.SIDES]
         self.attitude = AttitudeEstimator(cfg.imu, cfg.effective_attitude)
+        self._attitude_parameters = self._pack_attitude_parameters()
         self._fts_models: list[FootSensorModel] = []
         self._gyro: GyroModel | None = None
         self._accel: AccelModel | None = None
@@ -243,6 +244,52 @@ class Sensing:
         fts[1] = self._fts_models[1].codes(wrenches[1])
         return RawCodes(gyro=gyro_codes, accel=accel_codes, fts=fts)
 
+    def _pack_attitude_parameters(self) -> FloatArray | None:
+        """The attitude estimator's settings for ``kernels.attitude_step``; ``None`` where the
+        kernel does not cover them (the online bias of ``online_bias_gain > 0``)."""
+        est, cal, cfg = self.attitude, self.cfg.imu, self.cfg.effective_attitude
+        self._filter_sections: FloatArray = np.array(
+            est._accel_filter._sections, dtype=np.float64
+        ).reshape(-1, 5)
+        if cfg.online_bias_gain > 0.0:
+            return None
+        switches = (cfg.bias_compensation, cfg.cross_axis_correction, cfg.vertical_correction)
+        packed = np.array(
+            [
+                *cal.accel_zero_codes, *cal.accel_gains, *cal.gyro_zero_codes,
+                *cal.gyro_gain_pos, *cal.gyro_gain_neg, *est._omega_max_list,
+                *est._k_alpha_list, est._full_scale, cfg.vertical_window_s, cfg.vertical_gain,
+                *(float(on) for on in switches),
+            ],
+            dtype=np.float64,
+        )  # fmt: skip
+        assert packed.size == kernels.ATTITUDE_PARAMETERS
+        return packed
+
+    def _attitude_update(self, codes: RawCodes) -> AttitudeEstimate:
+        """``self.attitude.update(codes.gyro, codes.accel, dt)``, by ``kernels.attitude_step``
+        where enabled (same bits; the estimator's state is read and written back)."""
+        est = self.attitude
+        if kernels.enabled() and self._attitude_parameters is not None:
+            accel_filter = est._accel_filter
+            z1, z2 = np.array(accel_filter._z1), np.array(accel_filter._z2)
+            rotation, q_bar = est._rotation.copy(), est._q_bar.copy()
+            omega, q, saturated = np.empty(3), np.empty(3), np.empty(3, dtype=bool)
+            status = kernels.attitude_step(
+                np.ascontiguousarray(codes.gyro, dtype=np.float64),
+                np.ascontiguousarray(codes.accel, dtype=np.float64), float(self._dt),
+                self._attitude_parameters, self._filter_sections, z1, z2, est._static_bias,
+                est._online_bias, rotation, q_bar, omega, q, saturated,
+            )  # fmt: skip
+            if status == 0:
+                accel_filter._z1, accel_filter._z2 = z1.tolist(), z2.tolist()
+                est._rotation, est._q_bar = rotation, q_bar
+                return AttitudeEstimate(
+                    rotation=rotation.copy(), omega=omega, specific_force=q,
+                    rate_saturated=saturated, bias=est.bias,
+                )  # fmt: skip
+        return est.update(codes.gyro, codes.accel, self._dt)
+
     def _sample_codes_compiled(self, sensordata: FloatArray) -> RawCodes | None:
         """:meth:`sample_codes` by ``envs.kernels.sensor_codes`` (same bits, same draws).
 
@@ -269,7 +316,7 @@ class Sensing:
 
     def estimate(self, codes: RawCodes, joint_targets: FloatArray) -> Estimates:
         """The paper's processing of one tick's codes (F1-F5, I1-I8), then the frame changes."""
-        attitude = self.attitude.update(codes.gyro, codes.accel, self._dt)
+        attitude = self._attitude_update(codes)
         fts = finite_array(codes.fts, "fts codes", (2, 8))  # once for both feet
         feet = (self._feet[0].update_unchecked(fts[0]), self._feet[1].update_unchecked(fts[1]))
         if kernels.enabled():  # the same frame changes compiled (envs.kernels, same bits)

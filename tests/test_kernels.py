@@ -219,3 +219,29 @@ def test_sensor_models_are_the_readable_ones_with_the_same_draws(ideal: bool) ->
         assert fast_rng.bit_generator.state == slow_rng.bit_generator.state
     assert fast.sensing._gyro is not None and slow.sensing._gyro is not None
     assert _same(fast.sensing._gyro.drift, slow.sensing._gyro.drift)
+
+
+@pytest.mark.parametrize("ideal", [False, True])
+def test_attitude_tick_is_the_readable_estimator_to_the_bit(ideal: bool) -> None:
+    """Random codes (some at the ADC rails, rates past the measuring range): R_n, ω, q,
+    the flags and the estimator's state stay the readable estimator's."""
+    import copy
+
+    from envs.sensing import RawCodes
+
+    controller, _, _ = build_controller(RunConfig.load(ideal_sensors=ideal), "paper", 13)
+    sensing = controller.sensing
+    readable = copy.deepcopy(sensing.attitude)
+    rng = np.random.default_rng(14)
+    zero = np.asarray(sensing.cfg.imu.gyro_zero_codes)
+    for k in range(500):
+        gyro = np.rint(zero + rng.normal(scale=[80.0, 80.0, 300.0]))
+        if k % 50 == 0:
+            gyro[rng.integers(3)] = rng.choice([0.0, 4095.0])
+        accel = np.rint(np.asarray(sensing.cfg.imu.accel_zero_codes) + rng.normal(scale=60, size=3))
+        fast = sensing._attitude_update(RawCodes(gyro=gyro, accel=accel, fts=np.zeros((2, 8))))
+        slow = readable.update(gyro, accel, sensing._dt)
+        for name in ("rotation", "omega", "specific_force", "rate_saturated", "bias"):
+            assert _same(getattr(fast, name), getattr(slow, name)), (k, name)
+    assert _same(sensing.attitude._q_bar, readable._q_bar)
+    assert sensing.attitude._accel_filter._z1 == readable._accel_filter._z1
