@@ -21,7 +21,16 @@ What the kernels cover (the stages the readable modules still hold, and test aga
 
 - ``envs/whole_body.py``: the foot targets with ΔS, the CoM fixed point with its leg IK
   (:func:`torso_target`; the IK is ``envs.kinematics._solve``) and the servo feed-forward
-  (:func:`servo_feedforward`).
+  (:func:`servo_feedforward`);
+- ``envs/sensing.py``: the hardware models of ``envs/sensors.py`` (:func:`sensor_codes`, with
+  the tick's normal draws taken in the models' order), the attitude tick of
+  ``estimation.attitude.AttitudeEstimator.update`` (:func:`attitude_step`, SPEC I1-I8; the
+  readable estimator keeps its state, which the kernel reads and writes back) and the
+  frame changes of ``Sensing.estimate`` (:func:`frame_changes`: the leg FK, R_n, F4 about
+  each sole centre).
+
+``estimation/`` and ``correction/`` stay pure numpy: the SPEC formulas are implemented,
+readably, there; a kernel here is their compiled copy, bound to them by the tests.
 
 Optional by design: without numba (or with ``BIPED_KERNELS=0`` in the environment, or inside
 :func:`disabled`) the loop runs the readable paths, which give the same bits; the kernels are
