@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -81,20 +82,89 @@ def _tilt(up_estimated: Sequence[float], up_planned: Sequence[float]) -> list[fl
     return [ax * scale, ay * scale, 0.0]
 
 
+@dataclass(eq=False)
+class StabiliserState:
+    """Everything :meth:`AttitudeStabiliser.update` reads or changes besides its settings.
+
+    A stabiliser's :attr:`AttitudeStabiliser.state` is its live state, not a copy: the same
+    C-contiguous float64 arrays for the stabiliser's lifetime, written in place by every tick
+    (and by a compiled copy of the tick, ``envs/kernels.py``, which may advance them
+    instead). :meth:`copy` is a snapshot, and :meth:`AttitudeStabiliser.restore` puts one
+    back.
+
+    Attributes
+    ----------
+    previous_error
+        (3,) last tick's tilt error (the finite-difference rate without ω); NaN before the
+        first tick.
+    previous
+        (2, 6) last tick's output per foot [left, right] (the rate limit's start).
+    last_moment
+        (3,) the last wanted moment τ (N·m), after its norm limit.
+    """
+
+    previous_error: NDArray[np.float64]
+    previous: NDArray[np.float64]
+    last_moment: NDArray[np.float64]
+
+    def copy(self) -> StabiliserState:
+        """A snapshot (new arrays)."""
+        return StabiliserState(
+            self.previous_error.copy(), self.previous.copy(), self.last_moment.copy()
+        )
+
+
 class AttitudeStabiliser:
-    """PD on the torso tilt → support-foot rotations (S1–S2); see the module docstring."""
+    """PD on the torso tilt → support-foot rotations (S1–S2); see the module docstring.
+
+    The tick state is :attr:`state` (:class:`StabiliserState`); the inverse stiffness S2
+    uses is :attr:`compliance`.
+    """
 
     def __init__(self, cfg: AttitudeStabiliserConfig, stiffness: ArrayLike) -> None:
         self.cfg = cfg
         self._compliance = compliance_of(stiffness, "stiffness")
         self._c = _Compliance(self._compliance)
+        self._state = StabiliserState(np.full(3, np.nan), np.zeros((2, 6)), np.zeros(3))
         self.reset()
+
+    @property
+    def state(self) -> StabiliserState:
+        """The live tick state (:class:`StabiliserState`: written in place by every tick)."""
+        return self._state
+
+    @property
+    def compliance(self) -> NDArray[np.float64]:
+        """C⁻¹ (6, 6) of the foot stiffness, foot frame (a copy)."""
+        return self._compliance.copy()
+
+    @property
+    def last_moment(self) -> NDArray[np.float64]:
+        """The last wanted moment τ (N·m), after its norm limit (a copy)."""
+        return self._state.last_moment.copy()
+
+    def restore(self, state: StabiliserState) -> None:
+        """Set the tick state to a snapshot (``state.copy()``).
+
+        Raises
+        ------
+        ValueError
+            If an array has another shape, or ``previous`` or ``last_moment`` a non-finite
+            value (``previous_error`` may be all NaN: no previous tick).
+        """
+        error = np.asarray(state.previous_error, dtype=np.float64)
+        if error.shape != (3,):
+            raise ValueError(f"previous_error must have shape (3,), got {error.shape}")
+        own = self._state
+        own.previous[...] = finite_array(state.previous, "previous", (2, 6))
+        own.last_moment[...] = finite_array(state.last_moment, "last_moment", (3,))
+        own.previous_error[...] = error
 
     def reset(self) -> None:
         """Forget the previous error (finite-difference rate) and outputs (rate limit)."""
-        self._previous_error: list[float] | None = None
-        self._previous = {"left": [0.0] * 6, "right": [0.0] * 6}
-        self.last_moment = np.zeros(3)
+        self._state.previous_error[:] = np.nan
+        self._state.previous[:] = 0.0
+        self._state.last_moment[:] = 0.0
 
     def update(
         self,
@@ -171,6 +241,7 @@ class AttitudeStabiliser:
         rotation and the feet's are proper rotations, ω finite, the shares D2's. S1 as
         :func:`tilt_error` states it (``tests/test_attitude_stabiliser.py`` binds them).
         """
+        state = self._state
         error = _tilt((r_n[2], r_n[5], r_n[8]), (r_p[2], r_p[5], r_p[8]))
         if omega is not None:
             wx, wy, wz = omega
@@ -179,11 +250,13 @@ class AttitudeStabiliser:
                 r_n[3] * wx + r_n[4] * wy + r_n[5] * wz,
                 0.0,
             ]
-        elif self._previous_error is not None:
-            rate = [(e - p) / dt for e, p in zip(error, self._previous_error, strict=True)]
         else:
-            rate = [0.0, 0.0, 0.0]
-        self._previous_error = error
+            previous_error = state.previous_error.tolist()
+            if math.isnan(previous_error[0]):  # no previous tick
+                rate = [0.0, 0.0, 0.0]
+            else:
+                rate = [(e - p) / dt for e, p in zip(error, previous_error, strict=True)]
+        state.previous_error[:] = error
 
         cfg = self.cfg
         kp, kd = cfg.kp, cfg.kd
@@ -192,19 +265,20 @@ class AttitudeStabiliser:
         if norm > cfg.max_moment:
             scale = cfg.max_moment / norm
             moment = [m * scale for m in moment]
-        self.last_moment = np.array(moment)
+        state.last_moment[:] = moment
 
         out = []
         max_step, max_rotation = cfg.max_rate * dt, cfg.max_rotation
-        for side, share, rotation in (("left", k_left, r_left), ("right", k_right, r_right)):
+        previous_outputs = state.previous.tolist()
+        for j, (share, rotation) in enumerate(((k_left, r_left), (k_right, r_right))):
             # S2: wanted +τ = excess −τ; only the rotation part is kept, its world z zeroed
             excess = (0.0, 0.0, 0.0, -share * moment[0], -share * moment[1], -share * moment[2])
             target = _yield(excess, rotation, self._c)
-            previous = self._previous[side]
+            previous = previous_outputs[j]
             limited = [0.0] * 6
             for i in (3, 4):
                 goal = min(max(target[i], -max_rotation), max_rotation)
                 limited[i] = previous[i] + min(max(goal - previous[i], -max_step), max_step)
-            self._previous[side] = limited
-            out.append(list(limited))
+            state.previous[j] = limited
+            out.append(limited)
         return out[0], out[1]

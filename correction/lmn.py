@@ -455,12 +455,33 @@ class LmnCorrection:
     k_new: float
 
 
+@dataclass(eq=False)
+class LmnState:
+    """Everything :meth:`LmnCorrector.update` changes: the time law's S of each foot (world
+    frame, the ΔS it returns), ``left`` and ``right``, (6,) each.
+
+    A corrector's :attr:`LmnCorrector.state` is its live state, not a copy: the same
+    C-contiguous float64 arrays for the corrector's lifetime (its integrators' own), written
+    in place by every tick (and by a compiled copy of the tick, ``envs/kernels.py``, which may
+    advance them instead). :meth:`copy` is a snapshot, and :meth:`LmnCorrector.restore` puts
+    one back.
+    """
+
+    left: NDArray[np.float64]
+    right: NDArray[np.float64]
+
+    def copy(self) -> LmnState:
+        """A snapshot (new arrays)."""
+        return LmnState(self.left.copy(), self.right.copy())
+
+
 class LmnCorrector:
     """D1–D9 plus the time law, per side, at the controller rate.
 
     The integrator state follows the physical foot (left/right), not the role: the old foot
     of one double support is the new foot of the next, and its leftover correction must
-    stay with it while it decays.
+    stay with it while it decays. The tick state is :attr:`state` (:class:`LmnState`); the
+    inverse stiffness D9 uses is :attr:`compliance`.
     """
 
     def __init__(self, cfg: CorrectorConfig, stiffness: ArrayLike) -> None:
@@ -468,10 +489,32 @@ class LmnCorrector:
         self._compliance = compliance_of(stiffness, "stiffness")
         self._c = _Compliance(self._compliance)
         self._switches = (cfg.force_l, cfg.moment_l, cfg.moment_m, cfg.moment_n)
+        self._state = LmnState(np.zeros(6), np.zeros(6))
         self._integrators = {
-            "left": CorrectionIntegrator(cfg.time_law),
-            "right": CorrectionIntegrator(cfg.time_law),
+            "left": CorrectionIntegrator(cfg.time_law, out=self._state.left),
+            "right": CorrectionIntegrator(cfg.time_law, out=self._state.right),
         }
+
+    @property
+    def state(self) -> LmnState:
+        """The live tick state (:class:`LmnState`: written in place by every tick)."""
+        return self._state
+
+    @property
+    def compliance(self) -> NDArray[np.float64]:
+        """C⁻¹ (6, 6) of the foot stiffness, foot frame (a copy)."""
+        return self._compliance.copy()
+
+    def restore(self, state: LmnState) -> None:
+        """Set the tick state to a snapshot (``state.copy()``).
+
+        Raises
+        ------
+        ValueError
+            If ``left`` or ``right`` is not a finite (6,) array.
+        """
+        self._state.left[...] = finite_array(state.left, "left", (6,))
+        self._state.right[...] = finite_array(state.right, "right", (6,))
 
     def reset(self) -> None:
         """Zero both feet's corrections."""

@@ -65,24 +65,42 @@ class TimeLawConfig(Config):
 
 
 class CorrectionIntegrator:
-    """One foot's correction S (6,) under the time law of the module docstring."""
+    """One foot's correction S (6,) under the time law of the module docstring.
 
-    def __init__(self, cfg: TimeLawConfig) -> None:
+    Parameters
+    ----------
+    cfg
+        The time law.
+    out
+        The (6,) float64 array S lives in, written in place by every step (e.g. an array of
+        a corrector's public state, ``LmnCorrector.state``); a new one if omitted. It must
+        own its data (not be a view: a copy of the integrator, ``copy.deepcopy`` or a pickle,
+        would no longer share it with the array it views).
+    """
+
+    def __init__(self, cfg: TimeLawConfig, out: NDArray[np.float64] | None = None) -> None:
         self.cfg = cfg
         self._limit = (cfg.max_displacement,) * 3 + (cfg.max_rotation,) * 3
         self._rate = (cfg.max_rate,) * 3 + (cfg.max_angular_rate,) * 3
-        self._state = [0.0] * 6
+        if out is None:
+            out = np.zeros(6)
+        if out.shape != (6,) or out.dtype != np.float64 or out.base is not None:
+            raise ValueError(
+                f"out must be a (6,) float64 array owning its data, got {out.shape} {out.dtype}"
+            )
+        self._state = out
+        self._state[:] = 0.0
         # (dt, exp(-dt/T_leak), gain T_leak (1 - exp(-dt/T_leak)), exp(-dt/T_release))
         self._factors = (math.nan, 0.0, 0.0, 0.0)
 
     @property
     def state(self) -> NDArray[np.float64]:
         """Current correction S (a copy)."""
-        return np.array(self._state)
+        return self._state.copy()
 
     def reset(self) -> None:
         """S = 0."""
-        self._state = [0.0] * 6
+        self._state[:] = 0.0
 
     def update(self, target: ArrayLike, dt: float, active: bool) -> NDArray[np.float64]:
         """Advance one tick and return the new S (6,), the ΔS to add to the planned pose.
@@ -105,7 +123,7 @@ class CorrectionIntegrator:
         """:meth:`update` on Python floats (``goal`` None: inactive), without validating."""
         cfg = self.cfg
         if goal is None and cfg.inactive == "reset":
-            self._state = [0.0] * 6
+            self._state[:] = 0.0
             return [0.0] * 6
         factors = self._factors
         if factors[0] != dt:
@@ -117,7 +135,7 @@ class CorrectionIntegrator:
                 math.exp(-dt / cfg.release_time),
             )
             self._factors = factors
-        state = self._state
+        state = self._state.tolist()
         if goal is not None:
             decay, drive = factors[1], factors[2]
             unlimited = [decay * x + drive * g for x, g in zip(state, goal, strict=True)]
@@ -129,5 +147,5 @@ class CorrectionIntegrator:
             max_step = rate * dt
             step = min(max(u - x, -max_step), max_step)
             new.append(min(max(x + step, -limit), limit))
-        self._state = new
-        return list(new)
+        self._state[:] = new
+        return new

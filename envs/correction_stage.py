@@ -26,6 +26,7 @@ from pydantic import Field
 from correction.attitude import AttitudeStabiliser, AttitudeStabiliserConfig
 from correction.kajita import KajitaConfig, KajitaStabiliser, wanted_moment_from_cop
 from correction.lmn import CorrectorConfig, FootStiffnessConfig, LmnCorrector, Side
+from envs import kernels
 from envs.gait import PlanSample
 from envs.sensing import Estimates
 from envs.sides import SIDES
@@ -90,6 +91,8 @@ class CorrectionStage:
         self._kajita = KajitaStabiliser(cfg.kajita)
         self._scale = cfg.residual.scale
         self.last_analytic = np.zeros((2, 6))
+        self._kernel_parameters = self._pack_kernel_parameters()
+        self._no_omega = np.zeros(3)
 
     @property
     def needs_action(self) -> bool:
@@ -127,9 +130,41 @@ class CorrectionStage:
         residual = np.clip(finite_array(action, "action", (2, 6)), -1.0, 1.0) * self._scale
         return residual if self.mode == "learned" else analytic + residual
 
+    def _pack_kernel_parameters(self) -> FloatArray:
+        """The correctors' settings for ``kernels.paper_correction`` (from their public
+        configurations and compliances)."""
+        lmn, law, att = self.cfg.lmn, self.cfg.lmn.time_law, self.cfg.attitude
+
+        def compliance(matrix: FloatArray) -> list[float]:
+            off = matrix - np.diag(np.diag(matrix))  # correction.lmn._Compliance's shortcut
+            return [0.0 if off.any() else 1.0, *matrix.ravel().tolist()]
+
+        packed = np.array(
+            [
+                lmn.k_old_max, lmn.k_new_max,
+                *(float(on) for on in (lmn.force_l, lmn.moment_l, lmn.moment_m, lmn.moment_n)),
+                law.gain, law.leak_time, law.release_time, float(law.inactive == "reset"),
+                law.max_displacement, law.max_rotation, law.max_rate, law.max_angular_rate,
+                *compliance(self._lmn.compliance),
+                float(att.enabled), att.kp, att.kd, att.max_moment, att.max_rotation,
+                att.max_rate, *compliance(self._attitude.compliance), 2.0,
+            ],
+            dtype=np.float64,
+        )  # fmt: skip
+        assert packed.size == kernels.CORRECTION_PARAMETERS
+        return packed
+
     def _paper(self, sample: PlanSample, est: Estimates, dt: float) -> FloatArray:
         """D1-D9 + time law, plus S1-S2, on the loop's own inputs (the correctors' unvalidated
-        float paths: the estimates are the estimators' finite arrays, their rotations proper)."""
+        float paths: the estimates are the estimators' finite arrays, their rotations proper).
+
+        By ``kernels.paper_correction`` where enabled (the same bits; the correctors' public
+        states advanced in place), else the readable float paths below.
+        """
+        if kernels.enabled():
+            compiled = self._paper_compiled(sample, est, dt)
+            if compiled is not None:
+                return compiled
         old = sample.old_foot
         forces = sample.normal_force_pred
         if old is not None and not (est.feet[0].healthy and est.feet[1].healthy):
@@ -171,6 +206,24 @@ class CorrectionStage:
                 [a + b for a, b in zip(lmn_right, att_right, strict=True)],
             ]
         )
+
+    def _paper_compiled(self, sample: PlanSample, est: Estimates, dt: float) -> FloatArray | None:
+        """:meth:`_paper` by ``kernels.paper_correction``; ``None`` (nothing changed) where the
+        readable form raises (D1, D2), which then runs."""
+        old = sample.old_foot
+        omega = est.attitude.omega
+        lmn, att = self._lmn.state, self._attitude.state
+        left, right = est.feet
+        out = np.empty((2, 6))
+        status = kernels.paper_correction(
+            -1 if old is None else (0 if old == "left" else 1), est.sole_pos, est.wrench_world,
+            est.sole_rot, est.attitude.rotation, sample.torso_rot,
+            self._no_omega if omega is None else omega, omega is not None,
+            sample.normal_force_pred, (left.saturated, left.stuck, right.saturated, right.stuck),
+            dt, self._kernel_parameters, lmn.left, lmn.right, att.previous_error, att.previous,
+            att.last_moment, out,
+        )  # fmt: skip
+        return out if status == 0 else None
 
     def _kajita_correction(self, sample: PlanSample, est: Estimates, dt: float) -> FloatArray:
         in_foot = [

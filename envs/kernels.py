@@ -832,14 +832,58 @@ def frame_changes(
 
 
 # ---------------------------------------------------------------------------------------------
-# the attitude tick (estimation.attitude.AttitudeEstimator.update, I1-I8, no I9 heading)
+# the F1 filter step (estimation.filters.LowPassBiquad._update)
 # ---------------------------------------------------------------------------------------------
 
-# layout of the parameter vector (envs.sensing packs it)
+
+@_jit
+def _biquad(sections: FloatArray, z1: FloatArray, z2: FloatArray, x: FloatArray) -> None:
+    """One step of every channel of ``x`` in place; ``sections`` (n, 5) of (b0, b1, b2, a1,
+    a2), delays ``z1``, ``z2`` (n, channels) advanced in place (direct form II transposed)."""
+    for k in range(sections.shape[0]):
+        b0, b1, b2 = sections[k, 0], sections[k, 1], sections[k, 2]
+        a1, a2 = sections[k, 3], sections[k, 4]
+        for i in range(x.size):
+            value = x[i]
+            y = b0 * value + z1[k, i]
+            z1[k, i] = b1 * value - a1 * y + z2[k, i]
+            z2[k, i] = b2 * value - a2 * y
+            x[i] = y
+
+
+# ---------------------------------------------------------------------------------------------
+# the attitude tick (estimation.attitude.AttitudeEstimator.update, I1-I8 and the online bias,
+# no I9 heading)
+# ---------------------------------------------------------------------------------------------
+
+# layout of the parameter vector (envs.sensing packs it from the estimator's public settings)
 _A_ACCEL_ZERO, _A_ACCEL_GAIN, _A_GYRO_ZERO, _A_GAIN_POS, _A_GAIN_NEG = 0, 3, 6, 9, 12
 _A_OMEGA_MAX, _A_K_ALPHA, _A_FULL_SCALE, _A_WINDOW, _A_GAIN = 15, 18, 21, 22, 23
-_A_SWITCHES = 24  # bias compensation, cross-axis correction, vertical correction
-ATTITUDE_PARAMETERS = 27
+_A_BIAS_GAIN, _A_BIAS_LIMIT = 24, 25  # the online bias: k_b (0: off, the paper's I8), clamp
+_A_SWITCHES = 26  # bias compensation, cross-axis correction, vertical correction
+ATTITUDE_PARAMETERS = 29
+
+
+@_jit
+def _attitude_valid(gyro_codes: FloatArray, accel_codes: FloatArray, p: FloatArray) -> bool:
+    """Whether :func:`attitude_step` accepts the codes: all finite and I4 not singular (the
+    readable estimator raises on exactly these)."""
+    for i in range(3):
+        if not (math.isfinite(gyro_codes[i]) and math.isfinite(accel_codes[i])):
+            return False
+    if p[_A_SWITCHES + 1] == 0.0:
+        return True
+    rate = np.empty(3)
+    _gyro_rates_into(gyro_codes, p, rate)
+    return abs(1.0 - (p[_A_K_ALPHA + 1] * rate[1]) * (p[_A_K_ALPHA + 2] * rate[2])) >= 1e-9
+
+
+@_jit
+def _gyro_rates_into(gyro_codes: FloatArray, p: FloatArray, rate: FloatArray) -> None:
+    """I2 (``estimation.ins._gyro_rates``)."""
+    for i in range(3):
+        offset = gyro_codes[i] - p[_A_GYRO_ZERO + i]
+        rate[i] = offset * (p[_A_GAIN_POS + i] if offset >= 0.0 else p[_A_GAIN_NEG + i])
 
 
 @_jit
@@ -849,60 +893,45 @@ def attitude_step(
     dt: float,
     p: FloatArray,
     sections: FloatArray,
-    z1: FloatArray,
-    z2: FloatArray,
-    static_bias: FloatArray,
-    online_bias: FloatArray,
     rotation: FloatArray,
     q_bar: FloatArray,
+    online_bias: FloatArray,
+    static_bias: FloatArray,
+    z1: FloatArray,
+    z2: FloatArray,
+    out_rotation: FloatArray,
     omega: FloatArray,
     q: FloatArray,
+    bias: FloatArray,
     saturated: NDArray[np.bool_],
 ) -> int:
-    """One ``AttitudeEstimator.update`` without a heading and without the online bias (its
-    gain 0, the paper's I8): updates ``z1``, ``z2`` (the I1 filter's delays, (sections, 3)),
-    ``rotation`` (R_n) and ``q_bar`` in place, writes ``omega``, ``q``, ``saturated``.
+    """One ``AttitudeEstimator.update`` without a heading, on the estimator's public state
+    (``AttitudeEstimator.state``: R_n, q̄, b̂, the I3 bias and the I1 filter's delays ``z1``,
+    ``z2``), advanced in place; writes the estimate (R_n again, ω, q, the total bias, the
+    range flags) into ``out_rotation``, ``omega``, ``q``, ``bias``, ``saturated``.
 
     Returns 0, or 1 (nothing changed) when a code is not finite or I4 is singular (the
     caller runs the readable estimator, which raises).
     """
-    for i in range(3):
-        if not (math.isfinite(gyro_codes[i]) and math.isfinite(accel_codes[i])):
-            return 1
+    if not _attitude_valid(gyro_codes, accel_codes, p):
+        return 1
     rate = np.empty(3)
-    for i in range(3):  # I2, I3 and the range check
-        offset = gyro_codes[i] - p[_A_GYRO_ZERO + i]
-        rate[i] = offset * (p[_A_GAIN_POS + i] if offset >= 0.0 else p[_A_GAIN_NEG + i])
+    _gyro_rates_into(gyro_codes, p, rate)  # I2
+    for i in range(3):  # I3 and the range check
         if p[_A_SWITCHES] != 0.0:
             rate[i] = rate[i] - static_bias[i]
         c = gyro_codes[i]
         saturated[i] = c <= 0.0 or c >= p[_A_FULL_SCALE] or abs(rate[i]) > p[_A_OMEGA_MAX + i]
-    if p[_A_SWITCHES + 1] != 0.0:  # I4
+    if p[_A_SWITCHES + 1] != 0.0:  # I4 (estimation.ins._correct_cross_axis)
         m_x, m_y, m_z = rate[0], rate[1], rate[2]
         k_x, k_y, k_z = p[_A_K_ALPHA], p[_A_K_ALPHA + 1], p[_A_K_ALPHA + 2]
         alpha_x, alpha_y, alpha_z = k_x * m_x, k_y * m_y, k_z * m_z
         denominator = 1.0 - alpha_y * alpha_z
-        if abs(denominator) < 1e-9:
-            return 1
         omega_z = m_z * (1.0 + k_z * m_y) / denominator
         rate[0], rate[1], rate[2] = m_x + alpha_x * omega_z, m_y + alpha_y * omega_z, omega_z
-    # I1 and its filter (LowPassBiquad._update)
-    for i in range(3):
+    for i in range(3):  # I1 and its filter
         q[i] = (accel_codes[i] - p[_A_ACCEL_ZERO + i]) * p[_A_ACCEL_GAIN + i]
-    for k in range(sections.shape[0]):
-        b0, b1, b2, a1, a2 = (
-            sections[k, 0],
-            sections[k, 1],
-            sections[k, 2],
-            sections[k, 3],
-            sections[k, 4],
-        )
-        for i in range(3):
-            x = q[i]
-            y = b0 * x + z1[k, i]
-            z1[k, i] = b1 * x - a1 * y + z2[k, i]
-            z2[k, i] = b2 * x - a2 * y
-            q[i] = y
+    _biquad(sections, z1, z2, q)
     # _step: I7 and the I8 average
     for i in range(3):
         omega[i] = rate[i] - online_bias[i]
@@ -915,7 +944,7 @@ def attitude_step(
     blend = 1.0 - math.exp(-dt / p[_A_WINDOW])
     for i in range(3):
         q_bar[i] = carried[i] + blend * (q[i] - carried[i])
-    if p[_A_SWITCHES + 2] != 0.0:  # I8
+    if p[_A_SWITCHES + 2] != 0.0:  # I8 (_correct_vertical)
         norm = math.sqrt(dot(q_bar, q_bar))
         if norm >= 1e-6:
             up = np.empty(3)
@@ -927,6 +956,15 @@ def attitude_step(
             vertical = np.empty((3, 3))
             matmul33(turn, turned, vertical)
             turned[:, :] = vertical
+            if p[_A_BIAS_GAIN] > 0.0:  # b̂ <- clip(b̂ - k_b dt R_nᵀ e, ±limit)
+                error_world = np.empty(3)
+                error_world[0], error_world[1], error_world[2] = implied_y, -implied_x, 0.0
+                error_body = np.empty(3)
+                matvec_t(vertical, error_world, error_body)
+                step = p[_A_BIAS_GAIN] * dt
+                limit = p[_A_BIAS_LIMIT]
+                for i in range(3):
+                    online_bias[i] = min(max(online_bias[i] - step * error_body[i], -limit), limit)
     # _renormalise: 0.5 R (3 I - RᵀR)
     gram = np.empty((3, 3))
     gram33(turned, gram)
@@ -936,4 +974,419 @@ def attitude_step(
             half[i, j] = 0.5 * turned[i, j]
             gram[i, j] = (3.0 if i == j else 0.0) - gram[i, j]
     matmul33(half, gram, rotation)
+    out_rotation[:, :] = rotation
+    for i in range(3):
+        bias[i] = static_bias[i] + online_bias[i]
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# one foot sensor's processing (estimation.fts.FootSensorProcessor.update_unchecked, F1-F3, F5)
+# ---------------------------------------------------------------------------------------------
+
+# layout of a foot's parameter vector (envs.sensing packs it from the processor's calibration)
+_F_ZERO, _F_GAIN, _F_MATRIX, _F_FULL_SCALE, _F_STUCK = 0, 8, 16, 64, 65
+FTS_PARAMETERS = 66
+
+
+@_jit
+def fts_step(
+    raw: FloatArray,
+    p: FloatArray,
+    sections: FloatArray,
+    z1: FloatArray,
+    z2: FloatArray,
+    last_codes: FloatArray,
+    unchanged: NDArray[np.int64],
+    wrench: FloatArray,
+    beam_forces: FloatArray,
+    saturated: NDArray[np.bool_],
+    stuck: NDArray[np.bool_],
+) -> None:
+    """One ``FootSensorProcessor.update_unchecked`` of 8 finite codes on the processor's
+    public state (``FootSensorProcessor.state``: the F1 delays, the stuck detection's last
+    codes and counts), advanced in place; writes the F3 wrench, the F2 beam forces and the
+    F5 and stuck flags."""
+    full_scale = p[_F_FULL_SCALE]
+    offsets = np.empty(8)
+    for i in range(8):
+        c = raw[i]
+        saturated[i] = c <= 0.0 or c >= full_scale
+        offsets[i] = c - p[_F_ZERO + i]
+    stuck_ticks = p[_F_STUCK]
+    for i in range(8):
+        if stuck_ticks == 0.0:
+            stuck[i] = False
+            continue
+        # NaN (no last tick) never equals a code: the count restarts, as the readable one
+        unchanged[i] = unchanged[i] + 1 if raw[i] == last_codes[i] else 0
+        last_codes[i] = raw[i]
+        stuck[i] = unchanged[i] >= stuck_ticks
+    _biquad(sections, z1, z2, offsets)
+    matvec(p[_F_MATRIX : _F_MATRIX + 48].reshape(6, 8), offsets, wrench)
+    for i in range(8):
+        beam_forces[i] = p[_F_GAIN + i] * offsets[i]
+
+
+# ---------------------------------------------------------------------------------------------
+# the whole estimation stage (envs.sensing.Sensing.estimate): attitude, both feet, frames
+# ---------------------------------------------------------------------------------------------
+
+# layout of the frame constants (envs.sensing packs them): the leg geometry, the IMU in the
+# torso, each foot sensor's offset from its sole centre
+_E_GEOMETRY, _E_IMU, _E_OFFSET = 0, GEOMETRY_SIZE, GEOMETRY_SIZE + 3
+FRAME_PARAMETERS = GEOMETRY_SIZE + 9
+# layout of the estimate buffer (floats): R_n, ω, q, bias; per foot wrench and beam forces;
+# sole positions, rotations, wrenches in the world
+E_ROTATION, E_OMEGA, E_Q, E_BIAS = 0, 9, 12, 15
+E_WRENCH, E_BEAMS = 18, 24  # + 14 j
+E_SOLE_POS, E_SOLE_ROT, E_WORLD = 46, 52, 70
+ESTIMATE_SIZE = 82
+# the flags buffer (bools): rate saturated; per foot saturated channels, then stuck ones
+B_RATE, B_SATURATED, B_STUCK = 0, 3, 19  # saturated and stuck: + 8 j
+FLAGS_SIZE = 35
+
+
+@_jit
+def estimate_tick(
+    gyro_codes: FloatArray,
+    accel_codes: FloatArray,
+    fts_codes: FloatArray,
+    joint_targets: FloatArray,
+    dt: float,
+    attitude_p: FloatArray,
+    accel_sections: FloatArray,
+    attitude_state: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    fts_p: FloatArray,
+    fts_sections: FloatArray,
+    left_state: tuple[FloatArray, FloatArray, FloatArray, NDArray[np.int64]],
+    right_state: tuple[FloatArray, FloatArray, FloatArray, NDArray[np.int64]],
+    frame_p: FloatArray,
+    out: FloatArray,
+    flags: NDArray[np.bool_],
+) -> int:
+    """``Sensing.estimate``: :func:`attitude_step`, :func:`fts_step` of each foot, then
+    :func:`frame_changes`, on the estimators' public states (advanced in place), into the
+    ``out`` (``ESTIMATE_SIZE``) and ``flags`` (``FLAGS_SIZE``) buffers.
+
+    ``attitude_state`` is (R_n, q̄, b̂, I3 bias, z1, z2) and each foot's state (z1, z2, last
+    codes, unchanged counts). Returns 0, or 1 (nothing changed) when an input is not finite
+    or I4 is singular: the caller runs the readable stage, which raises its error.
+    """
+    if not (
+        _attitude_valid(gyro_codes, accel_codes, attitude_p)
+        and _finite(fts_codes)
+        and _finite(joint_targets)
+    ):
+        return 1
+    rotation, q_bar, online_bias, static_bias, z1, z2 = attitude_state
+    attitude_step(
+        gyro_codes, accel_codes, dt, attitude_p, accel_sections, rotation, q_bar, online_bias,
+        static_bias, z1, z2, out[E_ROTATION : E_ROTATION + 9].reshape(3, 3),
+        out[E_OMEGA : E_OMEGA + 3], out[E_Q : E_Q + 3], out[E_BIAS : E_BIAS + 3],
+        flags[B_RATE : B_RATE + 3],
+    )  # fmt: skip
+    for j in range(2):
+        state = left_state if j == 0 else right_state
+        w, s, k = E_WRENCH + 14 * j, B_SATURATED + 8 * j, B_STUCK + 8 * j
+        fts_step(
+            fts_codes[j], fts_p[j], fts_sections, state[0], state[1], state[2], state[3],
+            out[w : w + 6], out[w + 6 : w + 14], flags[s : s + 8], flags[k : k + 8],
+        )  # fmt: skip
+    frame_changes(
+        out[E_ROTATION : E_ROTATION + 9].reshape(3, 3), frame_p[_E_IMU : _E_IMU + 3],
+        joint_targets, frame_p[_E_GEOMETRY : _E_GEOMETRY + GEOMETRY_SIZE],
+        frame_p[_E_OFFSET : _E_OFFSET + 6].reshape(2, 3), out[E_WRENCH : E_WRENCH + 6],
+        out[E_WRENCH + 14 : E_WRENCH + 20], out[E_SOLE_POS : E_SOLE_POS + 6].reshape(2, 3),
+        out[E_SOLE_ROT : E_SOLE_ROT + 18].reshape(2, 3, 3),
+        out[E_WORLD : E_WORLD + 12].reshape(2, 6),
+    )  # fmt: skip
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# the paper's correction (envs.correction_stage.CorrectionStage._paper): the lmn corrector D1-D9
+# with its time law (correction.lmn, correction.time_law) and the attitude stabiliser S1-S2
+# (correction.attitude), their float paths compiled
+# ---------------------------------------------------------------------------------------------
+
+# layout of the parameter vector (envs.correction_stage packs it from the correctors' public
+# settings): the lmn corrector, its time law and C⁻¹; the stabiliser and its C⁻¹
+_C_K_MAX = 0  # k_o,max, k_n,max
+_C_SWITCHES = 2  # D4, D6, D7, D8
+_C_GAIN, _C_LEAK, _C_RELEASE, _C_RESET = 6, 7, 8, 9  # the time law; reset: 1 "reset", 0 "decay"
+_C_LIMIT, _C_RATE = 10, 12  # (m, rad) and (m/s, rad/s)
+_C_DIAGONAL, _C_COMPLIANCE = 14, 15  # 1 when C⁻¹ is diagonal; C⁻¹ row-major (36)
+_C_S_ENABLED, _C_S_KP, _C_S_KD, _C_S_MAX_MOMENT, _C_S_MAX_ROTATION, _C_S_MAX_RATE = range(51, 57)
+_C_S_DIAGONAL, _C_S_COMPLIANCE = 57, 58
+_C_TWO = 94  # 2.0: the exponent of ``m ** 2``, read from memory (see _stabiliser)
+CORRECTION_PARAMETERS = 95
+_MIN_POLE_DISTANCE_M = 1e-6  # correction.lmn.MIN_POLE_DISTANCE_M
+_MIN_HORIZONTAL_L = 1e-6  # correction.lmn.MIN_HORIZONTAL_L
+
+
+@_jit
+def _yield_into(dw: FloatArray, r: FloatArray, p: FloatArray, base: int, out: FloatArray) -> None:
+    """``correction.lmn._yield``: ``blockdiag(R) C⁻¹ blockdiag(Rᵀ) ΔF`` (R flat, row-major),
+    C⁻¹ at ``p[base + 1:]`` (diagonal flag at ``p[base]``) as ``_Compliance.times``."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = (
+        r[0],
+        r[1],
+        r[2],
+        r[3],
+        r[4],
+        r[5],
+        r[6],
+        r[7],
+        r[8],
+    )
+    fx, fy, fz, mx, my, mz = dw[0], dw[1], dw[2], dw[3], dw[4], dw[5]
+    u = np.empty(6)
+    u[0] = r00 * fx + r10 * fy + r20 * fz
+    u[1] = r01 * fx + r11 * fy + r21 * fz
+    u[2] = r02 * fx + r12 * fy + r22 * fz
+    u[3] = r00 * mx + r10 * my + r20 * mz
+    u[4] = r01 * mx + r11 * my + r21 * mz
+    u[5] = r02 * mx + r12 * my + r22 * mz
+    s = np.empty(6)
+    for i in range(6):
+        if p[base] != 0.0:
+            s[i] = p[base + 1 + 7 * i] * u[i]
+        else:  # sum(c * x for ...): 0 + the terms in order (CPython 3.11's float sum)
+            total = 0.0
+            for k in range(6):
+                total += p[base + 1 + 6 * i + k] * u[k]
+            s[i] = total
+    a, b, c, d, e, f = s[0], s[1], s[2], s[3], s[4], s[5]
+    out[0] = r00 * a + r01 * b + r02 * c
+    out[1] = r10 * a + r11 * b + r12 * c
+    out[2] = r20 * a + r21 * b + r22 * c
+    out[3] = r00 * d + r01 * e + r02 * f
+    out[4] = r10 * d + r11 * e + r12 * f
+    out[5] = r20 * d + r21 * e + r22 * f
+
+
+@_jit
+def _advance(state: FloatArray, goal: FloatArray, active: bool, dt: float, p: FloatArray) -> None:
+    """``correction.time_law.CorrectionIntegrator._advance``: S (6,) advanced in place."""
+    if not active and p[_C_RESET] != 0.0:
+        state[:] = 0.0
+        return
+    decay = math.exp(-dt / p[_C_LEAK])
+    drive = p[_C_GAIN] * p[_C_LEAK] * (1.0 - decay)
+    release = math.exp(-dt / p[_C_RELEASE])
+    for i in range(6):
+        x = state[i]
+        u = decay * x + drive * goal[i] if active else release * x
+        max_step = p[_C_RATE + i // 3] * dt
+        limit = p[_C_LIMIT + i // 3]
+        step = min(max(u - x, -max_step), max_step)
+        state[i] = min(max(x + step, -limit), limit)
+
+
+@_jit
+def _lmn_targets(
+    o: int,
+    sole_pos: FloatArray,
+    wrench_world: FloatArray,
+    sole_rot: FloatArray,
+    forces: FloatArray,
+    p: FloatArray,
+    targets: FloatArray,
+) -> bool:
+    """D1-D9 of ``LmnCorrector.update_unchecked`` for old foot ``o`` into ``targets`` (2, 6)
+    [left, right]; False (nothing written) where D1 or D2 raise in the readable form."""
+    n = 1 - o
+    dx = sole_pos[n, 0] - sole_pos[o, 0]
+    dy = sole_pos[n, 1] - sole_pos[o, 1]
+    dz = sole_pos[n, 2] - sole_pos[o, 2]
+    distance = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if not distance >= _MIN_POLE_DISTANCE_M:
+        return False
+    lx, ly, lz = dx / distance, dy / distance, dz / distance
+    horizontal = _hypot_311(lx, ly)
+    if not horizontal >= _MIN_HORIZONTAL_L:
+        return False
+    mx, my, mz = -ly / horizontal + 0.0, lx / horizontal + 0.0, 0.0
+    nx, ny, nz = ly * 0.0 - lz * my, lz * mx - lx * 0.0, lx * my - ly * mx
+    fo, fn = forces[o], forces[n]  # D2 (loading_coefficients)
+    if not (math.isfinite(fo) and fo >= 0.0 and math.isfinite(fn) and fn >= 0.0):
+        return False
+    total = fo + fn
+    if total <= 0.0:
+        return False
+    k = np.empty(2)
+    k[0], k[1] = fo / total, fn / total  # k_o, k_n
+    lmn = np.empty((2, 6))
+    for j in range(2):  # D3: the old foot's, then the new foot's wrench in lmn
+        w = wrench_world[o if j == 0 else n]
+        fx, fy, fz, tx, ty, tz = w[0], w[1], w[2], w[3], w[4], w[5]
+        lmn[j, 0] = lx * fx + ly * fy + lz * fz
+        lmn[j, 1] = mx * fx + my * fy + mz * fz
+        lmn[j, 2] = nx * fx + ny * fy + nz * fz
+        lmn[j, 3] = lx * tx + ly * ty + lz * tz
+        lmn[j, 4] = mx * tx + my * ty + mz * tz
+        lmn[j, 5] = nx * tx + ny * ty + nz * tz
+    ko, kn = k[0], k[1]
+    ko_max, kn_max = p[_C_K_MAX], p[_C_K_MAX + 1]
+    wo, wn = lmn[0], lmn[1]
+    dw = np.zeros((2, 6))  # _compensate: D4-D8
+    if p[_C_SWITCHES] != 0.0:
+        delta_f_l = wn[0] - wo[0]
+        dw[0, 0] = -kn * delta_f_l
+        dw[1, 0] = ko * delta_f_l
+    if p[_C_SWITCHES + 1] != 0.0:
+        delta_m_l = (wo[3] + wn[3]) * ko - wo[3]
+        dw[0, 3] = -kn * delta_m_l
+        dw[1, 3] = ko * delta_m_l
+    if p[_C_SWITCHES + 2] != 0.0:
+        keep_old = wo[4] > 0.0 and ko > ko_max
+        keep_new = wn[4] < 0.0 and kn > kn_max
+        dw[0, 4] = 0.0 if keep_old else wo[4]
+        dw[1, 4] = 0.0 if keep_new else wn[4]
+    if p[_C_SWITCHES + 3] != 0.0:
+        dw[0, 5] = 0.0 if ko > ko_max else wo[5]
+        dw[1, 5] = 0.0 if kn > kn_max else wn[5]
+    world = np.empty(6)
+    for j in range(2):  # _from_lmn, then D9's _yield with that foot's rotation
+        a, b, c, d, e, f = dw[j, 0], dw[j, 1], dw[j, 2], dw[j, 3], dw[j, 4], dw[j, 5]
+        world[0] = lx * a + mx * b + nx * c
+        world[1] = ly * a + my * b + ny * c
+        world[2] = lz * a + mz * b + nz * c
+        world[3] = lx * d + mx * e + nx * f
+        world[4] = ly * d + my * e + ny * f
+        world[5] = lz * d + mz * e + nz * f
+        side = o if j == 0 else n
+        _yield_into(world, sole_rot[side].ravel(), p, _C_DIAGONAL, targets[side])
+    return True
+
+
+@_jit
+def moment_norm(m: FloatArray, two: float) -> float:
+    """``math.sqrt(m[0] ** 2 + m[1] ** 2 + m[2] ** 2)`` as CPython computes it, ``two`` = 2.0.
+
+    ``x ** 2`` of a float is C's ``pow(|x|, 2.0)`` in CPython, which rounds unlike ``x * x``
+    now and then (about once in a thousand); this is the same call, with its exponent passed
+    in so that LLVM cannot turn it into ``x * x``.
+    """
+    return math.sqrt(math.pow(abs(m[0]), two) + math.pow(abs(m[1]), two) + math.pow(abs(m[2]), two))
+
+
+@_jit
+def _stabiliser(
+    r_n: FloatArray,
+    r_p: FloatArray,
+    omega: FloatArray,
+    has_omega: bool,
+    k_left: float,
+    k_right: float,
+    dt: float,
+    sole_rot: FloatArray,
+    p: FloatArray,
+    previous_error: FloatArray,
+    previous: FloatArray,
+    last_moment: FloatArray,
+    out: FloatArray,
+) -> None:
+    """``AttitudeStabiliser.update_unchecked`` on its public state (advanced in place) into
+    ``out`` (2, 6) [left, right]."""
+    n, q = r_n.ravel(), r_p.ravel()
+    ex, ey, ez = n[2], n[5], n[8]  # _tilt: planned up x estimated up
+    px, py, pz = q[2], q[5], q[8]
+    ax, ay, az = py * ez - pz * ey, pz * ex - px * ez, px * ey - py * ex
+    sine = math.sqrt(ax * ax + ay * ay + az * az)
+    error = np.zeros(3)
+    if sine > 1e-12:
+        scale = math.atan2(sine, px * ex + py * ey + pz * ez) / sine
+        error[0], error[1] = ax * scale, ay * scale
+    rate = np.zeros(3)
+    if has_omega:
+        wx, wy, wz = omega[0], omega[1], omega[2]
+        rate[0] = n[0] * wx + n[1] * wy + n[2] * wz
+        rate[1] = n[3] * wx + n[4] * wy + n[5] * wz
+    elif not math.isnan(previous_error[0]):
+        for i in range(3):
+            rate[i] = (error[i] - previous_error[i]) / dt
+    previous_error[:] = error
+    kp, kd = p[_C_S_KP], p[_C_S_KD]
+    moment = np.empty(3)
+    for i in range(3):
+        moment[i] = -(kp * error[i] + kd * rate[i])
+    norm = moment_norm(moment, p[_C_TWO])
+    if norm > p[_C_S_MAX_MOMENT]:
+        scale = p[_C_S_MAX_MOMENT] / norm
+        for i in range(3):
+            moment[i] = moment[i] * scale
+    last_moment[:] = moment
+    max_step, max_rotation = p[_C_S_MAX_RATE] * dt, p[_C_S_MAX_ROTATION]
+    excess = np.zeros(6)
+    target = np.empty(6)
+    for j in range(2):
+        share = k_left if j == 0 else k_right
+        for i in range(3):
+            excess[3 + i] = -share * moment[i]
+        _yield_into(excess, sole_rot[j].ravel(), p, _C_S_DIAGONAL, target)
+        for i in range(6):
+            out[j, i] = 0.0
+        for i in range(3, 5):
+            goal = min(max(target[i], -max_rotation), max_rotation)
+            out[j, i] = previous[j, i] + min(max(goal - previous[j, i], -max_step), max_step)
+        previous[j, :] = out[j]
+
+
+@_jit
+def paper_correction(
+    old: int,
+    sole_pos: FloatArray,
+    wrench_world: FloatArray,
+    sole_rot: FloatArray,
+    r_n: FloatArray,
+    r_p: FloatArray,
+    omega: FloatArray,
+    has_omega: bool,
+    forces: FloatArray,
+    flags: tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_]],
+    dt: float,
+    p: FloatArray,
+    left: FloatArray,
+    right: FloatArray,
+    previous_error: FloatArray,
+    previous: FloatArray,
+    last_moment: FloatArray,
+    out: FloatArray,
+) -> int:
+    """``CorrectionStage._paper``: the lmn corrector (old foot ``old``, -1 outside double
+    support; ``flags``: each foot's saturated and stuck channels, left then right: a flagged
+    channel suspends D1-D9, F5) and, when enabled, the attitude
+    stabiliser, on the correctors' public states (``LmnCorrector.state``'s ``left`` and
+    ``right``, the ``StabiliserState`` arrays), advanced in place; ΔS (2, 6) into ``out``.
+
+    Returns 0, or 1 (nothing changed) where D1 or D2 raise in the readable form (the caller
+    runs it).
+    """
+    targets = np.zeros((2, 6))
+    healthy = True
+    for channels in flags:
+        for flagged in channels:
+            if flagged:
+                healthy = False
+    active = old >= 0 and healthy
+    if active and not _lmn_targets(old, sole_pos, wrench_world, sole_rot, forces, p, targets):
+        return 1
+    _advance(left, targets[0], active, dt, p)
+    _advance(right, targets[1], active, dt, p)
+    if p[_C_S_ENABLED] == 0.0:
+        out[0, :] = left
+        out[1, :] = right
+        return 0
+    f_left, f_right = forces[0], forces[1]  # planned_loading
+    total = f_left + f_right
+    k_left, k_right = (0.0, 0.0) if total <= 0.0 else (f_left / total, f_right / total)
+    _stabiliser(
+        r_n, r_p, omega, has_omega, k_left, k_right, dt, sole_rot, p, previous_error, previous,
+        last_moment, out,
+    )  # fmt: skip
+    for i in range(6):
+        out[0, i] = left[i] + out[0, i]
+        out[1, i] = right[i] + out[1, i]
     return 0

@@ -21,6 +21,7 @@ the same ticks (I6).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -122,7 +123,6 @@ class Sensing:
         self._sensor_offset_list: list[list[float]] = self._sensor_offset.tolist()
         self._feet = [FootSensorProcessor(cfg.fts) for _ in robot.SIDES]
         self.attitude = AttitudeEstimator(cfg.imu, cfg.effective_attitude)
-        self._attitude_parameters = self._pack_attitude_parameters()
         self._fts_models: list[FootSensorModel] = []
         self._gyro: GyroModel | None = None
         self._accel: AccelModel | None = None
@@ -134,6 +134,9 @@ class Sensing:
         self._leg_constants = kernels.leg_constants(geometry)
         self._sensor_offset_c = np.ascontiguousarray(self._sensor_offset, dtype=np.float64)
         self._sensor_parameters: FloatArray | None = None
+        self._sensor_parameters_dt = float("nan")
+        # the compiled estimation stage's settings and the estimators' live states
+        self._estimation_parameters: tuple[Any, ...] | None = None
         self._split: FloatArray = np.zeros((8, 6))
         self._draws = 0
         self._rng: np.random.Generator | None = None  # the models' generator, from reset
@@ -165,6 +168,7 @@ class Sensing:
         self.attitude.reset_level(specific_force_of(accel_codes, self.cfg.imu), heading=0.0)
         self._rng = rng
         self._pack_sensor_parameters()
+        self._pack_estimation_parameters()
 
     def _pack_sensor_parameters(self) -> None:
         """The models' settings and this episode's drawn errors, for ``kernels.sensor_codes``.
@@ -174,8 +178,8 @@ class Sensing:
         """
         gyro, accel, feet = self._gyro, self._accel, self._fts_models
         assert gyro is not None and accel is not None
-        split = feet[0]._split
-        if not (split.flags.c_contiguous and np.array_equal(split, feet[1]._split)):
+        split = feet[0].split
+        if not (split.flags.c_contiguous and np.array_equal(split, feet[1].split)):
             self._sensor_parameters = None  # the kernel's layout assumptions do not hold
             return
         g, a, f = gyro.errors, accel.errors, feet[0].errors
@@ -186,16 +190,16 @@ class Sensing:
         )  # fmt: skip
         packed = np.concatenate(
             [
-                gyro._k_alpha,
-                gyro._omega_max,
+                np.asarray(gyro.cal.k_alpha, dtype=np.float64),
+                np.asarray(gyro.cal.omega_max, dtype=np.float64),
                 gyro.bias,
-                gyro._zero,
+                np.asarray(gyro.cal.gyro_zero_codes, dtype=np.float64),
                 gyro.true_gain_pos,
                 gyro.true_gain_neg,
                 accel.scale,
                 accel.offset,
-                accel._zero,
-                accel._gains,
+                np.asarray(accel.cal.accel_zero_codes, dtype=np.float64),
+                np.asarray(accel.cal.accel_gains, dtype=np.float64),
                 [a.noise_std, a.range_m_s2, float(2**accel.cal.adc_bits - 1)],
                 feet[0].true_gains,
                 feet[1].true_gains,
@@ -208,7 +212,8 @@ class Sensing:
         ).astype(np.float64)
         assert packed.size == kernels.SENSOR_PARAMETERS
         self._sensor_parameters = packed
-        self._split = np.asarray(split, dtype=np.float64)
+        self._sensor_parameters_dt = self._dt
+        self._split = np.array(split, dtype=np.float64)
         self._draws = 3 * sum(switches[2:5]) + 16 * int(switches[5])
 
     def _true_fts(self, sensordata: FloatArray, j: int) -> FloatArray:
@@ -244,51 +249,101 @@ class Sensing:
         fts[1] = self._fts_models[1].codes(wrenches[1])
         return RawCodes(gyro=gyro_codes, accel=accel_codes, fts=fts)
 
-    def _pack_attitude_parameters(self) -> FloatArray | None:
-        """The attitude estimator's settings for ``kernels.attitude_step``; ``None`` where the
-        kernel does not cover them (the online bias of ``online_bias_gain > 0``)."""
+    def _pack_estimation_parameters(self) -> None:
+        """The estimators' settings for ``kernels.estimate_tick`` (from their public
+        calibrations and settings) and their live states (``AttitudeEstimator.state``,
+        ``FootSensorProcessor.state``: the same arrays for an estimator's lifetime, advanced
+        in place by either path); ``None`` where the kernel does not cover the settings."""
+        self._estimation_parameters = None
         est, cal, cfg = self.attitude, self.cfg.imu, self.cfg.effective_attitude
-        self._filter_sections: FloatArray = np.array(
-            est._accel_filter._sections, dtype=np.float64
-        ).reshape(-1, 5)
-        if cfg.online_bias_gain > 0.0:
-            return None
+        feet = self._feet
+        fts_sections = feet[0].filter.sections
+        if not np.array_equal(fts_sections, feet[1].filter.sections):
+            return  # one sections array serves both feet in the kernel
         switches = (cfg.bias_compensation, cfg.cross_axis_correction, cfg.vertical_correction)
-        packed = np.array(
+        attitude = np.array(
             [
                 *cal.accel_zero_codes, *cal.accel_gains, *cal.gyro_zero_codes,
-                *cal.gyro_gain_pos, *cal.gyro_gain_neg, *est._omega_max_list,
-                *est._k_alpha_list, est._full_scale, cfg.vertical_window_s, cfg.vertical_gain,
+                *cal.gyro_gain_pos, *cal.gyro_gain_neg, *cal.omega_max.tolist(),
+                *cal.k_alpha, float(cal.full_scale_code), cfg.vertical_window_s,
+                cfg.vertical_gain, cfg.online_bias_gain, cfg.online_bias_limit,
                 *(float(on) for on in switches),
             ],
             dtype=np.float64,
         )  # fmt: skip
-        assert packed.size == kernels.ATTITUDE_PARAMETERS
-        return packed
+        assert attitude.size == kernels.ATTITUDE_PARAMETERS
+        fts = np.array(
+            [
+                [
+                    *foot.cal.zero_codes, *foot.cal.gains, *foot.cal.matrix().ravel().tolist(),
+                    float(foot.cal.full_scale_code), float(foot.cal.stuck_ticks),
+                ]
+                for foot in feet
+            ],
+            dtype=np.float64,
+        )  # fmt: skip
+        assert fts.shape == (2, kernels.FTS_PARAMETERS)
+        frame = np.concatenate(
+            [self._leg_constants, self._imu_in_torso, self._sensor_offset.ravel()]
+        ).astype(np.float64)
+        assert frame.size == kernels.FRAME_PARAMETERS
+        a = est.state
+        states = [foot.state for foot in feet]
+        self._estimation_parameters = (
+            attitude,
+            np.ascontiguousarray(est.accel_filter.sections),
+            (a.rotation, a.averaged_specific_force, a.online_bias, a.static_bias,
+             a.accel_filter.z1, a.accel_filter.z2),
+            fts,
+            np.ascontiguousarray(fts_sections),
+            *((f.filter.z1, f.filter.z2, f.last_codes, f.unchanged_ticks) for f in states),
+            frame,
+        )  # fmt: skip
 
-    def _attitude_update(self, codes: RawCodes) -> AttitudeEstimate:
-        """``self.attitude.update(codes.gyro, codes.accel, dt)``, by ``kernels.attitude_step``
-        where enabled (same bits; the estimator's state is read and written back)."""
-        est = self.attitude
-        if kernels.enabled() and self._attitude_parameters is not None:
-            accel_filter = est._accel_filter
-            z1, z2 = np.array(accel_filter._z1), np.array(accel_filter._z2)
-            rotation, q_bar = est._rotation.copy(), est._q_bar.copy()
-            omega, q, saturated = np.empty(3), np.empty(3), np.empty(3, dtype=bool)
-            status = kernels.attitude_step(
-                np.ascontiguousarray(codes.gyro, dtype=np.float64),
-                np.ascontiguousarray(codes.accel, dtype=np.float64), float(self._dt),
-                self._attitude_parameters, self._filter_sections, z1, z2, est._static_bias,
-                est._online_bias, rotation, q_bar, omega, q, saturated,
-            )  # fmt: skip
-            if status == 0:
-                accel_filter._z1, accel_filter._z2 = z1.tolist(), z2.tolist()
-                est._rotation, est._q_bar = rotation, q_bar
-                return AttitudeEstimate(
-                    rotation=rotation.copy(), omega=omega, specific_force=q,
-                    rate_saturated=saturated, bias=est.bias,
-                )  # fmt: skip
-        return est.update(codes.gyro, codes.accel, self._dt)
+    def _estimate_compiled(self, codes: RawCodes, joint_targets: FloatArray) -> Estimates | None:
+        """:meth:`estimate` by ``kernels.estimate_tick`` (same bits, the estimators' states
+        advanced in place); ``None`` when the kernel refuses an input (nothing changed: the
+        readable path then raises its error). The estimate's arrays are views of one buffer
+        per tick (and one of flags)."""
+        assert self._estimation_parameters is not None
+        attitude, accel_sections, attitude_state, fts, fts_sections, left, right, frame = (
+            self._estimation_parameters
+        )
+        out = np.empty(kernels.ESTIMATE_SIZE)
+        flags = np.empty(kernels.FLAGS_SIZE, dtype=np.bool_)
+        status = kernels.estimate_tick(
+            codes.gyro, codes.accel, codes.fts, joint_targets, self._dt, attitude,
+            accel_sections, attitude_state, fts, fts_sections, left, right, frame, out, flags,
+        )  # fmt: skip
+        if status != 0:
+            return None
+        k = kernels
+        return Estimates(
+            attitude=AttitudeEstimate(
+                rotation=out[k.E_ROTATION : k.E_ROTATION + 9].reshape(3, 3),
+                omega=out[k.E_OMEGA : k.E_OMEGA + 3],
+                specific_force=out[k.E_Q : k.E_Q + 3],
+                rate_saturated=flags[k.B_RATE : k.B_RATE + 3],
+                bias=out[k.E_BIAS : k.E_BIAS + 3],
+            ),
+            feet=(
+                FootWrench(
+                    wrench=out[k.E_WRENCH : k.E_WRENCH + 6],
+                    beam_forces=out[k.E_BEAMS : k.E_BEAMS + 8],
+                    saturated=flags[k.B_SATURATED : k.B_SATURATED + 8],
+                    stuck=flags[k.B_STUCK : k.B_STUCK + 8],
+                ),
+                FootWrench(
+                    wrench=out[k.E_WRENCH + 14 : k.E_WRENCH + 20],
+                    beam_forces=out[k.E_BEAMS + 14 : k.E_BEAMS + 22],
+                    saturated=flags[k.B_SATURATED + 8 : k.B_SATURATED + 16],
+                    stuck=flags[k.B_STUCK + 8 : k.B_STUCK + 16],
+                ),
+            ),
+            sole_pos=out[k.E_SOLE_POS : k.E_SOLE_POS + 6].reshape(2, 3),
+            sole_rot=out[k.E_SOLE_ROT : k.E_SOLE_ROT + 18].reshape(2, 3, 3),
+            wrench_world=out[k.E_WORLD : k.E_WORLD + 12].reshape(2, 6),
+        )
 
     def _sample_codes_compiled(self, sensordata: FloatArray) -> RawCodes | None:
         """:meth:`sample_codes` by ``envs.kernels.sensor_codes`` (same bits, same draws).
@@ -299,7 +354,7 @@ class Sensing:
         """
         assert self._gyro is not None and self._sensor_parameters is not None
         assert self._rng is not None
-        if self._gyro._factors[0] != self._dt:
+        if self._sensor_parameters_dt != self._dt:  # the drift's factors are per dt
             self._pack_sensor_parameters()
         normals = self._rng.standard_normal(self._draws) if self._draws else np.empty(0)
         drift = self._gyro.drift.copy()
@@ -316,20 +371,13 @@ class Sensing:
 
     def estimate(self, codes: RawCodes, joint_targets: FloatArray) -> Estimates:
         """The paper's processing of one tick's codes (F1-F5, I1-I8), then the frame changes."""
-        attitude = self._attitude_update(codes)
+        if kernels.enabled() and self._estimation_parameters is not None:
+            compiled = self._estimate_compiled(codes, joint_targets)
+            if compiled is not None:
+                return compiled
+        attitude = self.attitude.update(codes.gyro, codes.accel, self._dt)
         fts = finite_array(codes.fts, "fts codes", (2, 8))  # once for both feet
         feet = (self._feet[0].update_unchecked(fts[0]), self._feet[1].update_unchecked(fts[1]))
-        if kernels.enabled():  # the same frame changes compiled (envs.kernels, same bits)
-            sole_pos_out, sole_rot_out = np.empty((2, 3)), np.empty((2, 3, 3))
-            wrench_out = np.empty((2, 6))
-            status = kernels.frame_changes(
-                attitude.rotation, self._imu_in_torso,
-                np.ascontiguousarray(joint_targets, dtype=np.float64), self._leg_constants,
-                self._sensor_offset_c, feet[0].wrench, feet[1].wrench, sole_pos_out,
-                sole_rot_out, wrench_out,
-            )  # fmt: skip
-            if status == 0:
-                return Estimates(attitude, feet, sole_pos_out, sole_rot_out, wrench_out)
         # the frame changes on Python floats (``joint_targets`` is the loop's own finite
         # (2, 6) array): FK of each leg, R_n times it, the wrench rotated into the world and
         # its moment carried from the sensor centre down to the sole centre (shift_wrench)

@@ -215,13 +215,23 @@ class FootSensorModel:
         self.errors = errors
         self._rng = rng
         # (8, 6): wrench -> beam forces, minimum norm
-        self._split = np.linalg.pinv(beam_geometry(cal.arm_length))
+        self._split: FloatArray = np.asarray(
+            np.linalg.pinv(beam_geometry(cal.arm_length)), dtype=np.float64
+        )
         self._vertical = np.array(VERTICAL_CHANNELS)
         self._gains_cal = np.asarray(cal.gains, dtype=np.float64)
         self._zero_cal = np.asarray(cal.zero_codes, dtype=np.float64)
         self.true_gains = self._gains_cal.copy()
         self.true_zero_codes = self._zero_cal.copy()
         self.reset()
+
+    @property
+    def split(self) -> FloatArray:
+        """(8, 6) the minimum-norm split ``pinv(A)`` of a wrench into beam forces (read-only;
+        the compiled sensor models, ``envs/kernels.py``, take it)."""
+        view: FloatArray = self._split.view()
+        view.flags.writeable = False
+        return view
 
     def reset(self) -> None:
         """Draw this episode's per-channel gain and zero-code errors."""

@@ -24,7 +24,7 @@ from pydantic import Field
 
 from estimation.checks import finite_array, positive
 from estimation.config import Config
-from estimation.filters import LowPassBiquad
+from estimation.filters import BiquadState, LowPassBiquad
 from estimation.ins import (
     STANDARD_GRAVITY,
     GyroBiasEstimator,
@@ -113,6 +113,47 @@ class AttitudeEstimate:
     bias: NDArray[np.float64]
 
 
+@dataclass(eq=False)
+class AttitudeState:
+    """Everything :meth:`AttitudeEstimator.update` reads or changes besides its settings.
+
+    An estimator's :attr:`AttitudeEstimator.state` is its live state, not a copy: C-contiguous
+    float64 arrays of fixed shape that every tick writes in place (and that a compiled copy
+    of the tick, ``envs/kernels.py``, may advance instead). :meth:`copy` is a snapshot, and
+    :meth:`AttitudeEstimator.restore` puts one back.
+
+    Attributes
+    ----------
+    rotation
+        R_n (3, 3), world <- body (I7, I8).
+    averaged_specific_force
+        q̄ (3,), body frame, m/s^2 (I8's long-time average).
+    online_bias
+        b̂ (3,), rad/s: the online gyro-bias estimate (``online_bias_gain``; zero without).
+    static_bias
+        The I3 at-rest bias (3,), rad/s (:meth:`AttitudeEstimator.calibrate_bias`; read by
+        a tick, never changed by one).
+    accel_filter
+        The I1 low-pass's delays (:class:`~estimation.filters.BiquadState`, 3 channels).
+    """
+
+    rotation: NDArray[np.float64]
+    averaged_specific_force: NDArray[np.float64]
+    online_bias: NDArray[np.float64]
+    static_bias: NDArray[np.float64]
+    accel_filter: BiquadState
+
+    def copy(self) -> AttitudeState:
+        """A snapshot (new arrays)."""
+        return AttitudeState(
+            self.rotation.copy(),
+            self.averaged_specific_force.copy(),
+            self.online_bias.copy(),
+            self.static_bias.copy(),
+            self.accel_filter.copy(),
+        )
+
+
 def _renormalise(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
     """One Newton step of the polar decomposition, ``R (3 I − RᵀR) / 2``.
 
@@ -154,6 +195,16 @@ def level_rotation(specific_force: ArrayLike, heading: float = 0.0) -> NDArray[n
     return orthonormalize(rot_z(yaw) @ tilt)
 
 
+def _proper_rotation(rotation: ArrayLike) -> NDArray[np.float64]:
+    r = finite_array(rotation, "rotation", (3, 3))
+    if (
+        np.max(np.abs(r.T @ r - np.eye(3))) > ROTATION_TOLERANCE
+        or abs(np.linalg.det(r) - 1.0) > ROTATION_TOLERANCE
+    ):
+        raise ValueError(f"rotation must be a proper orthonormal matrix, got {r!r}")
+    return r
+
+
 class AttitudeEstimator:
     """SPEC (I1-I9): strapdown attitude R_n of the torso from gyro and accelerometer codes.
 
@@ -173,6 +224,9 @@ class AttitudeEstimator:
 
     I9 heading correction when ``heading`` (rad, as :func:`~estimation.rotations.heading_of`)
     is passed: ``R_n <- Rz(min(k_h dt, 1) wrap(heading - heading_of(R_n))) R_n``.
+
+    The whole tick state is :attr:`state` (:class:`AttitudeState`, written in place); the
+    I1 filter, with its coefficients, is :attr:`accel_filter`.
     """
 
     def __init__(self, cal: ImuCalibration, cfg: AttitudeConfig) -> None:
@@ -180,32 +234,64 @@ class AttitudeEstimator:
         self.cfg = cfg
         self._accel_filter = LowPassBiquad(3, cal.accel_cutoff_hz, cal.sample_hz)
         self._bias_estimator = GyroBiasEstimator(cal.bias_window)
-        self._static_bias = np.zeros(3)
-        self._online_bias = np.zeros(3)
+        self._state = AttitudeState(
+            rotation=np.eye(3),
+            averaged_specific_force=WORLD_UP * STANDARD_GRAVITY,
+            online_bias=np.zeros(3),
+            static_bias=np.zeros(3),
+            accel_filter=self._accel_filter.state,
+        )
         self._omega_max = cal.omega_max
         self._omega_max_list: list[float] = self._omega_max.tolist()
         self._k_alpha = np.asarray(cal.k_alpha, dtype=np.float64)
         self._k_alpha_list: list[float] = self._k_alpha.tolist()
         self._full_scale = float(cal.full_scale_code)
-        self._rotation = np.eye(3)
-        self._q_bar = WORLD_UP * STANDARD_GRAVITY
         self.reset(np.eye(3))
 
     # ----------------------------------------------------------------- state access
     @property
+    def state(self) -> AttitudeState:
+        """The live tick state (:class:`AttitudeState`: written in place by every tick)."""
+        return self._state
+
+    @property
+    def accel_filter(self) -> LowPassBiquad:
+        """The I1 low-pass of the specific force (its ``sections``; its ``state`` is
+        ``state.accel_filter``)."""
+        return self._accel_filter
+
+    def restore(self, state: AttitudeState) -> None:
+        """Set the tick state to a snapshot (``state.copy()`` of an estimator like this one).
+
+        Raises
+        ------
+        ValueError
+            If an array has another shape or a non-finite value, or ``rotation`` is not a
+            proper rotation.
+        """
+        own = self._state
+        own.rotation[...] = _proper_rotation(state.rotation)
+        own.averaged_specific_force[...] = finite_array(
+            state.averaged_specific_force, "averaged_specific_force", (3,)
+        )
+        own.online_bias[...] = finite_array(state.online_bias, "online_bias", (3,))
+        own.static_bias[...] = finite_array(state.static_bias, "static_bias", (3,))
+        self._accel_filter.restore(state.accel_filter)
+
+    @property
     def rotation(self) -> NDArray[np.float64]:
         """Current R_n (a copy)."""
-        return self._rotation.copy()
+        return self._state.rotation.copy()
 
     @property
     def bias(self) -> NDArray[np.float64]:
         """Total gyro bias currently subtracted (I3 + online), rad/s."""
-        return self._static_bias + self._online_bias
+        return self._state.static_bias + self._state.online_bias
 
     @property
     def averaged_specific_force(self) -> NDArray[np.float64]:
         """q̄ of I8 (body frame, m/s^2)."""
-        return self._q_bar.copy()
+        return self._state.averaged_specific_force.copy()
 
     # ----------------------------------------------------------------- I3, I6
     def reset(self, rotation: ArrayLike) -> None:
@@ -214,12 +300,7 @@ class AttitudeEstimator:
         q̄ and the accelerometer filter start at the resting specific force
         ``R_nᵀ (0, 0, 9.81)``; the online bias restarts at zero; the I3 bias is kept.
         """
-        r = finite_array(rotation, "rotation", (3, 3))
-        if (
-            np.max(np.abs(r.T @ r - np.eye(3))) > ROTATION_TOLERANCE
-            or abs(np.linalg.det(r) - 1.0) > ROTATION_TOLERANCE
-        ):
-            raise ValueError(f"rotation must be a proper orthonormal matrix, got {r!r}")
+        r = _proper_rotation(rotation)
         self._start(orthonormalize(r), r.T @ WORLD_UP * STANDARD_GRAVITY)
 
     def reset_level(self, specific_force: ArrayLike, heading: float = 0.0) -> None:
@@ -238,13 +319,14 @@ class AttitudeEstimator:
         self._bias_estimator.reset()
         for row in codes[-self._bias_estimator.window :]:
             self._bias_estimator.add(gyro_rates(row, self.cal))
-        self._static_bias = self._bias_estimator.bias
+        self._state.static_bias[...] = self._bias_estimator.bias
 
     def _start(self, rotation: NDArray[np.float64], q_rest: NDArray[np.float64]) -> None:
-        self._rotation = rotation
-        self._q_bar = q_rest.copy()
+        state = self._state
+        state.rotation[...] = rotation
+        state.averaged_specific_force[...] = q_rest
         self._accel_filter.reset(q_rest)
-        self._online_bias = np.zeros(3)
+        state.online_bias[...] = 0.0
 
     # ----------------------------------------------------------------- ticks
     def update(
@@ -270,7 +352,7 @@ class AttitudeEstimator:
         )
         rate = _gyro_rates(gyro, cal.gyro_zero_codes, cal.gyro_gain_pos, cal.gyro_gain_neg)
         if self.cfg.bias_compensation:
-            rate = [r - b for r, b in zip(rate, self._static_bias.tolist(), strict=True)]
+            rate = [r - b for r, b in zip(rate, self._state.static_bias.tolist(), strict=True)]
         full_scale = self._full_scale
         saturated = np.array(
             [
@@ -308,23 +390,26 @@ class AttitudeEstimator:
         heading: float | None,
         saturated: NDArray[np.bool_],
     ) -> AttitudeEstimate:
-        bias_x, bias_y, bias_z = self._online_bias.tolist()
+        state = self._state
+        bias_x, bias_y, bias_z = state.online_bias.tolist()
         rate = (omega[0] - bias_x, omega[1] - bias_y, omega[2] - bias_z)
         # I7: exact rotation for the rate held over the tick.
         increment = exp_so3((rate[0] * dt, rate[1] * dt, rate[2] * dt))
-        rotation = self._rotation @ increment
+        rotation = state.rotation @ increment
         # I8 average: carry q̄ with the body (so R_n q̄ stays a world-frame average), then
         # first-order low-pass with time constant vertical_window_s.
-        carried = (increment.T @ self._q_bar).tolist()
+        carried = (increment.T @ state.averaged_specific_force).tolist()
         blend = 1.0 - math.exp(-dt / self.cfg.vertical_window_s)
-        self._q_bar = np.array([b + blend * (a - b) for a, b in zip(q, carried, strict=True)])
+        state.averaged_specific_force[...] = [
+            b + blend * (a - b) for a, b in zip(q, carried, strict=True)
+        ]
         if self.cfg.vertical_correction:
             rotation = self._correct_vertical(rotation, dt)
         if heading is not None:
             rotation = self._correct_heading(rotation, float(heading), dt)
-        self._rotation = _renormalise(rotation)
+        state.rotation[...] = _renormalise(rotation)
         return AttitudeEstimate(
-            rotation=self._rotation.copy(),
+            rotation=state.rotation.copy(),
             omega=np.array(rate),
             specific_force=np.array(q),
             rate_saturated=np.asarray(saturated, dtype=bool),
@@ -332,7 +417,7 @@ class AttitudeEstimator:
         )
 
     def _correct_vertical(self, rotation: NDArray[np.float64], dt: float) -> NDArray[np.float64]:
-        q_bar = self._q_bar
+        q_bar = self._state.averaged_specific_force
         # = np.linalg.norm(q_bar), which for a float vector is sqrt(q_bar.dot(q_bar))
         norm = math.sqrt(q_bar.dot(q_bar))
         if norm < 1e-6:  # free fall: no vertical to correct on
@@ -347,9 +432,8 @@ class AttitudeEstimator:
             error_world = np.array([implied_y, -implied_x, 0.0])
             error_body = rotation.T @ error_world
             limit = self.cfg.online_bias_limit
-            self._online_bias = np.clip(
-                self._online_bias - self.cfg.online_bias_gain * dt * error_body, -limit, limit
-            )
+            bias = self._state.online_bias
+            bias[...] = np.clip(bias - self.cfg.online_bias_gain * dt * error_body, -limit, limit)
         return rotation
 
     def _correct_heading(

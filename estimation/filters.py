@@ -12,6 +12,8 @@ by channel, because it runs at 100 Hz for several filters per tick and calling `
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import signal
@@ -41,6 +43,24 @@ def butterworth_sos(cutoff_hz: float, sample_hz: float) -> NDArray[np.float64]:
     return np.asarray(sos, dtype=np.float64)
 
 
+@dataclass(eq=False)
+class BiquadState:
+    """The delays of a :class:`LowPassBiquad`: ``z1``, ``z2``, each ``(n_sections, n_channels)``.
+
+    A filter's :attr:`LowPassBiquad.state` is its live state, not a copy: C-contiguous float64
+    arrays of fixed shape that every step writes in place (and that a compiled copy of the
+    step, ``envs/kernels.py``, may advance instead). :meth:`copy` is a snapshot of it, and
+    :meth:`LowPassBiquad.restore` puts one back.
+    """
+
+    z1: NDArray[np.float64]
+    z2: NDArray[np.float64]
+
+    def copy(self) -> BiquadState:
+        """A snapshot (new arrays)."""
+        return BiquadState(self.z1.copy(), self.z2.copy())
+
+
 class LowPassBiquad:
     """SPEC (F1): second-order Butterworth low-pass, one independent state per channel.
 
@@ -62,7 +82,8 @@ class LowPassBiquad:
         z2' = b2 x - a2 y
 
     The filter starts at rest (zero state); :meth:`reset` sets the steady state of a
-    constant input so that there is no start-up transient.
+    constant input so that there is no start-up transient. :attr:`sections` holds each
+    section's ``(b0, b1, b2, a1, a2)`` and :attr:`state` the delays (:class:`BiquadState`).
     """
 
     def __init__(self, n_channels: int, cutoff_hz: float, sample_hz: float) -> None:
@@ -72,16 +93,33 @@ class LowPassBiquad:
         self.cutoff_hz = float(cutoff_hz)
         self.sample_hz = float(sample_hz)
         self.sos = butterworth_sos(cutoff_hz, sample_hz)
-        # Per section (b0, b1, b2, a1, a2) as floats, and its two delays per channel as float
-        # lists: the per-sample step runs on Python floats (see :meth:`update`).
+        #: Per section (b0, b1, b2, a1, a2), ``(n_sections, 5)`` (``sos`` without its a0 = 1).
+        self.sections: NDArray[np.float64] = np.ascontiguousarray(self.sos[:, [0, 1, 2, 4, 5]])
+        # the same as Python floats: the per-sample step runs on floats (see :meth:`_update`)
         self._sections: list[tuple[float, float, float, float, float]] = [
-            (b0, b1, b2, a1, a2) for b0, b1, b2, _, a1, a2 in self.sos.tolist()
+            (b0, b1, b2, a1, a2) for b0, b1, b2, a1, a2 in self.sections.tolist()
         ]
         # Unit-step steady state of each section's two delays (n_sections, 2).
         self._zi_unit = np.asarray(signal.sosfilt_zi(self.sos), dtype=np.float64)
-        n_sections = self.sos.shape[0]
-        self._z1: list[list[float]] = [[0.0] * self.n_channels for _ in range(n_sections)]
-        self._z2: list[list[float]] = [[0.0] * self.n_channels for _ in range(n_sections)]
+        shape = (self.sos.shape[0], self.n_channels)
+        self._state = BiquadState(np.zeros(shape), np.zeros(shape))
+
+    @property
+    def state(self) -> BiquadState:
+        """The live delays (:class:`BiquadState`: written in place by every step)."""
+        return self._state
+
+    def restore(self, state: BiquadState) -> None:
+        """Set the delays to a snapshot (``state.copy()`` of this filter, or the same shapes).
+
+        Raises
+        ------
+        ValueError
+            If a delay array has another shape or a non-finite value.
+        """
+        shape = self._state.z1.shape
+        self._state.z1[...] = finite_array(state.z1, "z1", shape)
+        self._state.z2[...] = finite_array(state.z2, "z2", shape)
 
     def reset(self, steady: ArrayLike) -> None:
         """Set the state so that a constant input ``steady`` gives output ``steady`` at once.
@@ -93,8 +131,8 @@ class LowPassBiquad:
         if level.ndim == 0:
             level = np.full(self.n_channels, float(level))
         level = finite_array(level, "steady", (self.n_channels,))
-        self._z1 = (self._zi_unit[:, 0:1] * level[np.newaxis, :]).tolist()
-        self._z2 = (self._zi_unit[:, 1:2] * level[np.newaxis, :]).tolist()
+        self._state.z1[...] = self._zi_unit[:, 0:1] * level[np.newaxis, :]
+        self._state.z2[...] = self._zi_unit[:, 1:2] * level[np.newaxis, :]
 
     def update(self, x: ArrayLike) -> NDArray[np.float64]:
         """Filter one sample of every channel; return the outputs, shape ``(n_channels,)``."""
@@ -106,9 +144,12 @@ class LowPassBiquad:
 
         Per channel the same float operations, in the same order, as numpy's elementwise
         form of the step, so the same bits; on a handful of channels Python floats cost a
-        fraction of the ufunc calls.
+        fraction of the ufunc calls. The delays are read from and written back to
+        :attr:`state`.
         """
-        for (b0, b1, b2, a1, a2), z1, z2 in zip(self._sections, self._z1, self._z2, strict=True):
+        state = self._state
+        delays_1, delays_2 = state.z1.tolist(), state.z2.tolist()
+        for (b0, b1, b2, a1, a2), z1, z2 in zip(self._sections, delays_1, delays_2, strict=True):
             out = []
             for i, x in enumerate(values):
                 y = b0 * x + z1[i]
@@ -116,4 +157,6 @@ class LowPassBiquad:
                 z2[i] = b2 * x - a2 * y
                 out.append(y)
             values = out
+        state.z1[...] = delays_1
+        state.z2[...] = delays_2
         return values

@@ -27,7 +27,7 @@ from pydantic import Field, field_validator, model_validator
 
 from estimation.checks import below_nyquist, codes_in_range, finite_array
 from estimation.config import Config
-from estimation.filters import LowPassBiquad
+from estimation.filters import BiquadState, LowPassBiquad
 from estimation.rotations import skew
 
 N_CHANNELS = 8
@@ -174,12 +174,43 @@ class FootWrench:
         return not (bool(np.any(self.saturated)) or bool(np.any(self.stuck)))
 
 
+@dataclass(eq=False)
+class FtsState:
+    """Everything :meth:`FootSensorProcessor.update` reads or changes besides its calibration.
+
+    A processor's :attr:`FootSensorProcessor.state` is its live state, not a copy: arrays of
+    fixed shape that every tick writes in place (and that a compiled copy of the tick,
+    ``envs/kernels.py``, may advance instead). :meth:`copy` is a snapshot, and
+    :meth:`FootSensorProcessor.restore` puts one back.
+
+    Attributes
+    ----------
+    filter
+        The F1 low-pass's delays of the 8 code offsets (:class:`~estimation.filters.BiquadState`).
+    last_codes
+        (8,) raw codes of the last tick, NaN before the first (stuck detection only: with
+        ``stuck_ticks = 0`` they stay NaN).
+    unchanged_ticks
+        (8,) int64: ticks each raw code has not changed for (stuck detection only).
+    """
+
+    filter: BiquadState
+    last_codes: NDArray[np.float64]
+    unchanged_ticks: NDArray[np.int64]
+
+    def copy(self) -> FtsState:
+        """A snapshot (new arrays)."""
+        return FtsState(self.filter.copy(), self.last_codes.copy(), self.unchanged_ticks.copy())
+
+
 class FootSensorProcessor:
     """SPEC (F1-F3, F5) for one foot: raw codes in, :class:`FootWrench` out.
 
     The filter works on ``c = C - C0`` (code offsets), so the filtered offsets times the
     gains are the beam forces and ``K c`` the wrench. Construction leaves the filter steady
-    at the zero codes (no load), as :meth:`reset` with no argument.
+    at the zero codes (no load), as :meth:`reset` with no argument. The tick state is
+    :attr:`state` (:class:`FtsState`, written in place); the F1 filter, with its
+    coefficients, is :attr:`filter`.
     """
 
     def __init__(self, cal: FtsCalibration) -> None:
@@ -190,9 +221,39 @@ class FootSensorProcessor:
         self._matrix = cal.matrix()
         self._filter = LowPassBiquad(N_CHANNELS, cal.cutoff_hz, cal.sample_hz)
         self._full_scale = float(cal.full_scale_code)
-        self._last_codes: NDArray[np.float64] | None = None
-        self._unchanged_ticks = np.zeros(N_CHANNELS, dtype=np.int64)
+        self._state = FtsState(
+            filter=self._filter.state,
+            last_codes=np.full(N_CHANNELS, np.nan),
+            unchanged_ticks=np.zeros(N_CHANNELS, dtype=np.int64),
+        )
         self.reset()
+
+    @property
+    def state(self) -> FtsState:
+        """The live tick state (:class:`FtsState`: written in place by every tick)."""
+        return self._state
+
+    @property
+    def filter(self) -> LowPassBiquad:
+        """The F1 low-pass of the code offsets (its ``sections``; its ``state`` is
+        ``state.filter``)."""
+        return self._filter
+
+    def restore(self, state: FtsState) -> None:
+        """Set the tick state to a snapshot (``state.copy()`` of a processor like this one).
+
+        Raises
+        ------
+        ValueError
+            If an array has another shape, or a delay a non-finite value.
+        """
+        self._filter.restore(state.filter)
+        last = np.asarray(state.last_codes, dtype=np.float64)
+        unchanged = np.asarray(state.unchanged_ticks)
+        if last.shape != (N_CHANNELS,) or unchanged.shape != (N_CHANNELS,):
+            raise ValueError(f"last_codes and unchanged_ticks must have shape ({N_CHANNELS},)")
+        self._state.last_codes[...] = last
+        self._state.unchanged_ticks[...] = unchanged
 
     def reset(self, codes: ArrayLike | None = None) -> None:
         """Steady filter at ``codes`` (8 raw codes) or, if ``None``, at the zero codes.
@@ -204,8 +265,8 @@ class FootSensorProcessor:
         else:
             raw = finite_array(codes, "codes", (N_CHANNELS,))
             self._filter.reset(raw - self._zero)
-        self._last_codes = None
-        self._unchanged_ticks[:] = 0
+        self._state.last_codes[:] = np.nan
+        self._state.unchanged_ticks[:] = 0
 
     def update(self, codes: ArrayLike) -> FootWrench:
         """Process one tick of 8 raw codes (F1 -> F2 -> F3, F5 flags)."""
@@ -235,13 +296,12 @@ class FootSensorProcessor:
     def _update_stuck(self, raw: NDArray[np.float64]) -> NDArray[np.bool_]:
         if self.cal.stuck_ticks == 0:
             return np.zeros(N_CHANNELS, dtype=bool)
-        if self._last_codes is None:
-            self._unchanged_ticks[:] = 0
-        else:
-            same = raw == self._last_codes
-            self._unchanged_ticks = np.where(same, self._unchanged_ticks + 1, 0)
-        self._last_codes = raw.copy()
-        return self._unchanged_ticks >= self.cal.stuck_ticks
+        state = self._state
+        # a code equal to the last tick's counts on; NaN (no last tick) never equals
+        same = raw == state.last_codes
+        state.unchanged_ticks[...] = np.where(same, state.unchanged_ticks + 1, 0)
+        state.last_codes[...] = raw
+        return state.unchanged_ticks >= self.cal.stuck_ticks
 
 
 def shift_wrench(

@@ -8,6 +8,9 @@ with the kernels on and off.
 
 from __future__ import annotations
 
+import contextlib
+import copy
+import dataclasses
 import math
 from typing import Any
 
@@ -164,9 +167,15 @@ def test_a_non_finite_target_raises_the_readable_error() -> None:
         mapping.torso_target(sample, np.asarray(sample.torso_rot), foot_pos, foot_rot, np.zeros(3))
 
 
-def _lockstep(mode: str, scenario: str | None, ticks: int) -> None:
-    """Two controllers from one seed, one on the kernels, one on the readable paths."""
-    run = RunConfig.load()
+def _with_online_bias(run: RunConfig, gain: float) -> RunConfig:
+    attitude = run.sensing.attitude.model_copy(update={"online_bias_gain": gain})
+    return dataclasses.replace(run, sensing=run.sensing.model_copy(update={"attitude": attitude}))
+
+
+def _lockstep(mode: str, scenario: str | None, ticks: int, run: RunConfig | None = None) -> None:
+    """Two controllers from one seed, one on the kernels, one on the readable paths: every
+    estimate, correction, target and the simulator state, tick for tick."""
+    run = RunConfig.load() if run is None else run
     chosen = None
     if scenario is not None:
         suite = load_suite(CONFIG_DIR / "scenarios" / "suite.yaml")
@@ -178,12 +187,48 @@ def _lockstep(mode: str, scenario: str | None, ticks: int) -> None:
         a = fast.tick()
         with kernels.disabled():
             b = slow.tick()
-        for name in ("applied_correction", "foot_target_pos", "torso_target_pos", "joint_targets"):
+        for name in (
+            "analytic_correction", "applied_correction", "foot_target_pos", "torso_target_pos",
+            "joint_targets",
+        ):  # fmt: skip
             assert _same(getattr(a, name), getattr(b, name)), (a.index, name)
-        for name in ("wrench_world", "sole_pos", "sole_rot"):
-            assert _same(getattr(a.estimates, name), getattr(b.estimates, name)), (a.index, name)
-        assert _same(a.estimates.attitude.rotation, b.estimates.attitude.rotation), a.index
+        _same_estimates(a.estimates, b.estimates, a.index)
         assert _same(fast_data.qpos, slow_data.qpos) and _same(fast_data.ctrl, slow_data.ctrl)
+    _same_states(fast, slow)
+
+
+def _same_estimates(a: Any, b: Any, where: Any) -> None:
+    for name in ("wrench_world", "sole_pos", "sole_rot"):
+        assert _same(getattr(a, name), getattr(b, name)), (where, name)
+    for name in ("rotation", "omega", "specific_force", "rate_saturated", "bias"):
+        fast, slow = getattr(a.attitude, name), getattr(b.attitude, name)
+        assert fast.dtype == slow.dtype and fast.shape == slow.shape, (where, name)
+        assert _same(fast, slow), (where, name)
+    for j in range(2):
+        for name in ("wrench", "beam_forces", "saturated", "stuck"):
+            fast, slow = getattr(a.feet[j], name), getattr(b.feet[j], name)
+            assert fast.dtype == slow.dtype and fast.shape == slow.shape, (where, j, name)
+            assert _same(fast, slow), (where, j, name)
+
+
+def _same_states(fast: Any, slow: Any) -> None:
+    """The estimators' and correctors' public states of two controllers, to the bit."""
+    pairs = [(fast.sensing.attitude.state, slow.sensing.attitude.state)]
+    pairs += [
+        (a.state, b.state) for a, b in zip(fast.sensing._feet, slow.sensing._feet, strict=True)
+    ]
+    pairs.append((fast.correction._lmn.state, slow.correction._lmn.state))
+    pairs.append((fast.correction._attitude.state, slow.correction._attitude.state))
+    for a, b in pairs:
+        for name, value in vars(a).items():
+            other = getattr(b, name)
+            if dataclasses.is_dataclass(value):
+                assert all(
+                    _same(x, y)
+                    for x, y in zip(vars(value).values(), vars(other).values(), strict=True)
+                )
+            else:
+                assert _same(value, other), name
 
 
 @pytest.mark.parametrize(
@@ -221,27 +266,286 @@ def test_sensor_models_are_the_readable_ones_with_the_same_draws(ideal: bool) ->
     assert _same(fast.sensing._gyro.drift, slow.sensing._gyro.drift)
 
 
+@pytest.mark.parametrize("online_bias_gain", [0.0, 0.3])
+@pytest.mark.parametrize("scenario", [None, "tilted_tiles_hard"])
+def test_paper_episodes_tick_in_lockstep_with_and_without_the_online_bias(
+    online_bias_gain: float, scenario: str | None
+) -> None:
+    _lockstep("paper", scenario, 250, _with_online_bias(RunConfig.load(), online_bias_gain))
+
+
 @pytest.mark.parametrize("ideal", [False, True])
-def test_attitude_tick_is_the_readable_estimator_to_the_bit(ideal: bool) -> None:
-    """Random codes (some at the ADC rails, rates past the measuring range): R_n, ω, q,
-    the flags and the estimator's state stay the readable estimator's."""
-    import copy
-
-    from envs.sensing import RawCodes
-
-    controller, _, _ = build_controller(RunConfig.load(ideal_sensors=ideal), "paper", 13)
+@pytest.mark.parametrize("online_bias_gain", [0.0, 0.3])
+def test_attitude_tick_is_the_readable_estimator_to_the_bit(
+    ideal: bool, online_bias_gain: float
+) -> None:
+    """Random codes (some at the ADC rails, rates past the measuring range, which drive the
+    online bias onto its clamp): R_n, ω, q, the flags, the bias and the estimator's public
+    state stay the readable estimator's."""
+    run = _with_online_bias(RunConfig.load(ideal_sensors=ideal), online_bias_gain)
+    controller, _, _ = build_controller(run, "paper", 13)
     sensing = controller.sensing
-    readable = copy.deepcopy(sensing.attitude)
+    fast = sensing.attitude
+    slow = copy.deepcopy(fast)
+    parameters = sensing._estimation_parameters
+    assert parameters is not None
+    p, sections = parameters[0], parameters[1]
     rng = np.random.default_rng(14)
     zero = np.asarray(sensing.cfg.imu.gyro_zero_codes)
+    clamped = False
     for k in range(500):
         gyro = np.rint(zero + rng.normal(scale=[80.0, 80.0, 300.0]))
         if k % 50 == 0:
             gyro[rng.integers(3)] = rng.choice([0.0, 4095.0])
         accel = np.rint(np.asarray(sensing.cfg.imu.accel_zero_codes) + rng.normal(scale=60, size=3))
-        fast = sensing._attitude_update(RawCodes(gyro=gyro, accel=accel, fts=np.zeros((2, 8))))
-        slow = readable.update(gyro, accel, sensing._dt)
-        for name in ("rotation", "omega", "specific_force", "rate_saturated", "bias"):
-            assert _same(getattr(fast, name), getattr(slow, name)), (k, name)
-    assert _same(sensing.attitude._q_bar, readable._q_bar)
-    assert sensing.attitude._accel_filter._z1 == readable._accel_filter._z1
+        state = fast.state
+        rotation, omega, q, bias = np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3)
+        saturated = np.empty(3, dtype=bool)
+        status = kernels.attitude_step(
+            gyro, accel, sensing._dt, p, sections, state.rotation,
+            state.averaged_specific_force, state.online_bias, state.static_bias,
+            state.accel_filter.z1, state.accel_filter.z2, rotation, omega, q, bias, saturated,
+        )  # fmt: skip
+        assert status == 0
+        expected = slow.update(gyro, accel, sensing._dt)
+        for name, value in (
+            ("rotation", rotation), ("omega", omega), ("specific_force", q), ("bias", bias),
+            ("rate_saturated", saturated),
+        ):  # fmt: skip
+            assert _same(value, getattr(expected, name)), (k, name)
+        clamped |= bool(np.any(np.abs(state.online_bias) == run.sensing.attitude.online_bias_limit))
+    for name in ("rotation", "averaged_specific_force", "online_bias", "static_bias"):
+        assert _same(getattr(fast.state, name), getattr(slow.state, name)), name
+    assert _same(fast.state.accel_filter.z1, slow.state.accel_filter.z1)
+    assert _same(fast.state.accel_filter.z2, slow.state.accel_filter.z2)
+    assert clamped == (online_bias_gain > 0.0)
+
+
+def test_attitude_kernel_refuses_what_the_readable_estimator_raises_on() -> None:
+    controller, _, _ = build_controller(RunConfig.load(), "paper", 13)
+    sensing = controller.sensing
+    before = sensing.attitude.state.copy()
+    codes = sensing.sample_codes(controller.physics.sensor_mean)
+    bad = dataclasses.replace(codes, gyro=np.array([2048.0, math.nan, 2048.0]))
+    with pytest.raises(ValueError, match="gyro_codes"):
+        sensing.estimate(bad, controller._joint_targets)
+    # the readable estimator raised before any change: the state is the one before
+    after = sensing.attitude.state
+    assert _same(after.rotation, before.rotation) and _same(after.online_bias, before.online_bias)
+
+
+@pytest.mark.parametrize("stuck_ticks", [0, 3])
+def test_foot_sensor_tick_is_the_readable_processor_to_the_bit(stuck_ticks: int) -> None:
+    """Random codes, some at the rails (F5) and some repeated (stuck detection)."""
+    from estimation.fts import FootSensorProcessor, FtsCalibration
+
+    rng = np.random.default_rng(21)
+    zero = tuple(2048.0 + rng.normal(scale=20.0, size=8))
+    cal = FtsCalibration(zero_codes=zero, stuck_ticks=stuck_ticks)  # type: ignore[arg-type]
+    fast, slow = FootSensorProcessor(cal), FootSensorProcessor(cal)
+    start = np.rint(np.asarray(zero) + rng.normal(scale=200.0, size=8))
+    fast.reset(start)
+    slow.reset(start)
+    p = np.array(
+        [*cal.zero_codes, *cal.gains, *cal.matrix().ravel(), cal.full_scale_code, stuck_ticks],
+        dtype=np.float64,
+    )
+    assert p.size == kernels.FTS_PARAMETERS
+    codes = start.copy()
+    flagged = {"saturated": False, "stuck": False}
+    for k in range(600):
+        moving = rng.random(8) < 0.6
+        codes = np.where(moving, np.rint(np.asarray(zero) + rng.normal(scale=400.0, size=8)), codes)
+        if k % 40 == 0:
+            codes[rng.integers(8)] = rng.choice([0.0, 4095.0])
+        codes = np.clip(codes, 0.0, 4095.0)
+        state = fast.state
+        wrench, beams = np.empty(6), np.empty(8)
+        saturated, stuck = np.empty(8, dtype=bool), np.empty(8, dtype=bool)
+        kernels.fts_step(
+            codes, p, fast.filter.sections, state.filter.z1, state.filter.z2,
+            state.last_codes, state.unchanged_ticks, wrench, beams, saturated, stuck,
+        )  # fmt: skip
+        expected = slow.update(codes)
+        assert _same(wrench, expected.wrench) and _same(beams, expected.beam_forces), k
+        assert _same(saturated, expected.saturated) and _same(stuck, expected.stuck), k
+        flagged["saturated"] |= bool(saturated.any())
+        flagged["stuck"] |= bool(stuck.any())
+        assert _same(state.filter.z1, slow.state.filter.z1), k
+        assert _same(state.last_codes, slow.state.last_codes), k
+        assert _same(state.unchanged_ticks, slow.state.unchanged_ticks), k
+    assert flagged == {"saturated": True, "stuck": stuck_ticks > 0}
+
+
+def _recorded_observations(run: RunConfig, scenario: str | None, ticks: int) -> list[Any]:
+    """(codes, joint targets, plan sample) of each tick of a paper-mode walk."""
+    chosen = None
+    if scenario is not None:
+        suite = load_suite(CONFIG_DIR / "scenarios" / "suite.yaml")
+        chosen = next(s for s in suite.scenarios if s.name == scenario)
+    controller, _, _ = build_controller(run, "paper", 3, chosen)
+    sensing = controller.sensing
+    recorded: list[Any] = []
+    original = sensing.estimate
+
+    def record(codes: Any, joint_targets: Any) -> Any:
+        recorded.append((codes, joint_targets.copy(), controller.plan_stage()))
+        return original(codes, joint_targets)
+
+    sensing.estimate = record  # type: ignore[method-assign]
+    try:
+        for _ in range(ticks):
+            controller.tick()
+    finally:
+        del sensing.estimate
+    return recorded
+
+
+@pytest.mark.parametrize("scenario", [None, "push_hard"])
+def test_estimation_and_correction_stages_are_the_readable_ones_on_a_recorded_walk(
+    scenario: str | None,
+) -> None:
+    """The walk's own codes and joint targets, replayed through a compiled and a readable
+    sensing and correction stage (and, every few ticks, with the wrenches perturbed so that
+    the correctors' limits and the D7/D8 cases all occur)."""
+    run = RunConfig.load()
+    recorded = _recorded_observations(run, scenario, 300)
+    controller, _, _ = build_controller(run, "paper", 3)
+    fast_sensing, fast_stage = controller.sensing, controller.correction
+    slow_sensing, slow_stage = copy.deepcopy(fast_sensing), copy.deepcopy(fast_stage)
+    rng = np.random.default_rng(8)
+    dt = controller.plan.dt
+    in_double_support = 0
+    for k, (codes, joint_targets, sample) in enumerate(recorded):
+        a = fast_sensing.estimate(codes, joint_targets)
+        with kernels.disabled():
+            b = slow_sensing.estimate(codes, joint_targets)
+        _same_estimates(a, b, k)
+        if k % 3 == 0:  # the same perturbed estimates into both correction stages
+            wrench = a.wrench_world + rng.normal(scale=[30, 30, 80, 8, 8, 3], size=(2, 6))
+            a = dataclasses.replace(a, wrench_world=wrench)
+            b = dataclasses.replace(b, wrench_world=wrench.copy())
+        fast = fast_stage.analytic(sample, a, dt)
+        with kernels.disabled():
+            slow = slow_stage.analytic(sample, b, dt)
+        assert _same(fast, slow), k
+        in_double_support += sample.old_foot is not None
+    assert in_double_support > 20
+    _same_states(controller, _Pair(slow_sensing, slow_stage))
+
+
+@dataclasses.dataclass
+class _Pair:
+    sensing: Any
+    correction: Any
+
+
+def _random_rotation(rng: np.random.Generator, scale: float) -> np.ndarray:
+    return np.ascontiguousarray(Rotation.from_rotvec(rng.normal(scale=scale, size=3)).as_matrix())
+
+
+@pytest.mark.parametrize(
+    "variant", ["shipped", "full stiffness", "reset law", "no stabiliser", "no omega"]
+)
+def test_paper_correction_is_the_readable_correctors_to_the_bit(variant: str) -> None:
+    """Random double-support geometry, wrenches, attitudes and plans (both old feet, flagged
+    channels, flights), for the shipped correctors and their other settings."""
+    from correction.lmn import FootStiffnessConfig
+    from envs.correction_stage import CorrectionConfig, CorrectionStage
+    from envs.sensing import Estimates
+    from estimation.attitude import AttitudeEstimate
+    from estimation.fts import FootWrench
+
+    cfg = CorrectionConfig()
+    if variant == "full stiffness":
+        matrix = np.diag([1.33e5, 1.33e5, 4.0e5, 1.0e3, 4.0e3, 1.67e3])
+        matrix[0, 4] = matrix[4, 0] = 900.0
+        matrix[2, 3] = matrix[3, 2] = -300.0
+        cfg = cfg.model_copy(
+            update={"foot_stiffness": FootStiffnessConfig(matrix=tuple(map(tuple, matrix)))}
+        )
+    elif variant == "reset law":
+        law = cfg.lmn.time_law.model_copy(update={"inactive": "reset"})
+        cfg = cfg.model_copy(update={"lmn": cfg.lmn.model_copy(update={"time_law": law})})
+    elif variant == "no stabiliser":
+        cfg = cfg.model_copy(
+            update={"attitude": cfg.attitude.model_copy(update={"enabled": False})}
+        )
+    fast_stage, slow_stage = CorrectionStage("paper", cfg), CorrectionStage("paper", cfg)
+    plan_controller, _, _ = build_controller(RunConfig.load(), "paper", 0)
+    plan = plan_controller.plan
+    rng = np.random.default_rng(31)
+    moments_limited = raised = 0
+    for k in range(1500):
+        sample = plan.sample(int(rng.integers(len(plan))))
+        forces = np.asarray(sample.normal_force_pred) * rng.uniform(0.5, 1.5, 2)
+        if k % 17 == 0:
+            forces = np.zeros(2)  # a flight: no planned load
+        sample = dataclasses.replace(
+            sample,
+            old_foot=rng.choice(["left", "right", None]),  # type: ignore[arg-type]
+            normal_force_pred=forces,
+            torso_rot=_random_rotation(rng, 0.05),
+        )
+        sole_pos = np.array([[0.0, 0.1, 0.0], [0.0, -0.1, 0.0]]) + rng.normal(
+            scale=0.1, size=(2, 3)
+        )
+        flagged = np.zeros((4, 8), dtype=bool)
+        if k % 11 == 0:
+            flagged[rng.integers(4), rng.integers(8)] = True
+        omega = rng.normal(scale=0.3, size=3)
+        est = Estimates(
+            attitude=AttitudeEstimate(
+                rotation=_random_rotation(rng, rng.choice([0.02, 0.3])), omega=omega,
+                specific_force=np.zeros(3), rate_saturated=np.zeros(3, dtype=bool),
+                bias=np.zeros(3),
+            ),
+            feet=(
+                FootWrench(np.zeros(6), np.zeros(8), flagged[0], flagged[1]),
+                FootWrench(np.zeros(6), np.zeros(8), flagged[2], flagged[3]),
+            ),
+            sole_pos=sole_pos,
+            sole_rot=np.stack([_random_rotation(rng, 0.1) for _ in range(2)]),
+            wrench_world=rng.normal(scale=[40, 40, 300, 10, 10, 4], size=(2, 6)),
+        )  # fmt: skip
+        if variant == "no omega":
+            est = dataclasses.replace(
+                est,
+                attitude=dataclasses.replace(est.attitude, omega=None),  # type: ignore[arg-type]
+            )
+        fast, slow = _outcome(fast_stage, sample, est), _outcome(slow_stage, sample, est, True)
+        assert type(fast) is type(slow), k
+        if isinstance(slow, ValueError):  # D1/D2 raise (no planned load): the same error
+            raised += 1
+            assert str(fast) == str(slow), k
+            continue
+        assert _same(fast, slow), k
+        moments_limited += bool(np.linalg.norm(slow_stage._attitude.last_moment) >= 39.999)
+    assert _same(fast_stage._lmn.state.left, slow_stage._lmn.state.left)
+    assert _same(fast_stage._lmn.state.right, slow_stage._lmn.state.right)
+    for name in ("previous_error", "previous", "last_moment"):
+        assert _same(
+            getattr(fast_stage._attitude.state, name), getattr(slow_stage._attitude.state, name)
+        )
+    assert variant == "no stabiliser" or moments_limited > 10
+    assert raised > 10
+
+
+def _outcome(stage: Any, sample: Any, est: Any, readable: bool = False) -> Any:
+    try:
+        with kernels.disabled() if readable else contextlib.nullcontext():
+            return stage.analytic(sample, est, 0.01)
+    except ValueError as error:
+        return error
+
+
+def test_the_moment_norm_is_cpythons_pow_not_a_product() -> None:
+    """``m ** 2`` in CPython is C's ``pow``, which rounds unlike ``m * m`` now and then: the
+    kernel's norm must be the former (the stabiliser's norm limit divides by it)."""
+    rng = np.random.default_rng(4)
+    differs = 0
+    for m in rng.normal(size=(20000, 3)) * rng.choice([1e-3, 1.0, 40.0, 1e3], (20000, 1)):
+        a, b, c = m.tolist()
+        assert kernels.moment_norm(m, 2.0) == math.sqrt(a**2 + b**2 + c**2)
+        differs += math.sqrt(a**2 + b**2 + c**2) != math.sqrt(a * a + b * b + c * c)
+    assert differs > 0  # the case the pow call is for does occur
