@@ -148,28 +148,30 @@ class WalkGrader:
     steps_taken: int = 0
     steps_on_plan: int = 0
     _pending: list[_PendingTouchdown] = field(default_factory=list)
-    _previous_contact: NDArray[np.bool_] = field(default_factory=lambda: np.ones(2, dtype=bool))
+    _previous_contact: list[bool] = field(default_factory=lambda: [True, True])
 
     def reset(self) -> None:
         self.fell = False
         self.steps_taken = self.steps_on_plan = 0
         self._pending = []
-        self._previous_contact = np.ones(2, dtype=bool)
+        self._previous_contact = [True, True]
 
     def update(self, tick: int, sample: PlanSample, truth: TruthRecord) -> None:
         """Grade tick ``tick`` (its plan sample and the truth at its end)."""
         cfg = self.cfg
         if truth.torso_pos[2] < cfg.fall_height or torso_tilt(truth.torso_rot) > cfg.fall_tilt:
             self.fell = True
-        contact = np.asarray(sample.contact)
-        check_delay = round(cfg.touchdown_check_s / self.tick_dt)
+        contact = np.asarray(sample.contact, dtype=bool).tolist()
+        previous, self._previous_contact = self._previous_contact, contact
         for j in range(2):
-            if contact[j] and not self._previous_contact[j]:
+            if contact[j] and not previous[j]:
                 planned = relative_step(
                     np.asarray(sample.foot_pos), float(sample.foot_yaw[1 - j]), j
                 )
+                check_delay = round(cfg.touchdown_check_s / self.tick_dt)
                 self._pending.append(_PendingTouchdown(j, tick + check_delay, planned))
-        self._previous_contact = contact.copy()
+        if not self._pending:
+            return
         still_pending = []
         for touchdown in self._pending:
             if tick < touchdown.check_tick:

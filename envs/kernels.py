@@ -14,20 +14,38 @@ readable form on random and on recorded inputs, and whole episodes tick for tick
   order, which scalar code cannot reproduce on every processor, but the same call can;
 - MuJoCo's functions (``mj_kinematics``, ``mj_rne``, ``mj_jacSite``, ...) by libmujoco's C
   entry points on the model's and data's own structures (the Python bindings call the same);
-- the C library's ``sin``, ``cos``, ``atan2``, ``acos``, ``sqrt`` as Python's ``math`` calls
-  them, and CPython's own ``math.hypot`` algorithm (``py_hypot``), which is not C's ``hypot``.
+- the C library's ``sin``, ``cos``, ``atan2``, ``acos``, ``exp``, ``sqrt`` as Python's ``math``
+  calls them; CPython's own ``math.hypot`` algorithm (:func:`py_hypot`), which is not C's
+  ``hypot``; CPython's ``x ** 2`` of a float, which is C's ``pow`` and not ``x * x``
+  (:func:`moment_norm`); CPython 3.11's ``sum`` of floats, a plain left-to-right sum from 0
+  (3.12 compensates it, and changed ``hypot``: the kernels are off on 3.12+).
 
-What the kernels cover (the stages the readable modules still hold, and test against):
+What the kernels cover (the readable forms stay where they are, and are what the tests hold
+the kernels to):
 
+- ``envs/sensors.py`` via ``Sensing.sample_codes``: the gyro, accelerometer and foot-sensor
+  hardware models (:func:`sensor_codes`, the tick's normal draws taken in the models' order);
+- ``Sensing.estimate`` (:func:`estimate_tick`): the attitude tick of
+  ``estimation.attitude.AttitudeEstimator.update`` (:func:`attitude_step`, SPEC I1-I8 with the
+  online bias; no I9 heading, which the loop never passes), both feet's
+  ``estimation.fts.FootSensorProcessor.update_unchecked`` (:func:`fts_step`, F1-F3, F5 and the
+  stuck detection) and the frame changes (:func:`frame_changes`: leg FK, R_n, F4 about each
+  sole centre);
+- ``CorrectionStage`` in paper and hybrid mode (:func:`paper_correction`): the lmn corrector
+  D1-D9 with its time law (``correction/lmn.py``, ``correction/time_law.py``) and the attitude
+  stabiliser S1-S2 (``correction/attitude.py``), their unvalidated float paths;
 - ``envs/whole_body.py``: the foot targets with ΔS, the CoM fixed point with its leg IK
   (:func:`torso_target`; the IK is ``envs.kinematics._solve``) and the servo feed-forward
   (:func:`servo_feedforward`);
-- ``envs/sensing.py``: the hardware models of ``envs/sensors.py`` (:func:`sensor_codes`, with
-  the tick's normal draws taken in the models' order), the attitude tick of
-  ``estimation.attitude.AttitudeEstimator.update`` (:func:`attitude_step`, SPEC I1-I8; the
-  readable estimator keeps its state, which the kernel reads and writes back) and the
-  frame changes of ``Sensing.estimate`` (:func:`frame_changes`: the leg FK, R_n, F4 about
-  each sole centre).
+- ``envs/physics.py``: the servo targets (:func:`servo_targets`) and the truth record's copies
+  (:func:`truth_gather`).
+
+State: a kernel works on the estimators' and correctors' *public* tick states
+(``AttitudeEstimator.state``, ``FootSensorProcessor.state``, ``LmnCorrector.state``,
+``AttitudeStabiliser.state``: dataclasses of arrays, live and written in place by either
+path), their settings packed from their public configurations; never on a private attribute.
+A kernel that meets an input its readable form raises on changes nothing and says so, and the
+caller runs the readable form, which raises its error.
 
 ``estimation/`` and ``correction/`` stay pure numpy: the SPEC formulas are implemented,
 readably, there; a kernel here is their compiled copy, bound to them by the tests.
@@ -35,7 +53,9 @@ readably, there; a kernel here is their compiled copy, bound to them by the test
 Optional by design: without numba (or with ``BIPED_KERNELS=0`` in the environment, or inside
 :func:`disabled`) the loop runs the readable paths, which give the same bits; the kernels are
 an accelerator, never the only implementation of a formula. Compiled code is cached on disk
-(numba's ``cache=True``, beside this file); a first call in a fresh checkout compiles.
+(numba's ``cache=True``: ``__pycache__`` beside this file, or ``NUMBA_CACHE_DIR``); the first
+process of a fresh checkout compiles every kernel it calls and writes the cache, later
+processes load it (recompiling only when this file changes, or on another CPU).
 """
 
 from __future__ import annotations
@@ -1390,3 +1410,77 @@ def paper_correction(
         out[0, i] = left[i] + out[0, i]
         out[1, i] = right[i] + out[1, i]
     return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# the physics stage's servo targets and truth record (envs.physics.PhysicsStage)
+# ---------------------------------------------------------------------------------------------
+
+
+@_jit
+def servo_targets(
+    q: FloatArray,
+    torque: FloatArray,
+    kp: FloatArray,
+    lead: FloatArray,
+    previous: FloatArray,
+    feedforward: bool,
+    dt: float,
+    ctrl: FloatArray,
+    actuators: NDArray[np.int64],
+) -> None:
+    """``PhysicsStage.actuate(q, torque)`` after its first call: ``ctrl[actuators] = q + (kv/kp)
+    (q - q_previous) / dt + torque / kp`` (the lead only with ``feedforward``), ``previous``
+    (the last targets, flat) set to ``q``; numpy's elementwise order."""
+    flat, force = q.ravel(), torque.ravel()
+    for i in range(flat.size):
+        x = flat[i]
+        target = x + lead[i] * (x - previous[i]) / dt if feedforward else x
+        ctrl[actuators[i]] = target + force[i] / kp[i]
+        previous[i] = x
+
+
+# layout of the truth buffer (TruthRecord's arrays)
+T_TORSO_POS, T_TORSO_ROT, T_TORSO_VEL, T_COM, T_FOOT_POS, T_FOOT_ROT, T_FTS = (
+    0,
+    3,
+    12,
+    15,
+    18,
+    24,
+    42,
+)
+TRUTH_SIZE = 54
+
+
+@_jit
+def truth_gather(
+    xpos: FloatArray,
+    xmat: FloatArray,
+    qvel: FloatArray,
+    subtree_com: FloatArray,
+    site_xpos: FloatArray,
+    site_xmat: FloatArray,
+    sensor_mean: FloatArray,
+    torso: int,
+    root_qvel: int,
+    sites: NDArray[np.int64],
+    fts_index: NDArray[np.int64],
+    out: FloatArray,
+) -> None:
+    """The arrays of ``PhysicsStage.truth``'s record, copied from MjData into ``out``
+    (``TRUTH_SIZE``): torso pose and velocity, CoM, sole poses, the ideal FTS wrenches
+    (``-sensor_mean[fts_index]``)."""
+    for i in range(3):
+        out[T_TORSO_POS + i] = xpos[torso, i]
+        out[T_TORSO_VEL + i] = qvel[root_qvel + i]
+        out[T_COM + i] = subtree_com[torso, i]
+    for i in range(9):
+        out[T_TORSO_ROT + i] = xmat[torso, i]
+    for j in range(2):
+        for i in range(3):
+            out[T_FOOT_POS + 3 * j + i] = site_xpos[sites[j], i]
+        for i in range(9):
+            out[T_FOOT_ROT + 9 * j + i] = site_xmat[sites[j], i]
+        for i in range(6):
+            out[T_FTS + 6 * j + i] = -sensor_mean[fts_index[j, i]]

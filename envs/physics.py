@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from envs import robot
+from envs import kernels, robot
 from envs.truth import ContactWrenches, TruthRecord
 
 FloatArray = NDArray[np.float64]
@@ -45,6 +45,10 @@ class PhysicsStage:
         kv_nominal = np.array([[servo.kv.get(j) for j in robot.LEG_JOINTS] for _ in robot.SIDES])
         self._lead = (kv_nominal / self.kp_nominal).ravel()  # kv / kp, s
         self._kp_flat = self.kp_nominal.ravel()
+        # the compiled paths' index arrays (envs.kernels)
+        self._actuators = np.ascontiguousarray(self.ids.actuator_ids.ravel(), dtype=np.int64)
+        self._sole_sites = np.ascontiguousarray(self.ids.sole_centre_sites, dtype=np.int64)
+        self._fts_index = np.ascontiguousarray(self.ids.fts_index, dtype=np.int64)
         self.sensor_mean = np.zeros(model.nsensordata)
         self._data: mujoco.MjData | None = None
         self._previous_q: FloatArray | None = None
@@ -71,6 +75,13 @@ class PhysicsStage:
         make a well-damped servo lag a moving target by kv/kp seconds.
         """
         flat = q.ravel()
+        if kernels.enabled() and torque is not None and self._previous_q is not None:
+            # the same targets compiled (envs.kernels.servo_targets, same bits)
+            kernels.servo_targets(
+                q, torque, self._kp_flat, self._lead, self._previous_q,
+                self.cfg.velocity_feedforward, self.tick_dt, self.data.ctrl, self._actuators,
+            )  # fmt: skip
+            return
         offset = 0.0 if torque is None else torque.ravel() / self._kp_flat
         if self._previous_q is None:
             self._previous_q = flat.copy()
@@ -117,6 +128,25 @@ class PhysicsStage:
         read, which must happen before the next :meth:`step` (``envs/truth.py``)."""
         model, data, ids = self.model, self.data, self.ids
         torso = ids.torso_body
+        if kernels.enabled():  # the same copies compiled into one buffer (envs.kernels)
+            out = np.empty(kernels.TRUTH_SIZE)
+            kernels.truth_gather(
+                data.xpos, data.xmat, data.qvel, data.subtree_com, data.site_xpos,
+                data.site_xmat, self.sensor_mean, torso, ids.root_qvel, self._sole_sites,
+                self._fts_index, out,
+            )  # fmt: skip
+            k = kernels
+            return TruthRecord(
+                time=float(data.time),
+                torso_pos=out[k.T_TORSO_POS : k.T_TORSO_POS + 3],
+                torso_rot=out[k.T_TORSO_ROT : k.T_TORSO_ROT + 9].reshape(3, 3),
+                torso_vel=out[k.T_TORSO_VEL : k.T_TORSO_VEL + 3],
+                com=out[k.T_COM : k.T_COM + 3],
+                foot_pos=out[k.T_FOOT_POS : k.T_FOOT_POS + 6].reshape(2, 3),
+                foot_rot=out[k.T_FOOT_ROT : k.T_FOOT_ROT + 18].reshape(2, 3, 3),
+                fts_wrench=out[k.T_FTS : k.T_FTS + 12].reshape(2, 6),
+                _contact=ContactWrenches((model, data, ids)),
+            )
         return TruthRecord(
             time=float(data.time),
             torso_pos=data.xpos[torso].copy(),

@@ -194,6 +194,15 @@ def _lockstep(mode: str, scenario: str | None, ticks: int, run: RunConfig | None
             assert _same(getattr(a, name), getattr(b, name)), (a.index, name)
         _same_estimates(a.estimates, b.estimates, a.index)
         assert _same(fast_data.qpos, slow_data.qpos) and _same(fast_data.ctrl, slow_data.ctrl)
+        for name in (
+            "torso_pos", "torso_rot", "torso_vel", "com", "foot_pos", "foot_rot", "fts_wrench",
+        ):  # fmt: skip
+            fast_truth, slow_truth = getattr(a.truth, name), getattr(b.truth, name)
+            assert fast_truth.shape == slow_truth.shape, (a.index, name)
+            assert _same(fast_truth, slow_truth), (a.index, name)
+        if a.index % 10 == 0:
+            assert _same(a.truth.contact_wrench, b.truth.contact_wrench), a.index
+        assert (a.fell, a.steps_taken, a.steps_on_plan) == (b.fell, b.steps_taken, b.steps_on_plan)
     _same_states(fast, slow)
 
 
