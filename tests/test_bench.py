@@ -49,6 +49,7 @@ def test_every_field_is_there_and_positive(result: dict[str, Any]) -> None:
         for key in ("tick_us", "ticks_per_s", "ratio_to_physics_limit", "physics_us"):
             assert _positive_finite(m[key]), (mode, key)
         assert math.isfinite(m["overhead"]) and isinstance(m["overhead_goal_met"], bool)
+        assert math.isfinite(m["overhead_same_ticks"]) and m["overhead_same_ticks"] > -1.0
         # every measured stage ran; the untimed "rest" may be tiny but the total adds up
         for stage in bench.STAGES[:-1]:
             assert _positive_finite(m["stages_us"][stage]), (mode, stage)

@@ -24,7 +24,8 @@ repetitions):
 
 3. **ticks per second** (timed unwrapped), their ratio to the physics limit
    ``(ticks/s) / (mj_step/s / substeps)``, and the tick's own overhead
-   ``(tick time - physics time) / physics time`` with the issue's goal: under 30 %;
+   ``(tick time - physics time) / physics time`` with the issue's goal: under 30 % (and the
+   same ratio on the very same ticks, their physics timed alone: steadier on a busy machine);
 4. **Gymnasium's Humanoid-v5** (``gymnasium.make("Humanoid-v5")``, seeded random actions)
    env steps per second as a reference, with its own physics-only rate and overhead.
 
@@ -204,6 +205,27 @@ def _path_context(path: str) -> AbstractContextManager[None]:
     return kernels.disabled() if path == "readable" else nullcontext()
 
 
+@contextmanager
+def _physics_timed(controller: Controller) -> Iterator[list[float]]:
+    """Only ``PhysicsStage.step`` timed (its seconds accumulate in the yielded list): the
+    untimed ticks' own physics, for the overhead measured on the same ticks."""
+    physics = controller.physics
+    step = physics.step
+    seconds = [0.0]
+    clock = time.perf_counter
+
+    def timed() -> None:
+        start = clock()
+        step()
+        seconds[0] += clock() - start
+
+    physics.step = timed  # type: ignore[method-assign]
+    try:
+        yield seconds
+    finally:
+        del physics.step
+
+
 def measure_mode(mode: Mode, settings: BenchSettings, run: RunConfig) -> dict[str, Any]:
     """Unwrapped tick time and the per-stage split (wrapped), interleaved per repetition.
 
@@ -213,6 +235,10 @@ def measure_mode(mode: Mode, settings: BenchSettings, run: RunConfig) -> dict[st
     controllers walk the same states), the two alternating within every repetition. The
     readable path's figures are under ``"readable"``, and ``"speedup"`` is readable / compiled
     per stage and for the tick.
+
+    The untimed ticks time their physics alone (one clock pair per tick), so that
+    ``"overhead_same_ticks"`` is the overhead of the very ticks it divides (on a busy machine
+    the load changes between the untimed and the wrapped ticks that ``"overhead"`` combines).
     """
     paths = ("compiled", "readable") if kernels.enabled() else ("readable",)
     controllers: dict[str, Controller] = {}
@@ -227,15 +253,17 @@ def measure_mode(mode: Mode, settings: BenchSettings, run: RunConfig) -> dict[st
     stage_s: dict[str, dict[str, list[float]]] = {
         path: {stage: [] for stage in STAGES} for path in paths
     }
+    same_ticks: dict[str, list[float]] = {path: [] for path in paths}
     for repetition in range(settings.repetitions + 1):  # the first is the warm-up
         order = paths if repetition % 2 else paths[::-1]
         for path in order:
             controller = controllers[path]
-            with _path_context(path):
+            with _path_context(path), _physics_timed(controller) as physics_s:
                 start = time.perf_counter()
                 for _ in range(n):
                     controller.tick()
                 plain = (time.perf_counter() - start) / n
+            with _path_context(path):
                 timers.clear()
                 with timers.installed(controller):
                     start = time.perf_counter()
@@ -245,6 +273,7 @@ def measure_mode(mode: Mode, settings: BenchSettings, run: RunConfig) -> dict[st
             if not repetition:
                 continue
             tick_s[path].append(plain)
+            same_ticks[path].append((plain * n - physics_s[0]) / physics_s[0])
             wrapped_s[path].append(wrapped)
             timed = 0.0
             for stage in STAGES[:-1]:
@@ -255,6 +284,8 @@ def measure_mode(mode: Mode, settings: BenchSettings, run: RunConfig) -> dict[st
         path: _mode_result(controllers[path], tick_s[path], wrapped_s[path], stage_s[path])
         for path in paths
     }
+    for path in paths:
+        results[path]["overhead_same_ticks"] = statistics.median(same_ticks[path])
     result = results[paths[0]]
     result["path"] = paths[0]
     if "compiled" in results:
@@ -483,7 +514,8 @@ def print_report(result: dict[str, Any], console: Console) -> None:
         verdict = "[green]holds[/]" if m["overhead_goal_met"] else "[red]fails[/]"
         console.print(
             f"{label}: overhead (tick - physics) / physics = {100 * m['overhead']:.0f} % "
-            f"(vs raw replay physics {100 * m['overhead_vs_raw_physics']:.0f} %); "
+            f"(on the same ticks {100 * m['overhead_same_ticks']:.0f} %, "
+            f"vs raw replay physics {100 * m['overhead_vs_raw_physics']:.0f} %); "
             f"goal < {goal:.0f} %: {verdict}"
         )
     console.print(
