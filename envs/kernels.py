@@ -354,8 +354,8 @@ GEOMETRY_SIZE = 23
 
 
 def leg_constants(geometry: Any) -> FloatArray:
-    """The scalars of ``envs.kinematics.LegGeometry._constants`` as one float vector."""
-    k = geometry._constants
+    """The scalars of ``envs.kinematics.LegGeometry.constants`` as one float vector."""
+    k = geometry.constants
     return np.array(
         [*k.hip["left"], *k.hip["right"], k.thigh, k.shank, k.ankle_height, k.max_reach,
          k.min_reach, *k.low, *k.high],

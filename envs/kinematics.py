@@ -60,11 +60,12 @@ class LegGeometry:
         object.__setattr__(self, "limits", limits)
 
     @functools.cached_property
-    def _constants(self) -> _Constants:
-        """The scalars the IK/FK use on every call, computed once per geometry."""
+    def constants(self) -> LegConstants:
+        """The scalars the IK/FK use on every call, computed once per geometry (also what the
+        compiled IK and FK of ``envs/kernels.py`` read)."""
         x, y, z = (float(v) for v in self.hip_offset)
         low, high = self.limits[:, 0].tolist(), self.limits[:, 1].tolist()
-        return _Constants(
+        return LegConstants(
             hip={"left": (x, y, z), "right": (x, -y, z)},
             thigh=float(self.thigh),
             shank=float(self.shank),
@@ -91,8 +92,8 @@ def _hip_ankle_distance(thigh: float, shank: float, knee: float) -> float:
 
 
 @dataclass(frozen=True)
-class _Constants:
-    """Per-geometry scalars of the IK/FK (:attr:`LegGeometry._constants`)."""
+class LegConstants:
+    """Per-geometry scalars of the IK/FK (:attr:`LegGeometry.constants`)."""
 
     hip: dict[str, tuple[float, float, float]]  # hip centre in the torso frame, per side
     thigh: float
@@ -194,7 +195,7 @@ def leg_fk_unchecked(
 ) -> tuple[tuple[float, float, float], Matrix9]:
     """:func:`leg_fk` on Python floats (no validation): position, rotation row-major."""
     q1, q2, q3, q4, q5, q6 = q
-    k = geometry._constants
+    k = geometry.constants
     hx, hy, hz = k.hip[side]
     ca, sa, cb, sb = math.cos(q1), math.sin(q1), math.cos(q2), math.sin(q2)
     # rot_z(q1) @ rot_x(q2), then the hip pitch
@@ -224,7 +225,7 @@ def _solve(
     side: str, p: list[float], rot: list[float], geometry: LegGeometry, clip: bool
 ) -> IkResult:
     """The closed-form IK on scalars: ``p`` (3,) and ``rot`` (9, row-major) torso <- sole."""
-    k = geometry._constants
+    k = geometry.constants
     thigh, shank, height = k.thigh, k.shank, k.ankle_height
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = rot
     hx, hy, hz = k.hip[side]
