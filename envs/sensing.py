@@ -21,13 +21,14 @@ the same ticks (I6).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 from pydantic import Field
 
-from envs import kinematics, robot
+from envs import kernels, kinematics, robot
 from envs.sensors import AccelModel, FootSensorModel, GyroModel, SensorErrors
 from estimation.attitude import AttitudeConfig, AttitudeEstimate, AttitudeEstimator
 from estimation.checks import finite_array
@@ -128,6 +129,17 @@ class Sensing:
         # the tick means of the sensor vector the last calibration used (truth, never an
         # observation; the INS bench's robot-walk recorder replays them as its rest)
         self.calibration_sensordata: FloatArray = np.zeros((0, model.nsensordata))
+        # the compiled hardware models' inputs (envs.kernels.sensor_codes), packed on reset
+        self._fts_index = np.ascontiguousarray(ids.fts_index, dtype=np.int64)
+        self._leg_constants = kernels.leg_constants(geometry)
+        self._sensor_offset_c = np.ascontiguousarray(self._sensor_offset, dtype=np.float64)
+        self._sensor_parameters: FloatArray | None = None
+        self._sensor_parameters_dt = float("nan")
+        # the compiled estimation stage's settings and the estimators' live states
+        self._estimation_parameters: tuple[Any, ...] | None = None
+        self._split: FloatArray = np.zeros((8, 6))
+        self._draws = 0
+        self._rng: np.random.Generator | None = None  # the models' generator, from reset
 
     def reset(self, rng: np.random.Generator, tick_dt: float, rest: FloatArray) -> None:
         """New episode: draw the hardware's errors, calibrate, level R_n.
@@ -154,6 +166,55 @@ class Sensing:
         self.attitude.calibrate_bias(np.array([self._gyro.codes(w, tick_dt) for w, _ in imu]))
         accel_codes = np.mean([self._accel.codes(f) for _, f in imu], axis=0)
         self.attitude.reset_level(specific_force_of(accel_codes, self.cfg.imu), heading=0.0)
+        self._rng = rng
+        self._pack_sensor_parameters()
+        self._pack_estimation_parameters()
+
+    def _pack_sensor_parameters(self) -> None:
+        """The models' settings and this episode's drawn errors, for ``kernels.sensor_codes``.
+
+        The models are not changed after :meth:`reset` (their drawn errors are the episode's
+        hardware); the drift is state and is passed on each tick.
+        """
+        gyro, accel, feet = self._gyro, self._accel, self._fts_models
+        assert gyro is not None and accel is not None
+        split = feet[0].split
+        if not (split.flags.c_contiguous and np.array_equal(split, feet[1].split)):
+            self._sensor_parameters = None  # the kernel's layout assumptions do not hold
+            return
+        g, a, f = gyro.errors, accel.errors, feet[0].errors
+        decay, step_std, noise = gyro.step_factors(self._dt)
+        switches = (
+            g.cross_axis, g.gimbal_stop, g.drift_rate_rw > 0.0, g.noise_density > 0.0,
+            a.noise_std > 0.0, f.noise_codes > 0.0, f.overload_stop,
+        )  # fmt: skip
+        packed = np.concatenate(
+            [
+                np.asarray(gyro.cal.k_alpha, dtype=np.float64),
+                np.asarray(gyro.cal.omega_max, dtype=np.float64),
+                gyro.bias,
+                np.asarray(gyro.cal.gyro_zero_codes, dtype=np.float64),
+                gyro.true_gain_pos,
+                gyro.true_gain_neg,
+                accel.scale,
+                accel.offset,
+                np.asarray(accel.cal.accel_zero_codes, dtype=np.float64),
+                np.asarray(accel.cal.accel_gains, dtype=np.float64),
+                [a.noise_std, a.range_m_s2, float(2**accel.cal.adc_bits - 1)],
+                feet[0].true_gains,
+                feet[1].true_gains,
+                feet[0].true_zero_codes,
+                feet[1].true_zero_codes,
+                [f.noise_codes, f.overload_fz / 4.0, float(2 ** feet[0].cal.adc_bits - 1)],
+                [decay, step_std, noise],
+                [float(on) for on in switches],
+            ]
+        ).astype(np.float64)
+        assert packed.size == kernels.SENSOR_PARAMETERS
+        self._sensor_parameters = packed
+        self._sensor_parameters_dt = self._dt
+        self._split = np.array(split, dtype=np.float64)
+        self._draws = 3 * sum(switches[2:5]) + 16 * int(switches[5])
 
     def _true_fts(self, sensordata: FloatArray, j: int) -> FloatArray:
         return robot.fts_true_wrench(sensordata, self._ids, robot.SIDES[j])
@@ -175,6 +236,10 @@ class Sensing:
         """The hardware: true signals -> raw ADC codes (``envs/sensors.py`` forward models)."""
         if self._gyro is None or self._accel is None:
             raise RuntimeError("Sensing.sample_codes() before reset()")
+        if kernels.enabled() and self._sensor_parameters is not None:
+            codes = self._sample_codes_compiled(sensordata)
+            if codes is not None:
+                return codes
         gyro, accel = self._ids.gyro_adr, self._ids.accel_adr
         wrenches = -sensordata[self._ids.fts_index]  # (2, 6) = robot.fts_true_wrench per foot
         gyro_codes = self._gyro.codes(sensordata[gyro : gyro + 3], self._dt)
@@ -184,8 +249,132 @@ class Sensing:
         fts[1] = self._fts_models[1].codes(wrenches[1])
         return RawCodes(gyro=gyro_codes, accel=accel_codes, fts=fts)
 
+    def _pack_estimation_parameters(self) -> None:
+        """The estimators' settings for ``kernels.estimate_tick`` (from their public
+        calibrations and settings) and their live states (``AttitudeEstimator.state``,
+        ``FootSensorProcessor.state``: the same arrays for an estimator's lifetime, advanced
+        in place by either path); ``None`` where the kernel does not cover the settings."""
+        self._estimation_parameters = None
+        est, cal, cfg = self.attitude, self.cfg.imu, self.cfg.effective_attitude
+        feet = self._feet
+        fts_sections = feet[0].filter.sections
+        if not np.array_equal(fts_sections, feet[1].filter.sections):
+            return  # one sections array serves both feet in the kernel
+        switches = (cfg.bias_compensation, cfg.cross_axis_correction, cfg.vertical_correction)
+        attitude = np.array(
+            [
+                *cal.accel_zero_codes, *cal.accel_gains, *cal.gyro_zero_codes,
+                *cal.gyro_gain_pos, *cal.gyro_gain_neg, *cal.omega_max.tolist(),
+                *cal.k_alpha, float(cal.full_scale_code), cfg.vertical_window_s,
+                cfg.vertical_gain, cfg.online_bias_gain, cfg.online_bias_limit,
+                *(float(on) for on in switches),
+            ],
+            dtype=np.float64,
+        )  # fmt: skip
+        assert attitude.size == kernels.ATTITUDE_PARAMETERS
+        fts = np.array(
+            [
+                [
+                    *foot.cal.zero_codes, *foot.cal.gains, *foot.cal.matrix().ravel().tolist(),
+                    float(foot.cal.full_scale_code), float(foot.cal.stuck_ticks),
+                ]
+                for foot in feet
+            ],
+            dtype=np.float64,
+        )  # fmt: skip
+        assert fts.shape == (2, kernels.FTS_PARAMETERS)
+        frame = np.concatenate(
+            [self._leg_constants, self._imu_in_torso, self._sensor_offset.ravel()]
+        ).astype(np.float64)
+        assert frame.size == kernels.FRAME_PARAMETERS
+        a = est.state
+        states = [foot.state for foot in feet]
+        self._estimation_parameters = (
+            attitude,
+            np.ascontiguousarray(est.accel_filter.sections),
+            (a.rotation, a.averaged_specific_force, a.online_bias, a.static_bias,
+             a.accel_filter.z1, a.accel_filter.z2),
+            fts,
+            np.ascontiguousarray(fts_sections),
+            *((f.filter.z1, f.filter.z2, f.last_codes, f.unchanged_ticks) for f in states),
+            frame,
+        )  # fmt: skip
+
+    def _estimate_compiled(self, codes: RawCodes, joint_targets: FloatArray) -> Estimates | None:
+        """:meth:`estimate` by ``kernels.estimate_tick`` (same bits, the estimators' states
+        advanced in place); ``None`` when the kernel refuses an input (nothing changed: the
+        readable path then raises its error). The estimate's arrays are views of one buffer
+        per tick (and one of flags)."""
+        assert self._estimation_parameters is not None
+        attitude, accel_sections, attitude_state, fts, fts_sections, left, right, frame = (
+            self._estimation_parameters
+        )
+        out = np.empty(kernels.ESTIMATE_SIZE)
+        flags = np.empty(kernels.FLAGS_SIZE, dtype=np.bool_)
+        status = kernels.estimate_tick(
+            codes.gyro, codes.accel, codes.fts, joint_targets, self._dt, attitude,
+            accel_sections, attitude_state, fts, fts_sections, left, right, frame, out, flags,
+        )  # fmt: skip
+        if status != 0:
+            return None
+        k = kernels
+        return Estimates(
+            attitude=AttitudeEstimate(
+                rotation=out[k.E_ROTATION : k.E_ROTATION + 9].reshape(3, 3),
+                omega=out[k.E_OMEGA : k.E_OMEGA + 3],
+                specific_force=out[k.E_Q : k.E_Q + 3],
+                rate_saturated=flags[k.B_RATE : k.B_RATE + 3],
+                bias=out[k.E_BIAS : k.E_BIAS + 3],
+            ),
+            feet=(
+                FootWrench(
+                    wrench=out[k.E_WRENCH : k.E_WRENCH + 6],
+                    beam_forces=out[k.E_BEAMS : k.E_BEAMS + 8],
+                    saturated=flags[k.B_SATURATED : k.B_SATURATED + 8],
+                    stuck=flags[k.B_STUCK : k.B_STUCK + 8],
+                ),
+                FootWrench(
+                    wrench=out[k.E_WRENCH + 14 : k.E_WRENCH + 20],
+                    beam_forces=out[k.E_BEAMS + 14 : k.E_BEAMS + 22],
+                    saturated=flags[k.B_SATURATED + 8 : k.B_SATURATED + 16],
+                    stuck=flags[k.B_STUCK + 8 : k.B_STUCK + 16],
+                ),
+            ),
+            sole_pos=out[k.E_SOLE_POS : k.E_SOLE_POS + 6].reshape(2, 3),
+            sole_rot=out[k.E_SOLE_ROT : k.E_SOLE_ROT + 18].reshape(2, 3, 3),
+            wrench_world=out[k.E_WORLD : k.E_WORLD + 12].reshape(2, 6),
+        )
+
+    def _sample_codes_compiled(self, sensordata: FloatArray) -> RawCodes | None:
+        """:meth:`sample_codes` by ``envs.kernels.sensor_codes`` (same bits, same draws).
+
+        The models' standard normal draws of one tick, taken as one draw of their total count
+        (a ``Generator`` draws them one after another either way: the same numbers); ``None``
+        when the kernel refuses an input (the readable models then raise their error).
+        """
+        assert self._gyro is not None and self._sensor_parameters is not None
+        assert self._rng is not None
+        if self._sensor_parameters_dt != self._dt:  # the drift's factors are per dt
+            self._pack_sensor_parameters()
+        normals = self._rng.standard_normal(self._draws) if self._draws else np.empty(0)
+        drift = self._gyro.drift.copy()
+        gyro, accel, fts = np.empty(3), np.empty(3), np.empty((2, 8))
+        status = kernels.sensor_codes(
+            np.ascontiguousarray(sensordata, dtype=np.float64), self._fts_index,
+            self._ids.gyro_adr, self._ids.accel_adr, self._sensor_parameters, self._split,
+            normals, drift, gyro, accel, fts,
+        )  # fmt: skip
+        if status != 0:
+            return None
+        self._gyro.drift = drift
+        return RawCodes(gyro=gyro, accel=accel, fts=fts)
+
     def estimate(self, codes: RawCodes, joint_targets: FloatArray) -> Estimates:
         """The paper's processing of one tick's codes (F1-F5, I1-I8), then the frame changes."""
+        if kernels.enabled() and self._estimation_parameters is not None:
+            compiled = self._estimate_compiled(codes, joint_targets)
+            if compiled is not None:
+                return compiled
         attitude = self.attitude.update(codes.gyro, codes.accel, self._dt)
         fts = finite_array(codes.fts, "fts codes", (2, 8))  # once for both feet
         feet = (self._feet[0].update_unchecked(fts[0]), self._feet[1].update_unchecked(fts[1]))
