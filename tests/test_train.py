@@ -60,6 +60,8 @@ def _tiny(short_configs: Path, **fields: Any) -> TrainConfig:
         ({"validation": {"suite": "scenarios/nope.yaml"}}, "validation.suite"),  # missing file
         ({"validation": {"only": ["val_nope"]}}, "validation.only"),
         ({"env": {"disturbances": "disturbances/nope.yaml"}}, "env.disturbances"),
+        ({"n_envs": 2, "workers": 3}, "workers"),  # a worker without an env
+        ({"workers": -1}, "workers"),
     ],
 )
 def test_bad_train_config_names_the_field(tmp_path: Path, change: dict, field: str) -> None:
@@ -68,6 +70,39 @@ def test_bad_train_config_names_the_field(tmp_path: Path, change: dict, field: s
     file.write_text(yaml.safe_dump({**base, **change}))
     with pytest.raises(ConfigError, match=field.split(".")[-1]):
         TrainConfig.load(file)
+
+
+def test_workers_default_keeps_one_process_per_env() -> None:
+    """``workers`` unset is the layout before it existed: one SubprocVecEnv process per env
+    (one env in-process); set, it counts the processes the envs are spread over."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from training.ppo import vectorise
+    from training.vec_env import BatchedSubprocVecEnv
+
+    assert TrainConfig.load(CONFIG_DIR / "train" / "hybrid.yaml").workers is None
+    base = {"mode": "hybrid", "ppo": {"n_steps": 128, "batch_size": 64}}
+    processes = {
+        (1, None): 1, (3, None): 3, (8, 2): 2, (8, 0): 1, (8, 8): 8,
+    }  # fmt: skip
+    for (n_envs, workers), expected in processes.items():
+        cfg = TrainConfig.from_mapping({**base, "n_envs": n_envs, "workers": workers})
+        assert cfg.processes == expected
+    kinds = {(None, 1): DummyVecEnv, (None, 2): SubprocVecEnv, (0, 2): DummyVecEnv}
+    kinds |= {(1, 2): BatchedSubprocVecEnv}
+    for (workers, n_envs), kind in kinds.items():
+        venv = vectorise([_Pendulum()] * n_envs, workers, "forkserver")
+        try:
+            assert type(venv) is kind and venv.num_envs == n_envs
+        finally:
+            venv.close()
+
+
+class _Pendulum:
+    def __call__(self) -> Any:
+        import gymnasium as gym
+
+        return gym.make("Pendulum-v1")
 
 
 def test_shipped_train_and_compare_configs_load() -> None:

@@ -429,7 +429,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--repetitions",
         type=int,
-        help="timed repetitions, median reported (default: 5, 3 with --quick)",
+        help="timed repetitions, median reported (default: 5, 3 with --quick; train: rounds "
+        "over the layouts, default 3)",
+    )
+    train = parser.add_argument_group("train")
+    train.add_argument(
+        "--envs", type=int, default=8, help="train: envs of the batched layout (default: 8)"
+    )
+    train.add_argument(
+        "--workers",
+        type=int,
+        default=2,
+        help="train: worker processes the batched layout's envs are spread over (default: 2)",
+    )
+    train.add_argument(
+        "--timesteps",
+        type=int,
+        help="train: steps per layout over all rounds (default: 16384, 2048 with --quick)",
     )
 
 
@@ -444,7 +460,7 @@ def run(args: argparse.Namespace) -> int:
     if args.target == "env":
         return _run_env(settings, args.json)
     if args.target == "train":
-        return _run_train(args.quick, args.seed, args.json)
+        return _run_train(args)
     result = bench_sim(settings)
     result["provenance"] = provenance(CONFIG_DIR)
     if args.json:
@@ -484,13 +500,24 @@ def _run_env(settings: BenchSettings, as_json: bool) -> int:
     return 0 if math.isfinite(result["env_step_us"]) else 1
 
 
-def _run_train(quick: bool, seed: int, as_json: bool) -> int:
+def _run_train(args: argparse.Namespace) -> int:
     from training import bench_train
     from training.report import print_table
 
-    result = bench_train.measure(timesteps=2048 if quick else 16384, seed=seed)
-    if as_json:
+    timesteps = args.timesteps if args.timesteps is not None else 2048 if args.quick else 16384
+    if timesteps < 1:
+        raise ValueError(f"--timesteps must be >= 1, got {timesteps}")
+    result = bench_train.measure(
+        timesteps=timesteps,
+        seed=args.seed,
+        envs=args.envs,
+        workers=args.workers,
+        repetitions=args.repetitions if args.repetitions is not None else 3,
+    )
+    result["provenance"] = provenance(CONFIG_DIR)
+    if args.json:
         print(json.dumps(result, allow_nan=False))
     else:
         print_table("biped bench train", bench_train.report_rows(result))
+        print(provenance_line(result["provenance"]))
     return 0 if math.isfinite(result["ratio"]) else 1

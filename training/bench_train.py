@@ -1,22 +1,37 @@
 """``biped bench train``: PPO's env steps/s on the biped beside Gymnasium's Walker2d-v5.
 
 One run measures, side by side, stable-baselines3 PPO with the training config's settings
-(``n_steps``, ``batch_size``, ``n_epochs``, the MLP, ``n_envs`` workers with the same start
-method and one torch thread a process) on:
+(``n_steps`` per env, ``batch_size``, ``n_epochs``, the MLP, ``VecNormalize``, the start
+method, one torch thread a process) on ``BipedWalk-v0`` in ``hybrid`` mode on the training
+distribution (the real training loop: rollouts, updates, resets, IPC) and on Gymnasium's
+``Walker2d-v5`` (MuJoCo, 6 actuators, frame skip 4), in these env layouts:
 
-1. ``BipedWalk-v0`` in ``hybrid`` mode on the training distribution (the real training loop:
-   rollouts, updates, resets, IPC), and
-2. Gymnasium's ``Walker2d-v5`` (MuJoCo, 6 actuators, frame skip 4),
+1. ``batched``: ``envs`` robots over ``workers`` processes, each stepping its robots in one
+   call (``TrainConfig.workers``, :mod:`training.vec_env`), the biped and Walker2d alike:
+   ``biped_steps_per_s``, ``walker2d_steps_per_s`` and their ``ratio`` (the same settings,
+   env count and worker count on both);
+2. ``one_process``: the same ``envs`` biped envs all in the main process (``DummyVecEnv``):
+   ``worker_gain`` = batched / this, what the second core adds to the same rollouts;
+3. ``sb3``: the training config's own layout, ``n_envs`` SB3 ``SubprocVecEnv`` processes
+   (one env each; one env in-process), the biped and Walker2d (the issue's reference):
+   ``biped_sb3_steps_per_s``, ``walker2d_sb3_steps_per_s``.
 
-each for ``timesteps`` after a warm-up of one rollout; steps/s = timesteps / wall time of
-``learn``. Also the biped with one worker (``DummyVecEnv``), for the second core's gain.
-Goals (issue "Training throughput"): biped ≥ 0.6 × Walker2d, ≥ 1,000 steps/s here; two
-workers ≥ 1.5 × one.
+A rollout is ``n_steps × n_envs`` steps, so layouts with more envs collect longer rollouts
+between updates (same update work per step: ``n_epochs`` passes over every step). Every
+layout is built once and warmed up by one rollout; then ``repetitions`` rounds run each
+layout in turn for about ``timesteps / repetitions`` steps (whole rollouts), so a noisy
+machine slows all of them alike; steps/s is each layout's median over the rounds, with the
+main process's CPU time over the wall time of its rounds (``main_cpu_share``: near 1, the
+main process is the bottleneck). Goals (issue "Training throughput"): biped ≥ 0.6 ×
+Walker2d and ≥ 1,000 steps/s here; two workers ≥ 1.5 × one.
 """
 
 from __future__ import annotations
 
+import math
+import statistics
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -24,80 +39,189 @@ from envs.env_config import CONFIG_DIR
 from training.train_config import TrainConfig
 
 RATIO_GOAL = 0.6
+STEPS_GOAL = 1000.0
 WORKER_GAIN_GOAL = 1.5
 DEFAULT_CONFIG = CONFIG_DIR / "train" / "hybrid.yaml"
+DEFAULT_ENVS = 8
+DEFAULT_WORKERS = 2
 
 
 class _Walker:
+    """Walker2d-v5 under ``Monitor``, as the biped's envs are."""
+
     def __call__(self) -> Any:
         import gymnasium as gym
+        from stable_baselines3.common.monitor import Monitor
 
-        return gym.make("Walker2d-v5")
-
-
-def _steps_per_s(cfg: TrainConfig, factory: Any, n_envs: int, timesteps: int, seed: int) -> float:
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
-
-    from training.ppo import _limit_threads, build_model
-
-    _limit_threads(cfg.torch_threads)
-    factories = [factory for _ in range(n_envs)]
-    if n_envs == 1:
-        venv: Any = DummyVecEnv(factories)
-    else:
-        venv = SubprocVecEnv(factories, start_method=cfg.start_method)
-    venv.seed(seed)
-    venv = VecNormalize(venv, gamma=cfg.ppo.gamma)
-    bench_cfg = cfg.model_copy(update={"n_envs": n_envs})
-    model = build_model(bench_cfg, venv, seed, tensorboard=None)
-    try:
-        model.learn(cfg.ppo.n_steps * n_envs)  # warm-up: workers started, first rollout
-        start = time.perf_counter()
-        model.learn(timesteps, reset_num_timesteps=False)
-        return timesteps / (time.perf_counter() - start)
-    finally:
-        venv.close()
+        return Monitor(gym.make("Walker2d-v5"))
 
 
-def measure(config: Path = DEFAULT_CONFIG, timesteps: int = 8192, seed: int = 0) -> dict[str, Any]:
+@dataclass(frozen=True)
+class Layout:
+    """One measured configuration: which robot, how many envs, how many processes."""
+
+    key: str
+    robot: str  # "biped" or "walker2d"
+    n_envs: int
+    workers: int | None  # TrainConfig.workers: None = SB3's one process per env
+
+    @property
+    def label(self) -> str:
+        robot = "biped" if self.robot == "biped" else "Walker2d-v5"
+        if self.workers is None:
+            where = (
+                "1 env in-process" if self.n_envs == 1 else f"SubprocVecEnv, {self.n_envs} workers"
+            )
+        elif self.workers == 0:
+            where = f"{self.n_envs} envs in-process"
+        else:
+            where = f"{self.n_envs} envs over {self.workers} workers"
+        return f"{robot}, {where}"
+
+
+def layouts(cfg: TrainConfig, envs: int, workers: int) -> list[Layout]:
+    """The bench's layouts (module docstring), batched first."""
+    return [
+        Layout("biped_batched", "biped", envs, workers),
+        Layout("walker2d_batched", "walker2d", envs, workers),
+        Layout("biped_one_process", "biped", envs, 0),
+        Layout("biped_sb3", "biped", cfg.n_envs, None),
+        Layout("walker2d_sb3", "walker2d", cfg.n_envs, None),
+    ]
+
+
+class _Run:
+    """A layout's vectorised envs and PPO model, kept alive across the rounds."""
+
+    def __init__(self, layout: Layout, cfg: TrainConfig, seed: int) -> None:
+        from stable_baselines3.common.vec_env import VecNormalize
+
+        from training.ppo import _EnvFactory, build_model, vectorise
+
+        self.layout = layout
+        factory: Any = (
+            _EnvFactory(cfg.env_fields(), cfg.torch_threads)
+            if layout.robot == "biped"
+            else _Walker()
+        )
+        raw = vectorise([factory] * layout.n_envs, layout.workers, cfg.start_method)
+        raw.seed(seed)
+        self.venv = VecNormalize(
+            raw,
+            norm_obs=cfg.normalize.obs,
+            norm_reward=cfg.normalize.reward,
+            clip_obs=cfg.normalize.clip_obs,
+            gamma=cfg.ppo.gamma,
+        )
+        run_cfg = cfg.model_copy(update={"n_envs": layout.n_envs, "workers": layout.workers})
+        self.model = build_model(run_cfg, self.venv, seed, tensorboard=None)
+        self.rollout = cfg.ppo.n_steps * layout.n_envs
+        self.rates: list[float] = []
+        self.wall_s = 0.0
+        self.cpu_s = 0.0
+
+    def learn(self, timesteps: int) -> None:
+        """Whole rollouts adding up to at least ``timesteps``; the first call is the warm-up
+        (workers' first resets, torch's first passes) and is not recorded."""
+        steps = max(1, math.ceil(timesteps / self.rollout)) * self.rollout
+        warm_up = self.model.num_timesteps == 0
+        start, cpu = time.perf_counter(), time.process_time()
+        self.model.learn(steps, reset_num_timesteps=warm_up)
+        wall = time.perf_counter() - start
+        if not warm_up:
+            self.rates.append(steps / wall)
+            self.wall_s += wall
+            self.cpu_s += time.process_time() - cpu
+
+    def close(self) -> None:
+        self.venv.close()
+
+
+def measure(
+    config: Path = DEFAULT_CONFIG,
+    timesteps: int = 16384,
+    seed: int = 0,
+    *,
+    envs: int = DEFAULT_ENVS,
+    workers: int = DEFAULT_WORKERS,
+    repetitions: int = 3,
+) -> dict[str, Any]:
     """The bench's figures (module docstring)."""
-    from training.ppo import _EnvFactory
+    from training.ppo import _limit_threads
 
+    if not 1 <= workers <= envs:
+        raise ValueError(f"--workers must be in [1, --envs = {envs}], got {workers}")
+    if repetitions < 1:
+        raise ValueError(f"--repetitions must be >= 1, got {repetitions}")
     cfg = TrainConfig.load(config)
-    rollout = cfg.ppo.n_steps * cfg.n_envs
-    timesteps = max(rollout, timesteps // rollout * rollout)
-    biped = _EnvFactory(cfg.env_fields(), cfg.torch_threads)
+    _limit_threads(cfg.torch_threads)
     start = time.perf_counter()
-    biped_rate = _steps_per_s(cfg, biped, cfg.n_envs, timesteps, seed)
-    walker_rate = _steps_per_s(cfg, _Walker(), cfg.n_envs, timesteps, seed)
-    single_cfg = cfg.model_copy(update={"n_envs": 1})
-    one_rate = _steps_per_s(single_cfg, biped, 1, timesteps // cfg.n_envs, seed)
+    runs: list[_Run] = []
+    try:
+        for layout in layouts(cfg, envs, workers):
+            runs.append(_Run(layout, cfg, seed))
+            runs[-1].learn(0)  # warm-up: one rollout
+        for _ in range(repetitions):
+            for run in runs:
+                run.learn(timesteps // repetitions)
+    finally:
+        for run in runs:
+            run.close()
+    figures: dict[str, dict[str, Any]] = {
+        run.layout.key: {
+            "label": run.layout.label,
+            "n_envs": run.layout.n_envs,
+            "workers": run.layout.workers,
+            "rollout_steps": run.rollout,
+            "steps_per_s": statistics.median(run.rates),
+            "main_cpu_share": run.cpu_s / run.wall_s,
+        }
+        for run in runs
+    }
+    rate: dict[str, float] = {key: value["steps_per_s"] for key, value in figures.items()}
+    biped, walker, one = rate["biped_batched"], rate["walker2d_batched"], rate["biped_one_process"]
     return {
         "target": "train",
         "config": str(config),
-        "n_envs": cfg.n_envs,
+        "n_envs": envs,
+        "workers": workers,
         "timesteps": timesteps,
-        "biped_steps_per_s": biped_rate,
-        "walker2d_steps_per_s": walker_rate,
-        "ratio": biped_rate / walker_rate,
-        "ratio_goal_met": biped_rate / walker_rate >= RATIO_GOAL,
-        "biped_one_worker_steps_per_s": one_rate,
-        "worker_gain": biped_rate / one_rate,
-        "worker_gain_goal_met": biped_rate / one_rate >= WORKER_GAIN_GOAL,
+        "repetitions": repetitions,
+        "layouts": figures,
+        "biped_steps_per_s": biped,
+        "walker2d_steps_per_s": walker,
+        "ratio": biped / walker,
+        "ratio_goal_met": biped / walker >= RATIO_GOAL,
+        "steps_goal_met": biped >= STEPS_GOAL,
+        "biped_one_worker_steps_per_s": one,
+        "worker_gain": biped / one,
+        "worker_gain_goal_met": biped / one >= WORKER_GAIN_GOAL,
+        "biped_sb3_steps_per_s": rate["biped_sb3"],
+        "walker2d_sb3_steps_per_s": rate["walker2d_sb3"],
+        "ratio_to_walker2d_sb3": biped / rate["walker2d_sb3"],
+        "speedup_over_sb3": biped / rate["biped_sb3"],
         "wall_s": time.perf_counter() - start,
     }
 
 
 def report_rows(result: dict[str, Any]) -> list[dict[str, str]]:
-    n = result["n_envs"]
+    """The figures as (figure, value) rows for ``print_table``: every layout, then ratios."""
+    rows = [
+        {
+            "figure": f"{layout['label']}: PPO steps/s (main process CPU share)",
+            "value": f"{layout['steps_per_s']:.0f} ({layout['main_cpu_share']:.0%})",
+        }
+        for layout in result["layouts"].values()
+    ]
+    n, w = result["n_envs"], result["workers"]
     return [
-        {"figure": f"biped PPO steps/s ({n} workers)",
-         "value": f"{result['biped_steps_per_s']:.0f}"},
-        {"figure": f"Walker2d-v5 PPO steps/s ({n} workers)",
-         "value": f"{result['walker2d_steps_per_s']:.0f}"},
-        {"figure": f"ratio (goal ≥ {RATIO_GOAL})", "value": f"{result['ratio']:.2f}"},
-        {"figure": "biped PPO steps/s, 1 worker",
-         "value": f"{result['biped_one_worker_steps_per_s']:.0f}"},
-        {"figure": f"{n} workers / 1 (goal ≥ {WORKER_GAIN_GOAL})",
+        *rows,
+        {"figure": f"biped / Walker2d-v5, {n} envs over {w} workers (goal ≥ {RATIO_GOAL})",
+         "value": f"{result['ratio']:.2f}"},
+        {"figure": f"biped, {n} over {w} / Walker2d-v5, SubprocVecEnv",
+         "value": f"{result['ratio_to_walker2d_sb3']:.2f}"},
+        {"figure": f"{w} workers / 1 process, {n} biped envs (goal ≥ {WORKER_GAIN_GOAL})",
          "value": f"{result['worker_gain']:.2f}"},
+        {"figure": f"biped, {n} over {w} / the config's SubprocVecEnv",
+         "value": f"{result['speedup_over_sb3']:.2f}"},
     ]  # fmt: skip

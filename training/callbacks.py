@@ -24,6 +24,7 @@ from envs.episode import CONFIG_DIR
 from envs.scenarios import Scenario, load_suite
 from training.policy import policy_episode
 from training.ppo import BEST, CHECKPOINT, read_validation, save_atomically
+from training.progress import Progress
 from training.train_config import TrainConfig
 
 METRICS = ("timesteps", "wall_s", "episodes", "ep_rew_mean", "ep_len_mean", "fps")
@@ -69,7 +70,10 @@ class _Csv:
 
 
 class RunCallbacks(BaseCallback):
-    """Metrics rows each rollout, checkpoints and validation on their step schedules."""
+    """Metrics rows each rollout, checkpoints and validation on their step schedules, and a
+    progress line on stderr once a rollout (``training/progress.py``: rewritten in place on
+    a terminal, a line a quarter in a log). SB3's own bar redrew every env step, about 8 %
+    of the main process's work per step, which is the part the workers wait for."""
 
     def __init__(
         self,
@@ -99,6 +103,8 @@ class RunCallbacks(BaseCallback):
         self._next_validation: float = 0
         self._episodes = validation_episodes(cfg)
         self._eval_env: Any = None
+        self._progress: Progress | None = None
+        self._first_step = 0
 
     def _wall(self) -> float:
         return self.elapsed_before + time.perf_counter() - self._start
@@ -108,6 +114,8 @@ class RunCallbacks(BaseCallback):
         self._next_checkpoint = now + self.cfg.checkpoint_every_steps
         every = self.cfg.validation.every_steps if self.cfg.validation else 0
         self._next_validation = now + every if every else math.inf
+        self._first_step = now
+        self._progress = Progress("train", max(0, self.cfg.timesteps - now), "steps")
 
     def _on_rollout_start(self) -> None:
         if self.cfg.curriculum is not None:
@@ -137,8 +145,12 @@ class RunCallbacks(BaseCallback):
                 "fps": self.num_timesteps / max(wall, 1e-9),
             }
         )
+        if self._progress is not None:
+            self._progress.update(self.num_timesteps - self._first_step)
 
     def _on_training_end(self) -> None:
+        if self._progress is not None:
+            self._progress.close()
         if self._episodes:
             self.validate()
         self._metrics.close()

@@ -2,9 +2,10 @@
 
 A reader can follow one run top to bottom here (CleanRL's habit), on stable-baselines3:
 
-1. ``n_envs`` :class:`envs.walk_env.BipedWalkEnv` workers (``SubprocVecEnv`` with an explicit
-   start method; torch and BLAS at ``torch_threads`` per process), each seeded
-   ``seed + i``, under ``VecNormalize``;
+1. ``n_envs`` :class:`envs.walk_env.BipedWalkEnv` envs in worker processes (one
+   ``SubprocVecEnv`` process each, or ``workers`` processes stepping several robots in one
+   call each, :mod:`training.vec_env`; an explicit start method; torch and BLAS at
+   ``torch_threads`` per process), env ``i`` seeded ``seed + i``, under ``VecNormalize``;
 2. PPO with the residual starting at exactly zero: the action net's last layer is zeroed
    (SB3's default init only makes it small), and the exploration noise starts at
    ``exp(log_std_init)`` (about 0.14 action units at -2, not SB3's 1), so a fresh hybrid
@@ -14,7 +15,8 @@ A reader can follow one run top to bottom here (CleanRL's habit), on stable-base
    count written to a temporary directory and renamed into place: a half-written checkpoint
    is never taken for a good one), ``metrics.csv`` (one row per rollout), periodic
    validation on the validation suite with fixed per-episode seeds (normalisation frozen,
-   the current statistics) and best-model saving, TensorBoard logs, a progress bar;
+   the current statistics) and best-model saving, TensorBoard logs, a progress line once a
+   rollout;
 4. the run card (``run_card.json``): resolved config, seed, package versions, commit, wall
    time, steps/s.
 
@@ -99,15 +101,29 @@ def worker_seed(seed: int, n_envs: int, timesteps: int = 0) -> int:
     return int(state[0]) * n_envs
 
 
+def vectorise(factories: list[Any], workers: int | None, start_method: str) -> Any:
+    """The envs ``factories`` build, vectorised as ``workers`` says (``TrainConfig.workers``):
+    ``None`` one ``SubprocVecEnv`` process per env (in the main process for one env), 0 all in
+    the main process (``DummyVecEnv``), ``w`` spread over ``w`` processes that step their
+    envs in one call each (:class:`training.vec_env.BatchedSubprocVecEnv`)."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from training.vec_env import BatchedSubprocVecEnv
+
+    if workers == 0 or (workers is None and len(factories) == 1):
+        return DummyVecEnv(factories)
+    if workers is None:
+        return SubprocVecEnv(factories, start_method=start_method)
+    return BatchedSubprocVecEnv(factories, workers, start_method=start_method)
+
+
 def make_vec_env(cfg: TrainConfig, seed: int) -> Any:
-    """The ``n_envs`` workers under a fresh ``VecNormalize`` (seeded by the caller)."""
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+    """The ``n_envs`` envs (``workers`` processes) under a fresh ``VecNormalize`` (seeded by
+    the caller)."""
+    from stable_baselines3.common.vec_env import VecNormalize
 
     factories = [_EnvFactory(cfg.env_fields(), cfg.torch_threads) for _ in range(cfg.n_envs)]
-    if cfg.n_envs == 1:
-        venv: Any = DummyVecEnv(factories)  # type: ignore[arg-type]
-    else:
-        venv = SubprocVecEnv(factories, start_method=cfg.start_method)  # type: ignore[arg-type]
+    venv = vectorise(factories, cfg.workers, cfg.start_method)
     venv.seed(worker_seed(seed, cfg.n_envs))
     return VecNormalize(
         venv,
@@ -218,7 +234,6 @@ def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> Tr
                 total_timesteps=remaining,
                 callback=callbacks,
                 reset_num_timesteps=done == 0,
-                progress_bar=True,
                 tb_log_name="ppo",
             )
         else:

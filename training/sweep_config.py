@@ -273,10 +273,11 @@ class SweepConfig(Config):
                         raise ConfigError(
                             f"parameters.{name} = {value!r} in {file} ({mode}): {error}"
                         ) from None
-                    if trial.n_envs > cfg.resources.cpu:
+                    if trial.processes > cfg.resources.cpu:
                         raise ConfigError(
                             f"resources.cpu in {file}: {cfg.resources.cpu:g} CPUs per trial "
-                            f"for {trial.n_envs} env workers (n_envs): give one per worker"
+                            f"for {trial.processes} env worker processes (n_envs, workers): "
+                            "give one per worker"
                         )
         return cfg
 

@@ -90,6 +90,13 @@ class TrainConfig(Config):
     )
     timesteps: int = Field(default=1_000_000, ge=1)
     n_envs: int = Field(default=2, ge=1, le=64)
+    workers: int | None = Field(
+        default=None,
+        ge=0,
+        le=64,
+        description="processes the n_envs are spread over (null: one SubprocVecEnv process per "
+        "env, in-process for one env; 0: every env in the main process)",
+    )
     start_method: Literal["forkserver", "spawn", "fork"] = "forkserver"
     torch_threads: int = Field(default=1, ge=1)
     ppo: PpoConfig = Field(default_factory=PpoConfig)
@@ -106,12 +113,24 @@ class TrainConfig(Config):
             raise ValueError(f"env.mode {env_mode!r} contradicts mode {self.mode!r}")
         if self.curriculum is not None and self.env.get("disturbances", "") is None:
             raise ValueError("curriculum needs env.disturbances (a distribution to grow)")
+        if self.workers is not None and self.workers > self.n_envs:
+            raise ValueError(
+                f"workers {self.workers} must be at most n_envs {self.n_envs} (each worker "
+                "process holds at least one env)"
+            )
         rollout = self.ppo.n_steps * self.n_envs
         if rollout % self.ppo.batch_size:
             raise ValueError(
                 f"ppo.batch_size {self.ppo.batch_size} must divide ppo.n_steps x n_envs = {rollout}"
             )
         return self
+
+    @property
+    def processes(self) -> int:
+        """How many processes step the envs (each wants a core of its own)."""
+        if self.workers is None:
+            return self.n_envs
+        return max(1, self.workers)
 
     def env_fields(self) -> dict[str, Any]:
         """The env's fields, the mode included."""
