@@ -234,3 +234,54 @@ def test_planned_loading_and_reward_sums_are_numpys_to_the_bit() -> None:
         assert terms["smoothness"] == -float(np.mean(np.square(action - previous))) / 4.0
         ratio = float(np.mean(rocking)) / np.radians(1.0)
         assert terms["rocking"] == -(1.0 - math.exp(-ratio * ratio))
+
+
+@pytest.mark.parametrize("scenario_name", ["flat", "heightfield_hard", "mass_errors_hard"])
+def test_settling_without_sensors_is_the_same_robot(
+    scenario_name: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The reset skips MuJoCo's sensors while the robot settles (nothing reads them): the
+    reset robot, its sensor calibration and its first observation are those of a settle
+    that computes them, bit for bit, on flat ground, a heightfield and a disturbed model."""
+    import types
+
+    import mujoco
+
+    import envs.controller
+    from envs.episode import CONFIG_DIR, RunConfig, build_controller
+    from envs.scenarios import load_suite
+
+    run = RunConfig.load()
+    suite = load_suite(CONFIG_DIR / "scenarios" / "suite.yaml")
+    scenario = None if scenario_name == "flat" else suite.scenario(scenario_name)
+
+    def reset_state() -> dict[str, np.ndarray]:
+        controller, data, _ = build_controller(run, "paper", 3, scenario)
+        _, estimates, analytic = controller.observe()
+        return {
+            "qpos": data.qpos.copy(), "qvel": data.qvel.copy(), "act": data.act.copy(),
+            "sensordata": data.sensordata.copy(), "warmstart": data.qacc_warmstart.copy(),
+            "rest": controller.sensing.calibration_sensordata.copy(),
+            "attitude": np.asarray(estimates.attitude.rotation),
+            "wrenches": estimates.wrench_world, "analytic": analytic,
+        }  # fmt: skip
+
+    seen: list[int] = []
+
+    def recording_step(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        seen.append(int(model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_SENSOR))
+        mujoco.mj_step(model, data)
+
+    def patch(sensor_bit: int) -> None:
+        names = {name: getattr(mujoco, name) for name in dir(mujoco) if name[0] != "_"}
+        names["mj_step"] = recording_step
+        names["mjtDisableBit"] = types.SimpleNamespace(mjDSBL_SENSOR=sensor_bit)
+        monkeypatch.setattr(envs.controller, "mujoco", types.SimpleNamespace(**names))
+
+    patch(int(mujoco.mjtDisableBit.mjDSBL_SENSOR))
+    skipped = reset_state()
+    assert len(seen) == 2000 and all(seen)  # the whole settle ran with the sensors off
+    patch(0)  # the same reset with the sensor switch a no-op: sensors computed throughout
+    computed = reset_state()
+    for key in skipped:
+        np.testing.assert_array_equal(skipped[key], computed[key], err_msg=key)
