@@ -94,10 +94,11 @@ def test_env_bench_prints_its_ratios() -> None:
 
 @pytest.mark.slow
 def test_train_bench_json_has_the_ratio() -> None:
-    """``biped bench train --quick --json``: both PPO rates side by side and their ratio."""
+    """``biped bench train --quick --json``: every layout's rate, the ratios of the batched
+    layout to Walker2d-v5's and to one process."""
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        assert main(["bench", "train", "--quick", "--json"]) == 0
+        assert main(["bench", "train", "--quick", "--json", "--envs", "4"]) == 0
     result = json.loads(out.getvalue())
     for key in ("biped_steps_per_s", "walker2d_steps_per_s", "biped_one_worker_steps_per_s"):
         assert _positive_finite(result[key]), key
@@ -107,3 +108,50 @@ def test_train_bench_json_has_the_ratio() -> None:
     assert result["worker_gain"] == pytest.approx(
         result["biped_steps_per_s"] / result["biped_one_worker_steps_per_s"]
     )
+    layouts = result["layouts"]
+    assert layouts["biped_batched"]["n_envs"] == 4 and layouts["biped_batched"]["workers"] == 2
+    assert layouts["biped_sb3"]["workers"] is None and result["n_steps"] == 64
+    assert all(_positive_finite(layout["steps_per_s"]) for layout in layouts.values())
+
+
+def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The train bench's ratios and goals from each layout's rates (PPO replaced by fixed
+    rates: no timing here), every layout measured in each round after its warm-up."""
+    from training import bench_train
+
+    rates = {
+        "biped_batched": 1200.0, "walker2d_batched": 2400.0, "biped_one_process": 700.0,
+        "biped_sb3": 720.0, "walker2d_sb3": 1500.0,
+    }  # fmt: skip
+    calls: list[tuple[str, int]] = []
+
+    class FakeRun:
+        def __init__(self, layout: bench_train.Layout, cfg: Any, seed: int) -> None:
+            self.layout, self.rollout = layout, cfg.ppo.n_steps * layout.n_envs
+            self.rates: list[float] = []
+            self.wall_s, self.cpu_s = 1.0, 0.25
+
+        def learn(self, timesteps: int) -> None:
+            calls.append((self.layout.key, timesteps))
+            if timesteps:
+                self.rates.append(rates[self.layout.key])
+
+        def close(self) -> None:
+            calls.append((self.layout.key, -1))
+
+    monkeypatch.setattr(bench_train, "_Run", FakeRun)
+    result = bench_train.measure(timesteps=3000, envs=6, workers=3, repetitions=2)
+    assert [key for key, steps in calls if steps == 0] == list(rates)  # one warm-up each
+    assert sum(steps == 1500 for _, steps in calls) == 2 * len(rates)
+    assert sum(steps == -1 for _, steps in calls) == len(rates)  # every layout closed
+    assert result["ratio"] == 0.5 and not result["ratio_goal_met"]
+    assert result["worker_gain"] == pytest.approx(1200 / 700) and result["worker_gain_goal_met"]
+    assert result["steps_goal_met"] and result["speedup_over_sb3"] == pytest.approx(1200 / 720)
+    assert result["ratio_to_walker2d_sb3"] == pytest.approx(0.8)
+    layouts = result["layouts"]
+    assert layouts["biped_batched"]["label"] == "biped, 6 envs over 3 workers"
+    assert layouts["biped_one_process"]["label"] == "biped, 6 envs in-process"
+    assert layouts["walker2d_sb3"]["label"] == "Walker2d-v5, SubprocVecEnv, 2 workers"
+    assert layouts["biped_batched"]["main_cpu_share"] == 0.25
+    rows = bench_train.report_rows(result)
+    assert rows[0]["value"] == "1200 (25%)" and len(rows) == len(rates) + 4

@@ -430,22 +430,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--repetitions",
         type=int,
         help="timed repetitions, median reported (default: 5, 3 with --quick; train: rounds "
-        "over the layouts, default 3)",
+        "over the layouts, default 3, 1 with --quick)",
     )
     train = parser.add_argument_group("train")
+    train.add_argument("--envs", type=int, default=8, help="envs of the batched layout")
     train.add_argument(
-        "--envs", type=int, default=8, help="train: envs of the batched layout (default: 8)"
-    )
-    train.add_argument(
-        "--workers",
-        type=int,
-        default=2,
-        help="train: worker processes the batched layout's envs are spread over (default: 2)",
+        "--workers", type=int, default=2, help="processes the batched layout's envs share"
     )
     train.add_argument(
         "--timesteps",
         type=int,
-        help="train: steps per layout over all rounds (default: 16384, 2048 with --quick)",
+        help="steps per layout over all rounds (default: 16384, 2048 with --quick, whose "
+        "rollouts are 64 steps an env)",
     )
 
 
@@ -512,7 +508,8 @@ def _run_train(args: argparse.Namespace) -> int:
         seed=args.seed,
         envs=args.envs,
         workers=args.workers,
-        repetitions=args.repetitions if args.repetitions is not None else 3,
+        repetitions=args.repetitions if args.repetitions is not None else 1 if args.quick else 3,
+        n_steps=64 if args.quick else None,
     )
     result["provenance"] = provenance(CONFIG_DIR)
     if args.json:

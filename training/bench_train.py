@@ -22,8 +22,9 @@ layout is built once and warmed up by one rollout; then ``repetitions`` rounds r
 layout in turn for about ``timesteps / repetitions`` steps (whole rollouts), so a noisy
 machine slows all of them alike; steps/s is each layout's median over the rounds, with the
 main process's CPU time over the wall time of its rounds (``main_cpu_share``: near 1, the
-main process is the bottleneck). Goals (issue "Training throughput"): biped ≥ 0.6 ×
-Walker2d and ≥ 1,000 steps/s here; two workers ≥ 1.5 × one.
+main process is the bottleneck). ``--quick`` (the smoke test) runs rollouts of 64 steps an
+env in one round. Goals (issue "Training throughput"): biped ≥ 0.6 × Walker2d and ≥ 1,000
+steps/s here; two workers ≥ 1.5 × one.
 """
 
 from __future__ import annotations
@@ -145,8 +146,10 @@ def measure(
     envs: int = DEFAULT_ENVS,
     workers: int = DEFAULT_WORKERS,
     repetitions: int = 3,
+    n_steps: int | None = None,
 ) -> dict[str, Any]:
-    """The bench's figures (module docstring)."""
+    """The bench's figures (module docstring); ``n_steps`` replaces the config's rollout
+    length per env (``--quick``: short rollouts, a smoke run)."""
     from training.ppo import _limit_threads
 
     if not 1 <= workers <= envs:
@@ -154,6 +157,9 @@ def measure(
     if repetitions < 1:
         raise ValueError(f"--repetitions must be >= 1, got {repetitions}")
     cfg = TrainConfig.load(config)
+    if n_steps is not None:
+        ppo = {"n_steps": n_steps, "batch_size": min(cfg.ppo.batch_size, n_steps)}
+        cfg = TrainConfig.from_mapping({**cfg.to_dict(), "ppo": {**cfg.ppo.to_dict(), **ppo}})
     _limit_threads(cfg.torch_threads)
     start = time.perf_counter()
     runs: list[_Run] = []
@@ -187,6 +193,7 @@ def measure(
         "workers": workers,
         "timesteps": timesteps,
         "repetitions": repetitions,
+        "n_steps": cfg.ppo.n_steps,
         "layouts": figures,
         "biped_steps_per_s": biped,
         "walker2d_steps_per_s": walker,

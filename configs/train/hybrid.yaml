@@ -5,6 +5,11 @@ env:                         # BipedWalkEnv fields (configs/env.yaml is the base
   disturbances: disturbances/training.yaml
 timesteps: 1000000
 n_envs: 2                    # SubprocVecEnv workers (one per core)
+workers: null                # null: one process per env; w: the n_envs spread over w processes,
+                             #   each stepping its robots in one call (training/vec_env.py).
+                             #   n_envs 8, workers 2, ppo.n_steps 128: rollouts still of 1024
+                             #   steps, from 8 robots (4 a worker), faster (biped bench train);
+                             #   other samples than 2 robots' 512 steps, so another run
 start_method: forkserver
 torch_threads: 1
 ppo:                         # rl-baselines3-zoo's Humanoid-like settings, lr for the small MLP
