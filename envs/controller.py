@@ -236,16 +236,8 @@ class Controller:
         physics.actuate(q, self.mapping.servo_feedforward(sample, torso_pos, torso_rot, q))
         physics.start_drives_on_targets()
         mujoco.mj_forward(model, data)
-        # nothing reads MuJoCo's sensors while the robot settles, and the dynamics never
-        # read them: skipping them (the feet's force-torque sensors cost a pass over every
-        # body a step) leaves the settled state the same bits, a tenth faster
-        flags = model.opt.disableflags
-        model.opt.disableflags = flags | mujoco.mjtDisableBit.mjDSBL_SENSOR
-        try:
-            for _ in range(round(cfg.settle_s / model.opt.timestep)):
-                mujoco.mj_step(model, data)
-        finally:
-            model.opt.disableflags = flags
+        for _ in range(round(cfg.settle_s / model.opt.timestep)):
+            mujoco.mj_step(model, data)
         rest = np.empty((cfg.calibration_ticks, model.nsensordata))
         for k in range(cfg.calibration_ticks):  # standing still: I3 bias, I6 vertical
             physics.step()
