@@ -33,11 +33,13 @@ class Toy(gym.Env[np.ndarray, np.ndarray]):
 
     metadata = {"render_modes": ["rgb_array"]}  # noqa: RUF012
 
-    def __init__(self, limit: int = 7, fail_at: int | None = None) -> None:
+    def __init__(
+        self, limit: int = 7, fail_at: int | None = None, hang_at: int | None = None
+    ) -> None:
         self.observation_space = spaces.Box(-5.0, 5.0, (3,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.render_mode = "rgb_array"
-        self.limit, self.fail_at = limit, fail_at
+        self.limit, self.fail_at, self.hang_at = limit, fail_at, hang_at
         self.t = 0
         self.ticks = 0  # over every episode
         self.episodes = 0
@@ -58,6 +60,8 @@ class Toy(gym.Env[np.ndarray, np.ndarray]):
         self.ticks += 1
         if self.fail_at is not None and self.ticks >= self.fail_at:
             raise ValueError(f"toy failure at tick {self.ticks}")
+        if self.hang_at is not None and self.ticks >= self.hang_at:
+            time.sleep(3600)
         observation = self.np_random.standard_normal(3).astype(np.float32)
         # the action enters the reward, so row i must reach env i; rewards of a few bits,
         # exact in float32 (DummyVecEnv keeps rewards in float32, SubprocVecEnv in float64)
@@ -234,6 +238,16 @@ def test_close_while_a_step_is_pending_returns() -> None:
     venv.step_async(np.zeros((3, 2), np.float32))
     venv.close()
     assert venv.closed and not any(p.is_alive() for p in venv.processes)
+
+
+def test_close_returns_when_a_worker_hangs_in_a_step() -> None:
+    factories = [ToyFactory(), ToyFactory(hang_at=1)]
+    venv = BatchedSubprocVecEnv(factories, 2, START, close_timeout_s=1.0)
+    venv.reset()
+    venv.step_async(np.zeros((2, 2), np.float32))
+    start = time.monotonic()
+    venv.close()
+    assert time.monotonic() - start < 10 and not any(p.is_alive() for p in venv.processes)
 
 
 def test_ppo_learns_the_same_weights_as_on_subproc_vec_env(tmp_path: Path) -> None:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import itertools
 import multiprocessing as mp
+import time
 import traceback
 from collections.abc import Callable, Sequence
 from multiprocessing.connection import Connection
@@ -40,7 +41,6 @@ from stable_baselines3.common.vec_env.base_vec_env import (
 )
 
 EnvFactory = Callable[[], gym.Env]
-JOIN_TIMEOUT_S = 10.0
 
 
 class WorkerError(RuntimeError):
@@ -194,11 +194,18 @@ class BatchedSubprocVecEnv(VecEnv):
             contiguous and differ in size by at most one (:func:`blocks`).
         start_method: ``multiprocessing``'s start method (``forkserver``, ``spawn``,
             ``fork``); ``None`` = forkserver where available, as SB3.
+        close_timeout_s: how long :meth:`close` waits for the workers (a pending step,
+            the envs' own ``close``) before it terminates them.
     """
 
     def __init__(
-        self, env_fns: Sequence[EnvFactory], workers: int, start_method: str | None = None
+        self,
+        env_fns: Sequence[EnvFactory],
+        workers: int,
+        start_method: str | None = None,
+        close_timeout_s: float = 10.0,
     ) -> None:
+        self.close_timeout_s = close_timeout_s
         self.waiting = False
         self.closed = False
         self.blocks = blocks(len(env_fns), workers)
@@ -342,20 +349,26 @@ class BatchedSubprocVecEnv(VecEnv):
         if self.closed:
             return
         self.closed = True
-        for worker, (remote, process) in enumerate(zip(self.remotes, self.processes, strict=True)):
+        for remote in self.remotes:
             try:
-                if self.waiting:
-                    self._receive_raw(worker)
+                if self.waiting and remote.poll(self.close_timeout_s):
+                    remote.recv()  # the pending step's answer
                 remote.send(("close", None))
-                self._receive_raw(worker)
-            except (OSError, WorkerError):
+            except (OSError, EOFError):
                 pass  # already gone: nothing to close
-            process.join(timeout=JOIN_TIMEOUT_S)
-            if process.is_alive():  # a worker stuck in an env's close must not hang ours
+        self.waiting = False
+        deadline = time.monotonic() + self.close_timeout_s
+        for remote, process in zip(self.remotes, self.processes, strict=True):
+            try:
+                if remote.poll(max(0.0, deadline - time.monotonic())):
+                    remote.recv()  # its envs closed
+            except (OSError, EOFError):
+                pass
+            process.join(timeout=max(0.0, deadline - time.monotonic()))
+            if process.is_alive():  # stuck in a step or an env's close: ours must not hang
                 process.terminate()
                 process.join()
             remote.close()
-        self.waiting = False
 
     def get_images(self) -> Sequence[np.ndarray | None]:
         if self.render_mode != "rgb_array":
