@@ -105,7 +105,9 @@ def vectorise(factories: list[Any], workers: int | None, start_method: str) -> A
     """The envs ``factories`` build, vectorised as ``workers`` says (``TrainConfig.workers``):
     ``None`` one ``SubprocVecEnv`` process per env (in the main process for one env), 0 all in
     the main process (``DummyVecEnv``), ``w`` spread over ``w`` processes that step their
-    envs in one call each (:class:`training.vec_env.BatchedSubprocVecEnv`)."""
+    envs in one call each (:class:`training.vec_env.BatchedSubprocVecEnv`). The subprocess
+    layouts give the same bits for the same envs; ``DummyVecEnv`` keeps rewards in float32,
+    so the reward normalisation differs from theirs in the last bits."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     from training.vec_env import BatchedSubprocVecEnv
