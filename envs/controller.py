@@ -236,8 +236,9 @@ class Controller:
         physics.actuate(q, self.mapping.servo_feedforward(sample, torso_pos, torso_rot, q))
         physics.start_drives_on_targets()
         mujoco.mj_forward(model, data)
-        for _ in range(round(cfg.settle_s / model.opt.timestep)):
-            mujoco.mj_step(model, data)
+        settle_steps = round(cfg.settle_s / model.opt.timestep)
+        if settle_steps > 0:  # one call: MuJoCo loops the steps in C
+            mujoco.mj_step(model, data, nstep=settle_steps)
         rest = np.empty((cfg.calibration_ticks, model.nsensordata))
         for k in range(cfg.calibration_ticks):  # standing still: I3 bias, I6 vertical
             physics.step()

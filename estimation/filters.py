@@ -13,6 +13,7 @@ by channel, because it runs at 100 Hz for several filters per tick and calling `
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -39,8 +40,22 @@ def butterworth_sos(cutoff_hz: float, sample_hz: float) -> NDArray[np.float64]:
         raise ValueError(
             f"cutoff_hz must be below the Nyquist frequency {rate / 2.0} Hz, got {cutoff_hz}"
         )
-    sos = signal.butter(FILTER_ORDER, cutoff, btype="low", fs=rate, output="sos")
-    return np.asarray(sos, dtype=np.float64)
+    return _design(cutoff, rate)[0].copy()
+
+
+@lru_cache(maxsize=64)
+def _design(cutoff_hz: float, sample_hz: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The F1 sections and their unit-step steady state, designed once per (cut-off, rate):
+    every episode's reset builds a dozen filters on the same few, and scipy's design costs a
+    reset more than its sensors' set-up (read-only arrays: callers take copies)."""
+    sos = np.asarray(
+        signal.butter(FILTER_ORDER, cutoff_hz, btype="low", fs=sample_hz, output="sos"),
+        dtype=np.float64,
+    )
+    zi_unit = np.asarray(signal.sosfilt_zi(sos), dtype=np.float64)
+    sos.flags.writeable = False
+    zi_unit.flags.writeable = False
+    return sos, zi_unit
 
 
 @dataclass(eq=False)
@@ -100,7 +115,7 @@ class LowPassBiquad:
             (b0, b1, b2, a1, a2) for b0, b1, b2, a1, a2 in self.sections.tolist()
         ]
         # Unit-step steady state of each section's two delays (n_sections, 2).
-        self._zi_unit = np.asarray(signal.sosfilt_zi(self.sos), dtype=np.float64)
+        self._zi_unit = _design(self.cutoff_hz, self.sample_hz)[1].copy()
         shape = (self.sos.shape[0], self.n_channels)
         self._state = BiquadState(np.zeros(shape), np.zeros(shape))
 
