@@ -86,6 +86,10 @@ def test_robot_differences_name_the_changed_field(
     assert len(differences) == 1
     assert "attitude.vertical_gain" in differences[0]
     assert f"{trained_gain!r} -> {trained_gain * 2!r}" in differences[0]
+    from training.policy import trained_robot_differences
+
+    # the card alone, as biped evaluate reads it before loading any policy
+    assert trained_robot_differences(shipped, other) == differences
     from training.evaluate import _note_robot_differences
 
     _note_robot_differences(shipped, other)

@@ -326,9 +326,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _note_robot_differences(model: Path, config_dir: Path, shown: int = 6) -> None:
-    from training.policy import SavedPolicy
+    from training.policy import trained_robot_differences
 
-    differences = SavedPolicy(model_directory(model)).robot_differences(config_dir)
+    differences = trained_robot_differences(model_directory(model), config_dir)
     if differences:
         listed = "; ".join(differences[:shown]) + (" ..." if len(differences) > shown else "")
         print(

@@ -76,11 +76,7 @@ class SavedPolicy:
     def robot_differences(self, config_dir: str | Path) -> list[str]:
         """What the robot of ``config_dir`` configures otherwise than the one the policy was
         trained on (``training/run_card.py``); empty when it is the same or not recorded."""
-        from training.run_card import robot_config, robot_differences
-
-        if self.robot is None:
-            return []
-        return robot_differences(self.robot, robot_config(Path(config_dir)))
+        return _differences(self.robot, config_dir)
 
     @property
     def normalisation(self) -> Normalisation | None:
@@ -105,6 +101,20 @@ class SavedPolicy:
         """The deterministic action (12,) for one observation."""
         action, _ = self.model.predict(self.normalise(observation), deterministic=True)
         return np.asarray(action, dtype=np.float32)
+
+
+def trained_robot_differences(directory: str | Path, config_dir: str | Path) -> list[str]:
+    """:meth:`SavedPolicy.robot_differences` from the model directory's run card alone,
+    without loading the policy (``biped evaluate --model`` checks before its workers load)."""
+    return _differences(_run_card(Path(directory)).get("robot"), config_dir)
+
+
+def _differences(trained: dict[str, Any] | None, config_dir: str | Path) -> list[str]:
+    from training.run_card import robot_config, robot_differences
+
+    if trained is None:
+        return []
+    return robot_differences(trained, robot_config(Path(config_dir)))
 
 
 def _run_card(directory: Path) -> dict[str, Any]:
