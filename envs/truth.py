@@ -14,16 +14,43 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from envs import robot
+from envs import kernels, robot
 
 FloatArray = NDArray[np.float64]
+
+
+def compiled_contact_wrenches(
+    model: mujoco.MjModel, data: mujoco.MjData, ids: robot.RobotIds
+) -> FloatArray | None:
+    """``robot.contact_wrenches(model, data, ids)`` by ``kernels.contact_wrenches`` (the same
+    bits; ``tests/test_kernels.py``), or ``None`` where the kernel declines the contacts."""
+    contact = data.contact
+    out = np.empty((2, 6))
+    status = kernels.contact_wrenches(
+        contact.geom, contact.efc_address, contact.dim, contact.frame, contact.pos,
+        contact.friction, data.efc_force, int(model.opt.cone), ids.foot_of_geom,
+        data.site_xpos, data.site_xmat, ids.fts_sites, out,
+    )  # fmt: skip
+    return out if status == 0 else None
+
+
+def solve_contact_wrenches(
+    model: mujoco.MjModel, data: mujoco.MjData, ids: robot.RobotIds
+) -> FloatArray:
+    """``robot.contact_wrenches(model, data, ids)``, compiled where the kernels are enabled."""
+    if kernels.enabled():
+        out = compiled_contact_wrenches(model, data, ids)
+        if out is not None:
+            return out
+    return robot.contact_wrenches(model, data, ids)
 
 
 class ContactWrenches:
     """The true contact wrenches of one instant, solved from the simulation when first read.
 
-    ``robot.contact_wrenches`` costs about as much as the rest of the truth together, and
-    most ticks nobody reads it (the bench; the grader between touchdown checks). It reads
+    ``robot.contact_wrenches`` costs about as much as the rest of the truth together (its
+    compiled copy, :func:`solve_contact_wrenches`, a tenth of that), and most ticks nobody
+    reads it (the bench; the grader between touchdown checks). It reads
     ``data`` as it is, so it can only be solved before the simulation moves on: a first read
     after ``data`` was stepped is refused with an error that says so (read it in the tick
     that made it, as the graders do). Copies and pickles carry the solved value, never
@@ -57,7 +84,7 @@ class ContactWrenches:
                     "simulation moved on: read it in the tick that made the record"
                 )
             model, data, ids = self._source
-            self._value = robot.contact_wrenches(model, data, ids)
+            self._value = solve_contact_wrenches(model, data, ids)
             self._source = None
         return self._value
 

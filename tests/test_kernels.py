@@ -14,14 +14,16 @@ import dataclasses
 import math
 from typing import Any
 
+import mujoco
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from envs import kernels
+from envs import kernels, robot
 from envs.episode import CONFIG_DIR, RunConfig, build_controller
 from envs.kinematics import DEFAULT_GEOMETRY, _solve, leg_fk_unchecked
-from envs.scenarios import load_suite
+from envs.scenarios import Scenario, load_suite
+from envs.truth import compiled_contact_wrenches, solve_contact_wrenches
 from envs.whole_body import foot_targets
 from estimation.rotations import exp_so3
 
@@ -172,14 +174,19 @@ def _with_online_bias(run: RunConfig, gain: float) -> RunConfig:
     return dataclasses.replace(run, sensing=run.sensing.model_copy(update={"attitude": attitude}))
 
 
+def _scenario(name: str | None) -> Scenario | None:
+    """The suite's scenario of that name (``None``: the nominal walk)."""
+    if name is None:
+        return None
+    suite = load_suite(CONFIG_DIR / "scenarios" / "suite.yaml")
+    return next(s for s in suite.scenarios if s.name == name)
+
+
 def _lockstep(mode: str, scenario: str | None, ticks: int, run: RunConfig | None = None) -> None:
     """Two controllers from one seed, one on the kernels, one on the readable paths: every
     estimate, correction, target and the simulator state, tick for tick."""
     run = RunConfig.load() if run is None else run
-    chosen = None
-    if scenario is not None:
-        suite = load_suite(CONFIG_DIR / "scenarios" / "suite.yaml")
-        chosen = next(s for s in suite.scenarios if s.name == scenario)
+    chosen = _scenario(scenario)
     fast, fast_data, _ = build_controller(run, mode, 7, chosen)
     with kernels.disabled():
         slow, slow_data, _ = build_controller(run, mode, 7, chosen)
@@ -200,8 +207,9 @@ def _lockstep(mode: str, scenario: str | None, ticks: int, run: RunConfig | None
             fast_truth, slow_truth = getattr(a.truth, name), getattr(b.truth, name)
             assert fast_truth.shape == slow_truth.shape, (a.index, name)
             assert _same(fast_truth, slow_truth), (a.index, name)
-        if a.index % 10 == 0:
-            assert _same(a.truth.contact_wrench, b.truth.contact_wrench), a.index
+        with kernels.disabled():  # solved lazily: the readable one must be solved in here
+            slow_wrench = b.truth.contact_wrench
+        assert _same(a.truth.contact_wrench, slow_wrench), a.index
         assert (a.fell, a.steps_taken, a.steps_on_plan) == (b.fell, b.steps_taken, b.steps_on_plan)
     _same_states(fast, slow)
 
@@ -388,11 +396,7 @@ def test_foot_sensor_tick_is_the_readable_processor_to_the_bit(stuck_ticks: int)
 
 def _recorded_observations(run: RunConfig, scenario: str | None, ticks: int) -> list[Any]:
     """(codes, joint targets, plan sample) of each tick of a paper-mode walk."""
-    chosen = None
-    if scenario is not None:
-        suite = load_suite(CONFIG_DIR / "scenarios" / "suite.yaml")
-        chosen = next(s for s in suite.scenarios if s.name == scenario)
-    controller, _, _ = build_controller(run, "paper", 3, chosen)
+    controller, _, _ = build_controller(run, "paper", 3, _scenario(scenario))
     sensing = controller.sensing
     recorded: list[Any] = []
     original = sensing.estimate
@@ -558,3 +562,133 @@ def test_the_moment_norm_is_cpythons_pow_not_a_product() -> None:
         assert kernels.moment_norm(m, 2.0) == math.sqrt(a**2 + b**2 + c**2)
         differs += math.sqrt(a**2 + b**2 + c**2) != math.sqrt(a * a + b * b + c * c)
     assert differs > 0  # the case the pow call is for does occur
+
+
+_CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+
+
+def _same_contact_wrenches(
+    model: Any, data: Any, ids: Any, where: Any, cones: tuple[str, ...]
+) -> np.ndarray:
+    """The kernel's contact wrenches against the readable form's, to the bit, decoded as
+    each of ``cones``."""
+    saved = model.opt.cone
+    try:
+        for cone in (_CONES[name] for name in cones):
+            model.opt.cone = cone
+            fast = compiled_contact_wrenches(model, data, ids)
+            assert fast is not None, where
+            assert _same(fast, robot.contact_wrenches(model, data, ids)), (where, cone)
+    finally:
+        model.opt.cone = saved
+    return fast
+
+
+def _redrawn_contacts(data: Any, ids: Any, rng: np.random.Generator, case: int) -> Any:
+    """A copy of ``data`` with its contacts redrawn: case 0 pairs of either foot, of both feet
+    or of neither in either order, mixed dimensions, excluded contacts (``efc_address`` -1)
+    and solver forces with zeros of both signs; 1 the same with one foot contact only; 2 no
+    foot contact; 3 the contacts kept, their forces, frames and positions redrawn; 4 as 0,
+    every force -0.0 (the signs of the sums' zeros)."""
+    out = copy.copy(data)
+    contact, n, width = out.contact, out.ncon, out.efc_force.size
+    pools = [np.flatnonzero(ids.foot_of_geom == j) for j in range(2)]
+    pools.append(np.flatnonzero(ids.foot_of_geom < 0))
+    if case != 3:
+        for c in range(n):
+            pair = [rng.choice(pools[int(rng.integers(3))]) for _ in range(2)]
+            if case == 2 or (case == 1 and c > 0):
+                pair = [rng.choice(pools[2]) for _ in range(2)]
+            elif case == 1:
+                pair[int(rng.integers(2))] = rng.choice(pools[int(rng.integers(2))])
+            contact.geom[c] = pair
+        contact.dim[:] = rng.choice([1, 3, 4, 6], n)  # pyramidal: up to 10 edges
+        address = rng.integers(0, width - 9, n)
+        contact.efc_address[:] = np.where(rng.random(n) < 0.2, -1, address)
+    forces = rng.normal(scale=rng.choice([1e-3, 1.0, 300.0], width))
+    forces[rng.random(width) < 0.1] = 0.0
+    forces[rng.random(width) < 0.1] = -0.0
+    out.efc_force[:] = -0.0 if case == 4 else forces
+    contact.frame[:] = rng.normal(size=(n, 9))
+    contact.pos[:] = contact.pos + rng.normal(scale=0.01, size=(n, 3))
+    contact.friction[:] = rng.uniform(0.0, 1.5, (n, 5))
+    return out
+
+
+@pytest.mark.parametrize(
+    ("scenario", "cone", "condim"),
+    [(None, "pyramidal", 3), ("heightfield_hard", "pyramidal", 3),
+     ("tilted_tiles_hard", "pyramidal", 3), ("heightfield_hard", "elliptic", 3),
+     (None, "pyramidal", 6), (None, "elliptic", 4)],
+)  # fmt: skip
+def test_contact_wrenches_are_the_readable_ones_on_recorded_and_redrawn_contacts(
+    scenario: str | None, cone: str, condim: int
+) -> None:
+    """A walk's own contacts tick by tick (the cone and the soles' condim set on its model),
+    each decoded by both cones, and every few ticks redrawn (:func:`_redrawn_contacts`)."""
+    controller, data, _ = build_controller(RunConfig.load(), "paper", 7, _scenario(scenario))
+    model, ids = controller.model, controller.ids
+    model.opt.cone = _CONES[cone]
+    model.geom_condim[ids.foot_of_geom >= 0] = condim
+    rng = np.random.default_rng(17)
+    seen = {"both feet": 0, "redrawn": 0, "no contact": 0}
+    blank = mujoco.MjData(model)  # nothing computed yet: no contacts
+    wrench = _same_contact_wrenches(model, blank, ids, -1, tuple(_CONES))
+    assert blank.ncon == 0 and _same(wrench, np.zeros((2, 6)))
+    for k in range(300):
+        controller.tick()
+        wrench = _same_contact_wrenches(model, data, ids, k, (cone,))
+        seen["both feet"] += bool(wrench[0, 2] > 0.0 and wrench[1, 2] > 0.0)
+        if k % 3 == 0 and data.ncon > 0 and data.efc_force.size >= 10:
+            case = k // 3 % 5
+            redrawn = _redrawn_contacts(data, ids, rng, case)
+            cones = (cone,) if case == 3 else tuple(_CONES)  # case 3 keeps the solver's rows
+            wrench = _same_contact_wrenches(model, redrawn, ids, (k, case), cones)
+            seen["redrawn"] += 1
+            seen["no contact"] += case == 2 and _same(wrench, np.zeros((2, 6)))
+    assert seen["both feet"] > 30 and seen["redrawn"] > 60 and seen["no contact"] > 10
+    # a foot contact's rows past the solver's: the kernel declines, the readable form raises
+    past = _redrawn_contacts(data, ids, rng, 1)
+    past.contact.efc_address[:] = past.efc_force.size - 1
+    past.contact.dim[:] = 3
+    model.opt.cone = _CONES["pyramidal"]
+    assert compiled_contact_wrenches(model, past, ids) is None
+    with pytest.raises(IndexError):
+        solve_contact_wrenches(model, past, ids)
+
+
+def test_an_env_episode_steps_in_lockstep_with_the_readable_contact_wrenches(
+    short_configs: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Two envs on a heightfield from one seed, one stepping on the readable paths: the
+    observations, rewards, ends and infos (the episode figures too) are the same bits, and
+    the grader and reward read the kernel's contact wrenches in the other."""
+    from envs.walk_env import BipedWalkEnv
+
+    solved = 0
+    compiled = kernels.contact_wrenches
+
+    def counted(*args: Any) -> int:
+        nonlocal solved
+        solved += 1
+        return int(compiled(*args))
+
+    monkeypatch.setattr(kernels, "contact_wrenches", counted)
+    fast = BipedWalkEnv(config_dir=str(short_configs), mode="hybrid")
+    slow = BipedWalkEnv(config_dir=str(short_configs), mode="hybrid")
+    options = {"scenario": _scenario("heightfield_hard"), "seed": 5}
+    first = fast.reset(options=options)
+    with kernels.disabled():
+        assert repr(slow.reset(options=options)) == repr(first)
+    actions = np.random.default_rng(9).uniform(-0.3, 0.3, (fast.max_episode_steps, 12))
+    for k, action in enumerate(actions.astype(np.float32)):
+        a = fast.step(action)
+        with kernels.disabled():
+            b = slow.step(action)
+        assert _same(a[0], b[0]) and _same(a[1], b[1]), k
+        assert a[2:4] == b[2:4] and repr(a[4]) == repr(b[4]), k
+        if a[2] or a[3]:
+            break
+    assert "episode_figures" in a[4] and solved > 50
+    fast.close()
+    slow.close()
