@@ -97,3 +97,15 @@ def test_bad_samples_rejected() -> None:
         filt.update([1.0, np.nan, 2.0])
     with pytest.raises(ValueError, match="steady"):
         filt.reset([1.0, 2.0])
+
+
+def test_shared_design_is_scipys_and_cannot_be_changed_through_a_filter() -> None:
+    """Filters of one (cut-off, rate) share one design (a reset builds a dozen): each holds
+    scipy's sections as its own copy, so changing one filter's cannot reach another's."""
+    truth = signal.butter(2, 12.0, fs=FS, output="sos")
+    first = LowPassBiquad(3, 12.0, FS)
+    first.sos[0, 0] = 123.0
+    second = LowPassBiquad(3, 12.0, FS)
+    np.testing.assert_array_equal(second.sos, truth)
+    second.reset(np.ones(3))
+    np.testing.assert_allclose(run(second, np.ones((5, 3))), 1.0, atol=1e-12)
