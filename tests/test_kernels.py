@@ -12,6 +12,7 @@ import contextlib
 import copy
 import dataclasses
 import math
+from collections.abc import Callable
 from typing import Any
 
 import mujoco
@@ -105,28 +106,37 @@ def test_leg_fk_is_the_readable_fk_to_the_bit() -> None:
             assert _same(pos, readable_pos) and _same(rot, readable_rot)
 
 
-def _recorded(mode: str, ticks: int) -> list[dict[str, Any]]:
-    """The whole-body mapping's inputs of ``ticks`` ticks of a walk (from the first lift-off)."""
-    controller, _, _ = build_controller(RunConfig.load(), mode, 0)
-    mapping = controller.mapping
-    recorded: list[dict[str, Any]] = []
-    original = mapping.torso_target
+def _tick_recording(
+    controller: Any, owner: Any, method: str, capture: Callable[..., Any], ticks: int
+) -> list[Any]:
+    """``capture(*arguments)`` of every call of ``owner.<method>`` over ``ticks`` ticks (the
+    method itself still runs; the instance's own attribute is removed afterwards)."""
+    recorded: list[Any] = []
+    original = getattr(owner, method)
 
-    def record(sample: Any, torso_rot: Any, foot_pos: Any, foot_rot: Any, guess: Any) -> Any:
-        recorded.append(
-            {"sample": sample, "torso_rot": torso_rot, "foot_pos": foot_pos.copy(),
-             "foot_rot": foot_rot.copy(), "guess": guess.copy(),
-             "correction": controller.correction.last_analytic.copy()}
-        )  # fmt: skip
-        return original(sample, torso_rot, foot_pos, foot_rot, guess)
+    def record(*arguments: Any) -> Any:
+        recorded.append(capture(*arguments))
+        return original(*arguments)
 
-    mapping.torso_target = record  # type: ignore[method-assign]
+    setattr(owner, method, record)
     try:
         for _ in range(ticks):
             controller.tick()
     finally:
-        del mapping.torso_target
+        delattr(owner, method)
     return recorded
+
+
+def _recorded(mode: str, ticks: int) -> list[dict[str, Any]]:
+    """The whole-body mapping's inputs of ``ticks`` ticks of a walk (from the first lift-off)."""
+    controller, _, _ = build_controller(RunConfig.load(), mode, 0)
+
+    def capture(sample: Any, torso_rot: Any, foot_pos: Any, foot_rot: Any, guess: Any) -> Any:
+        return {"sample": sample, "torso_rot": torso_rot, "foot_pos": foot_pos.copy(),
+                "foot_rot": foot_rot.copy(), "guess": guess.copy(),
+                "correction": controller.correction.last_analytic.copy()}  # fmt: skip
+
+    return _tick_recording(controller, controller.mapping, "torso_target", capture, ticks)
 
 
 def test_whole_body_stages_are_the_readable_ones_on_a_recorded_walk() -> None:
@@ -397,21 +407,11 @@ def test_foot_sensor_tick_is_the_readable_processor_to_the_bit(stuck_ticks: int)
 def _recorded_observations(run: RunConfig, scenario: str | None, ticks: int) -> list[Any]:
     """(codes, joint targets, plan sample) of each tick of a paper-mode walk."""
     controller, _, _ = build_controller(run, "paper", 3, _scenario(scenario))
-    sensing = controller.sensing
-    recorded: list[Any] = []
-    original = sensing.estimate
 
-    def record(codes: Any, joint_targets: Any) -> Any:
-        recorded.append((codes, joint_targets.copy(), controller.plan_stage()))
-        return original(codes, joint_targets)
+    def capture(codes: Any, joint_targets: Any) -> Any:
+        return codes, joint_targets.copy(), controller.plan_stage()
 
-    sensing.estimate = record  # type: ignore[method-assign]
-    try:
-        for _ in range(ticks):
-            controller.tick()
-    finally:
-        del sensing.estimate
-    return recorded
+    return _tick_recording(controller, controller.sensing, "estimate", capture, ticks)
 
 
 @pytest.mark.parametrize("scenario", [None, "push_hard"])
