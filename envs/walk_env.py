@@ -92,6 +92,17 @@ FloatArray = NDArray[np.float64]
 ACTION_SIZE = 12
 
 
+@dataclasses.dataclass(frozen=True)
+class _PreparedEpisode:
+    """An episode built ahead (:meth:`BipedWalkEnv.prepare_next_episode`), for the reset
+    whose (episode seed, disturbance magnitude) is ``key``."""
+
+    key: tuple[int, float]
+    scenario: Scenario | None
+    scale: float
+    controller: Controller
+
+
 class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     """The biped walking a programmed motion; the policy fills or refines ΔS (module doc)."""
 
@@ -139,6 +150,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._previous_foot_pos: FloatArray | None = None
         self._last_action = np.zeros(ACTION_SIZE)
         self._episode_info: dict[str, Any] = {}
+        self._prepared: _PreparedEpisode | None = None
         self._fall_time = math.nan
         self._renderer = TrackingRenderer(self.cfg.render_width, self.cfg.render_height)
         self.disturbance_magnitude = 1.0
@@ -158,15 +170,20 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             raise ValueError(f"reset options: unknown key(s) {unknown}; known: scenario, seed")
         episode_seed = options.get("seed")
         if episode_seed is None:
-            sequence = np.random.SeedSequence([self._base_seed, self._episode])
-            episode_seed = int(sequence.generate_state(1, dtype=np.uint64)[0] >> 1)
+            episode_seed = self._drawn_seed(self._episode)
         elif not isinstance(episode_seed, int | np.integer) or episode_seed < 0:
             raise ValueError(
                 f"reset options: seed must be a non-negative int, got {episode_seed!r}"
             )
+        prepared, self._prepared = self._prepared, None
+        key = (int(episode_seed), self.disturbance_magnitude)
+        if prepared is not None and "scenario" not in options and prepared.key == key:
+            scenario, scale, controller = prepared.scenario, prepared.scale, prepared.controller
+        else:
+            scenario, scale, controller = self._build_episode(
+                int(episode_seed), options.get("scenario")
+            )
         self._episode += 1
-        scenario, scale = self._scenario(options.get("scenario"), int(episode_seed))
-        controller, _, _ = build_controller(self.run, self.mode, int(episode_seed), scenario)
         self._controller = controller
         self._sensor_offset = sensor_offsets(controller.model, controller.ids)
         self._grader = episode_grader(controller) if self.cfg.episode_figures else None
@@ -241,6 +258,33 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                 info["episode_figures"] = self._report().to_dict()
         return self._observe(), reward, terminated, truncated, info
 
+    def prepare_next_episode(self) -> bool:
+        """Build now the episode the next plain ``reset()`` will start; False if it is built
+        already (or no episode has been drawn yet: the first reset sets the seed stream).
+
+        Building is the reset's whole cost (the robot compiled with its disturbance, the
+        settle, the sensor calibration); a worker calls this while it waits for the learner
+        (``training.vec_env``), so that its episode ends do not wait for it. The episode is
+        the one ``reset()`` would build then: same seed, scenario and magnitude, bit for bit;
+        a ``reset`` with a seed, a pinned scenario or seed, or after a change of
+        ``disturbance_magnitude`` builds its own and drops this one.
+        """
+        if self._base_seed is None or self.next_episode_prepared:
+            return False
+        seed = self._drawn_seed(self._episode)
+        scenario, scale, controller = self._build_episode(seed, None)
+        key = (seed, self.disturbance_magnitude)
+        self._prepared = _PreparedEpisode(key, scenario, scale, controller)
+        return True
+
+    @property
+    def next_episode_prepared(self) -> bool:
+        """Whether the next plain ``reset()`` finds its episode built
+        (:meth:`prepare_next_episode`)."""
+        if self._prepared is None or self._base_seed is None:
+            return False
+        return self._prepared.key == (self._drawn_seed(self._episode), self.disturbance_magnitude)
+
     def render(self) -> NDArray[np.uint8] | None:
         if self.render_mode != "rgb_array":
             return None
@@ -250,6 +294,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def close(self) -> None:
         self._renderer.close()
         self._controller = None
+        self._prepared = None
 
     # ------------------------------------------------------------------ internals
 
@@ -271,6 +316,18 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if not (math.isfinite(value) and 0.0 <= value <= 1.0):
             raise ValueError(f"disturbance magnitude must be in [0, 1], got {magnitude!r}")
         self.disturbance_magnitude = value
+
+    def _drawn_seed(self, episode: int) -> int:
+        """Episode ``episode``'s seed in the stream of the last seeded reset (module doc)."""
+        sequence = np.random.SeedSequence([self._base_seed, episode])
+        return int(sequence.generate_state(1, dtype=np.uint64)[0] >> 1)
+
+    def _build_episode(
+        self, seed: int, pinned: Scenario | str | None
+    ) -> tuple[Scenario | None, float, Controller]:
+        scenario, scale = self._scenario(pinned, seed)
+        controller, _, _ = build_controller(self.run, self.mode, seed, scenario)
+        return scenario, scale, controller
 
     def _scenario(self, pinned: Scenario | str | None, seed: int) -> tuple[Scenario | None, float]:
         """The episode's scenario: pinned, or drawn from the distribution with ``seed``."""

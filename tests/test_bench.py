@@ -110,6 +110,9 @@ def test_train_bench_json_has_the_ratio() -> None:
         result["biped_steps_per_s"] / result["biped_one_worker_steps_per_s"]
     )
     layouts = result["layouts"]
+    assert result["prepared_resets_gain"] == pytest.approx(
+        result["biped_steps_per_s"] / layouts["biped_inline_resets"]["steps_per_s"]
+    )
     assert layouts["biped_batched"]["n_envs"] == 4 and layouts["biped_batched"]["workers"] == 2
     assert layouts["biped_sb3"]["workers"] is None and result["n_steps"] == 64
     assert all(_positive_finite(layout["steps_per_s"]) for layout in layouts.values())
@@ -122,7 +125,7 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
 
     rates = {
         "biped_batched": 1200.0, "walker2d_batched": 2400.0, "biped_one_process": 700.0,
-        "biped_sb3": 720.0, "walker2d_sb3": 1500.0,
+        "biped_inline_resets": 1000.0, "biped_sb3": 720.0, "walker2d_sb3": 1500.0,
     }  # fmt: skip
     calls: list[tuple[str, int]] = []
 
@@ -153,6 +156,8 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
     assert layouts["biped_batched"]["label"] == "biped, 6 envs over 3 workers"
     assert layouts["biped_one_process"]["label"] == "biped, 6 envs in-process"
     assert layouts["walker2d_sb3"]["label"] == "Walker2d-v5, SubprocVecEnv, 2 workers"
+    assert layouts["biped_inline_resets"]["label"] == "biped, 6 envs over 3 workers, resets inline"
+    assert result["prepared_resets_gain"] == pytest.approx(1.2)
     assert layouts["biped_batched"]["main_cpu_share"] == 0.25
     rows = bench_train.report_rows(result)
-    assert rows[0]["value"] == "1200 (25%)" and len(rows) == len(rates) + 4
+    assert rows[0]["value"] == "1200 (25%)" and len(rows) == len(rates) + 5

@@ -365,3 +365,38 @@ def test_rewards_and_figures_are_the_readable_forms_of_the_recorded_truth(
     ungraded = _env(short_configs, mode="hybrid", episode_figures=False)
     ungraded.reset(options={"scenario": tiles, "seed": 12})
     assert repr(_episode_steps(ungraded, actions)[1]) == repr(rewards)
+
+
+def test_a_prepared_episode_is_the_episode_reset_would_build(short_configs: Path) -> None:
+    """``prepare_next_episode`` only moves the reset's work earlier: the next plain reset
+    starts the same episode (info, observations, rewards, figures) as an env that never
+    prepared; a seeded reset, a pinned scenario or a new magnitude build their own."""
+    actions = _actions(400, seed=5, size=0.5)
+    plain, ahead = _env(short_configs), _env(short_configs)
+    assert ahead.prepare_next_episode() is False  # no seed stream before the first reset
+    for env in (plain, ahead):
+        env.reset(seed=31)
+        env.step(actions[0])
+    assert ahead.prepare_next_episode() is True
+    assert ahead.prepare_next_episode() is False  # built once
+    for _ in range(2):  # the prepared episode, then one built at reset as usual
+        runs = [_episode(env, actions) for env in (plain, ahead)]
+        (obs_a, rewards_a, infos_a), (obs_b, rewards_b, infos_b) = runs
+        assert infos_a[0] == infos_b[0]
+        assert len(obs_a) > 1
+        for a, b in zip(obs_a, obs_b, strict=True):
+            np.testing.assert_array_equal(a, b)
+        assert rewards_a == rewards_b
+        assert infos_a[-1]["episode_figures"] == infos_b[-1]["episode_figures"]
+        _same_infos(infos_a, infos_b)
+    assert ahead.prepare_next_episode() is True
+    for env in (plain, ahead):  # the curriculum moved on: the built episode is stale
+        env.set_disturbance_magnitude(0.5)
+    (obs_a, info_a), (obs_b, info_b) = (env.reset() for env in (plain, ahead))
+    assert info_a == info_b
+    np.testing.assert_array_equal(obs_a, obs_b)
+    assert ahead.prepare_next_episode() is True
+    pinned = {"scenario": LANDING, "seed": 8}
+    first, second = (_episode(env, actions[:30], options=pinned) for env in (plain, ahead))
+    assert first[2][0] == second[2][0] == {**first[2][0], "scenario": "landing_test"}
+    np.testing.assert_array_equal(first[0][-1], second[0][-1])

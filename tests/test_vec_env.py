@@ -22,7 +22,7 @@ from gymnasium import spaces
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-from training.vec_env import BatchedSubprocVecEnv, WorkerError, blocks
+from training.vec_env import IDLE_S, BatchedSubprocVecEnv, WorkerError, blocks
 
 START = "forkserver"
 
@@ -78,6 +78,28 @@ class Toy(gym.Env[np.ndarray, np.ndarray]):
         return self.magnitude * 10
 
 
+class PreparingToy(Toy):
+    """A Toy whose resets can be prepared ahead, counting the resets that found one."""
+
+    def __init__(self, limit: int = 7) -> None:
+        super().__init__(limit)
+        self.prepared = False
+        self.prepared_resets = 0
+
+    def prepare_next_episode(self) -> bool:
+        if self.prepared or self.episodes == 0:
+            return False
+        self.prepared = True
+        return True
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        self.prepared_resets += self.prepared
+        self.prepared = False
+        return super().reset(seed=seed, options=options)
+
+
 class ToyFactory:
     """Picklable, as the workers need (``Monitor``-wrapped as training's envs are)."""
 
@@ -85,7 +107,19 @@ class ToyFactory:
         self.fields = fields
 
     def __call__(self) -> gym.Env:
-        return Monitor(Toy(**self.fields))
+        fields = dict(self.fields)
+        toy = PreparingToy if fields.pop("preparing", False) else Toy
+        return Monitor(toy(**fields))
+
+
+class BipedFactory:
+    def __init__(self, **fields: Any) -> None:
+        self.fields = fields
+
+    def __call__(self) -> gym.Env:
+        from envs.walk_env import BipedWalkEnv
+
+        return Monitor(BipedWalkEnv(**self.fields))
 
 
 class Broken:
@@ -268,3 +302,69 @@ def test_ppo_learns_the_same_weights_as_on_subproc_vec_env(tmp_path: Path) -> No
         weights.append({k: v.detach().numpy().copy() for k, v in model.policy.state_dict().items()})
         venv.close()
     _same(weights[0], weights[1])
+
+
+@pytest.mark.parametrize("prepare_resets", [True, False])
+def test_idle_workers_prepare_resets_without_changing_the_outputs(prepare_resets: bool) -> None:
+    """A pause longer than ``IDLE_S`` between steps (the learner updating) is when a worker
+    builds its envs' next episodes; the outputs stay DummyVecEnv's, and the episode ends
+    after a pause find their reset prepared (none with ``prepare_resets=False``, none
+    without a pause)."""
+    factories = [ToyFactory(limit=3, preparing=True) for _ in range(3)]
+    reference = DummyVecEnv(factories)  # type: ignore[arg-type]
+    batched = BatchedSubprocVecEnv(factories, 2, start_method=START, prepare_resets=prepare_resets)
+    try:
+        records = []
+        for venv in (reference, batched):
+            venv.seed(4)
+            record: list[Any] = [venv.reset()]
+            rng = np.random.default_rng(4)
+            for k in range(24):
+                if venv is batched and k % 4 == 3:
+                    time.sleep(10 * IDLE_S)
+                actions = rng.uniform(-1, 1, (3, 2)).astype(np.float32)
+                observations, rewards, dones, infos = venv.step(actions)
+                for info in infos:
+                    info.get("episode", {}).pop("t", None)
+                record.append((observations, rewards.astype(np.float32), dones, infos))
+            records.append(record)
+        _same(records[0], records[1])
+        assert sum(reference.get_attr("prepared_resets")) == 0
+        prepared = sum(batched.get_attr("prepared_resets"))
+        assert prepared > 3 if prepare_resets else prepared == 0
+    finally:
+        reference.close()
+        batched.close()
+
+
+def test_biped_episodes_prepared_by_idle_workers_are_bit_for_bit_the_resets(
+    short_configs: Path,
+) -> None:
+    """The biped's resets prepared in a worker's idle time: through an episode end, every
+    observation, reward and done is DummyVecEnv's over the same envs and seeds."""
+    factories = [BipedFactory(config_dir=str(short_configs), mode="hybrid")] * 2
+    reference = DummyVecEnv(factories)  # type: ignore[arg-type]
+    batched = BatchedSubprocVecEnv(factories, 2, start_method=START)
+    try:
+        records = []
+        for venv in (reference, batched):
+            venv.seed(9)
+            record: list[Any] = [venv.reset()]
+            if venv is batched:  # the workers build both next episodes meanwhile
+                deadline = time.monotonic() + 60.0
+                while not all(venv.get_attr("next_episode_prepared")):
+                    assert time.monotonic() < deadline, "the idle workers prepared nothing"
+                    time.sleep(0.2)
+            ends, after = 0, 0
+            rng = np.random.default_rng(9)
+            while after < 20:  # into both next episodes
+                actions = rng.uniform(-0.5, 0.5, (2, 12)).astype(np.float32)
+                observations, rewards, dones, _ = venv.step(actions)
+                ends += int(dones.sum())
+                after += ends >= 2
+                record.append((observations, rewards.astype(np.float32), dones))
+            records.append(record)
+        _same(records[0], records[1])
+    finally:
+        reference.close()
+        batched.close()

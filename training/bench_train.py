@@ -12,6 +12,9 @@ distribution (the real training loop: rollouts, updates, resets, IPC) and on Gym
    env count and worker count on both);
 2. ``one_process``: the same ``envs`` biped envs all in the main process (``DummyVecEnv``):
    ``worker_gain`` = batched / this, what the second core adds to the same rollouts;
+   ``inline_resets``: the batched biped layout with its resets done at the episode ends, not
+   prepared while the workers are idle (``prepare_resets=False``):
+   ``prepared_resets_gain`` = batched / this;
 3. ``sb3``: the training config's own layout, ``n_envs`` SB3 ``SubprocVecEnv`` processes
    (one env each; one env in-process), the biped and Walker2d (the issue's reference):
    ``biped_sb3_steps_per_s``, ``walker2d_sb3_steps_per_s``.
@@ -65,6 +68,7 @@ class Layout:
     robot: str  # "biped" or "walker2d"
     n_envs: int
     workers: int | None  # TrainConfig.workers: None = SB3's one process per env
+    prepare_resets: bool = True  # BatchedSubprocVecEnv's: episodes built while idle
 
     @property
     def label(self) -> str:
@@ -77,6 +81,8 @@ class Layout:
             where = f"{self.n_envs} envs in-process"
         else:
             where = f"{self.n_envs} envs over {self.workers} workers"
+            if not self.prepare_resets:
+                where += ", resets inline"
         return f"{robot}, {where}"
 
 
@@ -86,6 +92,7 @@ def layouts(cfg: TrainConfig, envs: int, workers: int) -> list[Layout]:
         Layout("biped_batched", "biped", envs, workers),
         Layout("walker2d_batched", "walker2d", envs, workers),
         Layout("biped_one_process", "biped", envs, 0),
+        Layout("biped_inline_resets", "biped", envs, workers, prepare_resets=False),
         Layout("biped_sb3", "biped", cfg.n_envs, None),
         Layout("walker2d_sb3", "walker2d", cfg.n_envs, None),
     ]
@@ -105,7 +112,12 @@ class _Run:
             if layout.robot == "biped"
             else _Walker()
         )
-        raw = vectorise([factory] * layout.n_envs, layout.workers, cfg.start_method)
+        raw = vectorise(
+            [factory] * layout.n_envs,
+            layout.workers,
+            cfg.start_method,
+            prepare_resets=layout.prepare_resets,
+        )
         raw.seed(seed)
         self.venv = VecNormalize(
             raw,
@@ -203,6 +215,7 @@ def measure(
         "biped_one_worker_steps_per_s": one,
         "worker_gain": biped / one,
         "worker_gain_goal_met": biped / one >= WORKER_GAIN_GOAL,
+        "prepared_resets_gain": biped / rate["biped_inline_resets"],
         "biped_sb3_steps_per_s": rate["biped_sb3"],
         "walker2d_sb3_steps_per_s": rate["walker2d_sb3"],
         "ratio_to_walker2d_sb3": biped / rate["walker2d_sb3"],
@@ -231,4 +244,6 @@ def report_rows(result: dict[str, Any]) -> list[dict[str, str]]:
          "value": f"{result['worker_gain']:.2f}"},
         {"figure": f"biped, {n} over {w} / the config's SubprocVecEnv",
          "value": f"{result['speedup_over_sb3']:.2f}"},
+        {"figure": "resets prepared while idle / inline, the same layout",
+         "value": f"{result['prepared_resets_gain']:.2f}"},
     ]  # fmt: skip

@@ -101,11 +101,14 @@ def worker_seed(seed: int, n_envs: int, timesteps: int = 0) -> int:
     return int(state[0]) * n_envs
 
 
-def vectorise(factories: list[Any], workers: int | None, start_method: str) -> Any:
+def vectorise(
+    factories: list[Any], workers: int | None, start_method: str, *, prepare_resets: bool = True
+) -> Any:
     """The envs ``factories`` build, vectorised as ``workers`` says (``TrainConfig.workers``):
     ``None`` one ``SubprocVecEnv`` process per env (in the main process for one env), 0 all in
     the main process (``DummyVecEnv``), ``w`` spread over ``w`` processes that step their
-    envs in one call each (:class:`training.vec_env.BatchedSubprocVecEnv`). The subprocess
+    envs in one call each (:class:`training.vec_env.BatchedSubprocVecEnv`, building the next
+    episodes while idle unless ``prepare_resets`` is False). The subprocess
     layouts give the same bits for the same envs; ``DummyVecEnv`` keeps rewards in float32,
     so the reward normalisation differs from theirs in the last bits."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -116,7 +119,9 @@ def vectorise(factories: list[Any], workers: int | None, start_method: str) -> A
         return DummyVecEnv(factories)
     if workers is None:
         return SubprocVecEnv(factories, start_method=start_method)
-    return BatchedSubprocVecEnv(factories, workers, start_method=start_method)
+    return BatchedSubprocVecEnv(
+        factories, workers, start_method=start_method, prepare_resets=prepare_resets
+    )
 
 
 def make_vec_env(cfg: TrainConfig, seed: int) -> Any:

@@ -17,6 +17,15 @@ observations, rewards, dones and infos are those of ``DummyVecEnv`` over the sam
 for bit (``tests/test_vec_env.py``). An exception inside a worker is sent back and raised in
 the main process as :class:`WorkerError` with the worker's traceback (the worker stays up, so
 ``close`` still works); a worker that died is reported with its exit code.
+
+Resets in the idle time: an env with a ``prepare_next_episode()`` method (the biped's:
+building an episode is its whole reset, about 0.12 s) has its next episode built by its
+worker whenever no command has come for ``IDLE_S`` after an answer: while the main process
+runs the PPO update, or validates, or writes a checkpoint. An episode end then swaps the
+built episode in instead of stopping its worker's robots, and the other worker's with them,
+for a reset. The episodes are the ones the resets would have built (same seeds, bit for
+bit), so this changes when the work is done, never what the envs give
+(``prepare_resets=False`` turns it off).
 """
 
 from __future__ import annotations
@@ -41,6 +50,9 @@ from stable_baselines3.common.vec_env.base_vec_env import (
 )
 
 EnvFactory = Callable[[], gym.Env]
+# A pause longer than a rollout step's own (the policy's forward pass, VecNormalize: about
+# 1 ms; the other worker's lag: a few ms): the learner is updating, not waiting.
+IDLE_S = 0.02
 
 
 class WorkerError(RuntimeError):
@@ -86,6 +98,15 @@ class _Block:
         self.space = self.envs[0].observation_space
         # SubprocVecEnv's workers hand back the last reset's info with every step
         self.reset_infos: list[dict[str, Any]] = [{} for _ in self.envs]
+        self.preparers = [
+            env.get_wrapper_attr("prepare_next_episode")
+            for env in self.envs
+            if _has_wrapper_attr(env, "prepare_next_episode")
+        ]
+
+    def prepare_one(self) -> bool:
+        """Build one env's next episode ahead; False if every env has its own built."""
+        return any(prepare() for prepare in self.preparers)
 
     def step(self, actions: np.ndarray) -> tuple[Any, ...]:
         observations, rewards, dones, infos = [], [], [], []
@@ -152,8 +173,11 @@ def _has_wrapper_attr(env: gym.Env, name: str) -> bool:
     return True
 
 
-def _worker(remote: Connection, parent: Connection, wrapped: CloudpickleWrapper) -> None:
-    """A worker's loop: build its block, then answer ``(command, data)`` until ``close``.
+def _worker(
+    remote: Connection, parent: Connection, wrapped: CloudpickleWrapper, prepare_resets: bool
+) -> None:
+    """A worker's loop: build its block, then answer ``(command, data)`` until ``close``;
+    between commands, with ``prepare_resets``, build episodes ahead when idle (module doc).
 
     Every answer is ``(True, result)`` or ``(False, traceback)``: an exception is the main
     process's to raise, and the worker keeps serving (``close`` must still get through).
@@ -167,6 +191,9 @@ def _worker(remote: Connection, parent: Connection, wrapped: CloudpickleWrapper)
         remote.send((False, traceback.format_exc()))
     while True:
         try:
+            if prepare_resets and block is not None:
+                while not remote.poll(IDLE_S) and block.prepare_one():
+                    pass
             command, data = remote.recv()
         except (EOFError, KeyboardInterrupt):
             break
@@ -196,6 +223,8 @@ class BatchedSubprocVecEnv(VecEnv):
             ``fork``); ``None`` = forkserver where available, as SB3.
         close_timeout_s: how long :meth:`close` waits for the workers (a pending step,
             the envs' own ``close``) before it terminates them.
+        prepare_resets: build the envs' next episodes while the workers are idle
+            (module docstring); the same results either way.
     """
 
     def __init__(
@@ -204,6 +233,7 @@ class BatchedSubprocVecEnv(VecEnv):
         workers: int,
         start_method: str | None = None,
         close_timeout_s: float = 10.0,
+        prepare_resets: bool = True,
     ) -> None:
         self.close_timeout_s = close_timeout_s
         self.waiting = False
@@ -220,7 +250,9 @@ class BatchedSubprocVecEnv(VecEnv):
             factories = CloudpickleWrapper([env_fns[i] for i in block])
             # daemon: a crashed main process must not leave workers behind
             process = context.Process(  # type: ignore[attr-defined]
-                target=_worker, args=(work_remote, remote, factories), daemon=True
+                target=_worker,
+                args=(work_remote, remote, factories, prepare_resets),
+                daemon=True,
             )
             process.start()
             work_remote.close()
