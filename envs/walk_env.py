@@ -151,6 +151,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._last_action = np.zeros(ACTION_SIZE)
         self._episode_info: dict[str, Any] = {}
         self._prepared: _PreparedEpisode | None = None
+        self.prepared_resets = 0  # resets that found their episode built ahead
         self._fall_time = math.nan
         self._renderer = TrackingRenderer(self.cfg.render_width, self.cfg.render_height)
         self.disturbance_magnitude = 1.0
@@ -179,6 +180,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         key = (int(episode_seed), self.disturbance_magnitude)
         if prepared is not None and "scenario" not in options and prepared.key == key:
             scenario, scale, controller = prepared.scenario, prepared.scale, prepared.controller
+            self.prepared_resets += 1
         else:
             scenario, scale, controller = self._build_episode(
                 int(episode_seed), options.get("scenario")

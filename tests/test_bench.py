@@ -113,6 +113,9 @@ def test_train_bench_json_has_the_ratio() -> None:
     assert result["prepared_resets_gain"] == pytest.approx(
         result["biped_steps_per_s"] / layouts["biped_inline_resets"]["steps_per_s"]
     )
+    inline = layouts["biped_inline_resets"]["prepared_reset_share"]
+    assert inline == 0.0 or math.isnan(inline)  # nan: no episode ended in the quick run
+    assert layouts["walker2d_batched"]["prepared_reset_share"] is None
     assert layouts["biped_batched"]["n_envs"] == 4 and layouts["biped_batched"]["workers"] == 2
     assert layouts["biped_sb3"]["workers"] is None and result["n_steps"] == 64
     assert all(_positive_finite(layout["steps_per_s"]) for layout in layouts.values())
@@ -140,6 +143,9 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
             if timesteps:
                 self.rates.append(rates[self.layout.key])
 
+        def prepared_share(self) -> float | None:
+            return 0.5 if self.layout.key == "biped_batched" else None
+
         def close(self) -> None:
             calls.append((self.layout.key, -1))
 
@@ -158,6 +164,7 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
     assert layouts["walker2d_sb3"]["label"] == "Walker2d-v5, SubprocVecEnv, 2 workers"
     assert layouts["biped_inline_resets"]["label"] == "biped, 6 envs over 3 workers, resets inline"
     assert result["prepared_resets_gain"] == pytest.approx(1.2)
+    assert layouts["biped_batched"]["prepared_reset_share"] == 0.5
     assert layouts["biped_batched"]["main_cpu_share"] == 0.25
     rows = bench_train.report_rows(result)
     assert rows[0]["value"] == "1200 (25%)" and len(rows) == len(rates) + 5

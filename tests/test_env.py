@@ -389,6 +389,7 @@ def test_a_prepared_episode_is_the_episode_reset_would_build(short_configs: Path
         assert rewards_a == rewards_b
         assert infos_a[-1]["episode_figures"] == infos_b[-1]["episode_figures"]
         _same_infos(infos_a, infos_b)
+    assert (plain.prepared_resets, ahead.prepared_resets) == (0, 1)
     assert ahead.prepare_next_episode() is True
     for env in (plain, ahead):  # the curriculum moved on: the built episode is stale
         env.set_disturbance_magnitude(0.5)

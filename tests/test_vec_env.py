@@ -365,6 +365,7 @@ def test_biped_episodes_prepared_by_idle_workers_are_bit_for_bit_the_resets(
                 record.append((observations, rewards.astype(np.float32), dones))
             records.append(record)
         _same(records[0], records[1])
+        assert batched.get_attr("prepared_resets") == [1, 1]
     finally:
         reference.close()
         batched.close()

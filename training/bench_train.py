@@ -14,7 +14,8 @@ distribution (the real training loop: rollouts, updates, resets, IPC) and on Gym
    ``worker_gain`` = batched / this, what the second core adds to the same rollouts;
    ``inline_resets``: the batched biped layout with its resets done at the episode ends, not
    prepared while the workers are idle (``prepare_resets=False``):
-   ``prepared_resets_gain`` = batched / this;
+   ``prepared_resets_gain`` = batched / this, and each biped layout's
+   ``prepared_reset_share``, the episode ends that found their next episode built;
 3. ``sb3``: the training config's own layout, ``n_envs`` SB3 ``SubprocVecEnv`` processes
    (one env each; one env in-process), the biped and Walker2d (the issue's reference):
    ``biped_sb3_steps_per_s``, ``walker2d_sb3_steps_per_s``.
@@ -146,6 +147,14 @@ class _Run:
             self.wall_s += wall
             self.cpu_s += time.process_time() - cpu
 
+    def prepared_share(self) -> float | None:
+        """The biped's episode ends (warm-up included) whose next episode was built ahead."""
+        if self.layout.robot != "biped":
+            return None
+        prepared = sum(self.venv.get_attr("prepared_resets"))
+        ends = sum(len(rewards) for rewards in self.venv.env_method("get_episode_rewards"))
+        return prepared / ends if ends else math.nan
+
     def close(self) -> None:
         self.venv.close()
 
@@ -182,6 +191,7 @@ def measure(
         for _ in range(repetitions):
             for run in runs:
                 run.learn(timesteps // repetitions)
+        shares = {run.layout.key: run.prepared_share() for run in runs}
     finally:
         for run in runs:
             run.close()
@@ -193,6 +203,7 @@ def measure(
             "rollout_steps": run.rollout,
             "steps_per_s": statistics.median(run.rates),
             "main_cpu_share": run.cpu_s / run.wall_s,
+            "prepared_reset_share": shares[run.layout.key],
         }
         for run in runs
     }
