@@ -321,6 +321,8 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     def _drawn_seed(self, episode: int) -> int:
         """Episode ``episode``'s seed in the stream of the last seeded reset (module doc)."""
+        if self._base_seed is None:  # pragma: no cover - every caller checks
+            raise RuntimeError("no seed stream before the first reset")
         sequence = np.random.SeedSequence([self._base_seed, episode])
         return int(sequence.generate_state(1, dtype=np.uint64)[0] >> 1)
 
