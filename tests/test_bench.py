@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextlib
 import io
 import json
-import math
 from typing import Any
 
 import pytest
@@ -113,8 +112,8 @@ def test_train_bench_json_has_the_ratio() -> None:
     assert result["prepared_resets_gain"] == pytest.approx(
         result["biped_steps_per_s"] / layouts["biped_inline_resets"]["steps_per_s"]
     )
-    inline = layouts["biped_inline_resets"]["prepared_reset_share"]
-    assert inline == 0.0 or math.isnan(inline)  # nan: no episode ended in the quick run
+    # None: no episode ended in the quick run
+    assert layouts["biped_inline_resets"]["prepared_reset_share"] in (0.0, None)
     assert layouts["walker2d_batched"]["prepared_reset_share"] is None
     assert layouts["biped_batched"]["n_envs"] == 4 and layouts["biped_batched"]["workers"] == 2
     assert layouts["biped_sb3"]["workers"] is None and result["n_steps"] == 64

@@ -153,7 +153,7 @@ class _Run:
             return None
         prepared = sum(self.venv.get_attr("prepared_resets"))
         ends = sum(len(rewards) for rewards in self.venv.env_method("get_episode_rewards"))
-        return prepared / ends if ends else math.nan
+        return prepared / ends if ends else None  # no episode ended
 
     def close(self) -> None:
         self.venv.close()
