@@ -81,14 +81,17 @@ class Toy(gym.Env[np.ndarray, np.ndarray]):
 class PreparingToy(Toy):
     """A Toy whose resets can be prepared ahead, counting the resets that found one."""
 
-    def __init__(self, limit: int = 7) -> None:
+    def __init__(self, limit: int = 7, fail_to_prepare: bool = False) -> None:
         super().__init__(limit)
         self.prepared = False
         self.prepared_resets = 0
+        self.fail_to_prepare = fail_to_prepare
 
     def prepare_next_episode(self) -> bool:
         if self.prepared or self.episodes == 0:
             return False
+        if self.fail_to_prepare:
+            raise RuntimeError("cannot build ahead")
         self.prepared = True
         return True
 
@@ -304,13 +307,20 @@ def test_ppo_learns_the_same_weights_as_on_subproc_vec_env(tmp_path: Path) -> No
     _same(weights[0], weights[1])
 
 
-@pytest.mark.parametrize("prepare_resets", [True, False])
-def test_idle_workers_prepare_resets_without_changing_the_outputs(prepare_resets: bool) -> None:
+@pytest.mark.parametrize(
+    ("prepare_resets", "fail_to_prepare"), [(True, False), (False, False), (True, True)]
+)
+def test_idle_workers_prepare_resets_without_changing_the_outputs(
+    prepare_resets: bool, fail_to_prepare: bool
+) -> None:
     """A pause longer than ``IDLE_S`` between steps (the learner updating) is when a worker
     builds its envs' next episodes; the outputs stay DummyVecEnv's, and the episode ends
     after a pause find their reset prepared (none with ``prepare_resets=False``, none
-    without a pause)."""
-    factories = [ToyFactory(limit=3, preparing=True) for _ in range(3)]
+    without a pause). A build that fails in the idle time stops the preparing, not the
+    worker."""
+    factories = [
+        ToyFactory(limit=3, preparing=True, fail_to_prepare=fail_to_prepare) for _ in range(3)
+    ]
     reference = DummyVecEnv(factories)  # type: ignore[arg-type]
     batched = BatchedSubprocVecEnv(factories, 2, start_method=START, prepare_resets=prepare_resets)
     try:
@@ -331,7 +341,7 @@ def test_idle_workers_prepare_resets_without_changing_the_outputs(prepare_resets
         _same(records[0], records[1])
         assert sum(reference.get_attr("prepared_resets")) == 0
         prepared = sum(batched.get_attr("prepared_resets"))
-        assert prepared > 3 if prepare_resets else prepared == 0
+        assert prepared > 3 if prepare_resets and not fail_to_prepare else prepared == 0
     finally:
         reference.close()
         batched.close()

@@ -192,8 +192,7 @@ def _worker(
     while True:
         try:
             if prepare_resets and block is not None:
-                while not remote.poll(IDLE_S) and block.prepare_one():
-                    pass
+                prepare_resets = _prepare_while_idle(remote, block)
             command, data = remote.recv()
         except (EOFError, KeyboardInterrupt):
             break
@@ -209,6 +208,20 @@ def _worker(
             remote.send((True, block.answer(command, data)))
         except Exception:
             remote.send((False, traceback.format_exc()))
+
+
+def _prepare_while_idle(remote: Connection, block: _Block) -> bool:
+    """Build episodes ahead until a command waits or none is left to build; False if a
+    build failed: the worker stops preparing, and the reset that needs the episode builds
+    it and reports the error in its answer, as without preparation."""
+    try:
+        while not remote.poll(IDLE_S) and block.prepare_one():
+            pass
+    except (EOFError, KeyboardInterrupt):
+        raise
+    except Exception:
+        return False
+    return True
 
 
 class BatchedSubprocVecEnv(VecEnv):
