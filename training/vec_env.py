@@ -25,7 +25,8 @@ runs the PPO update, or validates, or writes a checkpoint. An episode end then s
 built episode in instead of stopping its worker's robots, and the other worker's with them,
 for a reset. The episodes are the ones the resets would have built (same seeds, bit for
 bit), so this changes when the work is done, never what the envs give
-(``prepare_resets=False`` turns it off).
+(``prepare_resets=False`` turns it off). It pays when the update outlasts a build (8 or 16
+robots, ``biped bench train``); with 2 robots and 1,024-step rollouts it gains nothing.
 """
 
 from __future__ import annotations
