@@ -95,9 +95,9 @@ ACTION_SIZE = 12
 @dataclasses.dataclass(frozen=True)
 class _PreparedEpisode:
     """An episode built ahead (:meth:`BipedWalkEnv.prepare_next_episode`), for the reset
-    whose (episode seed, disturbance magnitude) is ``key``."""
+    whose (episode seed, disturbance magnitude, mode) is ``key``."""
 
-    key: tuple[int, float]
+    key: tuple[int, float, str]
     scenario: Scenario | None
     scale: float
     controller: Controller
@@ -177,7 +177,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                 f"reset options: seed must be a non-negative int, got {episode_seed!r}"
             )
         prepared, self._prepared = self._prepared, None
-        key = (int(episode_seed), self.disturbance_magnitude)
+        key = self._key(int(episode_seed))
         if prepared is not None and "scenario" not in options and prepared.key == key:
             scenario, scale, controller = prepared.scenario, prepared.scale, prepared.controller
             self.prepared_resets += 1
@@ -268,15 +268,14 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         settle, the sensor calibration); a worker calls this while it waits for the learner
         (``training.vec_env``), so that its episode ends do not wait for it. The episode is
         the one ``reset()`` would build then: same seed, scenario and magnitude, bit for bit;
-        a ``reset`` with a seed, a pinned scenario or seed, or after a change of
-        ``disturbance_magnitude`` builds its own and drops this one.
+        a ``reset`` with a new seed stream, a pinned scenario or another pinned seed, or after
+        a change of ``disturbance_magnitude`` or ``mode``, builds its own and drops this one.
         """
         if self._base_seed is None or self.next_episode_prepared:
             return False
         seed = self._drawn_seed(self._episode)
         scenario, scale, controller = self._build_episode(seed, None)
-        key = (seed, self.disturbance_magnitude)
-        self._prepared = _PreparedEpisode(key, scenario, scale, controller)
+        self._prepared = _PreparedEpisode(self._key(seed), scenario, scale, controller)
         return True
 
     @property
@@ -285,7 +284,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         (:meth:`prepare_next_episode`)."""
         if self._prepared is None or self._base_seed is None:
             return False
-        return self._prepared.key == (self._drawn_seed(self._episode), self.disturbance_magnitude)
+        return self._prepared.key == self._key(self._drawn_seed(self._episode))
 
     def render(self) -> NDArray[np.uint8] | None:
         if self.render_mode != "rgb_array":
@@ -318,6 +317,10 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if not (math.isfinite(value) and 0.0 <= value <= 1.0):
             raise ValueError(f"disturbance magnitude must be in [0, 1], got {magnitude!r}")
         self.disturbance_magnitude = value
+
+    def _key(self, seed: int) -> tuple[int, float, str]:
+        """What an unpinned episode is built from, besides the env's fixed configuration."""
+        return seed, self.disturbance_magnitude, self.mode
 
     def _drawn_seed(self, episode: int) -> int:
         """Episode ``episode``'s seed in the stream of the last seeded reset (module doc)."""

@@ -60,8 +60,9 @@ def test_the_schedule_rises_linearly_from_start_to_one() -> None:
 
 
 def test_training_sets_the_magnitude_each_rollout(short_configs: Path, tmp_path: Path) -> None:
-    """A tiny run with a curriculum: after its last rollout (started at 384 of 512 steps)
-    every worker holds the schedule's value there."""
+    """A tiny run with a curriculum: each rollout runs at the schedule's value at its start
+    (0, 128, 256, 384 of 512 steps), and each rollout's end already sets the next one's (the
+    step count does not move during the update), for the episodes built meanwhile."""
     from training.ppo import train
 
     cfg = TrainConfig.from_mapping(
@@ -88,8 +89,13 @@ def test_training_sets_the_magnitude_each_rollout(short_configs: Path, tmp_path:
         train(cfg, 0, tmp_path / "run")
     finally:
         BipedWalkEnv.set_disturbance_magnitude = original  # type: ignore[method-assign]
-    expected = [0.2 + 0.8 * start / 512 for start in (0, 128, 256, 384)]
-    assert seen == pytest.approx(expected)
+
+    def at(steps: int) -> float:
+        return 0.2 + 0.8 * steps / 512
+
+    starts = [at(0), at(128), at(256), at(384)]
+    ends = [at(128), at(256), at(384), at(512)]
+    assert seen == pytest.approx([m for pair in zip(starts, ends, strict=True) for m in pair])
 
 
 def test_a_run_from_before_a_new_field_still_belongs_to_its_experiment(tmp_path: Path) -> None:

@@ -401,3 +401,4 @@ def test_a_prepared_episode_is_the_episode_reset_would_build(short_configs: Path
     first, second = (_episode(env, actions[:30], options=pinned) for env in (plain, ahead))
     assert first[2][0] == second[2][0] == {**first[2][0], "scenario": "landing_test"}
     np.testing.assert_array_equal(first[0][-1], second[0][-1])
+    assert ahead.prepared_resets == 1  # neither the stale nor the pinned one was taken

@@ -314,10 +314,11 @@ def test_idle_workers_prepare_resets_without_changing_the_outputs(
     prepare_resets: bool, fail_to_prepare: bool
 ) -> None:
     """A pause longer than ``IDLE_S`` between steps (the learner updating) is when a worker
-    builds its envs' next episodes; the outputs stay DummyVecEnv's, and the episode ends
-    after a pause find their reset prepared (none with ``prepare_resets=False``, none
-    without a pause). A build that fails in the idle time stops the preparing, not the
+    builds its envs' next episodes: with a pause before every step, every episode end finds
+    its reset prepared (none with ``prepare_resets=False``), and the outputs stay
+    DummyVecEnv's. A build that fails in the idle time stops the preparing, not the
     worker."""
+    preparing = prepare_resets and not fail_to_prepare
     factories = [
         ToyFactory(limit=3, preparing=True, fail_to_prepare=fail_to_prepare) for _ in range(3)
     ]
@@ -329,9 +330,13 @@ def test_idle_workers_prepare_resets_without_changing_the_outputs(
             venv.seed(4)
             record: list[Any] = [venv.reset()]
             rng = np.random.default_rng(4)
-            for k in range(24):
-                if venv is batched and k % 4 == 3:
-                    time.sleep(10 * IDLE_S)
+            for _ in range(24):
+                if venv is batched:  # idle: wait for every env's next episode to be built
+                    deadline = time.monotonic() + 30.0
+                    time.sleep(3 * IDLE_S)
+                    while preparing and not all(venv.get_attr("prepared")):
+                        assert time.monotonic() < deadline, "the idle workers prepared nothing"
+                        time.sleep(IDLE_S)
                 actions = rng.uniform(-1, 1, (3, 2)).astype(np.float32)
                 observations, rewards, dones, infos = venv.step(actions)
                 for info in infos:
@@ -340,8 +345,9 @@ def test_idle_workers_prepare_resets_without_changing_the_outputs(
             records.append(record)
         _same(records[0], records[1])
         assert sum(reference.get_attr("prepared_resets")) == 0
-        prepared = sum(batched.get_attr("prepared_resets"))
-        assert prepared > 3 if prepare_resets and not fail_to_prepare else prepared == 0
+        ends = sum(int(step[2].sum()) for step in records[0][1:])
+        assert ends > 6
+        assert sum(batched.get_attr("prepared_resets")) == (ends if preparing else 0)
     finally:
         reference.close()
         batched.close()

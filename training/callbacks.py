@@ -118,6 +118,12 @@ class RunCallbacks(BaseCallback):
         self._progress = Progress("train", max(0, self.cfg.timesteps - now), "steps")
 
     def _on_rollout_start(self) -> None:
+        self._set_disturbance_magnitude()
+
+    def _set_disturbance_magnitude(self) -> None:
+        """The curriculum's magnitude for the coming rollout's new episodes. Set again at the
+        rollout's end (the step count does not move during the update: the same value), so
+        that the episodes the workers build during the update are drawn at it."""
         if self.cfg.curriculum is not None:
             magnitude = self.cfg.curriculum.magnitude(self.num_timesteps, self.cfg.timesteps)
             self.training_env.env_method("set_disturbance_magnitude", magnitude)
@@ -133,6 +139,7 @@ class RunCallbacks(BaseCallback):
         return True
 
     def _on_rollout_end(self) -> None:
+        self._set_disturbance_magnitude()
         infos = list(self.model.ep_info_buffer or [])
         wall = self._wall()
         self._metrics.write(

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import itertools
 import multiprocessing as mp
+import sys
 import time
 import traceback
 from collections.abc import Callable, Sequence
@@ -221,6 +222,10 @@ def _prepare_while_idle(remote: Connection, block: _Block) -> bool:
     except (EOFError, KeyboardInterrupt):
         raise
     except Exception:
+        sys.stderr.write(
+            "training.vec_env: building an episode ahead failed; this worker builds its "
+            f"episodes at reset from now on:\n{traceback.format_exc()}"
+        )
         return False
     return True
 
