@@ -123,12 +123,15 @@ def test_train_bench_json_has_the_ratio() -> None:
 
 def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPatch) -> None:
     """The train bench's ratios and goals from each layout's rates (PPO replaced by fixed
-    rates: no timing here), every layout measured in each round after its warm-up."""
+    rates: no timing here), every layout measured in each round after its warm-up; each
+    ratio is the median of the rounds' own ratios (here 0.5, not the medians' 1000/2400),
+    with their range."""
     from training import bench_train
 
     rates = {
-        "biped_batched": 1200.0, "walker2d_batched": 2400.0, "biped_one_process": 700.0,
-        "biped_inline_resets": 1000.0, "biped_sb3": 720.0, "walker2d_sb3": 1500.0,
+        "biped_batched": [1200.0, 600.0, 1000.0], "walker2d_batched": [2400.0, 1000.0, 2500.0],
+        "biped_one_process": [700.0, 350.0, 700.0], "biped_inline_resets": [1000.0, 500.0, 1000.0],
+        "biped_sb3": [720.0, 360.0, 720.0], "walker2d_sb3": [1500.0, 750.0, 1500.0],
     }  # fmt: skip
     calls: list[tuple[str, int]] = []
 
@@ -141,7 +144,7 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
         def learn(self, timesteps: int) -> None:
             calls.append((self.layout.key, timesteps))
             if timesteps:
-                self.rates.append(rates[self.layout.key])
+                self.rates.append(rates[self.layout.key][len(self.rates)])
 
         def prepared_share(self) -> float | None:
             return 0.5 if self.layout.key == "biped_batched" else None
@@ -150,13 +153,16 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
             calls.append((self.layout.key, -1))
 
     monkeypatch.setattr(bench_train, "_Run", FakeRun)
-    result = bench_train.measure(timesteps=3000, envs=6, workers=3, repetitions=2)
+    result = bench_train.measure(timesteps=3000, envs=6, workers=3, repetitions=3)
     assert [key for key, steps in calls if steps == 0] == list(rates)  # one warm-up each
-    assert sum(steps == 1500 for _, steps in calls) == 2 * len(rates)
+    assert sum(steps == 1000 for _, steps in calls) == 3 * len(rates)
     assert sum(steps == -1 for _, steps in calls) == len(rates)  # every layout closed
-    assert result["ratio"] == 0.5 and not result["ratio_goal_met"]
+    assert result["ratio"] == pytest.approx(0.5) and not result["ratio_goal_met"]
+    assert result["ranges"]["ratio"] == pytest.approx([0.4, 0.6])
     assert result["worker_gain"] == pytest.approx(1200 / 700) and result["worker_gain_goal_met"]
-    assert result["steps_goal_met"] and result["speedup_over_sb3"] == pytest.approx(1200 / 720)
+    assert result["ranges"]["worker_gain"] == pytest.approx([1000 / 700, 1200 / 700])
+    assert result["biped_steps_per_s"] == 1000.0 and result["steps_goal_met"]
+    assert result["speedup_over_sb3"] == pytest.approx(1200 / 720)
     assert result["ratio_to_walker2d_sb3"] == pytest.approx(0.8)
     layouts = result["layouts"]
     assert layouts["biped_batched"]["label"] == "biped, 6 envs over 3 workers"
@@ -167,4 +173,5 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
     assert layouts["biped_batched"]["prepared_reset_share"] == 0.5
     assert layouts["biped_batched"]["main_cpu_share"] == 0.25
     rows = bench_train.report_rows(result)
-    assert rows[0]["value"] == "1200 (25%)" and len(rows) == len(rates) + 5
+    assert rows[0]["value"] == "1000 (25%)" and len(rows) == len(rates) + 6
+    assert rows[len(rates)]["value"] == "0.50 (0.40-0.60)"

@@ -26,9 +26,12 @@ layout is built once and warmed up by one rollout; then ``repetitions`` rounds r
 layout in turn for about ``timesteps / repetitions`` steps (whole rollouts), so a noisy
 machine slows all of them alike; steps/s is each layout's median over the rounds, with the
 main process's CPU time over the wall time of its rounds (``main_cpu_share``: near 1, the
-main process is the bottleneck). ``--quick`` (the smoke test) runs rollouts of 64 steps an
-env in one round. Goals (issue "Training throughput"): biped ≥ 0.6 × Walker2d and ≥ 1,000
-steps/s here; two workers ≥ 1.5 × one.
+main process is the bottleneck). Every ratio is paired: the median over the rounds of the
+two layouts' ratio within each round (they ran back to back), and its range over the rounds
+(``ranges``), so a drift of the machine's speed between rounds does not enter it.
+``--quick`` (the smoke test) runs rollouts of 64 steps an env in one round. Goals (issue
+"Training throughput"): biped ≥ 0.6 × Walker2d and ≥ 1,000 steps/s here; two workers ≥ 1.5
+× one.
 """
 
 from __future__ import annotations
@@ -208,7 +211,12 @@ def measure(
         for run in runs
     }
     rate: dict[str, float] = {key: value["steps_per_s"] for key, value in figures.items()}
-    biped, walker, one = rate["biped_batched"], rate["walker2d_batched"], rate["biped_one_process"]
+    rounds = {run.layout.key: run.rates for run in runs}
+    ratios = {
+        name: _paired(rounds["biped_batched"], rounds[other]) for name, other in RATIOS.items()
+    }
+    ratio, gain = ratios["ratio"][0], ratios["worker_gain"][0]
+    biped = rate["biped_batched"]
     return {
         "target": "train",
         "config": str(config),
@@ -219,20 +227,33 @@ def measure(
         "n_steps": cfg.ppo.n_steps,
         "layouts": figures,
         "biped_steps_per_s": biped,
-        "walker2d_steps_per_s": walker,
-        "ratio": biped / walker,
-        "ratio_goal_met": biped / walker >= RATIO_GOAL,
+        "walker2d_steps_per_s": rate["walker2d_batched"],
+        **{name: value for name, (value, _) in ratios.items()},
+        "ranges": {name: list(low_high) for name, (_, low_high) in ratios.items()},
+        "ratio_goal_met": ratio >= RATIO_GOAL,
         "steps_goal_met": biped >= STEPS_GOAL,
-        "biped_one_worker_steps_per_s": one,
-        "worker_gain": biped / one,
-        "worker_gain_goal_met": biped / one >= WORKER_GAIN_GOAL,
-        "prepared_resets_gain": biped / rate["biped_inline_resets"],
+        "biped_one_worker_steps_per_s": rate["biped_one_process"],
+        "worker_gain_goal_met": gain >= WORKER_GAIN_GOAL,
         "biped_sb3_steps_per_s": rate["biped_sb3"],
         "walker2d_sb3_steps_per_s": rate["walker2d_sb3"],
-        "ratio_to_walker2d_sb3": biped / rate["walker2d_sb3"],
-        "speedup_over_sb3": biped / rate["biped_sb3"],
         "wall_s": time.perf_counter() - start,
     }
+
+
+# each paired ratio: the batched biped's rate over this layout's, round by round
+RATIOS = {
+    "ratio": "walker2d_batched",
+    "worker_gain": "biped_one_process",
+    "prepared_resets_gain": "biped_inline_resets",
+    "ratio_to_walker2d_sb3": "walker2d_sb3",
+    "speedup_over_sb3": "biped_sb3",
+}
+
+
+def _paired(rates: list[float], others: list[float]) -> tuple[float, tuple[float, float]]:
+    """The median over the rounds of ``rates[r] / others[r]``, and its (min, max)."""
+    per_round = [a / b for a, b in zip(rates, others, strict=True)]
+    return statistics.median(per_round), (min(per_round), max(per_round))
 
 
 def report_rows(result: dict[str, Any]) -> list[dict[str, str]]:
@@ -245,16 +266,23 @@ def report_rows(result: dict[str, Any]) -> list[dict[str, str]]:
         for layout in result["layouts"].values()
     ]
     n, w = result["n_envs"], result["workers"]
+
+    def paired(name: str) -> str:
+        low, high = result["ranges"][name]
+        return f"{result[name]:.2f} ({low:.2f}-{high:.2f})"
+
     return [
         *rows,
         {"figure": f"biped / Walker2d-v5, {n} envs over {w} workers (goal ≥ {RATIO_GOAL})",
-         "value": f"{result['ratio']:.2f}"},
+         "value": paired("ratio")},
         {"figure": f"biped, {n} over {w} / Walker2d-v5, SubprocVecEnv",
-         "value": f"{result['ratio_to_walker2d_sb3']:.2f}"},
+         "value": paired("ratio_to_walker2d_sb3")},
         {"figure": f"{w} workers / 1 process, {n} biped envs (goal ≥ {WORKER_GAIN_GOAL})",
-         "value": f"{result['worker_gain']:.2f}"},
+         "value": paired("worker_gain")},
         {"figure": f"biped, {n} over {w} / the config's SubprocVecEnv",
-         "value": f"{result['speedup_over_sb3']:.2f}"},
+         "value": paired("speedup_over_sb3")},
         {"figure": "resets prepared while idle / inline, the same layout",
-         "value": f"{result['prepared_resets_gain']:.2f}"},
+         "value": paired("prepared_resets_gain")},
+        {"figure": "ratios: median over the rounds of each round's ratio (range)",
+         "value": f"{result['repetitions']} rounds"},
     ]  # fmt: skip
