@@ -81,3 +81,16 @@ def test_tiny_compare_end_to_end_and_resume(tmp_path: Path) -> None:
     compare(cfg, out)
     assert {p: p.stat().st_mtime for p in out.rglob("model.zip")} == stamps
     assert len((out / "evaluation" / "episodes.jsonl").read_text().splitlines()) == 4
+
+
+@pytest.mark.parametrize("path", sorted((CONFIG_DIR / "compare").glob("*.yaml")), ids=str)
+def test_every_shipped_experiment_loads_with_its_arms_training_configs(path: Path) -> None:
+    """A shipped experiment is valid as written: its arms' training configs resolve with
+    their overrides and the budget, and the suites and validation files it names exist."""
+    cfg = CompareConfig.load(path)
+    assert cfg.arms
+    for arm in cfg.arms:
+        train = cfg.train_config(arm)
+        assert train.timesteps == cfg.timesteps
+        assert train.mode == arm.name.split("_")[0]
+        assert train.processes >= 1 and train.ppo.n_steps * train.n_envs >= train.ppo.batch_size

@@ -1,4 +1,4 @@
-# Does the fast training layout learn as well (issue 9)? The variants experiment's hybrid
+# Does the fast training layout learn as well (issue 9)? (layout_time.yaml: the same wall time.) The variants experiment's hybrid
 # (2 SubprocVecEnv robots x 512 steps a rollout) against the same PPO on 16 robots over 2
 # batched workers x 64 steps (rollouts of 1,024 steps either way, the same update work per
 # step; about 2x the steps/s in biped bench train); 2 seeds x 400k steps, the variants'
