@@ -91,6 +91,11 @@ def test_env_bench_prints_its_ratios() -> None:
     assert result["reset_share_goal_met"] == (
         max(result["reset_share_flat"], result["reset_share_training"]) <= 0.05
     )
+    prepared = result["reset_prepared_s"]
+    assert _positive_finite(prepared)
+    assert result["reset_share_prepared"] == pytest.approx(
+        prepared / (prepared + result["episode_ticks"] * 1e-6 * result["env_step_us"])
+    )
 
 
 @pytest.mark.slow
@@ -110,6 +115,14 @@ def test_train_bench_json_has_the_ratio() -> None:
         result["biped_steps_per_s"] / result["biped_one_worker_steps_per_s"]
     )
     layouts = result["layouts"]
+    assert result["physics_share"] == pytest.approx(
+        result["biped_steps_per_s"] / layouts["biped_physics_batched"]["steps_per_s"]
+    )
+    assert result["physics_ceiling"] == pytest.approx(
+        layouts["biped_physics_batched"]["steps_per_s"] / result["walker2d_steps_per_s"]
+    )
+    assert 1.0 < result["worker_gain_bound"] <= 2.0  # two workers
+    assert all(0.0 < layout["env_share"] < 1.0 for layout in layouts.values())
     assert result["prepared_resets_gain"] == pytest.approx(
         result["biped_steps_per_s"] / layouts["biped_inline_resets"]["steps_per_s"]
     )
@@ -132,6 +145,8 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
         "biped_batched": [1200.0, 600.0, 1000.0], "walker2d_batched": [2400.0, 1000.0, 2500.0],
         "biped_one_process": [700.0, 350.0, 700.0], "biped_inline_resets": [1000.0, 500.0, 1000.0],
         "biped_sb3": [720.0, 360.0, 720.0], "walker2d_sb3": [1500.0, 750.0, 1500.0],
+        "biped_physics_batched": [1600.0, 1000.0, 2000.0],
+        "walker2d_one_process": [3000.0, 1250.0, 2500.0],
     }  # fmt: skip
     calls: list[tuple[str, int]] = []
 
@@ -140,6 +155,9 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
             self.layout, self.rollout = layout, cfg.ppo.n_steps * layout.n_envs
             self.rates: list[float] = []
             self.wall_s, self.cpu_s = 1.0, 0.25
+            # in one process 0.8 of the time in the envs: Amdahl's bound over 3 workers 1/(0.2
+            # + 0.8/3) = 2.14
+            self.env_s = 0.8 if layout.key == "biped_one_process" else 0.5
 
         def learn(self, timesteps: int) -> None:
             calls.append((self.layout.key, timesteps))
@@ -172,6 +190,15 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
     assert result["prepared_resets_gain"] == pytest.approx(1.2)
     assert layouts["biped_batched"]["prepared_reset_share"] == 0.5
     assert layouts["biped_batched"]["main_cpu_share"] == 0.25
+    assert layouts["biped_batched"]["env_share"] == 0.5
+    assert result["worker_gain_bound"] == pytest.approx(1 / (0.2 + 0.8 / 3))
+    assert result["physics_share"] == pytest.approx(0.6)  # rounds 0.75, 0.6, 0.5
+    assert result["ranges"]["physics_share"] == pytest.approx([0.5, 0.75])
+    assert result["physics_ceiling"] == pytest.approx(0.8)  # rounds 0.667, 1.0, 0.8
+    assert result["walker2d_worker_gain"] == pytest.approx(0.8)  # rounds 0.8, 0.8, 1.0
+    assert layouts["biped_physics_batched"]["label"] == (
+        "biped physics only (replayed), 6 envs over 3 workers"
+    )
     rows = bench_train.report_rows(result)
-    assert rows[0]["value"] == "1000 (25%)" and len(rows) == len(rates) + 6
+    assert rows[0]["value"] == "1000 (25%, 50%)" and len(rows) == len(rates) + 10
     assert rows[len(rates)]["value"] == "0.50 (0.40-0.60)"

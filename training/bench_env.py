@@ -10,7 +10,12 @@ interleaved repetitions), on the same nominal model and seed:
    episode grading);
 4. the reset: ``BipedWalkEnv.reset`` (model build or compile, settle, sensor calibration) on
    flat ground and on draws of the training distribution, and its share of a full-length
-   episode ``reset / (reset + ticks · step)``.
+   episode ``reset / (reset + ticks · step)``; and the reset of a training draw whose episode
+   ``prepare_next_episode()`` built beforehand (untimed), as ``BatchedSubprocVecEnv``'s
+   workers build it while the learner updates: what is left of the reset on the rollout's
+   path when the build is done in idle time (``reset_prepared_s``,
+   ``reset_share_prepared``). The goal is judged on the inline resets: the build still
+   costs its CPU, and an env without idle time (one process, evaluation) pays it inline.
 
 Goals (issue "The Gymnasium environment"): the env adds ≤ 10 % to the bare tick; reset ≤ 5 %
 of an episode's wall time.
@@ -76,12 +81,21 @@ def measure(
         start = time.perf_counter()
         trained.reset()
         drawn_reset.append(time.perf_counter() - start)
+    prepared_reset = []
+    for _ in range(resets):
+        trained.prepare_next_episode()
+        if not trained.next_episode_prepared:  # pragma: no cover - BipedWalkEnv's contract
+            raise RuntimeError("prepare_next_episode() left the next episode unbuilt")
+        start = time.perf_counter()
+        trained.reset()
+        prepared_reset.append(time.perf_counter() - start)
     episode_ticks = len(env.program.plan)
 
     def share(reset_s: float) -> float:
         return reset_s / (reset_s + episode_ticks * step)
 
     flat, drawn = statistics.median(flat_reset), statistics.median(drawn_reset)
+    prepared = statistics.median(prepared_reset)
     env.close()
     trained.close()
     return {
@@ -98,6 +112,8 @@ def measure(
         "reset_share_flat": share(flat),
         "reset_share_training": share(drawn),
         "reset_share_goal_met": max(share(flat), share(drawn)) <= RESET_SHARE_GOAL,
+        "reset_prepared_s": prepared,
+        "reset_share_prepared": share(prepared),
     }
 
 
@@ -119,4 +135,6 @@ def report_rows(result: dict[str, Any]) -> list[dict[str, str]]:
             f"{RESET_SHARE_GOAL:.0%}), flat / training",
             "value": f"{result['reset_share_flat']:.1%} / {result['reset_share_training']:.1%}",
         },
+        {"figure": "reset of a training draw built ahead (prepare_next_episode), s / share",
+         "value": f"{result['reset_prepared_s']:.4f} / {result['reset_share_prepared']:.2%}"},
     ]  # fmt: skip

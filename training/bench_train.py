@@ -18,7 +18,18 @@ distribution (the real training loop: rollouts, updates, resets, IPC) and on Gym
    ``prepared_reset_share``, the episode ends that found their next episode built;
 3. ``sb3``: the training config's own layout, ``n_envs`` SB3 ``SubprocVecEnv`` processes
    (one env each; one env in-process), the biped and Walker2d (the issue's reference):
-   ``biped_sb3_steps_per_s``, ``walker2d_sb3_steps_per_s``.
+   ``biped_sb3_steps_per_s``, ``walker2d_sb3_steps_per_s``;
+4. the limits: ``biped_physics_batched``, the batched layout of
+   :class:`envs.physics_replay.PhysicsReplayEnv` (the biped's physics replayed, nothing else:
+   the floor of any env of this robot), giving ``physics_share`` = batched biped / this (how
+   near the training loop runs to the physics limit) and ``physics_ceiling`` = this /
+   Walker2d (the ratio a controller, reward and grading of no cost would reach);
+   ``walker2d_one_process``, giving ``walker2d_worker_gain``, what the second worker does for
+   Walker2d. Each layout's ``env_share`` is the share of its wall time the main process
+   spends in the vectorised env's ``step`` (in one process: the envs' own work, ``f``), and
+   ``worker_gain_bound`` = ``1 / ((1 - f) + f / workers)`` of the biped's one-process layout
+   is Amdahl's bound on ``worker_gain`` (the envs split evenly, for free; what stays serial
+   is the learner's: the policy's forward pass, ``VecNormalize``, the buffer, the update).
 
 A rollout is ``n_steps × n_envs`` steps, so layouts with more envs collect longer rollouts
 between updates (same update work per step: ``n_epochs`` passes over every step). Every
@@ -43,6 +54,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from stable_baselines3.common.vec_env import VecEnvWrapper
+
 from envs.env_config import CONFIG_DIR
 from training.train_config import TrainConfig
 
@@ -64,19 +77,65 @@ class _Walker:
         return Monitor(gym.make("Walker2d-v5"))
 
 
+class _StepClock(VecEnvWrapper):
+    """The vectorised env unchanged, the main process's seconds in its ``step`` counted."""
+
+    def __init__(self, venv: Any) -> None:
+        super().__init__(venv)
+        self.seconds = 0.0
+
+    def reset(self) -> Any:
+        return self.venv.reset()
+
+    def step_async(self, actions: Any) -> None:
+        start = time.perf_counter()
+        self.venv.step_async(actions)
+        self.seconds += time.perf_counter() - start
+
+    def step_wait(self) -> Any:
+        start = time.perf_counter()
+        result = self.venv.step_wait()
+        self.seconds += time.perf_counter() - start
+        return result
+
+
+class _PhysicsReplay:
+    """The biped's physics alone under ``Monitor`` (picklable, like the biped's factory)."""
+
+    def __init__(self, fields: dict[str, Any], threads: int) -> None:
+        self.fields = fields
+        self.threads = threads
+
+    def __call__(self) -> Any:
+        from stable_baselines3.common.monitor import Monitor
+
+        from envs.physics_replay import PhysicsReplayEnv
+        from training.ppo import _limit_threads
+
+        _limit_threads(self.threads)
+        return Monitor(PhysicsReplayEnv(**self.fields))
+
+
+ROBOT_LABELS = {
+    "biped": "biped",
+    "biped_physics": "biped physics only (replayed)",
+    "walker2d": "Walker2d-v5",
+}
+
+
 @dataclass(frozen=True)
 class Layout:
     """One measured configuration: which robot, how many envs, how many processes."""
 
     key: str
-    robot: str  # "biped" or "walker2d"
+    robot: str  # "biped", "biped_physics" (PhysicsReplayEnv) or "walker2d"
     n_envs: int
     workers: int | None  # TrainConfig.workers: None = SB3's one process per env
     prepare_resets: bool = True  # BatchedSubprocVecEnv's: episodes built while idle
 
     @property
     def label(self) -> str:
-        robot = "biped" if self.robot == "biped" else "Walker2d-v5"
+        robot = ROBOT_LABELS[self.robot]
         if self.workers is None:
             where = (
                 "1 env in-process" if self.n_envs == 1 else f"SubprocVecEnv, {self.n_envs} workers"
@@ -99,6 +158,8 @@ def layouts(cfg: TrainConfig, envs: int, workers: int) -> list[Layout]:
         Layout("biped_inline_resets", "biped", envs, workers, prepare_resets=False),
         Layout("biped_sb3", "biped", cfg.n_envs, None),
         Layout("walker2d_sb3", "walker2d", cfg.n_envs, None),
+        Layout("biped_physics_batched", "biped_physics", envs, workers),
+        Layout("walker2d_one_process", "walker2d", envs, 0),
     ]
 
 
@@ -111,11 +172,11 @@ class _Run:
         from training.ppo import _EnvFactory, build_model, vectorise
 
         self.layout = layout
-        factory: Any = (
-            _EnvFactory(cfg.env_fields(), cfg.torch_threads)
-            if layout.robot == "biped"
-            else _Walker()
-        )
+        factory = {
+            "biped": lambda: _EnvFactory(cfg.env_fields(), cfg.torch_threads),
+            "biped_physics": lambda: _PhysicsReplay(cfg.env_fields(), cfg.torch_threads),
+            "walker2d": _Walker,
+        }[layout.robot]()
         raw = vectorise(
             [factory] * layout.n_envs,
             layout.workers,
@@ -123,8 +184,9 @@ class _Run:
             prepare_resets=layout.prepare_resets,
         )
         raw.seed(seed)
+        self.clock = _StepClock(raw)
         self.venv = VecNormalize(
-            raw,
+            self.clock,
             norm_obs=cfg.normalize.obs,
             norm_reward=cfg.normalize.reward,
             clip_obs=cfg.normalize.clip_obs,
@@ -136,19 +198,21 @@ class _Run:
         self.rates: list[float] = []
         self.wall_s = 0.0
         self.cpu_s = 0.0
+        self.env_s = 0.0
 
     def learn(self, timesteps: int) -> None:
         """Whole rollouts adding up to at least ``timesteps``; the first call is the warm-up
         (workers' first resets, torch's first passes) and is not recorded."""
         steps = max(1, math.ceil(timesteps / self.rollout)) * self.rollout
         warm_up = self.model.num_timesteps == 0
-        start, cpu = time.perf_counter(), time.process_time()
+        start, cpu, env = time.perf_counter(), time.process_time(), self.clock.seconds
         self.model.learn(steps, reset_num_timesteps=warm_up)
         wall = time.perf_counter() - start
         if not warm_up:
             self.rates.append(steps / wall)
             self.wall_s += wall
             self.cpu_s += time.process_time() - cpu
+            self.env_s += self.clock.seconds - env
 
     def prepared_share(self) -> float | None:
         """The biped's episode ends (warm-up included) whose next episode was built ahead."""
@@ -206,17 +270,17 @@ def measure(
             "rollout_steps": run.rollout,
             "steps_per_s": statistics.median(run.rates),
             "main_cpu_share": run.cpu_s / run.wall_s,
+            "env_share": run.env_s / run.wall_s,
             "prepared_reset_share": shares[run.layout.key],
         }
         for run in runs
     }
     rate: dict[str, float] = {key: value["steps_per_s"] for key, value in figures.items()}
     rounds = {run.layout.key: run.rates for run in runs}
-    ratios = {
-        name: _paired(rounds["biped_batched"], rounds[other]) for name, other in RATIOS.items()
-    }
+    ratios = {name: _paired(rounds[top], rounds[bottom]) for name, (top, bottom) in RATIOS.items()}
     ratio, gain = ratios["ratio"][0], ratios["worker_gain"][0]
     biped = rate["biped_batched"]
+    serial = 1.0 - figures["biped_one_process"]["env_share"]
     return {
         "target": "train",
         "config": str(config),
@@ -234,19 +298,23 @@ def measure(
         "steps_goal_met": biped >= STEPS_GOAL,
         "biped_one_worker_steps_per_s": rate["biped_one_process"],
         "worker_gain_goal_met": gain >= WORKER_GAIN_GOAL,
+        "worker_gain_bound": 1.0 / (serial + (1.0 - serial) / workers),
         "biped_sb3_steps_per_s": rate["biped_sb3"],
         "walker2d_sb3_steps_per_s": rate["walker2d_sb3"],
         "wall_s": time.perf_counter() - start,
     }
 
 
-# each paired ratio: the batched biped's rate over this layout's, round by round
+# each paired ratio: one layout's rate over another's, round by round
 RATIOS = {
-    "ratio": "walker2d_batched",
-    "worker_gain": "biped_one_process",
-    "prepared_resets_gain": "biped_inline_resets",
-    "ratio_to_walker2d_sb3": "walker2d_sb3",
-    "speedup_over_sb3": "biped_sb3",
+    "ratio": ("biped_batched", "walker2d_batched"),
+    "worker_gain": ("biped_batched", "biped_one_process"),
+    "prepared_resets_gain": ("biped_batched", "biped_inline_resets"),
+    "ratio_to_walker2d_sb3": ("biped_batched", "walker2d_sb3"),
+    "speedup_over_sb3": ("biped_batched", "biped_sb3"),
+    "physics_share": ("biped_batched", "biped_physics_batched"),
+    "physics_ceiling": ("biped_physics_batched", "walker2d_batched"),
+    "walker2d_worker_gain": ("walker2d_batched", "walker2d_one_process"),
 }
 
 
@@ -260,8 +328,9 @@ def report_rows(result: dict[str, Any]) -> list[dict[str, str]]:
     """The figures as (figure, value) rows for ``print_table``: every layout, then ratios."""
     rows = [
         {
-            "figure": f"{layout['label']}: PPO steps/s (main process CPU share)",
-            "value": f"{layout['steps_per_s']:.0f} ({layout['main_cpu_share']:.0%})",
+            "figure": f"{layout['label']}: PPO steps/s (main process CPU, in env step)",
+            "value": f"{layout['steps_per_s']:.0f} ({layout['main_cpu_share']:.0%}, "
+            f"{layout['env_share']:.0%})",
         }
         for layout in result["layouts"].values()
     ]
@@ -279,6 +348,14 @@ def report_rows(result: dict[str, Any]) -> list[dict[str, str]]:
          "value": paired("ratio_to_walker2d_sb3")},
         {"figure": f"{w} workers / 1 process, {n} biped envs (goal ≥ {WORKER_GAIN_GOAL})",
          "value": paired("worker_gain")},
+        {"figure": f"  its bound: one process's env share split over {w} workers for free",
+         "value": f"{result['worker_gain_bound']:.2f}"},
+        {"figure": f"{w} workers / 1 process, {n} Walker2d-v5 envs",
+         "value": paired("walker2d_worker_gain")},
+        {"figure": "biped / its physics only, the same layout (how near the physics limit)",
+         "value": paired("physics_share")},
+        {"figure": "biped physics only / Walker2d-v5 (the ratio's ceiling on this robot)",
+         "value": paired("physics_ceiling")},
         {"figure": f"biped, {n} over {w} / the config's SubprocVecEnv",
          "value": paired("speedup_over_sb3")},
         {"figure": "resets prepared while idle / inline, the same layout",
