@@ -29,7 +29,8 @@ distribution (the real training loop: rollouts, updates, resets, IPC) and on Gym
    spends in the vectorised env's ``step`` (in one process: the envs' own work, ``f``), and
    ``worker_gain_bound`` = ``1 / ((1 - f) + f / workers)`` of the biped's one-process layout
    is Amdahl's bound on ``worker_gain`` (the envs split evenly, for free; what stays serial
-   is the learner's: the policy's forward pass, ``VecNormalize``, the buffer, the update).
+   is the learner's: the policy's forward pass, ``VecNormalize``, the buffer, the update;
+   resets built in the idle time leave the step, and may lift the gain past it a little).
 
 A rollout is ``n_steps × n_envs`` steps, so layouts with more envs collect longer rollouts
 between updates (same update work per step: ``n_epochs`` passes over every step). Every
