@@ -66,6 +66,8 @@ class PhysicsReplayEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         if self._data is None:
             raise RuntimeError("PhysicsReplayEnv.reset() must be called before step()")
+        if self._tick >= len(self.commands):
+            raise RuntimeError("the recorded episode has ended: call reset() before step()")
         self._data.ctrl[:] = self.commands[self._tick]
         self._data.xfrc_applied[:] = self.pushes[self._tick]
         mujoco.mj_step(self._model, self._data, nstep=self.substeps)

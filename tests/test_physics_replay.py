@@ -56,6 +56,8 @@ def test_replay_gives_the_recorded_motion_bit_for_bit_every_episode(short_config
             np.testing.assert_array_equal(np.concatenate([data.qpos, data.qvel]), state)
             assert reward == 0.0 and not terminated and not obs.any() and info == {}
             assert truncated == (tick == len(recorded) - 1)
+        with pytest.raises(RuntimeError, match="ended"):
+            replay.step(replay.action_space.sample())
 
 
 def test_replay_has_the_biped_envs_spaces(short_configs: Path) -> None:
