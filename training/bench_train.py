@@ -58,6 +58,7 @@ from typing import Any
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
 from envs.env_config import CONFIG_DIR
+from training.ppo import _EnvFactory, _limit_threads, build_model, vectorise
 from training.train_config import TrainConfig
 
 RATIO_GOAL = 0.6
@@ -100,21 +101,13 @@ class _StepClock(VecEnvWrapper):
         return result
 
 
-class _PhysicsReplay:
-    """The biped's physics alone under ``Monitor`` (picklable, like the biped's factory)."""
+class _PhysicsReplay(_EnvFactory):
+    """The biped's physics alone, built as the biped's factory builds the biped."""
 
-    def __init__(self, fields: dict[str, Any], threads: int) -> None:
-        self.fields = fields
-        self.threads = threads
-
-    def __call__(self) -> Any:
-        from stable_baselines3.common.monitor import Monitor
-
+    def build(self) -> Any:
         from envs.physics_replay import PhysicsReplayEnv
-        from training.ppo import _limit_threads
 
-        _limit_threads(self.threads)
-        return Monitor(PhysicsReplayEnv(**self.fields))
+        return PhysicsReplayEnv(**self.fields)
 
 
 ROBOT_LABELS = {
@@ -170,14 +163,14 @@ class _Run:
     def __init__(self, layout: Layout, cfg: TrainConfig, seed: int) -> None:
         from stable_baselines3.common.vec_env import VecNormalize
 
-        from training.ppo import _EnvFactory, build_model, vectorise
-
         self.layout = layout
-        factory = {
-            "biped": lambda: _EnvFactory(cfg.env_fields(), cfg.torch_threads),
-            "biped_physics": lambda: _PhysicsReplay(cfg.env_fields(), cfg.torch_threads),
-            "walker2d": _Walker,
-        }[layout.robot]()
+        factory: Any = (
+            _Walker()
+            if layout.robot == "walker2d"
+            else {"biped": _EnvFactory, "biped_physics": _PhysicsReplay}[layout.robot](
+                cfg.env_fields(), cfg.torch_threads
+            )
+        )
         raw = vectorise(
             [factory] * layout.n_envs,
             layout.workers,
@@ -239,8 +232,6 @@ def measure(
 ) -> dict[str, Any]:
     """The bench's figures (module docstring); ``n_steps`` replaces the config's rollout
     length per env (``--quick``: short rollouts, a smoke run)."""
-    from training.ppo import _limit_threads
-
     if not 1 <= workers <= envs:
         raise ValueError(f"--workers must be in [1, --envs = {envs}], got {workers}")
     if repetitions < 1:

@@ -86,9 +86,13 @@ class _EnvFactory:
         _limit_threads(self.threads)
         from stable_baselines3.common.monitor import Monitor
 
+        return Monitor(self.build())
+
+    def build(self) -> Any:
+        """The env itself (before ``Monitor``)."""
         from envs.walk_env import BipedWalkEnv
 
-        return Monitor(BipedWalkEnv(**self.fields))
+        return BipedWalkEnv(**self.fields)
 
 
 def worker_seed(seed: int, n_envs: int, timesteps: int = 0) -> int:
