@@ -15,10 +15,10 @@ from pydantic import Field, field_validator
 
 from envs.correction_stage import MODES, Mode, ResidualConfig
 from envs.observations import DEFAULT_GROUPS, GROUPS
+from envs.resources import CONFIG_DIR
 from envs.rewards import RewardScales, RewardWeights
 from estimation.config import Config, read_yaml_mapping
 
-CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
 ENV_FILE = CONFIG_DIR / "env.yaml"
 
 

@@ -36,13 +36,13 @@ from envs.correction_stage import CorrectionConfig, Mode
 from envs.disturbances import Disturbance, apply_robot_overrides
 from envs.gait import GaitConfig, PlanSample
 from envs.grading import EpisodeGrader, EpisodeReport
+from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, build_disturbance
 from envs.sensing import Estimates, SensingConfig
 from estimation.checks import positive
 from estimation.config import ConfigError, ConfigT, read_yaml_mapping
 
 FloatArray = NDArray[np.float64]
-CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs"
 # a policy sees only what the controller observes: the plan sample, the estimates, the analytic ΔS
 Policy = Callable[[PlanSample, Estimates, FloatArray], FloatArray]
 __all__ = ["CONFIG_DIR", "EpisodeReport", "Policy", "RunConfig", "build_controller", "run_episode"]

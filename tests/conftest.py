@@ -18,7 +18,7 @@ SHORT_GAIT = {"n_steps": 4, "settle_time": 0.5, "stop_time": 0.6}
 def write_short_configs(directory: Path) -> Path:
     """The shipped configs (files, disturbances, scenarios) with a 4-step walk, in
     ``directory``."""
-    from envs.episode import CONFIG_DIR
+    from envs.resources import CONFIG_DIR
 
     directory.mkdir(parents=True, exist_ok=True)
     for file in CONFIG_DIR.glob("*.yaml"):

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from envs.correction_stage import MODES
-from envs.episode import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from envs.scenarios import load_suite
 from training import cli
 from training.evaluate import FIGURES, aggregate, episode_list, read_records

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from envs.episode import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from estimation.config import ConfigError
 from training.compare_config import CompareConfig
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from envs.distribution import MAGNITUDES, DisturbanceDistribution
-from envs.episode import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from envs.walk_env import BipedWalkEnv
 from estimation.config import ConfigError
 from training.train_config import CurriculumConfig, TrainConfig

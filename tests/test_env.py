@@ -19,10 +19,11 @@ import envs
 from envs import robot
 from envs.correction_stage import MODES
 from envs.distribution import DisturbanceDistribution, scale_scenario
-from envs.episode import CONFIG_DIR, RunConfig, run_episode
+from envs.episode import RunConfig, run_episode
 from envs.gait import GaitConfig
 from envs.grading import sole_wrenches_world, torso_tilt
 from envs.metrics import QualityMeter, double_support_tick
+from envs.resources import CONFIG_DIR
 from envs.rewards import TERMS, reward_terms, weighted
 from envs.scenarios import Scenario, load_suite
 from envs.walk_env import BipedWalkEnv

@@ -298,7 +298,7 @@ def test_joined_episodes_keep_the_truth_continuous_and_the_body_signals() -> Non
 
 
 def test_robot_walk_profile_names_scenarios_of_its_suite() -> None:
-    from envs.episode import CONFIG_DIR
+    from envs.resources import CONFIG_DIR
     from envs.scenarios import load_suite
     from training.ins_bench.config import RobotWalkProfile
 
@@ -542,7 +542,8 @@ def test_robot_walk_ranks_the_gains_as_the_bench() -> None:
     robot_walk profile, the earlier proportional chain wins at the robot's own drift (gm_1x,
     configs/sensors.yaml's) and the shipped one stays under 0.5 deg; at 10x drift the bench
     ranks the proportional chain far behind (README, INS table)."""
-    from envs.episode import CONFIG_DIR, RunConfig, run_episode
+    from envs.episode import RunConfig, run_episode
+    from envs.resources import CONFIG_DIR
     from envs.scenarios import load_suite
     from training.ins_bench.config import PaperGains
     from training.ins_bench.sweep import run_cell

@@ -21,8 +21,9 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from envs import kernels, robot
-from envs.episode import CONFIG_DIR, RunConfig, build_controller
+from envs.episode import RunConfig, build_controller
 from envs.kinematics import DEFAULT_GEOMETRY, _solve, leg_fk_unchecked
+from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, load_suite
 from envs.truth import compiled_contact_wrenches, solve_contact_wrenches
 from envs.whole_body import foot_targets

@@ -20,7 +20,7 @@ import pytest
 import yaml
 from conftest import write_short_configs
 
-from envs.episode import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from estimation.config import ConfigError, read_yaml_mapping
 from training.sweep_config import SweepConfig
 

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 import yaml
 
-from envs.episode import CONFIG_DIR
+from envs.resources import CONFIG_DIR, MODELS_DIR
 from envs.scenarios import Scenario
 from envs.walk_env import BipedWalkEnv
 from estimation.config import ConfigError
@@ -236,10 +236,10 @@ def test_resume_drops_rows_logged_after_the_checkpoint(tmp_path: Path) -> None:
 def test_a_model_without_run_card_is_an_error(tmp_path: Path) -> None:
     from training.policy import SavedPolicy
 
-    shipped = CONFIG_DIR.parent / "models" / "hybrid" / "model.zip"
+    shipped = MODELS_DIR / "hybrid" / "model.zip"
     (tmp_path / "model").mkdir()
     shutil.copy(shipped, tmp_path / "model" / "model.zip")
     with pytest.raises(FileNotFoundError, match="run_card"):
         SavedPolicy(tmp_path / "model")
-    policy = SavedPolicy(CONFIG_DIR.parent / "models" / "hybrid")
+    policy = SavedPolicy(MODELS_DIR / "hybrid")
     assert policy.mode == "hybrid" and policy.env_fields["residual"]["max_translation"] == 0.003

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from envs.correction_stage import CorrectionConfig
-from envs.episode import CONFIG_DIR, RunConfig
+from envs.episode import RunConfig
+from envs.resources import CONFIG_DIR
 from training.tune_baselines import SEARCH, SPAN, _apply, candidates, shipped_value
 
 

@@ -53,7 +53,8 @@ from rich.table import Table
 from envs import kernels
 from envs.controller import Controller
 from envs.correction_stage import Mode
-from envs.episode import CONFIG_DIR, RunConfig, build_controller
+from envs.episode import RunConfig, build_controller
+from envs.resources import CONFIG_DIR
 from training.provenance import provenance, provenance_line
 
 TARGETS = ("sim", "env", "train")

@@ -57,7 +57,7 @@ from typing import Any
 
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
-from envs.env_config import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from training.ppo import _EnvFactory, _limit_threads, build_model, vectorise
 from training.train_config import TrainConfig
 

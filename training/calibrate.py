@@ -37,7 +37,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from correction.lmn import CorrectorConfig, FootStiffnessConfig
 from envs import foot_calibration as fc
-from envs.episode import CONFIG_DIR, RunConfig
+from envs.episode import RunConfig
+from envs.resources import CONFIG_DIR
 from envs.robot import SIDES, RobotConfig
 from training.provenance import provenance, provenance_line
 

@@ -20,7 +20,7 @@ from typing import Any, TextIO
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
-from envs.episode import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, load_suite
 from training.policy import policy_episode
 from training.ppo import BEST, CHECKPOINT, read_validation, save_atomically

@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from envs.env_config import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from envs.scenarios import load_suite
 from training.compare_config import CompareConfig
 from training.evaluate import episode_list, model_contender, run_episodes

@@ -13,7 +13,7 @@ from typing import Any
 from pydantic import Field, field_validator, model_validator
 
 from envs.correction_stage import MODES, POLICY_MODES
-from envs.env_config import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from estimation.config import Config, ConfigError, read_yaml_mapping
 from training.train_config import TrainConfig
 

@@ -22,11 +22,11 @@ from pathlib import Path
 
 from rich.console import Console
 
-from envs.env_config import CONFIG_DIR
+from envs.resources import CONFIG_DIR, MODELS_DIR
 from training import cli
 from training.args import positive_float, positive_int
 
-SHIPPED_HYBRID = CONFIG_DIR.parent / "models" / "hybrid"
+SHIPPED_HYBRID = MODELS_DIR / "hybrid"
 DEMO_TRAIN = CONFIG_DIR / "train" / "demo.yaml"
 
 

@@ -26,7 +26,8 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from envs.episode import CONFIG_DIR, RunConfig, run_episode
+from envs.episode import RunConfig, run_episode
+from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, Suite, dump_suite, load_suite
 from training.args import positive_float, positive_int
 from training.progress import Progress
@@ -153,7 +154,7 @@ def _policy_record(
     path = contender.removeprefix(MODEL_PREFIX)
     if path not in _POLICIES:
         policy = SavedPolicy(path)
-        fields = {
+        fields: dict[str, Any] = {
             **policy.env_fields,
             "mode": policy.mode,
             "config_dir": config_dir,

@@ -19,7 +19,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from envs.env_config import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from training.provenance import provenance
 from training.train_config import TrainConfig
 

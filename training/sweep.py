@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from envs.env_config import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from training.compare import EVALUATION, run_directory
 from training.sweep_config import SweepConfig, Trial
 

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
-from envs.env_config import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from estimation.config import Config, ConfigError, read_yaml_mapping
 from training.compare_config import ArmConfig, CompareConfig, EvaluationConfig
 from training.train_config import PolicyMode, TrainConfig

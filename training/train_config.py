@@ -13,7 +13,7 @@ from typing import Any, Literal
 
 from pydantic import Field, model_validator
 
-from envs.env_config import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from estimation.config import Config, ConfigError, read_yaml_mapping
 
 PolicyMode = Literal["learned", "hybrid"]

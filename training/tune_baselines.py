@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from envs.distribution import DisturbanceDistribution
-from envs.env_config import CONFIG_DIR
+from envs.resources import CONFIG_DIR
 from training.args import positive_int
 from training.report import print_table
 

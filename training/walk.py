@@ -28,7 +28,8 @@ from typing import Any
 
 from envs.correction_stage import MODES, POLICY_MODES
 from envs.disturbances import Disturbance
-from envs.episode import CONFIG_DIR, RunConfig, run_episode
+from envs.episode import RunConfig, run_episode
+from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, load_suite
 from training.args import frame_size, nonnegative_float, nonnegative_int, positive_float
 from training.progress import Progress

@@ -17,13 +17,13 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Discriminator, Field, Tag, model_validator
 
+from envs.resources import CONFIG_DIR
 from envs.sensors import GyroErrors, SensorErrors
 from estimation.config import Config, ConfigError, read_yaml_mapping
 from estimation.ins import ImuCalibration
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
-DEFAULT_CONFIG_PATH = REPO_ROOT / "configs" / "ins_bench.yaml"
-DEFAULT_SENSORS_PATH = REPO_ROOT / "configs" / "sensors.yaml"
+DEFAULT_CONFIG_PATH = CONFIG_DIR / "ins_bench.yaml"
+DEFAULT_SENSORS_PATH = CONFIG_DIR / "sensors.yaml"
 
 
 class SineTerm(Config):

@@ -163,7 +163,8 @@ def record_episode(
 ) -> EpisodeRecord:
     """Walk one seeded episode (at most ``ticks`` ticks, ``rest_ticks`` of calibration
     standing before it) and keep its true IMU signals (module docstring)."""
-    from envs.episode import CONFIG_DIR, RunConfig, build_controller
+    from envs.episode import RunConfig, build_controller
+    from envs.resources import CONFIG_DIR
     from envs.scenarios import load_suite
 
     run = RunConfig.load(CONFIG_DIR)
