@@ -1,6 +1,7 @@
 """The field's analytic alternative: Kajita et al. 2010 foot damping + force difference control.
 
-As implemented in hrpsys-base ``rtc/Stabilizer`` (../shared/REFERENCES.md), restated here:
+As implemented in hrpsys-base ``rtc/Stabilizer`` (github.com/fkanehiro/hrpsys-base), restated
+here:
 
 * **Foot damping control** (Kajita 2010, eq. 14), per foot, about the foot x and y axes:
   ``θ̇ = (τ_d − τ)/D − θ/T``, ``|θ| ≤ θ_max``; τ is the measured ground-on-foot moment

@@ -58,6 +58,7 @@ from numpy.typing import ArrayLike, NDArray
 from pydantic import Field
 
 from envs import robot
+from envs.contact import copy_contact
 from envs.controller import Controller
 from envs.episode import RunConfig, build_controller
 from envs.gait import GaitConfig
@@ -162,17 +163,11 @@ def build_foot_rig(cfg: robot.RobotConfig | None = None, side: str = "left") -> 
     spec.option.tolerance = robot_spec.option.tolerance
     spec.option.gravity = [0.0, 0.0, 0.0]
     floor = robot_spec.geom(robot.FLOOR_GEOM)
-    spec.worldbody.add_geom(
-        name=robot.FLOOR_GEOM,
-        type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[0.0, 0.0, 0.05],
-        friction=floor.friction,
-        solref=floor.solref,
-        solimp=floor.solimp,
-        priority=floor.priority,
-        contype=floor.contype,
-        conaffinity=floor.conaffinity,
-        condim=floor.condim,
+    copy_contact(
+        source=floor,
+        target=spec.worldbody.add_geom(
+            name=robot.FLOOR_GEOM, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05]
+        ),
     )
     source = robot_spec.body(robot.sole_body(side))
     pole = np.array(robot_spec.site(robot.sole_centre_site(side)).pos, dtype=np.float64)
@@ -183,22 +178,11 @@ def build_foot_rig(cfg: robot.RobotConfig | None = None, side: str = "left") -> 
     body.ipos = list(pole)
     body.inertia = [1.0 / invweight[1]] * 3
     for geom in source.geoms:
-        body.add_geom(
-            name=geom.name,
-            type=geom.type,
-            size=geom.size,
-            pos=geom.pos,
-            quat=geom.quat,
-            friction=geom.friction,
-            solref=geom.solref,
-            solimp=geom.solimp,
-            solmix=geom.solmix,
-            priority=geom.priority,
-            contype=geom.contype,
-            conaffinity=geom.conaffinity,
-            condim=geom.condim,
-            margin=geom.margin,
-            gap=geom.gap,
+        copy_contact(
+            source=geom,
+            target=body.add_geom(
+                name=geom.name, type=geom.type, size=geom.size, pos=geom.pos, quat=geom.quat
+            ),
         )
     body.add_site(name=RIG_POLE_SITE, pos=list(pole))
     body.add_site(name=RIG_SENSOR_SITE, pos=list(robot_spec.site(robot.fts_site(side)).pos))

@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 from pydantic import Field
 from scipy.ndimage import gaussian_filter
 
+from envs.contact import copy_contact
 from envs.disturbances import Disturbance, smoothstep
 from estimation.config import Config
 from estimation.rotations import exp_so3
@@ -49,29 +50,6 @@ FLOOR_CLEARANCE_M = 0.02  # floor sits this far below the lowest terrain point
 TILE_EMBED_M = 0.01  # tiles reach this far below the lowered floor (no floating tiles)
 HFIELD_BASE_M = 0.05  # depth of the hfield's solid base below its lowest point
 _INSIDE_TOL_M = 1e-9
-# A terrain geom is the same ground as the floor: it takes every attribute of the floor geom
-# but its shape, placement, identity, looks and inertia. Read off the floor, not listed, so a
-# MuJoCo release that drops a contact attribute (4.2 dropped ``solmix``) or adds one (say a
-# new adhesion or solver parameter) still builds, and the terrain keeps the floor's contact.
-_NOT_CONTACT_ATTRS = frozenset(
-    {
-        "name", "classname", "id", "parent", "signature", "info", "userdata", "plugin",
-        "compiler", "type", "size", "pos", "quat", "alt", "frame", "fromto", "fitscale",
-        "hfieldname", "meshname", "material", "rgba", "group", "castshadow",
-        "mass", "density", "typeinertia", "fluid_ellipsoid", "fluid_coefs",
-    }
-)  # fmt: skip
-
-
-def contact_attributes(geom: mujoco.MjsGeom) -> tuple[str, ...]:
-    """The attributes of ``geom`` that :class:`Terrain` copies from the floor (see above)."""
-    return tuple(
-        attr
-        for attr in dir(geom)
-        if not attr.startswith("_")
-        and attr not in _NOT_CONTACT_ATTRS
-        and not callable(getattr(geom, attr))
-    )
 
 
 def is_ground_geom(name: str | None) -> bool:
@@ -138,8 +116,7 @@ class Terrain(Disturbance):
     ) -> mujoco.MjsGeom:
         geom = spec.worldbody.add_geom()
         geom.name = name
-        for attr in contact_attributes(floor):
-            setattr(geom, attr, getattr(floor, attr))
+        copy_contact(source=floor, target=geom)  # the same ground as the floor
         geom.rgba = rgba
         return geom
 

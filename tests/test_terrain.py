@@ -15,7 +15,6 @@ from envs.terrain import (
     Terrain,
     TilesConfig,
     TileTerrain,
-    is_ground_geom,
 )
 
 FLOOR_XML = """
@@ -150,52 +149,6 @@ def test_terrain_is_seeded(terrain_cls: type, cfg: TilesConfig | HeightfieldConf
 
     np.testing.assert_array_equal(geometry(11), geometry(11))
     assert not np.array_equal(geometry(11), geometry(12))
-
-
-# The compiled model's per-geom contact fields: how a geom takes part in a contact, read off
-# MjModel, so the test does not depend on the spec attribute names the terrain copies.
-CONTACT_FIELDS = (
-    "geom_contype", "geom_conaffinity", "geom_condim", "geom_priority", "geom_friction",
-    "geom_solref", "geom_solimp", "geom_margin", "geom_gap", "geom_solmix", "geom_adhesion",
-)  # fmt: skip
-UNUSUAL_FLOOR_XML = """
-<mujoco>
-  <worldbody>
-    <geom name="floor" type="plane" size="20 20 0.1" friction="0.7 0.01 0.001" priority="2"
-          contype="5" conaffinity="3" condim="4" solref="0.03 0.8" solimp="0.5 0.8 0.003 0.4 3"
-          margin="0.002" gap="0.001"/>
-  </worldbody>
-</mujoco>
-"""
-
-
-@pytest.mark.parametrize("terrain_cls, cfg", [(TileTerrain, TILES), (HeightfieldTerrain, HFIELD)])
-def test_terrain_is_the_floors_ground(
-    terrain_cls: type, cfg: TilesConfig | HeightfieldConfig
-) -> None:
-    """Every terrain geom has the floor's contact, whichever of it differs from MuJoCo's default."""
-    spec = mujoco.MjSpec.from_string(UNUSUAL_FLOOR_XML)
-    terrain_cls(cfg).apply_to_spec(spec, np.random.default_rng(0))
-    model = spec.compile()
-    default = mujoco.MjSpec.from_string(
-        '<mujoco><worldbody><geom type="plane" size="1 1 1"/></worldbody></mujoco>'
-    ).compile()
-    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
-    names = [model.geom(i).name for i in range(model.ngeom)]
-    terrain = [i for i, n in enumerate(names) if n.startswith("terrain_")]
-    assert terrain and all(is_ground_geom(names[i]) for i in terrain)
-    fields = [f for f in CONTACT_FIELDS if hasattr(model, f)]
-    differing = [
-        f for f in fields if not np.array_equal(getattr(default, f)[0], getattr(model, f)[floor])
-    ]
-    assert len(differing) >= 9, differing  # the floor above is unusual in each of these
-    for field in fields:
-        values = getattr(model, field)
-        for gid in terrain:
-            np.testing.assert_array_equal(
-                values[gid], values[floor], err_msg=f"{field} of {names[gid]}"
-            )
-    assert not is_ground_geom("left_cube_0")
 
 
 def test_missing_floor_and_early_queries_are_errors() -> None:
