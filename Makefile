@@ -35,7 +35,7 @@ define install_lock
 	$(1)/pip install -q --no-deps --no-build-isolation $(PROJECT)
 endef
 
-.PHONY: install demo test test-slow test-latest lint typecheck lock clean
+.PHONY: install demo test test-slow test-latest mutation lint typecheck lock clean
 
 $(STAMP): pyproject.toml $(LOCK)
 	@if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && ! ldconfig -p | grep -q libEGL.so.1; then \
@@ -97,5 +97,15 @@ test-latest:
 	$(LATEST)/bin/mypy
 	BIPED_UNLOCKED=1 $(LATEST)/bin/pytest -p no:cacheprovider
 
+# Mutation testing of the modules [tool.mutmut] names (pyproject.toml), each mutant judged by
+# the fast tests that reach it: about an hour on 2 cores, so not in CI; run it before you stop
+# when you touched those modules (CONTRIBUTING.md). Incremental: a second run redoes only what
+# changed. Prints every survivor's diff, then the score.
+mutation: install
+	$(BIN)/mutmut run --max-children 2
+	@$(BIN)/mutmut results | sed -n 's/^ *\([^ :]*\): \(survived\|no tests\|suspicious\)$$/\1/p' | \
+		while read -r mutant; do $(BIN)/mutmut show "$$mutant"; done
+	@$(BIN)/mutmut results --all true | $(BIN)/python tests/mutation_score.py
+
 clean:
-	rm -rf $(VENV) $(LATEST) .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) $(LATEST) mutants .pytest_cache .mypy_cache .ruff_cache

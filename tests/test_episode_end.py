@@ -197,7 +197,7 @@ def test_an_action_beyond_the_box_acts_as_the_box_edge(short_configs: Path, sign
     edge.reset(seed=3)
     beyond.reset(seed=3)
     for _ in range(30):
-        obs_edge, reward_edge, *_, info_edge = edge.step(np.full(12, sign, np.float32))
+        obs_edge, reward_edge, *_ = edge.step(np.full(12, sign, np.float32))
         obs_beyond, reward_beyond, *_, info_beyond = beyond.step(np.full(12, 5 * sign, np.float32))
         np.testing.assert_array_equal(obs_beyond, obs_edge)
         assert reward_beyond == reward_edge

@@ -142,7 +142,8 @@ def test_groups_sit_in_the_order_asked_and_the_bounds_are_the_tables() -> None:
     np.testing.assert_array_equal(observations.low, [0.0] * 2 + [-1.0] * 6 + [-10.0] * 3)
     np.testing.assert_array_equal(observations.high, [1.0] * 2 + [1.0] * 6 + [10.0] * 3)
     table = {"attitude": 6, "foot_wrenches": 12, "loading": 2, "phase": 3, "support": 5,
-             "body_rate": 3, "analytic_correction": 12, "last_action": 12, "sensor_health": 2}  # fmt: skip
+             "body_rate": 3, "analytic_correction": 12, "last_action": 12,
+             "sensor_health": 2}  # fmt: skip
     assert {name: group.size for name, group in GROUPS.items()} == table
 
 
@@ -150,4 +151,6 @@ def test_an_unknown_or_repeated_group_is_named() -> None:
     with pytest.raises(ValueError, match=r"unknown observation group\(s\) \['tilt'\]"):
         Observations(["tilt"], plan=PLAN, body_weight=BODY_WEIGHT, residual_scale=UNIT)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="repeat"):
-        Observations(["loading", "loading"], plan=PLAN, body_weight=BODY_WEIGHT, residual_scale=UNIT)  # type: ignore[arg-type]
+        Observations(
+            ["loading", "loading"], plan=PLAN, body_weight=BODY_WEIGHT, residual_scale=UNIT
+        )  # type: ignore[arg-type]

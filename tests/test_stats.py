@@ -157,6 +157,86 @@ def test_bootstrap_interval_of_a_mean_matches_the_normal_approximation() -> None
     assert (low + high) / 2 == pytest.approx(scores.mean(), abs=0.1 * half)
 
 
+def _reference_stratified_percentiles(
+    scores: np.ndarray, statistic: Any, reps: int, confidence: float, seed: int
+) -> tuple[float, float]:
+    """rliable's StratifiedBootstrap written out: each task's runs drawn on their own
+    (``rng.choice`` per column), the percentile interval of the replicates."""
+    rng = np.random.default_rng(seed)
+    runs, tasks = scores.shape
+    replicates = [
+        statistic(np.column_stack([rng.choice(scores[:, m], runs) for m in range(tasks)]))
+        for _ in range(reps)
+    ]
+    tail = 50 * (1 - confidence)
+    low, high = np.percentile(replicates, [tail, 100 - tail])
+    return float(low), float(high)
+
+
+@pytest.mark.parametrize("statistic", [iqm, lambda s: float(np.median(s))], ids=["iqm", "median"])
+def test_bootstrap_interval_agrees_with_an_independent_stratified_bootstrap(statistic: Any) -> None:
+    """Same definition, other draws: the limits agree to the Monte Carlo error (about 2 %
+    of the width at 6000 replicates each); a pooled or a shared-row resample does not."""
+    scores = np.array([[0.1, 2.0, 5.0], [0.4, 2.5, 3.0], [0.2, 4.0, 5.5], [0.9, 2.2, 4.0],
+                       [0.3, 3.1, 6.0]])  # fmt: skip
+    _, low, high = stratified_bootstrap_ci(
+        scores, statistic, reps=6000, rng=np.random.default_rng(1)
+    )
+    ref_low, ref_high = _reference_stratified_percentiles(scores, statistic, 6000, 0.95, seed=2)
+    width = ref_high - ref_low
+    assert low == pytest.approx(ref_low, abs=0.08 * width)
+    assert high == pytest.approx(ref_high, abs=0.08 * width)
+
+
+def test_bootstrap_draws_each_tasks_runs_independently_of_the_others() -> None:
+    """Two tasks with the same column: drawn independently, the difference of their means
+    varies with variance 2 s^2 / n (s^2 the biased variance); drawn with the same rows for
+    every task it would be 0 in every replicate."""
+    column = np.arange(8.0)
+    scores = np.column_stack([column, column])
+    _, low, high = stratified_bootstrap_ci(
+        scores, lambda s: float(s[:, 0].mean() - s[:, 1].mean()), reps=4000,
+        rng=np.random.default_rng(0),
+    )  # fmt: skip
+    half = 1.959964 * math.sqrt(2 * column.var() / 8)
+    assert high - low == pytest.approx(2 * half, rel=0.1)
+    assert (low + high) / 2 == pytest.approx(0.0, abs=0.1 * half)
+
+
+def test_bootstrap_of_one_task_agrees_with_scipys_percentile_bootstrap() -> None:
+    sample = np.array([2.1, 3.4, 1.9, 5.0, 4.2, 2.8, 3.9, 3.3, 2.5, 4.7])
+    _, low, high = stratified_bootstrap_ci(
+        sample[:, np.newaxis], lambda s: float(s.mean()), reps=8000, rng=np.random.default_rng(0)
+    )
+    truth = stats.bootstrap(
+        (sample,), np.mean, n_resamples=8000, method="percentile", rng=np.random.default_rng(1)
+    ).confidence_interval
+    width = truth.high - truth.low
+    assert low == pytest.approx(truth.low, abs=0.06 * width)
+    assert high == pytest.approx(truth.high, abs=0.06 * width)
+
+
+def test_bootstrap_confidence_sets_the_percentiles() -> None:
+    """A 50 % interval is the replicates' quartiles: inside the 95 % one, and narrower."""
+    scores = _normal_scores(6)
+    wide = stratified_bootstrap_ci(scores, reps=3000, rng=np.random.default_rng(3))
+    narrow = stratified_bootstrap_ci(
+        scores, reps=3000, confidence=0.5, rng=np.random.default_rng(3)
+    )
+    assert wide.low < narrow.low < narrow.point < narrow.high < wide.high
+    assert narrow.high - narrow.low < 0.5 * (wide.high - wide.low)
+
+
+def test_poi_ci_draws_x_and_y_independently() -> None:
+    """x and y the same scores: drawn independently P(X > Y) spreads about 1/2; drawn with
+    the same rows (or y's rows from x's) it would be exactly 1/2 in every replicate."""
+    same = np.column_stack([np.arange(6.0), np.arange(6.0) * 2])
+    point, low, high = probability_of_improvement_ci(same, same, rng=np.random.default_rng(0))
+    assert point == 0.5
+    assert low < 0.4 and high > 0.6
+    assert (low + high) / 2 == pytest.approx(0.5, abs=0.03)
+
+
 def test_poi_ci_is_deterministic_and_brackets_the_point() -> None:
     x = _normal_scores(6, seed=1) + 0.5
     y = _normal_scores(5, seed=2)

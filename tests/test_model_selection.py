@@ -1,0 +1,251 @@
+"""Which policy a run keeps and ships, and that it runs with the observation statistics it
+was trained with (training/callbacks.py, training/ship.py, training/evaluate.py,
+training/policy.py, training/ppo.py).
+
+The truth is a crafted history: validation scores given in order, best/ state files
+written by hand, VecNormalize statistics set to known values. A selection that kept the
+last checkpoint, took a tie for an improvement, shipped the run given last, or a saved
+policy that ran without its normalisation, would each change every reported result while
+every run still finished.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from envs.walk_env import BipedWalkEnv
+from training.callbacks import RunCallbacks, validation_score
+from training.evaluate import model_directory
+from training.ppo import (
+    BEST,
+    CHECKPOINT,
+    MODEL_FILE,
+    NORMALISATION_FILE,
+    STATE_FILE,
+    build_model,
+    complete_checkpoint,
+    save_atomically,
+)
+from training.train_config import TrainConfig
+
+
+def _record(fell: bool, on_plan: int, planned: int = 4) -> dict[str, Any]:
+    return {"fell": fell, "steps_on_plan": on_plan, "steps_planned": planned,
+            "quality": {"mutual_force_l_rms": 30.0}}  # fmt: skip
+
+
+def test_validation_score_is_the_standing_share_plus_the_share_of_steps_on_plan() -> None:
+    """mean(stood) + mean(on plan / planned): 1/2 stood, (4/4 + 1/4) / 2 on plan."""
+    records = [_record(False, 4), _record(True, 1)]
+    assert validation_score(records) == pytest.approx(0.5 + 0.625)
+    assert validation_score([_record(False, 4)] * 3) == 2.0
+    assert validation_score([_record(True, 0)]) == 0.0
+
+
+# ------------------------------------------------------------------ best/ during a run
+
+
+class _Validations:
+    """Callbacks whose validations score as given, in order; saves recorded, not written."""
+
+    def __init__(self, out: Path, monkeypatch: pytest.MonkeyPatch, scores: list[float]) -> None:
+        cfg = TrainConfig.from_mapping({"mode": "hybrid", "n_envs": 1})
+        self.saved: list[tuple[str, dict[str, Any]]] = []
+        self._scores = iter(scores)
+        monkeypatch.setattr(
+            "training.callbacks.save_atomically",
+            lambda model, venv, directory, state: self.saved.append((directory.name, state)),
+        )
+        monkeypatch.setattr("training.callbacks.validation_score", lambda _: next(self._scores))
+        monkeypatch.setattr("training.callbacks.policy_episode", lambda *_: _record(False, 4))
+        self.callbacks = RunCallbacks(cfg, seed=0, out=out, venv=None, elapsed_before=0.0)
+        self.callbacks._episodes = [(None, 0)]  # type: ignore[list-item]
+        self.callbacks._eval_env = object()
+        self.callbacks.model = None  # type: ignore[assignment]
+
+    def validate_at(self, steps: list[int]) -> list[float]:
+        scores = []
+        for step in steps:
+            self.callbacks.num_timesteps = step
+            scores.append(self.callbacks.validate())
+        return scores
+
+
+def test_best_is_saved_on_each_strict_improvement_only(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Scores 1.0, 1.5, 1.2, 1.5, 1.7 at steps 1k..5k: best/ at 1k, 2k and 5k (a tie with
+    the best so far is not an improvement), each with its score and step."""
+    run = _Validations(tmp_path, monkeypatch, [1.0, 1.5, 1.2, 1.5, 1.7])
+    run.validate_at([1000, 2000, 3000, 4000, 5000])
+    assert [(name, state["timesteps"], state["score"]) for name, state in run.saved] == [
+        (BEST, 1000, 1.0), (BEST, 2000, 1.5), (BEST, 5000, 1.7)
+    ]  # fmt: skip
+    assert run.callbacks.best_score == 1.7
+    rows = (tmp_path / "validation.csv").read_text().splitlines()
+    assert [row.split(",")[0] for row in rows] == [
+        "timesteps",
+        "1000",
+        "2000",
+        "3000",
+        "4000",
+        "5000",
+    ]
+
+
+def test_a_resumed_run_keeps_the_best_score_saved_with_best(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """best/state.json says 1.6: a later 1.5 is not saved over it, a 1.65 is."""
+    (tmp_path / BEST).mkdir()
+    (tmp_path / BEST / STATE_FILE).write_text(json.dumps({"timesteps": 2000, "score": 1.6}))
+    run = _Validations(tmp_path, monkeypatch, [1.5, 1.65])
+    assert run.callbacks.best_score == 1.6
+    run.validate_at([3000, 4000])
+    assert [(state["timesteps"], state["score"]) for _, state in run.saved] == [(4000, 1.65)]
+
+
+def test_a_best_saved_without_its_score_takes_the_best_validation_row(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    (tmp_path / BEST).mkdir()
+    (tmp_path / BEST / STATE_FILE).write_text(json.dumps({"timesteps": 2000}))
+    (tmp_path / "validation.csv").write_text(
+        "timesteps,wall_s,score,fall_rate,steps_on_plan,mutual_force_l_rms\n"
+        "1000,1,1.2,0,4,30\n2000,2,1.4,0,4,30\n"
+    )
+    assert _Validations(tmp_path, monkeypatch, []).callbacks.best_score == 1.4
+
+
+# ------------------------------------------------------------------ which run ships
+
+
+def _scored_copy(template: Path, directory: Path, score: float, step: int) -> Path:
+    shutil.copytree(template, directory)
+    (directory / BEST / STATE_FILE).write_text(
+        json.dumps({"timesteps": step, "seed": 0, "score": score})
+    )
+    return directory
+
+
+def test_ship_chooses_by_validation_score_not_by_order_or_step(
+    normalised_run: Path, tmp_path: Path
+) -> None:
+    from training.ship import ship
+
+    finished_run = normalised_run.parent
+    best = _scored_copy(finished_run, tmp_path / "a", score=1.9, step=200)
+    later = _scored_copy(finished_run, tmp_path / "b", score=1.4, step=900)
+    tie = _scored_copy(finished_run, tmp_path / "c", score=1.9, step=500)
+    card = json.loads((ship([best, later, tie], tmp_path / "out1") / "run_card.json").read_text())
+    assert card["trained_in"]["run"] == str(best)  # the tie goes to the first given
+    assert card["trained_in"]["validation_step"] == 200
+    card = json.loads((ship([later, tie, best], tmp_path / "out2") / "run_card.json").read_text())
+    assert card["trained_in"]["run"] == str(tie)
+
+
+def test_a_run_directory_means_its_best_then_its_final(tmp_path: Path) -> None:
+    for name in ("best", "final"):
+        (tmp_path / name).mkdir()
+    (tmp_path / "final" / MODEL_FILE).write_bytes(b"")
+    assert model_directory(tmp_path) == (tmp_path / "final").resolve()
+    (tmp_path / "best" / MODEL_FILE).write_bytes(b"")
+    assert model_directory(tmp_path) == (tmp_path / "best").resolve()
+    assert model_directory(tmp_path / "final") == (tmp_path / "final").resolve()
+    with pytest.raises(FileNotFoundError, match=r"no model\.zip"):
+        model_directory(tmp_path / "nothing")
+
+
+# ------------------------------------------------------------------ saved normalisation
+
+
+@pytest.fixture(scope="module")
+def normalised_run(short_configs: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A saved model whose VecNormalize statistics are known: mean 0.5 + i/100, var 4."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from training.run_card import write_run_card
+
+    cfg = TrainConfig.from_mapping(
+        {"mode": "hybrid", "env": {"config_dir": str(short_configs)}, "n_envs": 1,
+         "ppo": {"n_steps": 64, "batch_size": 32}, "normalize": {"clip_obs": 3.0}}
+    )  # fmt: skip
+    fields = cfg.env_fields() | {"disturbances": None}
+    venv = VecNormalize(DummyVecEnv([lambda: BipedWalkEnv(**fields)]), clip_obs=3.0)
+    size = venv.observation_space.shape[0]
+    venv.obs_rms.mean = 0.5 + np.arange(size) / 100.0
+    venv.obs_rms.var = np.full(size, 4.0)
+    model = build_model(cfg, venv, seed=0, tensorboard=None)
+    import torch
+
+    with torch.no_grad():  # a hybrid starts at zero action (the paper): give it a slope
+        model.policy.action_net.weight.normal_(0.0, 1.0, generator=torch.Generator().manual_seed(0))
+    out = tmp_path_factory.mktemp("normalised")
+    save_atomically(model, venv, out / BEST, {"timesteps": 64, "seed": 0, "score": 1.0})
+    write_run_card(out, cfg, 0, status="finished")
+    return out / BEST
+
+
+def test_a_saved_policy_normalises_with_its_training_statistics_frozen(
+    normalised_run: Path,
+) -> None:
+    """(obs − mean) / sqrt(var + 1e-8), clipped at ±3 (the run's clip_obs); using the policy
+    does not move the statistics (a frozen VecNormalize)."""
+    from training.policy import SavedPolicy
+
+    policy = SavedPolicy(normalised_run)
+    size = policy.model.observation_space.shape[0]
+    mean = 0.5 + np.arange(size) / 100.0
+    observation = np.linspace(-9.0, 9.0, size).astype(np.float32)
+    expected = np.clip((observation - mean) / math.sqrt(4.0 + 1e-8), -3.0, 3.0)
+    for _ in range(3):
+        np.testing.assert_allclose(policy.normalise(observation), expected, rtol=1e-6)
+    normalisation = policy.normalisation
+    assert normalisation is not None
+    np.testing.assert_allclose(normalisation.mean, mean)
+    np.testing.assert_allclose(normalisation.var, 4.0)
+    assert (normalisation.epsilon, normalisation.clip) == (1e-8, 3.0)
+    # the action is the actor's on the normalised observation, not on the raw one
+    raw, _ = policy.model.predict(observation, deterministic=True)
+    normalised, _ = policy.model.predict(expected.astype(np.float32), deterministic=True)
+    np.testing.assert_array_equal(policy(observation), normalised.astype(np.float32))
+    assert not np.array_equal(raw, normalised)
+
+
+def test_a_checkpoint_is_complete_only_with_its_three_files(
+    normalised_run: Path, tmp_path: Path
+) -> None:
+    checkpoint = tmp_path / CHECKPOINT
+    shutil.copytree(normalised_run, checkpoint)
+    assert complete_checkpoint(checkpoint)
+    for name in (MODEL_FILE, NORMALISATION_FILE, STATE_FILE):
+        partial = tmp_path / f"without-{name}"
+        shutil.copytree(checkpoint, partial)
+        (partial / name).unlink()
+        assert not complete_checkpoint(partial), name
+
+
+def test_a_save_replaces_the_old_one_and_leaves_no_partial(
+    normalised_run: Path, tmp_path: Path
+) -> None:
+    class _Saver:
+        def __init__(self, text: str) -> None:
+            self.text = text
+
+        def save(self, path: Any) -> None:
+            Path(path).write_text(self.text)
+
+    target = tmp_path / BEST
+    save_atomically(_Saver("old"), _Saver("old stats"), target, {"timesteps": 1})
+    save_atomically(_Saver("new"), _Saver("new stats"), target, {"timesteps": 2})
+    assert (target / MODEL_FILE).read_text() == "new"
+    assert (target / NORMALISATION_FILE).read_text() == "new stats"
+    assert json.loads((target / STATE_FILE).read_text()) == {"timesteps": 2}
+    assert sorted(p.name for p in tmp_path.iterdir()) == [BEST]
