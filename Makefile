@@ -97,12 +97,12 @@ test-latest:
 	$(LATEST)/bin/mypy
 	BIPED_UNLOCKED=1 $(LATEST)/bin/pytest -p no:cacheprovider
 
-# Mutation testing of the modules [tool.mutmut] names (pyproject.toml), each mutant judged by
-# the fast tests that reach it: about an hour on 2 cores, so not in CI; run it before you stop
+# Mutation testing of the functions tests/mutation_score.py's SCOPE names (in the modules
+# [tool.mutmut] lists in pyproject.toml), each mutant judged by the fast tests that reach it: about an hour on 2 cores, so not in CI; run it before you stop
 # when you touched those modules (CONTRIBUTING.md). Incremental: a second run redoes only what
 # changed. Prints every survivor's diff, then the score.
 mutation: install
-	$(BIN)/mutmut run --max-children 2
+	eval $(BIN)/mutmut run --max-children 2 $$($(BIN)/python tests/mutation_score.py --patterns)
 	@$(BIN)/mutmut results | sed -n 's/^ *\([^ :]*\): \(survived\|no tests\|suspicious\)$$/\1/p' | \
 		while read -r mutant; do $(BIN)/mutmut show "$$mutant"; done
 	@$(BIN)/mutmut results --all true | $(BIN)/python tests/mutation_score.py

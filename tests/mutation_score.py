@@ -1,4 +1,8 @@
-"""The mutation score per module, from ``mutmut results --all true`` on stdin (``make mutation``).
+"""The mutation scope and its score per module (``make mutation``).
+
+``--patterns`` prints :data:`SCOPE`, the functions mutmut runs (``mutmut run`` takes them
+as patterns); with no option, reads ``mutmut results --all true`` on stdin and prints the
+score per module of the mutants in the scope.
 
 A mutant counts as caught when a test failed on it (``killed``), it hung past mutmut's
 timeout, or the type checker refused it; as missed when it ``survived``, no test reached
@@ -10,22 +14,75 @@ make the run incomplete. Exits 1 when the whole score is below ``--minimum`` per
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import re
 import sys
 from collections import Counter, defaultdict
 
+# The functions where a silent bug costs every training run or every reported interval
+# (CONTRIBUTING.md, "Mutation testing"); mutmut's keys are module.x_function and
+# module.xǁClassǁmethod. The paper's formulas (estimation/, correction/, the kernels) are
+# pinned by their SPEC tests and are not here.
+SCOPE: tuple[str, ...] = (
+    # the env's task: spaces, reset, step (action clip, episode end), observation
+    "envs.walk_env.xǁBipedWalkEnvǁ__init__",
+    "envs.walk_env.xǁBipedWalkEnvǁreset",
+    "envs.walk_env.xǁBipedWalkEnvǁstep",
+    "envs.walk_env.xǁBipedWalkEnvǁ_observe",
+    "envs.walk_env.xǁBipedWalkEnvǁ_drawn_seed",
+    "envs.walk_env.xǁBipedWalkEnvǁ_scenario",
+    "envs.rewards.*",
+    "envs.observations.*",
+    # the fall detector and the steps on plan (the progress reward)
+    "envs.grading.x_torso_tilt",
+    "envs.grading.x_relative_step",
+    "envs.grading.xǁWalkGraderǁ*",
+    # the policy's action into the correction
+    "envs.correction_stage.x_planned_loading",
+    "envs.correction_stage.xǁCorrectionStageǁcombine",
+    "envs.correction_stage.xǁCorrectionStageǁneeds_action",
+    "envs.correction_stage.xǁCorrectionStageǁuses_paper",
+    "envs.correction_stage.xǁCorrectionStageǁanalytic",
+    "envs.correction_stage.xǁResidualConfigǁ*",
+    # the reported statistics
+    "training.stats.*",
+    # model selection: validation, best/, the shipped run, the model a run directory means
+    "training.callbacks.x_validation_score",
+    "training.callbacks.x__best_score",
+    "training.callbacks.x__truncate_after",
+    "training.callbacks.xǁRunCallbacksǁ__init__",
+    "training.callbacks.xǁRunCallbacksǁvalidate",
+    "training.ship.x_best_validation",
+    "training.ship.x_ship",
+    "training.evaluate.x_model_directory",
+    # checkpoints, resume, the saved normalisation at save, load and evaluation
+    "training.ppo.x_save_atomically",
+    "training.ppo.x_complete_checkpoint",
+    "training.ppo.x_worker_seed",
+    "training.ppo.x__read_rows",
+    "training.policy.xǁSavedPolicyǁ*",
+    "training.policy.x_policy_episode",
+    # the ONNX export's folding of the normalisation and the clips
+    "training.export.x__actor_module",
+)
 CAUGHT = {"killed", "timeout", "caught by type check"}
 MISSED = {"survived", "no tests", "suspicious", "segfault"}
 LINE = re.compile(r"^\s*(?P<key>\S+?): (?P<status>.+?)\s*$")
 MODULE = re.compile(r"^(?P<module>.+?)\.x[_ǁ]")  # mutmut's keys: module.x_function / .xǁClassǁ
 
 
+def in_scope(key: str) -> bool:
+    """Whether mutant ``key`` (``module.x_function__mutmut_7``) is one of :data:`SCOPE`'s."""
+    function = key.rsplit("__mutmut_", 1)[0]
+    return any(fnmatch.fnmatchcase(function, pattern) for pattern in SCOPE)
+
+
 def scores(lines: list[str]) -> dict[str, Counter[str]]:
-    """Status counts per module (``caught``, ``missed``, ``not run``)."""
+    """Status counts per module (``caught``, ``missed``, ``not run``) of the scope's mutants."""
     by_module: dict[str, Counter[str]] = defaultdict(Counter)
     for line in lines:
         found = LINE.match(line)
-        if found is None:
+        if found is None or not in_scope(found["key"]):
             continue
         module = MODULE.match(found["key"])
         name = module["module"] if module else found["key"]
@@ -38,7 +95,11 @@ def scores(lines: list[str]) -> dict[str, Counter[str]]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minimum", type=float, default=95.0, help="percent, whole run")
+    parser.add_argument("--patterns", action="store_true", help="print the scope for mutmut run")
     args = parser.parse_args(argv)
+    if args.patterns:
+        print(" ".join(f"'{pattern}__mutmut_*'" for pattern in SCOPE))
+        return 0
     by_module = scores(sys.stdin.read().splitlines())
     if not by_module:
         print("no mutation results: run `mutmut run` first", file=sys.stderr)

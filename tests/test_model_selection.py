@@ -15,6 +15,7 @@ import json
 import math
 import shutil
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -53,22 +54,37 @@ def test_validation_score_is_the_standing_share_plus_the_share_of_steps_on_plan(
 
 
 class _Validations:
-    """Callbacks whose validations score as given, in order; saves recorded, not written."""
+    """Callbacks whose validation episodes return the records given, one list per
+    validation; the policy is a stub that returns its (normalised) observation, and saves
+    are recorded, not written."""
 
-    def __init__(self, out: Path, monkeypatch: pytest.MonkeyPatch, scores: list[float]) -> None:
+    def __init__(
+        self, out: Path, monkeypatch: pytest.MonkeyPatch, records: list[list[dict[str, Any]]]
+    ) -> None:
         cfg = TrainConfig.from_mapping({"mode": "hybrid", "n_envs": 1})
         self.saved: list[tuple[str, dict[str, Any]]] = []
-        self._scores = iter(scores)
+        self.actions: list[np.ndarray] = []
+        episodes = iter(record for validation in records for record in validation)
+
+        def episode(env: Any, act: Any, scenario: Any, seed: int) -> dict[str, Any]:
+            self.actions.append(act(np.array([1.0, -2.0], np.float32)))
+            return next(episodes)
+
         monkeypatch.setattr(
             "training.callbacks.save_atomically",
             lambda model, venv, directory, state: self.saved.append((directory.name, state)),
         )
-        monkeypatch.setattr("training.callbacks.validation_score", lambda _: next(self._scores))
-        monkeypatch.setattr("training.callbacks.policy_episode", lambda *_: _record(False, 4))
-        self.callbacks = RunCallbacks(cfg, seed=0, out=out, venv=None, elapsed_before=0.0)
-        self.callbacks._episodes = [(None, 0)]  # type: ignore[list-item]
+        monkeypatch.setattr("training.callbacks.policy_episode", episode)
+        venv = SimpleNamespace(normalize_obs=lambda obs: obs * 10.0)
+        self.callbacks = RunCallbacks(cfg, seed=0, out=out, venv=venv, elapsed_before=0.0)
+        self.callbacks._episodes = [(None, 0), (None, 1)]  # type: ignore[list-item]
         self.callbacks._eval_env = object()
-        self.callbacks.model = None  # type: ignore[assignment]
+        self.callbacks.model = SimpleNamespace(predict=self._predict)  # type: ignore[assignment]
+
+    @staticmethod
+    def _predict(observation: np.ndarray, deterministic: bool) -> tuple[np.ndarray, None]:
+        assert deterministic, "validation runs the deterministic policy"
+        return observation, None
 
     def validate_at(self, steps: list[int]) -> list[float]:
         scores = []
@@ -78,38 +94,50 @@ class _Validations:
         return scores
 
 
+def _validation(score: float) -> list[dict[str, Any]]:
+    """Two standing episodes of 10 planned steps whose validation score is ``score``."""
+    on_plan = round(10 * (score - 1.0))
+    return [_record(False, on_plan, 10), _record(False, on_plan, 10)]
+
+
 def test_best_is_saved_on_each_strict_improvement_only(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Scores 1.0, 1.5, 1.2, 1.5, 1.7 at steps 1k..5k: best/ at 1k, 2k and 5k (a tie with
     the best so far is not an improvement), each with its score and step."""
-    run = _Validations(tmp_path, monkeypatch, [1.0, 1.5, 1.2, 1.5, 1.7])
-    run.validate_at([1000, 2000, 3000, 4000, 5000])
+    validations = [_validation(s) for s in (1.0, 1.5, 1.2, 1.5, 1.7)]
+    validations[0] = [_record(True, 10, 10), _record(False, 0, 10)]  # 1/2 stood + 1/2 on plan
+    validations[0][1]["quality"]["mutual_force_l_rms"] = 40.0
+    run = _Validations(tmp_path, monkeypatch, validations)
+    scores = run.validate_at([1000, 2000, 3000, 4000, 5000])
+    assert scores == pytest.approx([1.0, 1.5, 1.2, 1.5, 1.7])
     assert [(name, state["timesteps"], state["score"]) for name, state in run.saved] == [
-        (BEST, 1000, 1.0), (BEST, 2000, 1.5), (BEST, 5000, 1.7)
+        (BEST, 1000, pytest.approx(1.0)), (BEST, 2000, pytest.approx(1.5)),
+        (BEST, 5000, pytest.approx(1.7)),
     ]  # fmt: skip
-    assert run.callbacks.best_score == 1.7
+    assert run.callbacks.best_score == pytest.approx(1.7)
+    # the policy saw the training statistics' normalisation of its observation
+    np.testing.assert_array_equal(run.actions[0], [10.0, -20.0])
     rows = (tmp_path / "validation.csv").read_text().splitlines()
-    assert [row.split(",")[0] for row in rows] == [
-        "timesteps",
-        "1000",
-        "2000",
-        "3000",
-        "4000",
-        "5000",
-    ]
+    assert rows[0] == "timesteps,wall_s,score,fall_rate,steps_on_plan,mutual_force_l_rms"
+    assert [row.split(",")[0] for row in rows[1:]] == ["1000", "2000", "3000", "4000", "5000"]
+    first = dict(zip(rows[0].split(","), map(float, rows[1].split(",")), strict=True))
+    assert (first["score"], first["fall_rate"], first["steps_on_plan"]) == (1.0, 0.5, 5.0)
+    assert first["mutual_force_l_rms"] == 35.0
 
 
 def test_a_resumed_run_keeps_the_best_score_saved_with_best(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """best/state.json says 1.6: a later 1.5 is not saved over it, a 1.65 is."""
+    """best/state.json says 1.6: a later 1.5 is not saved over it, a 1.7 is."""
     (tmp_path / BEST).mkdir()
     (tmp_path / BEST / STATE_FILE).write_text(json.dumps({"timesteps": 2000, "score": 1.6}))
-    run = _Validations(tmp_path, monkeypatch, [1.5, 1.65])
+    run = _Validations(tmp_path, monkeypatch, [_validation(1.5), _validation(1.7)])
     assert run.callbacks.best_score == 1.6
     run.validate_at([3000, 4000])
-    assert [(state["timesteps"], state["score"]) for _, state in run.saved] == [(4000, 1.65)]
+    assert [(state["timesteps"], state["score"]) for _, state in run.saved] == [
+        (4000, pytest.approx(1.7))
+    ]
 
 
 def test_a_best_saved_without_its_score_takes_the_best_validation_row(
@@ -144,11 +172,11 @@ def test_ship_chooses_by_validation_score_not_by_order_or_step(
     best = _scored_copy(finished_run, tmp_path / "a", score=1.9, step=200)
     later = _scored_copy(finished_run, tmp_path / "b", score=1.4, step=900)
     tie = _scored_copy(finished_run, tmp_path / "c", score=1.9, step=500)
+    # the steps tell the runs apart: the tie goes to the first given
     card = json.loads((ship([best, later, tie], tmp_path / "out1") / "run_card.json").read_text())
-    assert card["trained_in"]["run"] == str(best)  # the tie goes to the first given
     assert card["trained_in"]["validation_step"] == 200
     card = json.loads((ship([later, tie, best], tmp_path / "out2") / "run_card.json").read_text())
-    assert card["trained_in"]["run"] == str(tie)
+    assert card["trained_in"]["validation_step"] == 500
 
 
 def test_a_run_directory_means_its_best_then_its_final(tmp_path: Path) -> None:
