@@ -31,7 +31,11 @@ def _finished_run(directory: Path, configs: Path, score: float, step: int) -> Pa
     model = build_model(cfg, venv, seed=0, tensorboard=None)
     save_atomically(model, venv, directory / "best", {"timesteps": step, "seed": 0, "score": score})
     write_run_card(directory, cfg, 0, status="finished")
+    _CONFIGS_OF[directory] = configs.resolve()
     return directory
+
+
+_CONFIGS_OF: dict[Path, Path] = {}  # the config dir each run was trained on
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +53,15 @@ def test_ship_takes_the_best_validated_run(two_runs: list[Path], tmp_path: Path)
 
     shipped = ship(two_runs, tmp_path / "models" / "hybrid")
     card = json.loads((shipped / "run_card.json").read_text())
-    assert card["trained_in"]["run"] == str(two_runs[1])
+    # every path relative to the model directory (training/paths.py), naming the same runs
+    trained_in = card["trained_in"]
+    assert not Path(trained_in["run"]).is_absolute()
+    assert (shipped / trained_in["run"]).resolve() == two_runs[1].resolve()
+    assert {(shipped / run).resolve() for run in trained_in["chosen_among"]} == {
+        run.resolve() for run in two_runs
+    }
+    assert card["config"]["env"]["config_dir"] == card["env_resolved"]["config_dir"] == "configs"
+    assert (shipped / card["provenance"]["config_dir"]).resolve() == _CONFIGS_OF[two_runs[1]]
     assert card["trained_in"]["validation_score"] == 1.8
     assert card["trained_in"]["validation_step"] == 300
     assert set(card["trained_in"]["chosen_among"].values()) == {1.5, 1.8}

@@ -23,7 +23,7 @@ from typing import Any
 from envs.resources import CONFIG_DIR
 from envs.scenarios import load_suite
 from training.compare_config import CompareConfig
-from training.evaluate import episode_list, model_contender, run_episodes
+from training.evaluate import episode_list, model_contender, run_episodes, stored_contender
 from training.train_config import TrainConfig
 
 RUNS = "runs"
@@ -108,20 +108,20 @@ def compare(cfg: CompareConfig, out: Path) -> Path:
     runs = train_arms(cfg, out, configs)
     baselines = validation_baselines(cfg, out, configs)
     contenders = list(cfg.analytic)
-    arm_of: dict[str, str] = {}
+    arm_of: dict[str, str] = {}  # by the contender as the records store it
+    evaluation = out / EVALUATION
     for arm, directories in runs.items():
         for directory in directories:
             contender = model_contender(directory)
             contenders.append(contender)
-            arm_of[contender] = arm
+            arm_of[stored_contender(contender, evaluation)] = arm
     suite = load_suite(configs / cfg.evaluation.suite)
     jobs = episode_list(suite, contenders, cfg.evaluation.only, cfg.evaluation.episodes)
-    evaluation = out / EVALUATION
     evaluation.mkdir(exist_ok=True)
     records = run_episodes(
         jobs, evaluation / "episodes.jsonl", config_dir=configs, workers=cfg.jobs
     )
-    wanted = {(c, s.name, seed) for c, s, seed in jobs}
+    wanted = {(stored_contender(c, evaluation), s.name, seed) for c, s, seed in jobs}
     records = [  # an earlier invocation's other scenarios or contenders are not reported
         r for r in records if (r.get("contender", r["mode"]), r["scenario"], r["seed"]) in wanted
     ]

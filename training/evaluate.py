@@ -3,9 +3,11 @@
 Every (mode, scenario, seed) episode is graded by ``envs.episode.run_episode`` and appended
 to ``OUT/episodes.jsonl`` the moment it ends, with the run's configuration and suite saved
 beside it first: an interrupted evaluation loses nothing it had finished, and ``--resume``
-runs only what is missing. Episodes run in ``--jobs`` worker processes (2 on a 2-core
-laptop); the result does not depend on the number of jobs (each episode is seeded by its
-scenario's seed alone).
+runs only what is missing. A model contender is stored as ``model:<model dir>`` relative to
+the directory of ``episodes.jsonl`` (``training/paths.py``), so an evaluation resumes, and
+its records name the same models, from a copy of it at another path. Episodes run in
+``--jobs`` worker processes (2 on a 2-core laptop); the result does not depend on the
+number of jobs (each episode is seeded by its scenario's seed alone).
 
 Aggregates per scenario and mode: fall rate, and mean ± std over episodes of the steps
 taken and the steps on plan (``envs/grading.py``), torso tilt RMS, R_n tilt error and the
@@ -30,6 +32,7 @@ from envs.episode import RunConfig, run_episode
 from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, Suite, dump_suite, load_suite
 from training.args import positive_float, positive_int
+from training.paths import loaded_path, stored_path
 from training.progress import Progress
 from training.provenance import provenance, provenance_line
 from training.report import print_table, save_figure, scenario_figure
@@ -141,12 +144,27 @@ def model_directory(directory: Path) -> Path:
 
 def model_contender(directory: Path) -> str:
     """The ``--model`` contender of a run or model directory: ``model:<model dir>``
-    (:func:`model_directory`)."""
+    (:func:`model_directory`, absolute; :func:`stored_contender` is its saved form)."""
     return MODEL_PREFIX + str(model_directory(directory))
 
 
+def stored_contender(contender: str, base: Path) -> str:
+    """A contender as records in the directory ``base`` hold it: a model's path relative to
+    ``base`` (an analytic mode as it is)."""
+    if not contender.startswith(MODEL_PREFIX):
+        return contender
+    return MODEL_PREFIX + stored_path(contender.removeprefix(MODEL_PREFIX), base)
+
+
+def loaded_contender(contender: str, base: Path) -> str:
+    """A stored contender of the directory ``base`` with its model path absolute."""
+    if not contender.startswith(MODEL_PREFIX):
+        return contender
+    return MODEL_PREFIX + str(loaded_path(contender.removeprefix(MODEL_PREFIX), base))
+
+
 def _policy_record(
-    contender: str, config_dir: str, ideal: bool, scenario: Scenario, seed: int
+    contender: str, stored: str, config_dir: str, ideal: bool, scenario: Scenario, seed: int
 ) -> dict[str, Any]:
     from envs.walk_env import BipedWalkEnv
     from training.policy import SavedPolicy, policy_episode
@@ -166,7 +184,7 @@ def _policy_record(
     policy, env = _POLICIES[path]
     record = policy_episode(env, policy, scenario, seed)
     record["mode"] = contender_label(contender, policy.mode)
-    record["model"] = path
+    record["model"] = stored.removeprefix(MODEL_PREFIX)
     return record
 
 
@@ -179,23 +197,29 @@ def contender_label(contender: str, policy_mode: str | None = None) -> str:
     return f"{policy_mode or 'policy'}:{run}"
 
 
-def _run_one(job: tuple[str, str, bool, float | None, str, dict[str, Any], int]) -> dict[str, Any]:
-    mode, config_dir, ideal, seconds, _, scenario_data, seed = job
+Job = tuple[str, str, str, bool, float | None, str, dict[str, Any], int]
+
+
+def _run_one(job: Job) -> dict[str, Any]:
+    mode, stored, config_dir, ideal, seconds, _, scenario_data, seed = job
     scenario = Scenario.from_mapping(scenario_data)
     if mode.startswith(MODEL_PREFIX):
-        record = _policy_record(mode, config_dir, ideal, scenario, seed)
+        record = _policy_record(mode, stored, config_dir, ideal, scenario, seed)
     else:
         run = RunConfig.load(config_dir, ideal_sensors=ideal)
         record = run_episode(run, mode, seed, scenario, seconds=seconds).to_dict()  # type: ignore[arg-type]
-    record["contender"] = mode
+    record["contender"] = stored
     record.pop("phases")
     record.update(record.pop("quality"))
     return record
 
 
-def _key(record: dict[str, Any]) -> tuple[str, str, int]:
-    contender = record.get("contender", record["mode"])
-    return (str(contender), str(record["scenario"]), int(record["seed"]))
+def _key(record: dict[str, Any], base: Path) -> tuple[str, str, int]:
+    """(stored contender, scenario, seed) of a record in ``base``; a record written with an
+    absolute model path (before paths were stored relative) means the same model."""
+    contender = str(record.get("contender", record["mode"]))
+    stored = stored_contender(loaded_contender(contender, base), base)
+    return (stored, str(record["scenario"]), int(record["seed"]))
 
 
 def read_records(path: Path) -> list[dict[str, Any]]:
@@ -349,12 +373,23 @@ def run_episodes(
 ) -> list[dict[str, Any]]:
     """Run the (contender, scenario, seed) episodes not yet in ``results`` (jsonl), appending
     each record as it ends; returns every record in ``results``. The library side of
-    ``biped evaluate`` (``biped compare`` calls it too)."""
-    done = {_key(r) for r in read_records(results)}
-    todo = [
-        (mode, str(config_dir), ideal_sensors, seconds, scenario.name, scenario.to_dict(), seed)
+    ``biped evaluate`` (``biped compare`` calls it too). Records hold the contender in its
+    stored form (:func:`stored_contender`, relative to ``results``' directory)."""
+    base = results.parent
+    done = {_key(r, base) for r in read_records(results)}
+    todo: list[Job] = [
+        (
+            mode,
+            stored,
+            str(config_dir),
+            ideal_sensors,
+            seconds,
+            scenario.name,
+            scenario.to_dict(),
+            seed,
+        )
         for mode, scenario, seed in jobs
-        if (mode, scenario.name, seed) not in done
+        if ((stored := stored_contender(mode, base)), scenario.name, seed) not in done
     ]
     print(f"{len(jobs)} episodes, {len(jobs) - len(todo)} already done, writing {results}")
     progress = Progress("episodes", len(todo))

@@ -13,7 +13,10 @@ step stable-baselines3 takes between a raw observation and the env:
 Input ``observation`` (batch, n) float32, output ``action`` (batch, 12) float32. The file's
 ``metadata_props`` (``training/onnx_policy.py`` reads them) record the observation groups
 and their ``[start, stop)``, the mode, one action unit (metres, radians), the run's env
-fields, the normalisation constants' settings and the run card's commit. After writing,
+fields, the normalisation constants' settings, the run card's commit and the model directory
+exported (``source``); ``source`` and the env's ``config_dir`` relative to the ONNX file's
+directory (``training/paths.py``), so a file exported into a checkout runs from any copy
+of it. After writing,
 the export is checked against the torch policy on observations drawn from the env's
 observation box; the largest difference is reported.
 """
@@ -32,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from training.onnx_policy import ACTION_SIZE, FORMAT, INPUT, OUTPUT, PREFIX, OnnxPolicy
+from training.paths import stored_config_dir, stored_path
 from training.policy import Normalisation, SavedPolicy
 
 OPSET = 18
@@ -88,8 +92,9 @@ def _actor_module(policy: Any, normalisation: Normalisation | None, size: int) -
 
 
 def _metadata(
-    saved: SavedPolicy, structure: dict[str, slice], residual: Any, size: int
+    saved: SavedPolicy, structure: dict[str, slice], residual: Any, size: int, base: Path
 ) -> dict[str, str]:
+    """The ``biped.*`` metadata of an export into the directory ``base``."""
     normalisation = saved.normalisation
     fields = {
         "format": FORMAT,
@@ -100,14 +105,14 @@ def _metadata(
         "residual": json.dumps(
             {"max_translation": residual.max_translation, "max_rotation": residual.max_rotation}
         ),
-        "env_fields": json.dumps({**saved.env_fields, "mode": saved.mode}),
+        "env_fields": json.dumps(stored_config_dir({**saved.env_fields, "mode": saved.mode}, base)),
         "normalisation": json.dumps(
             {"obs": False}
             if normalisation is None
             else {"obs": True, "clip_obs": normalisation.clip, "epsilon": normalisation.epsilon}
         ),
         "commit": str(saved.card.get("provenance", {}).get("commit", "unknown")),
-        "source": str(saved.directory.resolve()),
+        "source": stored_path(saved.directory, base),
     }
     return {PREFIX + key: value for key, value in fields.items()}
 
@@ -164,12 +169,12 @@ def export_onnx(model: str | Path, onnx_file: str | Path, *, check_seed: int = 0
     if program is None:
         raise RuntimeError("torch.onnx.export returned no program")
     proto = program.model_proto
-    props = _metadata(saved, structure, residual, size)
+    target = Path(onnx_file)
+    props = _metadata(saved, structure, residual, size, target.parent)
     onnx.helper.set_model_props(proto, props)
     proto.doc_string = "biped-fts-ins policy: raw observation -> deterministic action in [-1, 1]"
     onnx.checker.check_model(proto)
 
-    target = Path(onnx_file)
     target.parent.mkdir(parents=True, exist_ok=True)
     partial = target.with_name(target.name + ".partial")
     onnx.save_model(proto, str(partial))

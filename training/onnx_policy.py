@@ -12,7 +12,9 @@ constants, in float64 as stable-baselines3 does), runs the actor MLP and clips i
 [-1, 1]: the deterministic action ``SavedPolicy`` gives. The file's metadata says which
 env it belongs to: the observation groups and their ``[start, stop)`` (``observation_
 structure``), the mode, one action unit in metres and radians, the env fields of the run and
-the commit of the run's configuration.
+the commit of the run's configuration. The file stores the env's ``config_dir`` relative to
+its own directory (``training/paths.py``); :attr:`OnnxPolicy.env_fields` has it resolved, so
+``gym.make("BipedWalk-v0", **policy.env_fields)`` works from any copy of the checkout.
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from training.paths import loaded_config_dir
 
 INPUT = "observation"
 OUTPUT = "action"
@@ -40,7 +44,7 @@ KEYS = (
     "env_fields",  # JSON: the run's BipedWalkEnv fields, mode included
     "normalisation",  # JSON {"obs": bool, "clip_obs": float, "epsilon": float}
     "commit",  # the run card's provenance commit
-    "source",  # the model directory exported
+    "source",  # the model directory exported, relative to the file's directory
 )
 JSON_KEYS = frozenset({"observation_structure", "residual", "env_fields", "normalisation"})
 
@@ -83,7 +87,9 @@ class OnnxPolicy:
             for group, (start, stop) in self.metadata["observation_structure"].items()
         }
         self.residual: dict[str, float] = self.metadata["residual"]
-        self.env_fields: dict[str, Any] = self.metadata["env_fields"]
+        self.env_fields: dict[str, Any] = loaded_config_dir(
+            self.metadata["env_fields"], self.path.parent
+        )
 
     def check_structure(self, structure: dict[str, slice]) -> None:
         """A ``ValueError`` unless an env's ``observation_structure`` is the policy's."""

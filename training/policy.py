@@ -1,7 +1,10 @@
 """A trained policy as a function ``observation -> action``, and its episodes on a suite.
 
 :class:`SavedPolicy` loads a run's ``model.zip`` and ``vecnormalize.pkl`` (the observation
-statistics, frozen) and gives the deterministic action. :func:`policy_episode` runs one
+statistics, frozen) and gives the deterministic action; its ``env_fields`` (what
+``gym.make("BipedWalk-v0", **policy.env_fields)`` takes) have the card's ``config_dir``
+resolved against the card's directory (``training/paths.py``), so a model loads from any
+copy of the repository. :func:`policy_episode` runs one
 pinned (scenario, seed) episode of it in :class:`envs.walk_env.BipedWalkEnv` and returns the
 same record ``biped evaluate`` writes for the analytic modes (``run_episode``'s figures), so
 policies and analytic modes are compared on the same footing.
@@ -9,7 +12,6 @@ policies and analytic modes are compared on the same footing.
 
 from __future__ import annotations
 
-import json
 import pickle
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -57,13 +59,7 @@ class SavedPolicy:
                 "observation groups are unknown"
             )
         self.mode: str = self.card["config"]["mode"]
-        # what the policy was trained on: the resolved env (observation groups, action unit)
-        # where the card has it, else the training config's env overrides
-        resolved = self.card.get("env_resolved") or {}
-        self.env_fields: dict[str, Any] = {
-            **self.card["config"].get("env", {}),
-            **{k: resolved[k] for k in ("observation", "residual") if k in resolved},
-        }
+        self.env_fields: dict[str, Any] = _env_fields(self.card)
         # the robot it was trained on (cards written before it was recorded have none)
         self.robot: dict[str, Any] | None = self.card.get("robot")
         stats = self.directory / "vecnormalize.pkl"
@@ -103,6 +99,24 @@ class SavedPolicy:
         return np.asarray(action, dtype=np.float32)
 
 
+def _env_fields(card: dict[str, Any]) -> dict[str, Any]:
+    """What the policy was trained on: the resolved env (observation groups, action unit)
+    where the card has it, else the training config's env overrides."""
+    resolved = card.get("env_resolved") or {}
+    return {
+        **card["config"].get("env", {}),
+        **{k: resolved[k] for k in ("observation", "residual") if k in resolved},
+    }
+
+
+def trained_env_fields(directory: str | Path) -> dict[str, Any]:
+    """:attr:`SavedPolicy.env_fields` from the model directory's run card alone (no torch)."""
+    card = _run_card(Path(directory))
+    if not card:
+        raise FileNotFoundError(f"no run_card.json in {directory} or its parent")
+    return _env_fields(card)
+
+
 def trained_robot_differences(directory: str | Path, config_dir: str | Path) -> list[str]:
     """:meth:`SavedPolicy.robot_differences` from the model directory's run card alone,
     without loading the policy (``biped evaluate --model`` checks before its workers load)."""
@@ -118,10 +132,13 @@ def _differences(trained: dict[str, Any] | None, config_dir: str | Path) -> list
 
 
 def _run_card(directory: Path) -> dict[str, Any]:
+    """The run card of a model directory (or of the run it is the ``best/`` of), its paths
+    resolved (``training/paths.py``)."""
+    from training.run_card import read_run_card
+
     for candidate in (directory / "run_card.json", directory.parent / "run_card.json"):
         if candidate.is_file():
-            loaded: dict[str, Any] = json.loads(candidate.read_text())
-            return loaded
+            return read_run_card(candidate)
     return {}
 
 

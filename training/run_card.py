@@ -8,6 +8,9 @@ and corrector configuration (``RunConfig``) of the run's config dir. A policy ev
 robot configured otherwise (another estimator gain, say, which changes its observations) is
 still evaluated, but :func:`robot_differences` names what differs, and ``biped evaluate``
 prints it.
+
+Its paths (``config.env.config_dir``, ``env_resolved.config_dir``, ``provenance.config_dir``)
+are relative to the run directory (``training/paths.py``): :func:`read_run_card` resolves them.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from envs.resources import CONFIG_DIR
+from training.paths import loaded_config_dir, stored_config_dir
 from training.provenance import provenance
 from training.train_config import TrainConfig
 
@@ -78,17 +82,31 @@ def write_run_card(out: Path, cfg: TrainConfig, seed: int, **fields: Any) -> dic
     path = out / "run_card.json"
     previous: dict[str, Any] = json.loads(path.read_text()) if path.is_file() else {}
     env_dir = cfg.env.get("config_dir")
+    config = cfg.to_dict()
+    config["env"] = stored_config_dir(config["env"], out)
     card = {
         **previous,
-        "config": cfg.to_dict(),
-        "env_resolved": resolved_env(cfg),
+        "config": config,
+        "env_resolved": stored_config_dir(resolved_env(cfg), out),
         "seed": seed,
         "packages": package_versions(),
-        "provenance": provenance(env_dir or CONFIG_DIR),
+        "provenance": stored_config_dir(provenance(env_dir or CONFIG_DIR), out),
         "robot": robot_config(Path(env_dir) if env_dir else CONFIG_DIR),
         **fields,
     }
     partial = path.with_suffix(".json.partial")
     partial.write_text(json.dumps(card, indent=2, default=str))
     os.replace(partial, path)
+    return card
+
+
+def read_run_card(path: Path) -> dict[str, Any]:
+    """A run card with its stored paths resolved against its directory (absolute)."""
+    card: dict[str, Any] = json.loads(path.read_text())
+    base = path.parent
+    if isinstance(card.get("config", {}).get("env"), dict):
+        card["config"]["env"] = loaded_config_dir(card["config"]["env"], base)
+    for key in ("env_resolved", "provenance"):
+        if isinstance(card.get(key), dict):
+            card[key] = loaded_config_dir(card[key], base)
     return card

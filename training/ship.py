@@ -11,8 +11,12 @@ What ``models/`` holds and ``biped evaluate --model`` loads on a fresh clone: ``
   otherwise says so;
 
 and ``configs/``, the top-level files of the run's config dir (robot, gait, sensors,
-estimator, corrector, env), when that dir is here: ``biped evaluate --config-dir
-<model>/configs`` walks every contender on the robot the policy was trained on.
+estimator, corrector, env) and the env's disturbance file, when that dir is here: ``biped
+evaluate --config-dir <model>/configs`` walks every contender on the robot the policy was
+trained on, and the card's env reads that copy (``config_dir: configs``), so the model
+needs nothing outside its directory. Every path in the card is relative to the model
+directory (``training/paths.py``): ``trained_in.run`` and ``chosen_among`` name the runs
+from there, ``provenance.config_dir`` the config dir the run read.
 
 Given several runs of one arm (the seeds of an experiment), ships the one whose best
 validation score is highest (ties: the first given): model selection on validation only.
@@ -27,6 +31,7 @@ import shutil
 from pathlib import Path
 from typing import Any
 
+from training.paths import loaded_path, stored_config_dir, stored_path
 from training.ppo import BEST, MODEL_FILE, NORMALISATION_FILE, STATE_FILE
 
 CARD = "run_card.json"
@@ -67,16 +72,18 @@ def ship(runs: list[Path], to: Path) -> Path:
             raise FileNotFoundError(f"{run}: not a finished run (missing best/{missing} or {CARD})")
     scored = [(best_validation(run), run) for run in runs]
     (score, step), chosen = max(scored, key=lambda item: item[0][0])
-    card: dict[str, Any] = json.loads((chosen / CARD).read_text())
+    from training.run_card import read_run_card
+
+    card = read_run_card(chosen / CARD)  # its paths resolved, absolute
     if card.get("status") != "finished":
         raise ValueError(f"{chosen}: its run card says {card.get('status')!r}, not finished")
     card["robot"] = _robot_of(card, chosen)
     card["trained_in"] = {
-        "run": str(chosen),
+        "run": stored_path(chosen, to),
         "checkpoint": BEST,
         "validation_score": score,
         "validation_step": step,
-        "chosen_among": {str(run): s for (s, _), run in scored},
+        "chosen_among": {stored_path(run, to): s for (s, _), run in scored},
     }
     partial = to.with_name(to.name + ".partial")
     if partial.exists():
@@ -85,16 +92,36 @@ def ship(runs: list[Path], to: Path) -> Path:
     for name in (MODEL_FILE, NORMALISATION_FILE, STATE_FILE):
         if (chosen / BEST / name).is_file():
             shutil.copy2(chosen / BEST / name, partial / name)
+    env = card["config"].get("env", {})
+    config_dir = env.get("config_dir")
+    copied = bool(config_dir) and Path(config_dir).is_dir()
+    if copied:
+        _copy_robot_files(Path(config_dir), env.get("disturbances"), partial / CONFIGS)
+    card["config"]["env"] = stored_config_dir(env, to)
+    for key in ("env_resolved", "provenance"):
+        if key in card:
+            card[key] = stored_config_dir(card[key], to)
+    if copied:  # the env reads the copy beside the card (provenance: the dir the run read)
+        for fields in (card["config"]["env"], card.get("env_resolved", {})):
+            fields["config_dir"] = CONFIGS
     (partial / CARD).write_text(json.dumps(card, indent=2, default=str))
-    config_dir = card.get("config", {}).get("env", {}).get("config_dir")
-    if config_dir and Path(config_dir).is_dir():
-        (partial / CONFIGS).mkdir()
-        for file in sorted(Path(config_dir).glob("*.yaml")):
-            shutil.copy2(file, partial / CONFIGS / file.name)
     if to.exists():
         shutil.rmtree(to)
     os.replace(partial, to)
     return to
+
+
+def _copy_robot_files(config_dir: Path, disturbances: str | None, target: Path) -> None:
+    """The config dir's top-level files and the env's disturbance file (when it is one of
+    the dir's own, at the same relative path) into ``target``."""
+    target.mkdir()
+    for file in sorted(config_dir.glob("*.yaml")):
+        shutil.copy2(file, target / file.name)
+    if disturbances and not Path(disturbances).is_absolute():
+        source = config_dir / disturbances
+        if source.is_file():
+            (target / disturbances).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, target / disturbances)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -106,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
     to = ship(list(args.runs), args.to)
     trained_in = json.loads((to / CARD).read_text())["trained_in"]
     print(
-        f"shipped {trained_in['run']} ({BEST}/, validation score "
+        f"shipped {loaded_path(trained_in['run'], to)} ({BEST}/, validation score "
         f"{trained_in['validation_score']:.3f} at {trained_in['validation_step']:,} steps) "
         f"to {to}"
     )

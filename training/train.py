@@ -9,7 +9,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
@@ -27,6 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from training.ppo import train
+    from training.run_card import read_run_card
 
     if args.seed < 0:
         raise ValueError(f"--seed must be >= 0, got {args.seed}")
@@ -34,7 +34,7 @@ def run(args: argparse.Namespace) -> int:
         card_file = args.resume / "run_card.json"
         if not card_file.is_file():
             raise FileNotFoundError(f"--resume: no run_card.json in {args.resume}")
-        card = json.loads(card_file.read_text())
+        card = read_run_card(card_file)
         cfg = TrainConfig.from_mapping(card["config"], source=str(card_file))
         cfg.check_files(source=str(card_file))
         result = train(cfg, int(card["seed"]), args.resume, resume=True)
