@@ -10,6 +10,10 @@
    shipped suites: no training or validation run saw them), recorded in
    ``out/evaluation/episodes.jsonl`` as they end (resumable too);
 3. :func:`training.compare_report.write_report` writes ``out/report.md`` and the figures.
+
+A non-empty ``out`` is resumed only when it is an experiment of the same config (its
+``compare.json``, :func:`check_experiment`): a folder of other files, or an experiment of
+another config, is refused with the command that starts one.
 """
 
 from __future__ import annotations
@@ -97,12 +101,61 @@ def _check_same_config(directory: Path, wanted: TrainConfig) -> None:
         )
 
 
-def compare(cfg: CompareConfig, out: Path) -> Path:
-    """The whole experiment (module docstring); returns the report's path."""
+EXPERIMENT_FILE = "compare.json"
+
+
+def check_experiment(out: Path, cfg: CompareConfig, config_file: str | Path | None = None) -> None:
+    """``out`` is empty, new, or an experiment of ``cfg`` (its ``compare.json`` the same
+    config): else a ``ValueError`` naming what it is and how to start an experiment there
+    (a folder of other files is not resumed into, and an experiment of another config is
+    not mixed with this one)."""
+    if not out.exists() or not any(out.iterdir()):
+        return
+    start = (
+        f"start one with: biped compare --config {config_file or '<its config file>'} "
+        "--out <a new or empty folder>"
+    )
+    saved_file = out / EXPERIMENT_FILE
+    if not saved_file.is_file():
+        listed = ", ".join(sorted(p.name for p in out.iterdir())[:5])
+        raise ValueError(
+            f"{out} is not an experiment (no {EXPERIMENT_FILE}; it holds {listed}): "
+            f"nothing to resume; {start}"
+        )
+    try:
+        saved = CompareConfig.from_mapping(json.loads(saved_file.read_text()))
+    except (ValueError, TypeError) as error:
+        raise ValueError(
+            f"{saved_file} is not a readable experiment config ({error}); {start}"
+        ) from None
+    differences = _leaf_differences(saved.to_dict(), cfg.to_dict())
+    if differences:
+        raise ValueError(
+            f"{out} is an experiment of another config ({'; '.join(differences)}): resume it "
+            f"with the config it was started with (saved in {saved_file}), or {start}"
+        )
+
+
+def _leaf_differences(saved: Any, now: Any, path: str = "") -> list[str]:
+    if isinstance(saved, dict) and isinstance(now, dict):
+        return [
+            difference
+            for key in sorted(set(saved) | set(now))
+            for difference in _leaf_differences(
+                saved.get(key), now.get(key), f"{path}.{key}" if path else str(key)
+            )
+        ]
+    return [] if saved == now else [f"{path}: saved {saved!r}, now {now!r}"]
+
+
+def compare(cfg: CompareConfig, out: Path, *, config_file: str | Path | None = None) -> Path:
+    """The whole experiment (module docstring) in ``out`` (new, empty, or an experiment of
+    ``cfg`` to resume: :func:`check_experiment`); returns the report's path."""
     from training.compare_report import write_report
 
+    check_experiment(out, cfg, config_file)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "compare.json").write_text(json.dumps(cfg.to_dict(), indent=2))
+    (out / EXPERIMENT_FILE).write_text(json.dumps(cfg.to_dict(), indent=2))
     start = time.perf_counter()
     configs = snapshot_configs(out)
     runs = train_arms(cfg, out, configs)
@@ -170,7 +223,10 @@ def add_arguments(parser: Any) -> None:
     parser.add_argument("--config", type=Path, required=True, help="a configs/compare/*.yaml")
     parser.add_argument("--out", type=Path, help="output directory (default: runs/compare-<name>)")
     parser.add_argument(
-        "--resume", action="store_true", help="continue the experiment in --out (runs, episodes)"
+        "--resume",
+        action="store_true",
+        help="continue the experiment in --out (runs, episodes); refused unless --out is an "
+        "experiment of the same --config",
     )
 
 
@@ -179,7 +235,7 @@ def run(args: Any) -> int:
     out: Path = args.out or Path("runs") / f"compare-{cfg.name}"
     if out.exists() and any(out.iterdir()) and not args.resume:
         raise ValueError(f"{out} exists: pass --resume to continue it, or another --out")
-    report = compare(cfg, out)
+    report = compare(cfg, out, config_file=args.config)
     print(report.read_text())
     print(f"report: {report}")
     return 0

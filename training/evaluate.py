@@ -3,7 +3,10 @@
 Every (mode, scenario, seed) episode is graded by ``envs.episode.run_episode`` and appended
 to ``OUT/episodes.jsonl`` the moment it ends, with the run's configuration and suite saved
 beside it first: an interrupted evaluation loses nothing it had finished, and ``--resume``
-runs only what is missing. A model contender is stored as ``model:<model dir>`` relative to
+runs only what is missing, and refuses (naming the setting and both values) when the config
+dir, ``--ideal-sensors``, ``--seconds``, the robot the config dir resolves to or a scenario's
+definition differ from what ``OUT/config.json`` and ``OUT/suite.yaml`` saved (its episodes
+would not be one evaluation's). A model contender is stored as ``model:<model dir>`` relative to
 the directory of ``episodes.jsonl`` (``training/paths.py``), so an evaluation resumes, and
 its records name the same models, from a copy of it at another path. Episodes run in
 ``--jobs`` worker processes (2 on a 2-core laptop); the result does not depend on the
@@ -32,7 +35,7 @@ from envs.episode import RunConfig, run_episode
 from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, Suite, dump_suite, load_suite
 from training.args import positive_float, positive_int
-from training.paths import loaded_path, stored_path
+from training.paths import loaded_path, stored_config_dir, stored_path
 from training.progress import Progress
 from training.provenance import provenance, provenance_line
 from training.report import print_table, save_figure, scenario_figure
@@ -96,7 +99,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", type=Path, default=None, help="output directory (default: runs/evaluate-<time>)"
     )
-    parser.add_argument("--resume", action="store_true", help="skip episodes already in --out")
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="skip episodes already in --out; refused when --config-dir, --ideal-sensors, "
+        "--seconds, the config dir's files or a scenario differ from the saved ones",
+    )
     parser.add_argument("--json", action="store_true", help="print the aggregate as JSON")
     parser.add_argument(
         "--plot", type=Path, default=None, help="bar chart of the aggregate (png, svg, pdf)"
@@ -309,14 +317,22 @@ def run(args: argparse.Namespace) -> int:
     run_config = RunConfig.load(args.config_dir)  # fail on a bad config before any work starts
     source = provenance(args.config_dir)
     out: Path = args.out or Path("runs") / time.strftime("evaluate-%Y%m%d-%H%M%S")
-    out.mkdir(parents=True, exist_ok=True)
     results = out / "episodes.jsonl"
     if results.exists() and not args.resume:
         raise ValueError(f"{results} exists: pass --resume to continue it, or another --out")
+    settings = episode_settings(args.config_dir, args.ideal_sensors, args.seconds, run_config, out)
+    if results.exists():
+        check_resume(out, settings, suite)
+    out.mkdir(parents=True, exist_ok=True)
     (out / "suite.yaml").write_text(dump_suite(suite))
     (out / "config.json").write_text(
         json.dumps(
-            {"provenance": source, "run": run_config.to_dict(), "args": vars(args)},
+            {
+                "provenance": stored_config_dir(source, out),
+                "settings": settings,
+                "run": run_config.to_dict(),
+                "args": _stored_args(vars(args), out),
+            },
             indent=2,
             default=str,
         )
@@ -348,6 +364,94 @@ def run(args: argparse.Namespace) -> int:
     saved = "episodes.jsonl, aggregate.json, config.json, suite.yaml"
     print(f"results: {out} ({saved})" + (f"; plot: {args.plot}" if args.plot else ""))
     return 0
+
+
+CONFIG_FILE = "config.json"
+SUITE_FILE = "suite.yaml"
+
+
+def episode_settings(
+    config_dir: Path, ideal_sensors: bool, seconds: float | None, run_config: RunConfig, out: Path
+) -> dict[str, Any]:
+    """What every episode of an evaluation depends on besides its (contender, scenario,
+    seed), as ``OUT/config.json`` saves it: the config dir (stored relative to ``out``), the
+    sensors' errors on or off, the walk's length, and the robot the dir resolves to (its
+    files may change under the same name)."""
+    return {
+        "config_dir": stored_path(config_dir, out),
+        "ideal_sensors": bool(ideal_sensors),
+        "seconds": seconds,
+        "run": json.loads(json.dumps(run_config.to_dict(), default=str)),
+    }
+
+
+def check_resume(out: Path, settings: dict[str, Any], suite: Suite) -> None:
+    """A ``ValueError`` naming every setting (``--config-dir``, ``--ideal-sensors``,
+    ``--seconds``, a field of the robot configuration, a scenario's definition) in which
+    this invocation differs from the evaluation saved in ``out``: its episodes would not be
+    episodes of one evaluation."""
+    from training.run_card import robot_differences
+
+    config_file = out / CONFIG_FILE
+    if not config_file.is_file():
+        raise ValueError(
+            f"--resume: {out} has episodes but no {CONFIG_FILE}: what they ran with is "
+            "unknown; use another --out"
+        )
+    saved = json.loads(config_file.read_text())
+    had = saved.get("settings") or _settings_before_they_were_saved(saved)
+    differences = []
+    for field in ("config_dir", "ideal_sensors", "seconds"):
+        if field not in had:
+            continue
+        was, now = had[field], settings[field]
+        if field == "config_dir":
+            was, now = str(loaded_path(was, out)), str(loaded_path(now, out))
+        if was != now:
+            option = "--" + field.replace("_", "-")
+            differences.append(f"{field} ({option}): saved {was!r}, now {now!r}")
+    differences += [
+        f"run.{difference} (the config dir's files)"
+        for difference in robot_differences(had.get("run", settings["run"]), settings["run"])
+    ]
+    saved_suite = out / SUITE_FILE
+    if saved_suite.is_file():
+        before = {s.name: s.to_dict() for s in load_suite(saved_suite).scenarios}
+        for scenario in suite.scenarios:
+            if scenario.name in before and before[scenario.name] != scenario.to_dict():
+                differences.append(f"suite scenario {scenario.name!r}: its definition changed")
+    if differences:
+        raise ValueError(
+            f"--resume into {out}: settings differ from the saved evaluation's "
+            f"({config_file}): " + "; ".join(differences) + ". Resume with the saved "
+            "settings, or give another --out"
+        )
+
+
+def _settings_before_they_were_saved(saved: dict[str, Any]) -> dict[str, Any]:
+    """The settings of a ``config.json`` written before ``settings`` was (``args`` and
+    ``run``); its config dir only when absolute (a relative one was the cwd's, unknown)."""
+    args = saved.get("args", {})
+    had: dict[str, Any] = {"ideal_sensors": bool(args.get("ideal_sensors", False))}
+    had["seconds"] = args.get("seconds")
+    if "run" in saved:
+        had["run"] = saved["run"]
+    if args.get("config_dir") and Path(args["config_dir"]).is_absolute():
+        had["config_dir"] = args["config_dir"]
+    return had
+
+
+def _stored_args(args: dict[str, Any], out: Path) -> dict[str, Any]:
+    """The command's arguments with their paths relative to ``out`` (``training/paths.py``)."""
+
+    def stored(value: Any) -> Any:
+        if isinstance(value, Path):
+            return stored_path(value, out)
+        if isinstance(value, list):
+            return [stored(item) for item in value]
+        return value
+
+    return {key: stored(value) for key, value in args.items()}
 
 
 def _note_robot_differences(model: Path, config_dir: Path, shown: int = 6) -> None:
