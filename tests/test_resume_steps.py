@@ -1,0 +1,41 @@
+"""A resumed training run counts its steps on from its checkpoint (training/ppo.py ``train``):
+it ends at the configured total, its metrics rows go on from the checkpoint without a
+repeat or a gap, and its final model says the total. In process and in one env, so the fast
+tier catches what only the slow kill-and-resume test (tests/test_train.py) did."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+from training.ppo import CHECKPOINT, FINAL, STATE_FILE, train
+from training.train_config import TrainConfig
+
+
+def _config(short_configs: Path, timesteps: int) -> TrainConfig:
+    return TrainConfig.from_mapping(
+        {"mode": "hybrid", "env": {"config_dir": str(short_configs), "disturbances": None},
+         "timesteps": timesteps, "n_envs": 1, "workers": 0, "validation": None,
+         "ppo": {"n_steps": 64, "batch_size": 32, "n_epochs": 1},
+         "checkpoint_every_steps": 64}
+    )  # fmt: skip
+
+
+def _steps(out: Path) -> list[int]:
+    with (out / "metrics.csv").open() as handle:
+        return [int(float(row["timesteps"])) for row in csv.DictReader(handle)]
+
+
+def test_a_resumed_run_goes_on_from_its_checkpoint_to_the_total(
+    short_configs: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "run"
+    first = train(_config(short_configs, 128), 1, out)
+    assert first.timesteps == 128
+    assert json.loads((out / CHECKPOINT / STATE_FILE).read_text())["timesteps"] == 128
+    assert _steps(out) == [64, 128]
+    resumed = train(_config(short_configs, 256), 1, out, resume=True)
+    assert resumed.timesteps == 256
+    assert _steps(out) == [64, 128, 192, 256]
+    assert json.loads((out / FINAL / STATE_FILE).read_text())["timesteps"] == 256
