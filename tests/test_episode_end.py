@@ -140,17 +140,25 @@ def test_the_plan_end_truncates_and_standing_pays_alive_every_tick(short_configs
 # ------------------------------------------------------------------ the reward's signs
 
 
-def _terms(*, fell: bool, fell_now: bool) -> dict[str, float]:
+def _terms(
+    *,
+    fell: bool = False,
+    fell_now: bool = False,
+    steps_gained: int = 0,
+    action: np.ndarray | None = None,
+    previous_action: np.ndarray | None = None,
+) -> dict[str, float]:
+    """One tick's terms, on flat ground (no double support), upright."""
     zero = np.zeros(12)
     return reward_terms(
         fell=fell,
         fell_now=fell_now,
-        steps_gained=0,
+        steps_gained=steps_gained,
         torso_tilt=0.0,
         double_support=None,
         body_weight=400.0,
-        action=zero,
-        previous_action=zero,
+        action=zero if action is None else action,
+        previous_action=zero if previous_action is None else previous_action,
     )
 
 
@@ -168,16 +176,7 @@ def test_the_action_costs_are_the_mean_squares_of_the_table() -> None:
     """action −mean(a²), smoothness −mean((a − a_prev)²)/4 (envs/rewards.py's table)."""
     action = np.array([1.0, -0.5] + [0.0] * 10)
     previous = np.array([-1.0, 0.5] + [0.0] * 10)
-    terms = reward_terms(
-        fell=False,
-        fell_now=False,
-        steps_gained=2,
-        torso_tilt=0.0,
-        double_support=None,
-        body_weight=400.0,
-        action=action,
-        previous_action=previous,
-    )
+    terms = _terms(steps_gained=2, action=action, previous_action=previous)
     assert terms["action"] == pytest.approx(-(1.0 + 0.25) / 12)
     assert terms["smoothness"] == pytest.approx(-(4.0 + 1.0) / 12 / 4)
     assert terms["progress"] == 2.0
