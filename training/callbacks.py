@@ -90,6 +90,10 @@ class RunCallbacks(BaseCallback):
         if resumed_at is not None:  # rows logged after the checkpoint are collected again
             for name in ("metrics.csv", "validation.csv"):
                 _truncate_after(out / name, resumed_at)
+        # the step count and wall time of the last rollout the policy finished learning
+        # from (where an interrupted run's checkpoint is counted from)
+        self.learned_timesteps = resumed_at or 0
+        self.learned_wall_s = elapsed_before
         # a resumed run keeps its best so far: the score saved with best/ itself (runs
         # saved before best/ carried it: the best validation row)
         self.best_score: float | None = _best_score(out / BEST)
@@ -104,7 +108,6 @@ class RunCallbacks(BaseCallback):
         self._episodes = validation_episodes(cfg)
         self._eval_env: Any = None
         self._progress: Progress | None = None
-        self._first_step = 0
 
     def _wall(self) -> float:
         return self.elapsed_before + time.perf_counter() - self._start
@@ -114,10 +117,13 @@ class RunCallbacks(BaseCallback):
         self._next_checkpoint = now + self.cfg.checkpoint_every_steps
         every = self.cfg.validation.every_steps if self.cfg.validation else 0
         self._next_validation = now + every if every else math.inf
-        self._first_step = now
-        self._progress = Progress("train", max(0, self.cfg.timesteps - now), "steps")
+        total = max(self.cfg.timesteps, now)
+        self._progress = Progress("train", total, "steps", initial=now)
 
     def _on_rollout_start(self) -> None:
+        # SB3 starts a rollout once the update of the last one is done
+        self.learned_timesteps = self.num_timesteps
+        self.learned_wall_s = self._wall()
         self._set_disturbance_magnitude()
 
     def _set_disturbance_magnitude(self) -> None:
@@ -153,17 +159,27 @@ class RunCallbacks(BaseCallback):
             }
         )
         if self._progress is not None:
-            self._progress.update(self.num_timesteps - self._first_step)
+            self._progress.update(self.num_timesteps)
 
     def _on_training_end(self) -> None:
         if self._progress is not None:
             self._progress.close()
+            self._progress = None
         if self._episodes:
             self.validate()
+        self.close()
+
+    def close(self) -> None:
+        """End the progress line and close the files and the validation env (the end of
+        training, or an interrupted run's)."""
+        if self._progress is not None:
+            self._progress.close()
+            self._progress = None
         self._metrics.close()
         self._validation.close()
         if self._eval_env is not None:
             self._eval_env.close()
+            self._eval_env = None
 
     def finish_without_learning(self, model: Any) -> None:
         """End a resumed run that had no steps left to learn (killed after its last
@@ -229,7 +245,8 @@ def _best_score(best: Path) -> float | None:
 
 
 def _truncate_after(path: Path, timesteps: int) -> None:
-    """Drop the rows of ``path`` (csv) logged after ``timesteps`` (kept atomically)."""
+    """Drop the rows of ``path`` (csv) logged after ``timesteps`` (kept atomically); at 0,
+    every row (a run restarted from scratch: the header alone is left)."""
     if not path.is_file():
         return
     with path.open() as handle:

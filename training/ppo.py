@@ -21,19 +21,29 @@ A reader can follow one run top to bottom here (CleanRL's habit), on stable-base
    time, steps/s.
 
 ``train(..., resume=True)`` continues a killed run from its last checkpoint to the same
-total step count. What is and is not identical to an uninterrupted run: the policy,
-optimizer, normalisation statistics and step count are restored exactly; the envs restart
-from fresh resets (SB3 does not save them), the rollout buffer of the interrupted rollout
-is lost (that rollout is collected again), and the random streams (torch's, the envs') are
-not restored, so the continued run is a valid run of the same config, not the same bits.
+total step count; a run killed before its first checkpoint starts again from scratch, its
+``metrics.csv`` and ``validation.csv`` rows and ``best/`` dropped (rows after a checkpoint's
+step count are dropped on every resume: they are collected again). Ctrl-C
+(``KeyboardInterrupt``) saves a checkpoint counted at the last rollout the policy finished
+learning from, marks the run card ``interrupted`` and raises :class:`TrainingInterrupted`,
+whose message names the command that resumes the run. The card's ``steps_per_s`` is the
+run's steps over its wall time, every resume included.
+
+What is and is not identical to an uninterrupted run: the policy, optimizer, normalisation
+statistics and step count are restored exactly; the envs restart from fresh resets (SB3 does
+not save them), the rollout buffer of the interrupted rollout is lost (that rollout is
+collected again), and the random streams (torch's, the envs') are not restored, so the
+continued run is a valid run of the same config, not the same bits.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import multiprocessing
 import os
 import shutil
+import signal
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -83,6 +93,11 @@ class _EnvFactory:
         self.threads = threads
 
     def __call__(self) -> Any:
+        if multiprocessing.parent_process() is not None:
+            # Ctrl-C reaches the whole process group: it is the main process's to handle
+            # (it saves a checkpoint, then closes these workers); a worker it killed would
+            # print its own traceback and leave the main process unable to close it
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
         _limit_threads(self.threads)
         from stable_baselines3.common.monitor import Monitor
 
@@ -230,14 +245,16 @@ def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> Tr
     else:
         if resume:
             print(f"--resume: no complete checkpoint in {out}, starting from scratch")
+        # a start from scratch is a new run: a killed attempt's rows and best model go
+        if (out / BEST).exists():
+            shutil.rmtree(out / BEST)
         venv = make_vec_env(cfg, seed)
         model = build_model(cfg, venv, seed, out / "tensorboard")
         venv.seed(worker_seed(seed, cfg.n_envs))  # PPO's set_random_seed gave them seed + i
         done, elapsed = 0, 0.0
     write_run_card(out, cfg, seed, status="running")
-    callbacks = RunCallbacks(
-        cfg, seed, out, venv, elapsed_before=elapsed, resumed_at=done if done else None
-    )
+    # rows logged after ``done`` (after the checkpoint, or every row at 0) come again
+    callbacks = RunCallbacks(cfg, seed, out, venv, elapsed_before=elapsed, resumed_at=done)
     remaining = max(0, cfg.timesteps - done)
     try:
         if remaining:
@@ -253,14 +270,55 @@ def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> Tr
         state = {"timesteps": int(model.num_timesteps), "seed": seed, "wall_s": wall}
         save_atomically(model, venv, checkpoint, state)
         save_atomically(model, venv, out / FINAL, state)
+    except KeyboardInterrupt:
+        raise _save_interrupted(model, venv, callbacks, cfg, seed, out, done) from None
     finally:
         venv.close()
     best = callbacks.best_score
-    steps_per_s = (model.num_timesteps - done) / max(1e-9, time.perf_counter() - start)
+    # the run's own rate over its whole life (every resume's steps and wall time)
+    steps_per_s = model.num_timesteps / max(1e-9, wall)
     write_run_card(
         out, cfg, seed, status="finished", wall_s=wall, steps_per_s=steps_per_s, best=best
     )
     return TrainResult(out, int(model.num_timesteps), wall, steps_per_s, best)
+
+
+class TrainingInterrupted(KeyboardInterrupt):
+    """Ctrl-C in :func:`train`, after it saved what it could; the message says what was
+    saved and the command that resumes the run."""
+
+    def __init__(self, out: Path, timesteps: int, message: str) -> None:
+        super().__init__(message)
+        self.out, self.timesteps = out, timesteps
+
+
+def _save_interrupted(
+    model: Any, venv: Any, callbacks: Any, cfg: TrainConfig, seed: int, out: Path, done: int
+) -> TrainingInterrupted:
+    """On Ctrl-C: a checkpoint of the policy counted at the last rollout it finished learning
+    from (the rollout under way is collected again on resume, as after a kill), when that
+    is past the run's last checkpoint; the run card marked ``interrupted``."""
+    from training.run_card import write_run_card
+
+    callbacks.close()
+    steps, wall = int(callbacks.learned_timesteps), float(callbacks.learned_wall_s)
+    resume = f"biped train --resume {out}"
+    if steps > done:
+        model.num_timesteps = steps  # what the saved model counts on resume
+        save_atomically(
+            model, venv, out / CHECKPOINT, {"timesteps": steps, "seed": seed, "wall_s": wall}
+        )
+        saved = f"checkpoint at {steps:,} of {cfg.timesteps:,} steps saved in {out / CHECKPOINT}"
+    elif complete_checkpoint(out / CHECKPOINT):
+        steps = done
+        saved = f"no rollout learned since the checkpoint at {done:,} steps, which is kept"
+    else:
+        steps = 0
+        saved = "no rollout learned yet, nothing saved (a resume starts from scratch)"
+    write_run_card(
+        out, cfg, seed, status="interrupted", wall_s=wall, steps_per_s=steps / max(wall, 1e-9)
+    )
+    return TrainingInterrupted(out, steps, f"interrupted: {saved}; resume with: {resume}")
 
 
 def read_metrics(out: Path) -> list[dict[str, float]]:

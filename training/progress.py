@@ -16,7 +16,9 @@ QUARTERS = (0.25, 0.5, 0.75, 1.0)
 
 
 class Progress:
-    """``label: done/total unit (percent, elapsed, about remaining)`` on ``stream``."""
+    """``label: done/total unit (percent, elapsed, about remaining)`` on ``stream``;
+    ``initial`` units were done before (the count starts there, the time left is estimated
+    from this process's own rate)."""
 
     def __init__(
         self,
@@ -25,15 +27,19 @@ class Progress:
         unit: str = "",
         stream: TextIO | None = None,
         min_interval_s: float = 0.2,
+        initial: int = 0,
     ) -> None:
         if total < 0:
             raise ValueError(f"total must be >= 0, got {total}")
+        if not 0 <= initial <= total:
+            raise ValueError(f"initial must be in [0, total={total}], got {initial}")
         self.label = label
         self.total = total
         self.unit = unit
         self.stream = stream if stream is not None else sys.stderr
         self.min_interval_s = min_interval_s
-        self.done = 0
+        self.initial = initial  # done before this process started (a resumed run's steps)
+        self.done = initial
         self._start = time.perf_counter()
         self._last_write = -float("inf")
         self._next_quarter = 0
@@ -48,8 +54,8 @@ class Progress:
         line = f"{self.label}: {self.done}/{self.total}{unit}"
         if self.total:
             line += f" ({self.done / self.total:.0%}, {elapsed:.0f} s"
-            if 0 < self.done < self.total:
-                remaining = elapsed * (self.total - self.done) / self.done
+            if self.initial < self.done < self.total:  # at this process's own rate
+                remaining = elapsed * (self.total - self.done) / (self.done - self.initial)
                 line += f", ~{remaining:.0f} s left"
             line += ")"
         return line

@@ -3,17 +3,22 @@
     biped train --config configs/train/hybrid.yaml [--seed N] [--timesteps N] [--out DIR]
     biped train --resume DIR      # continue a killed run to its total step count
 
-``--resume`` reads the run's own config and seed from ``DIR/run_card.json``.
+``--resume`` reads the run's own config and seed from ``DIR/run_card.json``. Ctrl-C saves a
+checkpoint (``training.ppo.train``) and prints what was saved and the ``--resume`` command,
+with exit status 130 and no traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
 from training.args import positive_int
 from training.train_config import TrainConfig
+
+INTERRUPTED = 130  # a shell's exit status for a process ended by SIGINT (128 + 2)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -25,7 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from training.ppo import train
+    from training.ppo import TrainingInterrupted, train
     from training.run_card import read_run_card
 
     if args.seed < 0:
@@ -37,14 +42,19 @@ def run(args: argparse.Namespace) -> int:
         card = read_run_card(card_file)
         cfg = TrainConfig.from_mapping(card["config"], source=str(card_file))
         cfg.check_files(source=str(card_file))
-        result = train(cfg, int(card["seed"]), args.resume, resume=True)
+        seed, out, resume = int(card["seed"]), args.resume, True
     else:
         if args.config is None:
             raise ValueError("--config FILE is required (or --resume DIR)")
         overrides = {} if args.timesteps is None else {"timesteps": args.timesteps}
         cfg = TrainConfig.load(args.config, overrides)
+        seed, resume = args.seed, False
         out = args.out or Path("runs") / time.strftime("train-%Y%m%d-%H%M%S")
-        result = train(cfg, args.seed, out)
+    try:
+        result = train(cfg, seed, out, resume=resume)
+    except TrainingInterrupted as interrupted:
+        print(f"biped train: {interrupted}", file=sys.stderr)
+        return INTERRUPTED
     best = "-" if result.best_score is None else f"{result.best_score:.3f}"
     print(
         f"trained {result.timesteps} steps in {result.wall_s:.0f} s "

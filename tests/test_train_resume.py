@@ -1,0 +1,184 @@
+"""Training's interrupt and resume: Ctrl-C saves a checkpoint and says how to resume; a run
+killed before its first checkpoint starts again without repeating its metrics rows; a
+resumed run's card has its real rate; the progress line counts to the configured total.
+
+Tiny in-process runs (one env in the main process, 64-step rollouts, no validation) on the
+short walk."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+
+from training.train_config import TrainConfig
+
+ROOT = Path(__file__).resolve().parents[1]
+ROLLOUT = 64
+TOTAL = 4 * ROLLOUT
+
+
+def _tiny(short_configs: Path, **fields: Any) -> TrainConfig:
+    return TrainConfig.from_mapping(
+        {
+            "mode": "hybrid",
+            "env": {"config_dir": str(short_configs), "disturbances": None},
+            "timesteps": TOTAL,
+            "n_envs": 1,
+            "workers": 0,
+            "ppo": {"n_steps": ROLLOUT, "batch_size": 32, "n_epochs": 1},
+            "validation": None,
+            "checkpoint_every_steps": 10 * TOTAL,  # none before the end
+            **fields,
+        }
+    )
+
+
+def _metric_steps(out: Path) -> list[int]:
+    with (out / "metrics.csv").open() as handle:
+        return [int(float(row["timesteps"])) for row in csv.DictReader(handle)]
+
+
+def _interrupt_at_rollout_end(monkeypatch: pytest.MonkeyPatch, rollout: int) -> None:
+    """Ctrl-C as the ``rollout``-th rollout ends (before its metrics row is written)."""
+    from training.callbacks import RunCallbacks
+
+    original = RunCallbacks._on_rollout_end
+    ended = {"count": 0}
+
+    def on_rollout_end(self: RunCallbacks) -> None:
+        ended["count"] += 1
+        if ended["count"] == rollout:
+            raise KeyboardInterrupt
+        original(self)
+
+    monkeypatch.setattr(RunCallbacks, "_on_rollout_end", on_rollout_end)
+
+
+def test_ctrl_c_saves_a_checkpoint_and_the_resume_finishes_the_run(
+    short_configs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
+) -> None:
+    from training.ppo import TrainingInterrupted, train
+
+    cfg, out = _tiny(short_configs), tmp_path / "run"
+    _interrupt_at_rollout_end(monkeypatch, rollout=3)
+    with pytest.raises(TrainingInterrupted) as interrupted:
+        train(cfg, 0, out)
+    # two rollouts learned: the checkpoint counts their steps, the third is collected again
+    assert interrupted.value.timesteps == 2 * ROLLOUT
+    assert f"biped train --resume {out}" in str(interrupted.value)
+    state = json.loads((out / "checkpoint" / "state.json").read_text())
+    assert state["timesteps"] == 2 * ROLLOUT and state["wall_s"] > 0
+    card = json.loads((out / "run_card.json").read_text())
+    assert card["status"] == "interrupted"
+    assert _metric_steps(out) == [ROLLOUT, 2 * ROLLOUT]
+    capsys.readouterr()
+
+    monkeypatch.undo()
+    result = train(cfg, 0, out, resume=True)
+    assert result.timesteps == TOTAL
+    assert _metric_steps(out) == [ROLLOUT * k for k in range(1, 5)]  # each rollout once
+    card = json.loads((out / "run_card.json").read_text())
+    assert card["status"] == "finished"
+    # the run's real rate: its steps over its wall time, both sessions
+    assert card["wall_s"] > state["wall_s"]
+    assert card["steps_per_s"] == pytest.approx(TOTAL / card["wall_s"])
+    # the progress line counts towards the configured total, from where the run resumed
+    progress = capsys.readouterr().err
+    assert f"train: {3 * ROLLOUT}/{TOTAL} steps" in progress
+    assert f"train: {TOTAL}/{TOTAL} steps" in progress
+
+
+def test_a_run_killed_before_its_first_checkpoint_starts_again_cleanly(
+    short_configs: Path, tmp_path: Path
+) -> None:
+    """What a kill before the first checkpoint leaves (a running card, rows, a best model
+    of that attempt, no checkpoint): the resume starts from scratch, every rollout's row
+    once, no best/ of the dead attempt."""
+    from training.ppo import train
+    from training.run_card import write_run_card
+
+    cfg, out = _tiny(short_configs), tmp_path / "run"
+    out.mkdir()
+    write_run_card(out, cfg, 0, status="running")
+    (out / "metrics.csv").write_text(
+        "timesteps,wall_s,episodes,ep_rew_mean,ep_len_mean,fps\n"
+        f"{ROLLOUT},1.0,0,nan,nan,64.0\n{2 * ROLLOUT},2.0,0,nan,nan,64.0\n"
+    )
+    (out / "validation.csv").write_text(
+        "timesteps,wall_s,score,fall_rate,steps_on_plan,mutual_force_l_rms\n64,1.0,1.9,0,4,20\n"
+    )
+    (out / "best").mkdir()
+    (out / "best" / "state.json").write_text(json.dumps({"timesteps": 64, "score": 1.9}))
+    result = train(cfg, 0, out, resume=True)
+    assert result.timesteps == TOTAL
+    assert _metric_steps(out) == [ROLLOUT * k for k in range(1, 5)]
+    assert (out / "validation.csv").read_text().splitlines() == [
+        "timesteps,wall_s,score,fall_rate,steps_on_plan,mutual_force_l_rms"
+    ]
+    assert not (out / "best").exists() and result.best_score is None
+
+
+def test_truncating_at_zero_keeps_the_header_only(tmp_path: Path) -> None:
+    from training.callbacks import _truncate_after
+
+    path = tmp_path / "metrics.csv"
+    path.write_text("timesteps,score\n1024,1.0\n2048,1.5\n")
+    _truncate_after(path, 0)
+    assert path.read_text().splitlines() == ["timesteps,score"]
+
+
+def test_a_resumed_progress_line_counts_to_the_total_at_its_own_rate() -> None:
+    import io
+
+    from training.progress import Progress
+
+    stream = io.StringIO()
+    progress = Progress("train", 400, "steps", stream=stream, initial=200)
+    assert progress.text().startswith("train: 200/400 steps (50%")
+    progress.update(300)
+    assert "train: 300/400 steps (75%" in stream.getvalue()
+    with pytest.raises(ValueError, match="initial"):
+        Progress("train", 400, initial=500)
+
+
+@pytest.mark.slow
+def test_ctrl_c_in_biped_train_prints_how_to_resume_without_a_traceback(
+    short_configs: Path, tmp_path: Path
+) -> None:
+    """A real SIGINT to the whole process group of ``biped train`` (the main process and
+    its two env worker processes, as a terminal's Ctrl-C sends it) once a checkpoint
+    exists: exit status 130, the resume command, no traceback from any process; the
+    resume then finishes the run."""
+    cfg = _tiny(short_configs, n_envs=2, workers=None, checkpoint_every_steps=2 * ROLLOUT)
+    cfg = TrainConfig.from_mapping({**cfg.to_dict(), "timesteps": 200 * ROLLOUT})
+    config = tmp_path / "train.yaml"
+    config.write_text(yaml.safe_dump(cfg.to_dict()))
+    out = tmp_path / "run"
+    command = [sys.executable, "-m", "training.cli", "train", "--config", str(config)]
+    process = subprocess.Popen(
+        [*command, "--out", str(out)], cwd=ROOT, env={**os.environ, "MUJOCO_GL": "egl"},
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 300
+    while not (out / "checkpoint").is_dir() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert (out / "checkpoint").is_dir(), "no checkpoint before the deadline"
+    time.sleep(1.0)
+    os.killpg(process.pid, signal.SIGINT)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr[-2000:]
+    assert "Traceback" not in stderr, stderr[-3000:]
+    assert f"resume with: biped train --resume {out}" in stderr
+    steps = json.loads((out / "checkpoint" / "state.json").read_text())["timesteps"]
+    assert steps > 0 and steps % (2 * ROLLOUT) == 0  # a rollout boundary
+    assert _metric_steps(out) == [2 * ROLLOUT * k for k in range(1, len(_metric_steps(out)) + 1)]
