@@ -4,7 +4,8 @@ training/policy.py, training/ppo.py).
 
 The truth is a crafted history: validation scores given in order, best/ state files
 written by hand, VecNormalize statistics set to known values. A selection that kept the
-last checkpoint, took a tie for an improvement, shipped the run given last, or a saved
+last checkpoint, kept the earlier of two tied checkpoints or a lower score, shipped the run
+given last, or a saved
 policy that ran without its normalisation, would each change every reported result while
 every run still finished.
 """
@@ -100,11 +101,12 @@ def _validation(score: float) -> list[dict[str, Any]]:
     return [_record(False, on_plan, 10), _record(False, on_plan, 10)]
 
 
-def test_best_is_saved_on_each_strict_improvement_only(
+def test_best_is_saved_on_each_improvement_and_a_tie_goes_to_the_later(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """Scores 1.0, 1.5, 1.2, 1.5, 1.7 at steps 1k..5k: best/ at 1k, 2k and 5k (a tie with
-    the best so far is not an improvement), each with its score and step."""
+    """Scores 1.0, 1.5, 1.2, 1.5, 1.7 at steps 1k..5k: best/ at 1k, 2k, 4k (a tie with the
+    best so far: the later checkpoint replaces it) and 5k, never at 3k (lower), each with
+    its score and step."""
     validations = [_validation(s) for s in (1.0, 1.5, 1.2, 1.5, 1.7)]
     validations[0] = [_record(True, 10, 10), _record(False, 0, 10)]  # 1/2 stood + 1/2 on plan
     validations[0][1]["quality"]["mutual_force_l_rms"] = 40.0
@@ -113,7 +115,7 @@ def test_best_is_saved_on_each_strict_improvement_only(
     assert scores == pytest.approx([1.0, 1.5, 1.2, 1.5, 1.7])
     assert [(name, state["timesteps"], state["score"]) for name, state in run.saved] == [
         (BEST, 1000, pytest.approx(1.0)), (BEST, 2000, pytest.approx(1.5)),
-        (BEST, 5000, pytest.approx(1.7)),
+        (BEST, 4000, pytest.approx(1.5)), (BEST, 5000, pytest.approx(1.7)),
     ]  # fmt: skip
     assert run.callbacks.best_score == pytest.approx(1.7)
     # the policy saw the training statistics' normalisation of its observation

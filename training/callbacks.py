@@ -6,6 +6,8 @@ validation suite's fixed (scenario, seed) episodes in one in-process env, observ
 normalised with the training ``VecNormalize``'s current statistics without updating them
 (frozen and synced by construction). Its score is ``mean(stood) + mean(steps on plan /
 steps planned)`` in [0, 2]: a task measure, independent of the reward's weights.
+``best/`` is saved at every validation whose score is at least the best so far: a tie goes
+to the later checkpoint. Each validation prints its progress (episodes) on stderr.
 """
 
 from __future__ import annotations
@@ -203,7 +205,8 @@ class RunCallbacks(BaseCallback):
         save_atomically(self.model, self.venv, self.out / name, state)
 
     def validate(self) -> float:
-        """Validation episodes of the current policy; saves ``best/`` when it improves."""
+        """Validation episodes of the current policy; saves ``best/`` when its score is at
+        least the best so far (a tie: the later checkpoint)."""
         from envs.walk_env import BipedWalkEnv
 
         if self._eval_env is None:
@@ -215,7 +218,13 @@ class RunCallbacks(BaseCallback):
             action, _ = model.predict(normalised, deterministic=True)
             return np.asarray(action, dtype=np.float32)
 
-        records = [policy_episode(self._eval_env, act, s, seed) for s, seed in self._episodes]
+        # the final validation runs after the training line's 100 %: say what it is doing
+        progress = Progress(f"validation at {self.num_timesteps:,} steps", len(self._episodes))
+        records = []
+        for scenario, seed in self._episodes:
+            records.append(policy_episode(self._eval_env, act, scenario, seed))
+            progress.update(len(records))
+        progress.close()
         score = validation_score(records)
         self._validation.write(
             {
@@ -229,7 +238,11 @@ class RunCallbacks(BaseCallback):
                 ),
             }
         )
-        if self.best_score is None or score > self.best_score:
+        # a tie goes to the later checkpoint: the validation score is coarse (a share of 9
+        # or so episodes), ties are common, and of two policies that validate the same the
+        # later has learned from more experience (a fresh hybrid's first checkpoints tie
+        # paper's own score with a residual that has barely moved)
+        if self.best_score is None or score >= self.best_score:
             self.best_score = score
             self._checkpoint(BEST, score)
         return score

@@ -191,18 +191,24 @@ def _policy_record(
         _POLICIES[path] = (policy, BipedWalkEnv(**fields))
     policy, env = _POLICIES[path]
     record = policy_episode(env, policy, scenario, seed)
-    record["mode"] = contender_label(contender, policy.mode)
+    record["mode"] = contender_label(contender, policy.mode, policy.timesteps)
     record["model"] = stored.removeprefix(MODEL_PREFIX)
+    record["checkpoint"] = Path(path).name  # best, final, checkpoint or a model dir's name
+    record["checkpoint_steps"] = policy.timesteps
     return record
 
 
-def contender_label(contender: str, policy_mode: str | None = None) -> str:
-    """A contender's name in the tables: the mode, or ``<mode>:<run>`` for a model."""
+def contender_label(
+    contender: str, policy_mode: str | None = None, timesteps: int | None = None
+) -> str:
+    """A contender's name in the tables: the mode, or ``<mode>:<run>@<steps>`` for a model
+    (the step count its checkpoint was trained to, when its ``state.json`` says)."""
     if not contender.startswith(MODEL_PREFIX):
         return contender
     path = Path(contender.removeprefix(MODEL_PREFIX))
     run = path.parent.name if path.name in ("best", "final", "checkpoint") else path.name
-    return f"{policy_mode or 'policy'}:{run}"
+    steps = "" if timesteps is None else f"@{timesteps:,}"
+    return f"{policy_mode or 'policy'}:{run}{steps}"
 
 
 Job = tuple[str, str, str, bool, float | None, str, dict[str, Any], int]

@@ -12,6 +12,7 @@ policies and analytic modes are compared on the same footing.
 
 from __future__ import annotations
 
+import json
 import pickle
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -62,6 +63,7 @@ class SavedPolicy:
         self.env_fields: dict[str, Any] = _env_fields(self.card)
         # the robot it was trained on (cards written before it was recorded have none)
         self.robot: dict[str, Any] | None = self.card.get("robot")
+        self.timesteps: int | None = checkpoint_steps(self.directory)
         stats = self.directory / "vecnormalize.pkl"
         self._normaliser = None
         if stats.is_file():
@@ -97,6 +99,15 @@ class SavedPolicy:
         """The deterministic action (12,) for one observation."""
         action, _ = self.model.predict(self.normalise(observation), deterministic=True)
         return np.asarray(action, dtype=np.float32)
+
+
+def checkpoint_steps(directory: str | Path) -> int | None:
+    """The step count a saved model was trained to (its ``state.json``), or ``None``."""
+    state = Path(directory) / "state.json"
+    if not state.is_file():
+        return None
+    timesteps = json.loads(state.read_text()).get("timesteps")
+    return None if timesteps is None else int(timesteps)
 
 
 def _env_fields(card: dict[str, Any]) -> dict[str, Any]:
