@@ -182,3 +182,37 @@ def test_ctrl_c_in_biped_train_prints_how_to_resume_without_a_traceback(
     steps = json.loads((out / "checkpoint" / "state.json").read_text())["timesteps"]
     assert steps > 0 and steps % (2 * ROLLOUT) == 0  # a rollout boundary
     assert _metric_steps(out) == [2 * ROLLOUT * k for k in range(1, len(_metric_steps(out)) + 1)]
+
+
+def test_ctrl_c_in_an_experiment_says_how_to_resume_the_experiment(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
+) -> None:
+    """Ctrl-C while ``biped compare`` trains a run: the run's checkpoint is kept and the
+    message resumes the experiment, not only that run; any other command's Ctrl-C is one
+    line, exit status 130, without a traceback."""
+    import training.compare as compare
+    import training.walk as walk
+    from training import cli
+    from training.ppo import TrainingInterrupted
+
+    run = tmp_path / "experiment" / "runs" / "hybrid-0"
+
+    def interrupted(*_: Any, **__: Any) -> Path:
+        raise TrainingInterrupted(run, 128, "checkpoint at 128 of 256 steps saved")
+
+    monkeypatch.setattr(compare, "compare", interrupted)
+    config = ROOT / "configs" / "compare" / "quick.yaml"
+    out = tmp_path / "experiment"
+    assert cli.main(["compare", "--config", str(config), "--out", str(out)]) == 130
+    error = capsys.readouterr().err
+    assert "interrupted in hybrid-0: checkpoint at 128 of 256 steps saved" in error
+    assert f"resume the experiment with: biped compare --config {config} --out {out} --resume" in (
+        error
+    )
+
+    def ctrl_c(*_: Any) -> int:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(walk, "run", ctrl_c)
+    assert cli.main(["walk", "--seconds", "0.1"]) == 130
+    assert capsys.readouterr().err == "biped walk: interrupted\n"

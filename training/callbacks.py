@@ -164,6 +164,8 @@ class RunCallbacks(BaseCallback):
             self._progress.update(self.num_timesteps)
 
     def _on_training_end(self) -> None:
+        self.learned_timesteps = self.num_timesteps  # every rollout's update is done
+        self.learned_wall_s = self._wall()
         if self._progress is not None:
             self._progress.close()
             self._progress = None

@@ -94,8 +94,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         # config and input errors already name what is wrong: no traceback for them
         print(f"biped {command}: error: {err}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:  # Ctrl-C: the user knows why; a traceback tells them nothing
-        print(f"biped {command}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as interrupt:  # Ctrl-C: a traceback would tell nothing
+        print(f"biped {command}: {str(interrupt) or 'interrupted'}", file=sys.stderr)
         return 130
 
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import shutil
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -235,7 +236,18 @@ def run(args: Any) -> int:
     out: Path = args.out or Path("runs") / f"compare-{cfg.name}"
     if out.exists() and any(out.iterdir()) and not args.resume:
         raise ValueError(f"{out} exists: pass --resume to continue it, or another --out")
-    report = compare(cfg, out, config_file=args.config)
+    from training.ppo import TrainingInterrupted
+
+    try:
+        report = compare(cfg, out, config_file=args.config)
+    except TrainingInterrupted as interrupted:
+        print(
+            f"biped compare: interrupted in {interrupted.out.name}: {interrupted.saved}; "
+            f"resume the experiment with: biped compare --config {args.config} --out {out} "
+            "--resume",
+            file=sys.stderr,
+        )
+        return 130
     print(report.read_text())
     print(f"report: {report}")
     return 0

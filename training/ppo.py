@@ -287,9 +287,9 @@ class TrainingInterrupted(KeyboardInterrupt):
     """Ctrl-C in :func:`train`, after it saved what it could; the message says what was
     saved and the command that resumes the run."""
 
-    def __init__(self, out: Path, timesteps: int, message: str) -> None:
-        super().__init__(message)
-        self.out, self.timesteps = out, timesteps
+    def __init__(self, out: Path, timesteps: int, saved: str) -> None:
+        super().__init__(f"interrupted: {saved}; resume with: biped train --resume {out}")
+        self.out, self.timesteps, self.saved = out, timesteps, saved
 
 
 def _save_interrupted(
@@ -302,7 +302,6 @@ def _save_interrupted(
 
     callbacks.close()
     steps, wall = int(callbacks.learned_timesteps), float(callbacks.learned_wall_s)
-    resume = f"biped train --resume {out}"
     if steps > done:
         model.num_timesteps = steps  # what the saved model counts on resume
         save_atomically(
@@ -318,7 +317,7 @@ def _save_interrupted(
     write_run_card(
         out, cfg, seed, status="interrupted", wall_s=wall, steps_per_s=steps / max(wall, 1e-9)
     )
-    return TrainingInterrupted(out, steps, f"interrupted: {saved}; resume with: {resume}")
+    return TrainingInterrupted(out, steps, saved)
 
 
 def read_metrics(out: Path) -> list[dict[str, float]]:
