@@ -79,3 +79,24 @@ def test_a_validation_prints_its_progress(
     assert callbacks.validate() == 2.0
     progress = capsys.readouterr().err
     assert "validation at 24,576 steps: 3/3 (100%" in progress
+
+
+def test_a_table_never_cuts_a_label(capsys: pytest.CaptureFixture[str]) -> None:
+    """A row wider than 160 columns (the evaluation table with a model's label): every
+    cell printed whole."""
+    from training.report import print_table
+
+    label, scenario = "hybrid:hybrid_curriculum_half_unit-1@400,384", "val_landing_errors_severe"
+    print_table(
+        "t",
+        [
+            {
+                "scenario": scenario,
+                "mode": label,
+                **{f"figure {i}": "12.34 ± 5.67" for i in range(12)},
+            }
+        ],
+    )
+    out = capsys.readouterr().out
+    assert label in out and scenario in out
+    assert max(len(line) for line in out.splitlines()) > 160  # wider than the old cap

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from rich.console import Console
+from rich.measure import Measurement
 from rich.table import Table
 
 from envs.correction_stage import MODES
@@ -77,16 +78,21 @@ def print_table(
     console: Console | None = None,
     left: Sequence[str] = ("figure",),
 ) -> None:
-    """One rich table; the first row's keys are the columns (those in ``left``: text, left)."""
-    console = console or Console(width=max(Console().width, 160))
+    """One rich table; the first row's keys are the columns (those in ``left``: text, left).
+    Without a ``console``, printed as wide as the table needs (at least the terminal's
+    width, and 160): a cell is never cut (a scenario's or a model's name)."""
     table = Table(title=title)
     if not rows:
-        console.print(f"{title}: (nothing)")
+        (console or Console()).print(f"{title}: (nothing)")
         return
     for column in rows[0]:
         table.add_column(str(column), justify="left" if column in left else "right")
     for row in rows:
         table.add_row(*(_format(row[column]) for column in rows[0]))
+    if console is None:
+        wide = Console(width=10_000)
+        needed = Measurement.get(wide, wide.options, table).maximum
+        console = Console(width=max(Console().width, 160, needed))
     console.print(table)
 
 
