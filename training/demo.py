@@ -11,6 +11,11 @@
    against paper-only on severe scenarios (``biped evaluate --model``), both on the robot
    the policy was trained on (``models/hybrid/configs``), when it is there.
 
+After each comparison (3 and 5) the fall counts are printed with their Wilson intervals and
+the paired counts against paper on the same episodes, and one line says what a few
+episodes a scenario can tell (``training/fall_counts.py``): 2 episodes cannot tell 50 %
+from 100 % falls.
+
 Everything is written under ``--out`` (default ``runs/demo-<time>``).
 """
 
@@ -25,6 +30,9 @@ from rich.console import Console
 from envs.resources import CONFIG_DIR, MODELS_DIR
 from training import cli
 from training.args import positive_float, positive_int
+from training.evaluate import read_records
+from training.fall_counts import episodes_per_scenario, fall_rows, what_n_allows
+from training.report import print_table
 
 SHIPPED_HYBRID = MODELS_DIR / "hybrid"
 DEMO_TRAIN = CONFIG_DIR / "train" / "demo.yaml"
@@ -46,6 +54,20 @@ def _trained_robot(model: Path) -> list[str]:
     experiment; none if the model dir has no copy."""
     configs = model / "configs"
     return ["--config-dir", str(configs)] if (configs / "robot.yaml").is_file() else []
+
+
+def print_fall_counts(episodes: Path) -> None:
+    """An evaluation's falls per scenario and contender with their Wilson intervals, the
+    paired counts against paper, and what its episodes per scenario can tell."""
+    records = read_records(episodes)
+    if not records:
+        return
+    print_table(
+        "falls (95 % Wilson intervals; paired on the same seeds)",
+        fall_rows(records),
+        left=("scenario", "contender"),
+    )
+    print(what_n_allows(episodes_per_scenario(records)))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -95,5 +117,7 @@ def run(args: argparse.Namespace) -> int:
         code = cli.main(command)
         if code:
             return code
+        if command[0] == "evaluate":
+            print_fall_counts(Path(command[command.index("--out") + 1]) / "episodes.jsonl")
     console.print(f"outputs in {out}")
     return 0
