@@ -7,6 +7,7 @@ end)."""
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import gymnasium as gym
 import numpy as np
@@ -82,3 +83,15 @@ def test_a_variance_of_zero_divides_by_the_square_root_of_epsilon(policy: object
     expected, _ = policy.predict(by_hand, deterministic=True)  # type: ignore[attr-defined]
     got = _torch_actions(_actor_module(policy.policy, normalisation, SIZE), observation)  # type: ignore[attr-defined]
     np.testing.assert_allclose(got, expected, atol=1e-6)
+
+
+def test_only_the_flat_box_mlp_policy_without_squashing_is_exported(policy: object) -> None:
+    from stable_baselines3.common.torch_layers import FlattenExtractor
+
+    flat = FlattenExtractor(_Spaces.observation_space)
+    squashed = SimpleNamespace(squash_output=True, pi_features_extractor=flat)
+    with pytest.raises(ValueError, match=r"squashed actions \(gSDE\) is not supported"):
+        _actor_module(squashed, None, SIZE)
+    other = SimpleNamespace(pi_features_extractor=object())  # no squash_output at all
+    with pytest.raises(ValueError, match="only the flat-Box MlpPolicy is supported"):
+        _actor_module(other, None, SIZE)

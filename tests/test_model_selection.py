@@ -279,3 +279,21 @@ def test_a_save_replaces_the_old_one_and_leaves_no_partial(
     assert (target / NORMALISATION_FILE).read_text() == "new stats"
     assert json.loads((target / STATE_FILE).read_text()) == {"timesteps": 2}
     assert sorted(p.name for p in tmp_path.iterdir()) == [BEST]
+
+
+@pytest.mark.parametrize(
+    ("text", "kept"),
+    [("timesteps,score\n", "timesteps,score\n"),  # the header alone: nothing to drop
+     ("timesteps,score\n4096,1.5\n", "timesteps,score\n"),  # one row, after the checkpoint
+     ("timesteps,score\n1024,1.0\n", "timesteps,score\n1024,1.0\n")],  # one row, kept
+)  # fmt: skip
+def test_a_resume_keeps_the_rows_up_to_its_checkpoint(tmp_path: Path, text: str, kept: str) -> None:
+    from training.callbacks import _truncate_after
+
+    path = tmp_path / "metrics.csv"
+    path.write_text(text)
+    _truncate_after(path, 2048)
+    assert path.read_text().replace("\r\n", "\n") == kept
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["metrics.csv"]
+    _truncate_after(tmp_path / "absent.csv", 2048)  # a run that never wrote one
+    assert not (tmp_path / "absent.csv").exists()
