@@ -35,7 +35,7 @@ from envs.controller import Controller, TickResult, WalkProgram
 from envs.correction_stage import CorrectionConfig, Mode
 from envs.disturbances import Disturbance, apply_robot_overrides
 from envs.gait import GaitConfig, PlanSample
-from envs.grading import EpisodeGrader, EpisodeReport
+from envs.grading import EpisodeGrader, EpisodeReport, planned_touchdowns
 from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, build_disturbance
 from envs.sensing import Estimates, SensingConfig
@@ -173,6 +173,15 @@ def episode_grader(controller: Controller) -> EpisodeGrader:
     )
 
 
+def planned_within(controller: Controller, ticks: int) -> int:
+    """The steps the controller's plan has within its first ``ticks`` ticks, as its walk
+    grader grades them (:func:`envs.grading.planned_touchdowns`): ``n_steps`` for the
+    whole plan, fewer for a walk shortened by ``seconds``."""
+    grader = controller.walk_grader
+    check_ticks = round(grader.cfg.touchdown_check_s / grader.tick_dt)
+    return planned_touchdowns(controller.plan.contact, ticks, check_ticks)
+
+
 def run_episode(
     run: RunConfig,
     mode: Mode,
@@ -215,7 +224,7 @@ def run_episode(
         scenario=scenario.name if scenario is not None else "flat",
         seed=seed,
         walk=controller.walk_grader,
-        steps_planned=controller.gait_cfg.n_steps,
+        steps_planned=planned_within(controller, ticks),
         fall_time=fall_time,
         wall_time=time.perf_counter() - wall,
         description=controller.disturbance.describe(),

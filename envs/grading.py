@@ -29,7 +29,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from envs.gait import PlanSample, WalkingPlan
 from envs.metrics import DoubleSupportTick, QualityMeter, double_support_tick_unchecked
@@ -129,6 +129,26 @@ def double_support_figures(
 def _stack(arrays: list[Any], shape: tuple[int, ...]) -> FloatArray:
     """The per-tick arrays as one (ticks, *shape) float64 array (empty: zero ticks)."""
     return np.array(arrays, dtype=np.float64).reshape(-1, *shape)
+
+
+def planned_touchdowns(contact: ArrayLike, ticks: int, check_ticks: int) -> int:
+    """The planned steps a walk of the plan's first ``ticks`` ticks can grade.
+
+    A planned touchdown is a tick at which a foot's planned contact begins (both feet are
+    in contact before the plan's first tick); :class:`WalkGrader` grades it ``check_ticks``
+    later (``round(touchdown_check_s / tick_dt)``), so it is planned within the walk when
+    that check tick is one of the ``ticks`` walked. The whole plan's count is the gait's
+    ``n_steps``; a walk shortened by ``--seconds`` plans fewer (the episode record's
+    ``steps_planned``). ``contact``: (plan ticks, 2) booleans [left, right].
+    """
+    planned = np.asarray(contact, dtype=bool)
+    if planned.ndim != 2 or planned.shape[1] != 2:
+        raise ValueError(f"contact must be (ticks, 2), got shape {planned.shape}")
+    if ticks < 0 or check_ticks < 0:
+        raise ValueError(f"ticks and check_ticks must be >= 0, got {ticks}, {check_ticks}")
+    before = np.vstack([np.ones((1, 2), dtype=bool), planned[:-1]])
+    touchdowns = planned & ~before
+    return int(np.sum(touchdowns[: max(0, ticks - check_ticks)]))
 
 
 @dataclass
