@@ -10,6 +10,7 @@ limit that PPO bootstraps through), the reward table of ``envs/rewards.py``, SPE
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 from types import SimpleNamespace
@@ -40,9 +41,11 @@ def _configs_with(short_configs: Path, tmp_path: Path, **controller: float) -> P
     return directory
 
 
-def _run(env: BipedWalkEnv, action: np.ndarray, seed: int = 0) -> list[tuple[Any, ...]]:
-    """One episode under a constant action: every step's (obs, reward, term, trunc, info)."""
-    env.reset(seed=seed)
+def _run(env: BipedWalkEnv, action: np.ndarray, seed: int | None = 0) -> list[tuple[Any, ...]]:
+    """One episode under a constant action: every step's (obs, reward, term, trunc, info);
+    ``seed=None``: the episode already reset."""
+    if seed is not None:
+        env.reset(seed=seed)
     steps = []
     while True:
         step = env.step(action)
@@ -127,14 +130,27 @@ def test_the_plan_end_truncates_and_standing_pays_alive_every_tick(short_configs
     the last is neither terminated nor truncated, the last is truncated (a time limit: the
     value bootstraps there), never terminated; alive pays 1 a tick and the fall nothing."""
     env = BipedWalkEnv(config_dir=str(short_configs), mode="paper")
-    steps = _run(env, np.zeros(12, np.float32))
+    _, reset_info = env.reset(seed=0)
+    steps = _run(env, np.zeros(12, np.float32), seed=None)
     assert len(steps) == env.max_episode_steps
     assert not any(s[2] or s[3] for s in steps[:-1])
     assert steps[-1][2] is False and steps[-1][3] is True
-    assert all(s[4]["reward_alive"] == WEIGHTS.alive for s in steps)
-    assert all(s[4]["reward_fall"] == 0.0 for s in steps)
-    assert steps[-1][4]["episode_figures"]["fell"] is False
-    assert "episode_figures" not in steps[-2][4]
+    infos = [s[4] for s in steps]
+    assert all(i["reward_alive"] == WEIGHTS.alive for i in infos)
+    assert all(i["reward_fall"] == 0.0 for i in infos)
+    # one tick a step; the progress term pays each step landed on plan, when it lands
+    ticks = [i["tick"] for i in infos]
+    assert ticks == list(range(ticks[0], ticks[0] + len(ticks)))
+    on_plan = [0] + [i["steps_on_plan"] for i in infos]
+    gained = [b - a for a, b in itertools.pairwise(on_plan)]
+    assert [i["reward_progress"] for i in infos] == [WEIGHTS.progress * g for g in gained]
+    assert sum(gained) == on_plan[-1] > 0
+    # the last step's info says what the episode was and how it graded
+    final = infos[-1]
+    assert final["episode_figures"]["fell"] is False
+    assert final["episode_figures"]["steps_on_plan"] == final["steps_on_plan"]
+    assert {k: final[k] for k in reset_info} == reset_info
+    assert "episode_figures" not in infos[-2] and "episode_seed" not in infos[-2]
 
 
 # ------------------------------------------------------------------ the reward's signs
