@@ -1,8 +1,9 @@
 """Headless frames of the walking robot from the model's tracking camera (``track``).
 
-Set ``MUJOCO_GL=egl`` (or ``osmesa``) before MuJoCo is imported on a machine without a
-display. The renderer is rebuilt when the model changes (a disturbed episode compiles its
-own model).
+On a machine without a display MuJoCo needs ``MUJOCO_GL=egl`` (or ``osmesa``) before it is
+imported; importing ``envs`` sets ``egl`` when ``MUJOCO_GL`` is unset and there is no display
+(``envs/headless.py``), and never changes a set one. The renderer is rebuilt when the model
+changes (a disturbed episode compiles its own model).
 """
 
 from __future__ import annotations

@@ -60,7 +60,8 @@ episode's graded figures (``envs.grading.EpisodeReport.to_dict()``), equal to
 ``fields`` override it: ``mode``, ``config_dir``, ``ideal_sensors``, ``disturbances``,
 ``observation``, ``reward``, ``reward_scales``, ``residual``, ``episode_figures``, ``render_width``,
 ``render_height``. ``render_mode="rgb_array"``: frames from the tracking camera (headless:
-``MUJOCO_GL=egl``).
+``MUJOCO_GL=egl``, which importing ``envs`` sets when it is unset and there is no display;
+``envs/headless.py``).
 """
 
 from __future__ import annotations
