@@ -195,6 +195,18 @@ def test_cli_json_runs_and_returns_all_variants(capsys: pytest.CaptureFixture[st
     assert "walking" in report["goal"] and "turning" in report["goal"]
 
 
+def test_cli_table_columns_say_their_units(capsys: pytest.CaptureFixture[str]) -> None:
+    """Every column of the per-profile table carries its unit (rich markup once ate
+    ``[deg]`` and ``[deg/min]``, leaving only ``range [%]``)."""
+    assert cli.main(["ins-bench", "--seconds", "1", "--profile", "walking", "--jobs", "1"]) == 0
+    header = [line for line in capsys.readouterr().out.splitlines() if "variant" in line]
+    assert len(header) == 1
+    units = header[0].split()
+    assert units.count("[deg]") == 3  # tilt RMS, tilt max, heading error at end
+    assert units.count("[deg/min]") == 1  # heading drift
+    assert units.count("[%]") == 1  # rate out of range
+
+
 def test_cli_bad_profile_is_an_error(capsys: pytest.CaptureFixture[str]) -> None:
     assert cli.main(["ins-bench", "--profile", "nope", "--seconds", "1"]) == 2
     assert "nope" in capsys.readouterr().err

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from training.ins_bench.bench import ProfileResult
@@ -133,11 +134,11 @@ def print_tables(results: list[ProfileResult], meta: dict[str, Any], console: Co
             title_justify="left",
         )
         table.add_column("variant")
-        table.add_column("tilt RMS\n[deg]", justify="right")
-        table.add_column("tilt max\n[deg]", justify="right")
-        table.add_column("heading drift\n[deg/min]", justify="right")
-        table.add_column("heading err\nat end [deg]", justify="right")
-        table.add_column("rate out of\nrange [%]", justify="right")
+        table.add_column(escape("tilt RMS\n[deg]"), justify="right")
+        table.add_column(escape("tilt max\n[deg]"), justify="right")
+        table.add_column(escape("heading drift\n[deg/min]"), justify="right")
+        table.add_column(escape("heading err\nat end [deg]"), justify="right")
+        table.add_column(escape("rate out of\nrange [%]"), justify="right")
         for key, s in r.scores.items():
             table.add_row(
                 LABELS.get(key, key),
@@ -197,7 +198,7 @@ def print_sweep(sweep: SweepResult, shipped: str, console: Console) -> None:
             ("|heading drift| [deg/min]", "drift", "{:.2f}"),
         ):
             table = Table(
-                title=f"drift sweep, {profile} ({rows[0].motion_seconds:g} s): {title}",
+                title=escape(f"drift sweep, {profile} ({rows[0].motion_seconds:g} s): {title}"),
                 title_justify="left",
             )
             table.add_column("variant", no_wrap=True)
@@ -217,8 +218,8 @@ def print_sweep(sweep: SweepResult, shipped: str, console: Console) -> None:
         title="drift sweep: worst case over every profile and level", title_justify="left"
     )
     table.add_column("variant", no_wrap=True)
-    table.add_column("tilt RMS [deg]", justify="right")
-    table.add_column("|heading drift| [deg/min]", justify="right")
+    table.add_column(escape("tilt RMS [deg]"), justify="right")
+    table.add_column(escape("|heading drift| [deg/min]"), justify="right")
     for key in sweep.variant_keys:
         tilt, drift = sweep.worst(key)
         label = LABELS.get(key, key) + (" (shipped)" if key == shipped else "")
