@@ -1,4 +1,4 @@
-"""The 100 Hz controller loop: an orchestrator of named stages (DESIGN "One control tick").
+"""The 100 Hz controller loop: an orchestrator of named stages (README, "How it is built").
 
 One :class:`Controller` runs the loop; the env, ``biped walk`` and ``biped evaluate`` all
 drive it, and the modes differ only in who fills the foot correction. The stages, each in
@@ -20,6 +20,12 @@ its own module:
    the tick mean of the sensor signals;
 6. grading (``envs/grading.py``): simulator truth (``envs/truth.py``), falls and the step
    counts, for grading only.
+
+A tick in which MuJoCo found the simulation diverged (``PhysicsStage.diverged``: a bad
+``qpos``, ``qvel`` or ``qacc``, after which MuJoCo resets the state) is not graded: its truth is
+not the robot's (the auto-reset pose, or NaN), so the walk grader does not see it (no fall, no
+step); its :class:`TickResult` says ``physics_diverged``, and so does every later tick of the
+episode. Whoever drives the loop ends the episode there (``envs.episode.run_episode``, the env).
 
 Truth is read after the last substep without an extra ``mj_forward``: every position-
 dependent quantity (``xpos``, contacts) is then that of the last substep's forward pass,
@@ -74,6 +80,9 @@ class TickResult:
     steps_taken: int
     steps_on_plan: int
     done: bool  # the plan has been played to its end
+    # MuJoCo flagged the state diverged in this tick or before (module docstring): the truth
+    # is not the robot's and the walk grader has not seen it
+    physics_diverged: bool
 
 
 @dataclass(frozen=True)
@@ -206,6 +215,12 @@ class Controller:
     def fell(self) -> bool:
         return self.walk_grader.fell
 
+    @property
+    def physics_diverged(self) -> bool:
+        """Whether MuJoCo has flagged the simulation diverged since the reset
+        (``PhysicsStage.diverged``)."""
+        return self.physics.diverged
+
     # ------------------------------------------------------------------ reset
 
     def reset(self, data: mujoco.MjData, rng: np.random.Generator) -> TruthRecord:
@@ -307,7 +322,9 @@ class Controller:
         self.disturbance.before_substeps(physics.data, sample.t)
         physics.step()
         truth = physics.truth()
-        self.walk_grader.update(self._tick, sample, truth)
+        diverged = physics.diverged
+        if not diverged:  # a diverged state is not the robot's (module docstring)
+            self.walk_grader.update(self._tick, sample, truth)
         self._tick += 1
         return TickResult(
             index=self._tick - 1,
@@ -324,6 +341,7 @@ class Controller:
             steps_taken=self.walk_grader.steps_taken,
             steps_on_plan=self.walk_grader.steps_on_plan,
             done=self._tick >= len(self.plan),
+            physics_diverged=diverged,
         )
 
     def truth(self) -> TruthRecord:

@@ -4,7 +4,7 @@ Every mode produces the same thing, a (2, 6) world-frame foot correction
 (Δx, Δy, Δz, Δα, Δβ, Δγ) [left, right] that the controller adds to the planned sole poses
 before the IK (SPEC D9, S2), and every mode reads the same inputs: this tick's estimates
 (``envs/sensing.py``) and the plan's own state. So paper-only, Kajita, learned-only and
-hybrid differ only in who fills the correction (DESIGN, "One control tick"):
+hybrid differ only in who fills the correction (README, "How it is built"):
 
 - ``open-loop``: no correction, the programmed motion alone;
 - ``paper``: the lmn corrector D1-D9 with its time law, plus the attitude stabiliser S1-S2

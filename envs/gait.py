@@ -45,7 +45,7 @@ Planned normal forces F* (SPEC D2 uses them for the loading coefficients ``k_o``
 lever rule on the line between the sole centres, so that the total centre of pressure is the
 reference ZMP: ``f_left = W · clip(((p − p_R)·d)/|d|², 0, 1)``, ``d = p_L − p_R``.
 
-Old/new (SPEC D, DESIGN conventions): in the double support of step k ≥ 1 the old foot is the
+Old/new (SPEC D; CONTRIBUTING.md, Rules): in the double support of step k ≥ 1 the old foot is the
 support foot of step k − 1's single support (which is also the foot about to lift in step k);
 the new foot is the one that just landed. The final double support after the last landing has
 an old foot too; the initial weight shift and the standing phases have none (``None``).

@@ -4,7 +4,7 @@ The paper names what goes wrong when the closed chain of two feet on the ground 
 against itself (SPEC D, intro): mutual loading of the drives along l, twisting about l,
 rocking of the feet, slipping. :class:`QualityMeter` measures exactly those per
 double-support phase, from the *true* ground-on-foot wrenches and sole poses. It grades; it
-never feeds the controller or a policy (DESIGN, "Observations").
+never feeds the controller or a policy (CONTRIBUTING.md, Rules).
 
 Figures of one double-support phase (foot o = old, n = new, lmn frame of SPEC D1 built on
 the true sole centres):
@@ -17,6 +17,8 @@ the true sole centres):
 - ``rocking``: angle between a loaded sole's normal and the ground normal under it (deg);
   RMS over loaded ticks of both feet.
 - ``slip``: horizontal path length of the loaded soles' centres during the phase (m).
+
+Every reported figure, these and the others, is defined in ``docs/FIGURES.md``.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Every group is a function of this tick's :class:`envs.sensing.Estimates` (the paper's
 processing of the raw sensor codes), the plan sample, the mode's analytic ΔS (itself a
 function of those two) and the policy's own last action: never of simulator truth
-(DESIGN, "Observations"). Each group is scaled to order one and clipped to a stated bound,
+(CONTRIBUTING.md, Rules). Each group is scaled to order one and clipped to a stated bound,
 so the Box has finite bounds.
 
 =====================  ====  ==========================================================

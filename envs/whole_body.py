@@ -2,7 +2,7 @@
 
 Everything here runs on the controller's own, nominal model of the robot (``internal_model``),
 never on the simulated (possibly disturbed) one: the controller does not know the
-disturbance (DESIGN, "One control tick").
+disturbance (README, "How it is built").
 
 - :meth:`WholeBodyMapping.foot_targets`: the planned sole-centre poses plus ΔS (SPEC D9, S2).
 - :meth:`WholeBodyMapping.torso_target`: the torso position whose whole-body CoM, with the

@@ -1,7 +1,7 @@
 """Typed, validated configuration: one frozen pydantic model per concern, loaded from YAML.
 
 Every package builds its config classes on :class:`Config`, so a bad file fails on load
-with a message naming the field and the value (DESIGN, Conventions). The model defaults
+with a message naming the field and the value (CONTRIBUTING.md, Rules). The model defaults
 are the embedded defaults; a YAML file overrides any subset of them.
 """
 

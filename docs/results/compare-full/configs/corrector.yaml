@@ -97,7 +97,7 @@ attitude:
   max_rate: 1.0      # rad/s per component
 
 kajita:
-  # Kajita et al. 2010 (IROS) as in hrpsys-base rtc/Stabilizer (../shared/REFERENCES.md).
+  # Kajita et al. 2010 (IROS) as in hrpsys-base rtc/Stabilizer (correction/kajita.py).
   # TUNED by the same rule and budget as the paper's gains (the time law's note): score
   # 1.529 (12/16 standing) against 0.938 (7/16) for the hrpsys values, which were made for
   # another robot.
