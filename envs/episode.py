@@ -14,6 +14,11 @@ Grading (truth, never an observation) is ``envs/grading.py``'s, shared with the 
 taken and steps on plan, fall and its time, distance and mean speed of the CoM, torso tilt,
 the estimators' errors against truth, and the paper's double-support quality figures
 (:class:`envs.grading.EpisodeReport`).
+
+A simulation that diverges (MuJoCo flags a bad ``qpos``, ``qvel`` or ``qacc`` and resets the
+state: ``envs.physics.PhysicsStage.diverged``) ends the episode at that tick, without an
+exception: the report covers the ticks before it and says ``physics_diverged`` (an outcome of
+its own, neither a fall nor a standing walk; ``biped evaluate`` counts it apart).
 """
 
 from __future__ import annotations
@@ -197,7 +202,8 @@ def run_episode(
 
     ``policy`` gives the action of the ``learned``/``hybrid`` modes from what the controller
     observes (``controller.observe()``: plan sample, estimates, analytic ΔS — never truth);
-    ``on_tick`` sees every tick (video frames).
+    ``on_tick`` sees every graded tick (video frames). A tick in which the simulation
+    diverged ends the walk ungraded (module docstring), whatever ``stop_on_fall`` says.
     """
     if seconds is not None:
         positive(seconds, "seconds")
@@ -208,10 +214,14 @@ def run_episode(
     ticks = len(plan) if seconds is None else min(len(plan), max(1, round(seconds / plan.dt)))
     grader = episode_grader(controller)
     fall_time = math.nan
+    diverged = False
     wall = time.perf_counter()
     for _ in range(ticks):
         action = policy(*controller.observe()) if policy is not None else None
         result = controller.tick(action=action)
+        if result.physics_diverged:  # its truth is not the robot's: not graded
+            diverged = True
+            break
         grader.add(result.sample, result.estimates, result.truth)
         if on_tick is not None:
             on_tick(controller, result)
@@ -228,4 +238,5 @@ def run_episode(
         fall_time=fall_time,
         wall_time=time.perf_counter() - wall,
         description=controller.disturbance.describe(),
+        physics_diverged=diverged,
     )

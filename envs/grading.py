@@ -18,6 +18,11 @@ Gymnasium env, so a figure means the same wherever it is printed:
   (:class:`envs.metrics.QualityMeter`); :meth:`EpisodeGrader.report` makes the
   :class:`EpisodeReport`.
 
+An episode whose simulation diverged (``envs.physics.PhysicsStage.diverged``) is graded on
+the ticks before the divergence and says ``physics_diverged``: its own outcome, neither a
+fall nor a standing walk. With no tick graded (it diverged in its first tick) its per-tick
+figures are NaN, its distance and speed 0.
+
 Both read a tick's contact wrenches within the tick (``envs/truth.py``).
 """
 
@@ -126,6 +131,9 @@ def double_support_figures(
     )
 
 
+_NO_TICK = np.full(1, math.nan)  # the per-tick series of an episode with no graded tick
+
+
 def _stack(arrays: list[Any], shape: tuple[int, ...]) -> FloatArray:
     """The per-tick arrays as one (ticks, *shape) float64 array (empty: zero ticks)."""
     return np.array(arrays, dtype=np.float64).reshape(-1, *shape)
@@ -222,6 +230,8 @@ class EpisodeReport:
     steps_planned: int
     fell: bool
     fall_time: float  # s of plan time, nan if it did not fall
+    # MuJoCo flagged the simulation diverged: the walk ended there (neither fell nor stood)
+    physics_diverged: bool
     distance: float  # m, CoM forward displacement from the start to the end
     mean_speed: float  # m/s, CoM forward displacement over the stepping phase / its duration
     tilt_rms_deg: float
@@ -356,14 +366,17 @@ class EpisodeGrader:
         fall_time: float,
         wall_time: float,
         description: str,
+        physics_diverged: bool,
     ) -> EpisodeReport:
         plan = self.plan
         com_x = self.com_x
         ticks = len(com_x)
+        if ticks == 0:  # nothing graded (diverged in its first tick): it stands at its start
+            com_x = [self.start_com_x]
         swinging = np.asarray(~np.all(plan.contact, axis=1), dtype=bool)
         first_swing = int(np.argmax(swinging))
         last_swing = len(plan) - 1 - int(np.argmax(swinging[::-1]))
-        end = ticks - 1
+        end = len(com_x) - 1
         stepping_end = min(last_swing, end)
         duration = (stepping_end - first_swing) * plan.dt
         speed = (
@@ -371,8 +384,10 @@ class EpisodeGrader:
             if duration > 0 and end >= first_swing
             else 0.0
         )
-        tilt = np.degrees(self.tilts)
-        attitude = np.degrees(self.attitude_errors)
+        tilt = np.degrees(self.tilts) if ticks else _NO_TICK
+        attitude = np.degrees(self.attitude_errors) if ticks else _NO_TICK
+        force_errors = self.force_errors if ticks else _NO_TICK
+        moment_errors = self.moment_errors if ticks else _NO_TICK
         return EpisodeReport(
             mode=mode,
             scenario=scenario,
@@ -382,6 +397,7 @@ class EpisodeGrader:
             steps_planned=steps_planned,
             fell=walk.fell,
             fall_time=fall_time,
+            physics_diverged=physics_diverged,
             distance=float(com_x[end] - self.start_com_x),
             mean_speed=float(speed),
             tilt_rms_deg=float(np.sqrt(np.mean(tilt**2))),
@@ -389,10 +405,8 @@ class EpisodeGrader:
             heading_deg=float(np.degrees(heading_of(self.previous_torso_rot))),
             attitude_error_rms_deg=float(np.sqrt(np.mean(attitude**2))),
             attitude_error_max_deg=float(attitude.max()),
-            foot_force_error_rms_pct=float(
-                100.0 * np.sqrt(np.mean(self.force_errors)) / self.weight
-            ),
-            foot_moment_error_rms=float(np.sqrt(np.mean(self.moment_errors))),
+            foot_force_error_rms_pct=float(100.0 * np.sqrt(np.mean(force_errors)) / self.weight),
+            foot_moment_error_rms=float(np.sqrt(np.mean(moment_errors))),
             quality=self.quality.summary(),
             phases=[asdict(phase) for phase in self.quality.phases],
             ticks=ticks,

@@ -8,7 +8,21 @@
 - :meth:`PhysicsStage.step`: ``control_substeps`` physics steps, keeping the tick mean of
   MuJoCo's sensor vector (what the hardware's anti-aliasing front end delivers);
 - :meth:`PhysicsStage.truth`: simulator truth for grading (``envs/truth.py``), never an
-  observation.
+  observation;
+- :attr:`PhysicsStage.diverged`: whether MuJoCo has found the simulation diverged since the
+  episode's reset (below).
+
+Divergence. Each ``mj_step`` checks the state with MuJoCo's own tests: ``mj_checkPos`` and
+``mj_checkVel`` before the forward pass, ``mj_checkAcc`` after it, each flagging a NaN, an inf
+or a magnitude above ``mjMAXVAL`` (1e10) in ``qpos``, ``qvel`` or ``qacc``. On a bad value
+MuJoCo raises the warning (``mjWARN_BADQPOS``, ``mjWARN_BADQVEL``, ``mjWARN_BADQACC``) and,
+unless the model disables ``autoreset``, resets the data to the model's defaults and steps
+on from there: the state then looks sound (finite, the robot back at ``qpos0``) and only the
+warning's counter (``data.warning[w].number``, which the reset keeps) tells. With
+``autoreset`` disabled the bad state stays and the counters rise at each check.
+:attr:`diverged` reads the three counters, zero after ``mj_resetData``, so it is sticky for
+the episode and costs three integer reads per tick (the counters' structs are held from
+:meth:`reset`).
 """
 
 from __future__ import annotations
@@ -21,6 +35,13 @@ from envs import kernels, robot
 from envs.truth import ContactWrenches, TruthRecord
 
 FloatArray = NDArray[np.float64]
+
+# MuJoCo's warnings of a diverged state (module docstring), by the name reports give them
+DIVERGENCE_WARNINGS: dict[str, mujoco.mjtWarning] = {
+    "bad_qpos": mujoco.mjtWarning.mjWARN_BADQPOS,
+    "bad_qvel": mujoco.mjtWarning.mjWARN_BADQVEL,
+    "bad_qacc": mujoco.mjtWarning.mjWARN_BADQACC,
+}
 
 
 class PhysicsStage:
@@ -52,6 +73,7 @@ class PhysicsStage:
         self.sensor_mean = np.zeros(model.nsensordata)
         self._data: mujoco.MjData | None = None
         self._previous_q: FloatArray | None = None
+        self._divergence_counters: tuple[mujoco.MjWarningStat, ...] = ()
 
     @property
     def data(self) -> mujoco.MjData:
@@ -65,6 +87,27 @@ class PhysicsStage:
         self._data = data
         self._previous_q = None
         self.sensor_mean[:] = 0.0
+        # the live counters of MuJoCo's divergence warnings (zeroed by mj_resetData)
+        self._divergence_counters = tuple(
+            data.warning[int(warning)] for warning in DIVERGENCE_WARNINGS.values()
+        )
+
+    @property
+    def diverged(self) -> bool:
+        """Whether MuJoCo has flagged the state as diverged (a bad ``qpos``, ``qvel`` or
+        ``qacc``) in any physics step since :meth:`reset`, the settling included (module
+        docstring). Reads the warning counters: the auto-reset that follows a bad value
+        does not clear them."""
+        if not self._divergence_counters:
+            raise RuntimeError("PhysicsStage.reset(data) must be called before stepping")
+        qpos, qvel, qacc = self._divergence_counters
+        return bool(qpos.number or qvel.number or qacc.number)
+
+    def divergence_warnings(self) -> dict[str, int]:
+        """How many times MuJoCo has raised each divergence warning since :meth:`reset`
+        (``bad_qpos``, ``bad_qvel``, ``bad_qacc``; 0 for a sound episode)."""
+        data = self.data
+        return {name: int(data.warning[int(w)].number) for name, w in DIVERGENCE_WARNINGS.items()}
 
     def actuate(self, q: FloatArray, torque: FloatArray | None = None) -> None:
         """Position-servo targets (the drives' lag and gain error live in the actuators).

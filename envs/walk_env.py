@@ -52,7 +52,20 @@ was drawn (``scenario``, ``scale``, ``episode_seed``, ``description``).
 ``fall_tilt``); ``truncated`` at the end of the plan (a time limit: PPO bootstraps there).
 ``max_episode_steps`` is the plan's length. At the end ``info["episode_figures"]`` holds the
 episode's graded figures (``envs.grading.EpisodeReport.to_dict()``), equal to
-``run_episode``'s.
+``run_episode``'s, and ``info["physics_diverged"]`` (a bool; absent on the steps before the
+end) says whether the simulation diverged.
+
+A diverging simulation is an episode end, not an exception. Every tick reads MuJoCo's
+divergence warnings (``envs/physics.py``: ``mjWARN_BADQPOS``, ``mjWARN_BADQVEL``,
+``mjWARN_BADQACC``, a NaN, an inf or a magnitude above 1e10 in ``qpos``, ``qvel`` or
+``qacc``; MuJoCo then resets the state, and only the counters, which survive the reset,
+tell). The tick that raises one ends the episode ``truncated``, not ``terminated``: the
+robot did not fall, and a physics failure is not the policy's doing, so the value
+bootstraps there rather than learning a fall's zero future. That step's ``info`` has
+``physics_diverged=True``, MuJoCo's counts (``physics_warnings``), the reset's info and the
+figures of the ticks before it (the diverged tick is not graded); its reward is 0 (every
+``reward_<term>`` too) and its observation the last sound one (the previous step's: the
+diverged state is not the robot's, and is not sensed).
 
 ## Arguments
 ``BipedWalkEnv(config=None, render_mode=None, **fields)``: ``config`` an
@@ -77,14 +90,14 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from envs.controller import Controller
+from envs.controller import Controller, TickResult
 from envs.distribution import DisturbanceDistribution
 from envs.env_config import EnvConfig
 from envs.episode import RunConfig, build_controller, episode_grader, walk_program
 from envs.grading import EpisodeGrader, double_support_figures, torso_tilt
 from envs.observations import ObservationInputs, Observations
 from envs.render import TrackingRenderer
-from envs.rewards import reward_terms, weighted
+from envs.rewards import TERMS, reward_terms, weighted
 from envs.robot import sensor_offsets
 from envs.scenarios import Scenario
 from estimation.checks import finite_array
@@ -151,6 +164,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._previous_foot_pos: FloatArray | None = None
         self._last_action = np.zeros(ACTION_SIZE)
         self._episode_info: dict[str, Any] = {}
+        self._last_observation: NDArray[np.float32] | None = None
         self._prepared: _PreparedEpisode | None = None
         self.prepared_resets = 0  # resets that found their episode built ahead
         self._fall_time = math.nan
@@ -199,7 +213,8 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             "episode_seed": int(episode_seed),
             "description": controller.disturbance.describe(),
         }
-        return self._observe(), dict(self._episode_info)
+        observation = self._last_observation = self._observe()
+        return observation, dict(self._episode_info)
 
     def step(
         self, action: NDArray[np.float32]
@@ -216,6 +231,8 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         was_fallen = controller.fell
         policy_action = applied.reshape(2, 6) if needs_action else None
         result = controller.tick(action=policy_action)
+        if result.physics_diverged:
+            return self._diverged(result)
         truth = result.truth
         # the tick's double-support figures, once: the grader's quality meter records them
         # and the reward reads them
@@ -257,9 +274,36 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         }
         if terminated or truncated:
             info.update(self._episode_info)
+            info["physics_diverged"] = False
             if self._grader is not None:
-                info["episode_figures"] = self._report().to_dict()
-        return self._observe(), reward, terminated, truncated, info
+                info["episode_figures"] = self._report(physics_diverged=False).to_dict()
+        observation = self._last_observation = self._observe()
+        return observation, reward, terminated, truncated, info
+
+    def _diverged(
+        self, result: TickResult
+    ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        """The step in which MuJoCo found the simulation diverged (module doc, "Episode
+        end"): truncated, not terminated, for the robot did not fall and the failure is the
+        simulator's, not the policy's doing, so the value bootstraps there (from the last
+        sound observation: the diverged state is not the robot's, and is not sensed). The
+        tick pays nothing and is not graded."""
+        controller = self._require_episode()
+        info: dict[str, Any] = {
+            **{f"reward_{term}": 0.0 for term in TERMS},
+            "steps_taken": result.steps_taken,
+            "steps_on_plan": result.steps_on_plan,
+            "tick": result.index,
+            "ik_clipped": result.ik_clipped,
+            **self._episode_info,
+            "physics_diverged": True,
+            "physics_warnings": controller.physics.divergence_warnings(),
+        }
+        if self._grader is not None:
+            info["episode_figures"] = self._report(physics_diverged=True).to_dict()
+        if self._last_observation is None:  # pragma: no cover - reset sets it
+            raise RuntimeError("BipedWalkEnv: no observation before the divergence")
+        return self._last_observation.copy(), 0.0, False, True, info
 
     def prepare_next_episode(self) -> bool:
         """Build now the episode the next plain ``reset()`` will start; False if it is built
@@ -360,7 +404,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             ObservationInputs(sample, estimates, analytic, self._last_action)
         )
 
-    def _report(self) -> Any:
+    def _report(self, *, physics_diverged: bool) -> Any:
         controller = self._require_episode()
         if self._grader is None:  # pragma: no cover - checked by the caller
             raise RuntimeError("episode_figures is off")
@@ -373,4 +417,5 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             fall_time=self._fall_time,
             wall_time=0.0,
             description=self._episode_info["description"],
+            physics_diverged=physics_diverged,
         )

@@ -16,6 +16,13 @@ Aggregates per scenario and mode: fall rate, and mean ± std over episodes of th
 taken and the steps on plan (``envs/grading.py``), torso tilt RMS, R_n tilt error and the
 paper's double-support figures (mutual force along l, twist about l, moment about n,
 rocking, slip).
+
+An episode whose simulation diverged (MuJoCo flagged a bad ``qpos``/``qvel``/``qacc``:
+``envs.physics.PhysicsStage.diverged``) ends there and is recorded as such
+(``"physics_diverged": true`` in its record, the figures of the ticks before); it is an
+outcome of its own: the aggregate counts it in ``physics_diverged`` and leaves it out of the
+fall rate and of the figures' means (it neither fell nor stood), and the table shows a
+``diverged`` column when any episode did. The evaluation goes on.
 """
 
 from __future__ import annotations
@@ -256,21 +263,31 @@ def _mean_std(values: Iterable[float]) -> tuple[float, float]:
     return float(array.mean()), float(array.std(ddof=1)) if array.size > 1 else 0.0
 
 
+def physics_diverged(record: dict[str, Any]) -> bool:
+    """Whether an episode record's simulation diverged (a record written before the field
+    existed: no)."""
+    return bool(record.get("physics_diverged", False))
+
+
 def aggregate(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Per (scenario, mode): episodes, fall rate, mean and std of every figure."""
+    """Per (scenario, mode): episodes, how many diverged, fall rate, mean and std of every
+    figure; the fall rate and the figures over the episodes that did not diverge (module
+    docstring; NaN when all did)."""
     groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for record in records:
         groups.setdefault((record["scenario"], record["mode"]), []).append(record)
     rows = []
     for (scenario, mode), group in groups.items():
+        graded = [r for r in group if not physics_diverged(r)]
         row: dict[str, Any] = {
             "scenario": scenario,
             "mode": mode,
             "episodes": len(group),
-            "fall_rate": float(np.mean([r["fell"] for r in group])),
+            "physics_diverged": len(group) - len(graded),
+            "fall_rate": float(np.mean([r["fell"] for r in graded])) if graded else math.nan,
         }
         for figure in FIGURES:
-            mean, std = _mean_std(r[figure] for r in group)
+            mean, std = _mean_std(r[figure] for r in graded)
             row[figure] = mean
             row[f"{figure}_std"] = std
         rows.append(row)
@@ -281,12 +298,14 @@ def _table_rows(rows: Sequence[dict[str, Any]]) -> list[dict[str, str]]:
     def pm(row: dict[str, Any], name: str, digits: int) -> str:
         return f"{row[name]:.{digits}f} ± {row[name + '_std']:.{digits}f}"
 
+    diverged = any(row.get("physics_diverged", 0) for row in rows)
     return [
         {
             "scenario": row["scenario"],
             "mode": row["mode"],
             "n": str(row["episodes"]),
-            "falls": f"{row['fall_rate']:.0%}",
+            **({"diverged": str(row.get("physics_diverged", 0))} if diverged else {}),
+            "falls": "n/a" if math.isnan(row["fall_rate"]) else f"{row['fall_rate']:.0%}",
             "steps taken": pm(row, "steps_taken", 1),
             "steps on plan": pm(row, "steps_on_plan", 1),
             "F_l mutual RMS N": pm(row, "mutual_force_l_rms", 1),

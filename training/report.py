@@ -97,8 +97,11 @@ def print_table(
 
 
 def _walked(report: EpisodeReport, tick_s: float = 0.01) -> str:
-    """How much of the plan was played; says so when the walk was shortened (``--seconds``)."""
+    """How much of the plan was played; says so when the walk was shortened (``--seconds``)
+    or its simulation diverged."""
     played = f"{report.ticks * tick_s:.2f} of {report.ticks_planned * tick_s:.2f}"
+    if report.physics_diverged:
+        return played + " (the simulation diverged)"
     if report.ticks < report.ticks_planned and not report.fell:
         return played + " (shortened)"
     return played
