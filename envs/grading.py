@@ -369,10 +369,10 @@ class EpisodeGrader:
         physics_diverged: bool,
     ) -> EpisodeReport:
         plan = self.plan
-        com_x = self.com_x
-        ticks = len(com_x)
-        if ticks == 0:  # nothing graded (diverged in its first tick): it stands at its start
-            com_x = [self.start_com_x]
+        graded_com_x = self.com_x
+        ticks = len(graded_com_x)
+        # nothing graded (it diverged in its first tick): it stands where it started
+        com_x = graded_com_x or [self.start_com_x]
         swinging = np.asarray(~np.all(plan.contact, axis=1), dtype=bool)
         first_swing = int(np.argmax(swinging))
         last_swing = len(plan) - 1 - int(np.argmax(swinging[::-1]))

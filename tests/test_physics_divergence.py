@@ -142,11 +142,21 @@ def test_run_episode_records_the_divergence_as_its_own_outcome(short_configs: Pa
 
 
 def test_a_divergence_in_the_first_tick_has_no_graded_tick(short_configs: Path) -> None:
-    """Pushed in the first tick: nothing is graded; per-tick figures NaN, no exception."""
-    report = run_episode(RunConfig.load(short_configs), "paper", 0, _blow_up(0.0))
+    """Pushed in the first tick: nothing is graded; per-tick figures NaN, no exception. In
+    the second: one tick graded, the CoM's own displacement in it (truth, not a stand-in)."""
+    run = RunConfig.load(short_configs)
+    report = run_episode(run, "paper", 0, _blow_up(0.0))
     assert report.physics_diverged is True and report.ticks == 0 and not report.fell
     assert report.distance == 0.0 and report.steps_taken == 0
     assert math.isnan(report.tilt_rms_deg) and math.isnan(report.foot_force_error_rms_pct)
+    seen: list[float] = []  # the CoM x at the end of each graded tick
+    controller, _, _ = build_controller(run, "paper", 0, _blow_up(0.01))
+    start = float(controller.truth().com[0])
+    one = run_episode(
+        run, "paper", 0, _blow_up(0.01), on_tick=lambda _, r: seen.append(float(r.truth.com[0]))
+    )
+    assert one.physics_diverged is True and one.ticks == len(seen) == 1
+    assert math.isfinite(one.tilt_rms_deg) and one.distance == seen[0] - start != 0.0
 
 
 def test_a_nan_state_without_mujocos_auto_reset_is_caught_too(short_configs: Path) -> None:
@@ -221,3 +231,16 @@ def test_the_aggregate_leaves_diverged_episodes_out_of_falls_and_figures() -> No
     assert row["episodes"] == 3 and row["physics_diverged"] == 1
     assert row["fall_rate"] == 0.5
     assert row["steps_taken"] == 3.0 and row["steps_taken_std"] == pytest.approx(math.sqrt(2.0))
+
+
+def test_the_table_shows_a_diverged_column_only_when_an_episode_diverged() -> None:
+    """The printed table: with a diverged episode a ``diverged`` column (the count) and the
+    fall rate of a row whose episodes all diverged is n/a; without one, the columns as ever."""
+    from training.evaluate import _table_rows
+
+    sound = aggregate([_record(False, 4.0, False)])
+    assert "diverged" not in _table_rows(sound)[0]
+    mixed = aggregate([_record(False, 4.0, False), {**_record(False, 9.0, True), "mode": "kajita"}])
+    rows = {r["mode"]: r for r in _table_rows(mixed)}
+    assert rows["paper"]["diverged"] == "0" and rows["paper"]["falls"] == "0%"
+    assert rows["kajita"]["diverged"] == "1" and rows["kajita"]["falls"] == "n/a"
