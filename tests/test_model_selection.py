@@ -60,26 +60,39 @@ class _Validations:
     are recorded, not written."""
 
     def __init__(
-        self, out: Path, monkeypatch: pytest.MonkeyPatch, records: list[list[dict[str, Any]]]
+        self,
+        out: Path,
+        monkeypatch: pytest.MonkeyPatch,
+        records: list[list[dict[str, Any]]],
+        normalize_obs: bool = True,
     ) -> None:
-        cfg = TrainConfig.from_mapping({"mode": "hybrid", "n_envs": 1})
+        cfg = TrainConfig.from_mapping(
+            {"mode": "hybrid", "n_envs": 1, "normalize": {"obs": normalize_obs}}
+        )
         self.saved: list[tuple[str, dict[str, Any]]] = []
         self.actions: list[np.ndarray] = []
-        episodes = iter(record for validation in records for record in validation)
+        self.episodes: list[tuple[Any, Any, int]] = []
+        self.envs_built: list[dict[str, Any]] = []
+        records_left = iter(record for validation in records for record in validation)
 
         def episode(env: Any, act: Any, scenario: Any, seed: int) -> dict[str, Any]:
             self.actions.append(act(np.array([1.0, -2.0], np.float32)))
-            return next(episodes)
+            self.episodes.append((env, scenario, seed))
+            return next(records_left)
+
+        def build_env(**fields: Any) -> SimpleNamespace:
+            self.envs_built.append(fields)
+            return SimpleNamespace(fields=fields)
 
         monkeypatch.setattr(
             "training.callbacks.save_atomically",
             lambda model, venv, directory, state: self.saved.append((directory.name, state)),
         )
         monkeypatch.setattr("training.callbacks.policy_episode", episode)
+        monkeypatch.setattr("envs.walk_env.BipedWalkEnv", build_env)
         venv = SimpleNamespace(normalize_obs=lambda obs: obs * 10.0)
         self.callbacks = RunCallbacks(cfg, seed=0, out=out, venv=venv, elapsed_before=0.0)
-        self.callbacks._episodes = [(None, 0), (None, 1)]  # type: ignore[list-item]
-        self.callbacks._eval_env = object()
+        self.callbacks._episodes = [("flat", 5000), ("push", 5001)]  # type: ignore[list-item]
         self.callbacks.model = SimpleNamespace(predict=self._predict)  # type: ignore[assignment]
 
     @staticmethod
@@ -118,14 +131,28 @@ def test_best_is_saved_on_each_improvement_and_a_tie_goes_to_the_later(
         (BEST, 4000, pytest.approx(1.5)), (BEST, 5000, pytest.approx(1.7)),
     ]  # fmt: skip
     assert run.callbacks.best_score == pytest.approx(1.7)
-    # the policy saw the training statistics' normalisation of its observation
+    # the policy saw the training statistics' normalisation of its observation, in one eval
+    # env with the episode figures on, on each validation episode's (scenario, seed)
     np.testing.assert_array_equal(run.actions[0], [10.0, -20.0])
+    assert run.actions[0].dtype == np.float32
+    assert len(run.envs_built) == 1 and run.envs_built[0]["episode_figures"] is True
+    env = run.episodes[0][0]
+    assert env.fields is run.envs_built[0]
+    assert run.episodes[:2] == [(env, "flat", 5000), (env, "push", 5001)]
     rows = (tmp_path / "validation.csv").read_text().splitlines()
     assert rows[0] == "timesteps,wall_s,score,fall_rate,steps_on_plan,mutual_force_l_rms"
     assert [row.split(",")[0] for row in rows[1:]] == ["1000", "2000", "3000", "4000", "5000"]
     first = dict(zip(rows[0].split(","), map(float, rows[1].split(",")), strict=True))
     assert (first["score"], first["fall_rate"], first["steps_on_plan"]) == (1.0, 0.5, 5.0)
     assert first["mutual_force_l_rms"] == 35.0
+
+
+def test_validation_without_observation_normalisation_gives_the_raw_observation(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    run = _Validations(tmp_path, monkeypatch, [_validation(1.5)], normalize_obs=False)
+    run.validate_at([1000])
+    np.testing.assert_array_equal(run.actions[0], [1.0, -2.0])
 
 
 def test_a_resumed_run_keeps_the_best_score_saved_with_best(
@@ -297,3 +324,34 @@ def test_a_resume_keeps_the_rows_up_to_its_checkpoint(tmp_path: Path, text: str,
     assert sorted(p.name for p in tmp_path.iterdir()) == ["metrics.csv"]
     _truncate_after(tmp_path / "absent.csv", 2048)  # a run that never wrote one
     assert not (tmp_path / "absent.csv").exists()
+
+
+def test_a_saved_policy_without_statistics_acts_on_the_raw_observation(
+    normalised_run: Path, tmp_path: Path
+) -> None:
+    """A run saved without VecNormalize (normalize.obs off) has no vecnormalize.pkl: its
+    observations reach the actor as they are."""
+    from training.policy import SavedPolicy
+
+    run = tmp_path / "run"
+    shutil.copytree(normalised_run.parent, run)
+    (run / BEST / NORMALISATION_FILE).unlink()
+    policy = SavedPolicy(run / BEST)
+    observation = np.linspace(-2.0, 2.0, policy.model.observation_space.shape[0])
+    observation = observation.astype(np.float32)
+    assert policy.normalisation is None
+    np.testing.assert_array_equal(policy.normalise(observation), observation)
+    raw, _ = policy.model.predict(observation, deterministic=True)
+    np.testing.assert_array_equal(policy(observation), raw)
+
+
+def test_ship_names_what_it_cannot_choose_from(normalised_run: Path, tmp_path: Path) -> None:
+    from training.ship import ship
+
+    with pytest.raises(ValueError, match="ship: give at least one run directory"):
+        ship([], tmp_path / "out")
+    unscored = tmp_path / "unscored"
+    shutil.copytree(normalised_run.parent, unscored)
+    (unscored / BEST / STATE_FILE).unlink()
+    with pytest.raises(ValueError, match=r"state\.json: no validation score, so no best model"):
+        ship([unscored], tmp_path / "out")

@@ -92,6 +92,7 @@ def test_loading_is_each_foots_share_of_the_planned_normal_force(
 @pytest.mark.parametrize(
     ("t", "expected"),
     [(0.3, (0.0, 0.0, 0.075)),  # before the first step: no clock
+     (0.5, (0.0, 1.0, 0.125)),  # the first step's start: the clock at 0
      (0.7, (1.0, 0.0, 0.175)),  # a quarter into step 1
      (1.7, (0.0, -1.0, 0.425)),  # half-way through step 2
      (3.7, (0.0, 0.0, 0.925))],  # after the last step (settle 0.5 + 4 x 0.8)
@@ -102,9 +103,17 @@ def test_phase_is_the_step_clock_and_the_plans_elapsed_fraction(
     np.testing.assert_allclose(_observe(["phase"], t=t)["phase"], expected, atol=1e-6)
 
 
-def test_support_is_the_planned_one_hot_then_contact() -> None:
-    got = _observe(["support"], support="left", contact=(True, False))["support"]
-    np.testing.assert_array_equal(got, [0.0, 1.0, 0.0, 1.0, 0.0])
+@pytest.mark.parametrize(
+    ("support", "contact", "expected"),
+    [("double", (True, True), [1.0, 0.0, 0.0, 1.0, 1.0]),
+     ("left", (True, False), [0.0, 1.0, 0.0, 1.0, 0.0]),
+     ("right", (False, True), [0.0, 0.0, 1.0, 0.0, 1.0])],
+)  # fmt: skip
+def test_support_is_the_planned_one_hot_then_contact(
+    support: str, contact: tuple[bool, bool], expected: list[float]
+) -> None:
+    got = _observe(["support"], support=support, contact=contact)["support"]
+    np.testing.assert_array_equal(got, expected)
 
 
 def test_body_rate_is_the_estimate_in_rad_s_clipped_at_10_and_zero_before_one_exists() -> None:

@@ -285,6 +285,17 @@ def test_wilson_matches_scipy_binomtest(k: int, n: int, confidence: float) -> No
     np.testing.assert_allclose((low, high), (truth.low, truth.high), atol=1e-12)
 
 
+def test_one_trial_and_two_runs_are_enough() -> None:
+    """The smallest inputs each function is defined for: one episode (Wilson's interval of
+    1/1, hand-worked: (1 / (1 + z^2), 1)), two runs of y."""
+    z2 = stats.norm.ppf(0.975) ** 2
+    rate, low, high = binomial_ci(1, 1)
+    assert (rate, high) == (1.0, 1.0)
+    assert low == pytest.approx(1 / (1 + z2), abs=1e-12)
+    point, _, _ = probability_of_improvement_ci(GOOD, GOOD[:2] + 100.0, rng=RNG)
+    assert point == 0.0
+
+
 def test_wilson_is_exact_at_the_ends() -> None:
     assert binomial_ci(0, 48).low == 0.0
     assert binomial_ci(48, 48).high == 1.0
@@ -309,7 +320,11 @@ def test_normalise_accepts_scalar_bounds() -> None:
 
 
 def test_normalise_rejects_a_zero_range_naming_the_task() -> None:
-    with pytest.raises(ValueError, match=r"high equals low for task\(s\) \[1\]"):
+    with pytest.raises(
+        ValueError,
+        match=r"high equals low for task\(s\) \[1\] \(low \[1\.0\]\): a zero range cannot "
+        "normalise; choose a reference that differs from the baseline",
+    ):
         normalise(np.ones((2, 3)), [0.0, 1.0, 0.0], [1.0, 1.0, 2.0])
 
 
@@ -340,12 +355,15 @@ GOOD = np.arange(12.0).reshape(4, 3)
         (lambda: probability_of_improvement(GOOD.ravel(), GOOD), "x must be 2-D"),
         (lambda: probability_of_improvement(GOOD, GOOD + np.inf), "y contains NaN or inf"),
         (lambda: probability_of_improvement_ci(GOOD[:1], GOOD, rng=RNG), "x needs at least 2"),
+        (lambda: probability_of_improvement_ci(GOOD, GOOD[:1], rng=RNG), "y needs at least 2"),
         (lambda: probability_of_improvement_ci(GOOD, GOOD, reps=-1, rng=RNG), "reps must be"),
         (lambda: probability_of_improvement_ci(GOOD, GOOD, confidence=2, rng=RNG), "confid"),
         (lambda: binomial_ci(11, 10), "successes must be in"),
         (lambda: binomial_ci(-1, 10), "successes must be in"),
         (lambda: binomial_ci(1, 0), "trials must be >= 1"),
         (lambda: binomial_ci(1.5, 10), "successes must be an integer"),  # type: ignore[arg-type]
+        (lambda: binomial_ci(True, 10), "successes must be an integer count, got True"),
+        (lambda: binomial_ci(3, 4.0), "trials must be an integer count, got 4.0"),  # type: ignore[arg-type]
         (lambda: binomial_ci(1, 10, confidence=1.5), "confidence must be in"),
         (lambda: normalise(GOOD, [0.0, 1.0], 5.0), "low must have shape"),
         (lambda: normalise(GOOD, 0.0, np.nan), "high contains NaN"),
