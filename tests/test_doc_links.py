@@ -69,7 +69,7 @@ def test_no_docstring_cites_a_design_document_a_clone_lacks() -> None:
     cited = {
         str(p.relative_to(ROOT))
         for p, text in _tracked_text().items()
-        if p.suffix == ".py" and re.search(r"\(DESIGN\b", text)
+        if p.suffix == ".py" and re.search(r"\(DESIGN\b", text) and p != Path(__file__).resolve()
     }
     assert cited == set()
 
