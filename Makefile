@@ -109,3 +109,10 @@ mutation: install
 
 clean:
 	rm -rf $(VENV) $(LATEST) mutants .pytest_cache .mypy_cache .ruff_cache
+
+# Re-runs the README's cheapest tables with their commands on today's configs (the corrector
+# table's flat and push_hard rows, the INS bench per profile: ~3 min on 2 cores) and fails on
+# a printed figure that no longer reproduces (tests/test_readme_tables.py).
+.PHONY: results-check
+results-check: install
+	$(BIN)/pytest -m slow tests/test_readme_tables.py
