@@ -27,6 +27,8 @@ the episode and costs three integer reads per tick (the counters' structs are he
 
 from __future__ import annotations
 
+from typing import Any
+
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
@@ -87,10 +89,19 @@ class PhysicsStage:
         self._data = data
         self._previous_q = None
         self.sensor_mean[:] = 0.0
-        # the live counters of MuJoCo's divergence warnings (zeroed by mj_resetData)
-        self._divergence_counters = tuple(
-            data.warning[int(warning)] for warning in DIVERGENCE_WARNINGS.values()
-        )
+        self._divergence_counters = _live_counters(data)
+
+    def __getstate__(self) -> dict[str, Any]:
+        # the counters are views into this stage's MjData: a copy (``copy.deepcopy`` of a
+        # controller, foot calibration's replays) or an unpickled stage reads its own data's
+        state = self.__dict__.copy()
+        state["_divergence_counters"] = ()
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        if self._data is not None:
+            self._divergence_counters = _live_counters(self._data)
 
     @property
     def diverged(self) -> bool:
@@ -201,3 +212,9 @@ class PhysicsStage:
             fts_wrench=-self.sensor_mean[ids.fts_index],  # = robot.fts_true_wrench per foot
             _contact=ContactWrenches((model, data, ids)),
         )
+
+
+def _live_counters(data: mujoco.MjData) -> tuple[mujoco.MjWarningStat, ...]:
+    """The live structs of ``data``'s divergence warnings (their ``number`` is read each
+    tick; ``mj_resetData`` zeroes them)."""
+    return tuple(data.warning[int(warning)] for warning in DIVERGENCE_WARNINGS.values())

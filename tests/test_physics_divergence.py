@@ -244,3 +244,17 @@ def test_the_table_shows_a_diverged_column_only_when_an_episode_diverged() -> No
     rows = {r["mode"]: r for r in _table_rows(mixed)}
     assert rows["paper"]["diverged"] == "0" and rows["paper"]["falls"] == "0%"
     assert rows["kajita"]["diverged"] == "1" and rows["kajita"]["falls"] == "n/a"
+
+
+def test_a_copied_controller_reads_its_own_simulations_warnings(short_configs: Path) -> None:
+    """``copy.deepcopy`` of a controller (foot calibration replays copies) diverges on its
+    own: MuJoCo flags the copy's data, the copy says so, the original stays sound."""
+    import copy
+
+    controller, data, _ = build_controller(RunConfig.load(short_configs), "paper", 0)
+    controller.tick()
+    twin = copy.deepcopy(controller)
+    assert twin.data is not data
+    twin.data.qvel[0] = math.nan
+    assert twin.tick().physics_diverged is True and _counts(twin.data)[1] >= 1
+    assert controller.tick().physics_diverged is False and _counts(data) == [0, 0, 0]
