@@ -71,18 +71,23 @@ LINE = re.compile(r"^\s*(?P<key>\S+?): (?P<status>.+?)\s*$")
 MODULE = re.compile(r"^(?P<module>.+?)\.x[_ǁ]")  # mutmut's keys: module.x_function / .xǁClassǁ
 
 
-def in_scope(key: str) -> bool:
-    """Whether mutant ``key`` (``module.x_function__mutmut_7``) is one of :data:`SCOPE`'s."""
-    function = key.rsplit("__mutmut_", 1)[0]
+def in_scope(key: str, sample: str = "") -> bool:
+    """Whether mutant ``key`` (``module.x_function__mutmut_7``) is one of :data:`SCOPE`'s;
+    with ``sample`` (digits, e.g. "37"), only those whose number ends in one of them: a
+    systematic sample through each function's mutants, which mutmut numbers in source
+    order."""
+    function, _, number = key.rpartition("__mutmut_")
+    if sample and number[-1:] not in sample:
+        return False
     return any(fnmatch.fnmatchcase(function, pattern) for pattern in SCOPE)
 
 
-def scores(lines: list[str]) -> dict[str, Counter[str]]:
+def scores(lines: list[str], sample: str = "") -> dict[str, Counter[str]]:
     """Status counts per module (``caught``, ``missed``, ``not run``) of the scope's mutants."""
     by_module: dict[str, Counter[str]] = defaultdict(Counter)
     for line in lines:
         found = LINE.match(line)
-        if found is None or not in_scope(found["key"]):
+        if found is None or not in_scope(found["key"], sample):
             continue
         module = MODULE.match(found["key"])
         name = module["module"] if module else found["key"]
@@ -96,11 +101,17 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minimum", type=float, default=95.0, help="percent, whole run")
     parser.add_argument("--patterns", action="store_true", help="print the scope for mutmut run")
+    parser.add_argument(
+        "--sample", default="", help="only mutants whose number ends in these digits (e.g. 37)"
+    )
     args = parser.parse_args(argv)
+    if not args.sample.isdigit() and args.sample:
+        parser.error(f"--sample takes digits, got {args.sample!r}")
     if args.patterns:
-        print(" ".join(f"'{pattern}__mutmut_*'" for pattern in SCOPE))
+        ending = f"[{args.sample}]" if args.sample else ""
+        print(" ".join(f"'{pattern}__mutmut_*{ending}'" for pattern in SCOPE))
         return 0
-    by_module = scores(sys.stdin.read().splitlines())
+    by_module = scores(sys.stdin.read().splitlines(), args.sample)
     if not by_module:
         print("no mutation results: run `mutmut run` first", file=sys.stderr)
         return 1
