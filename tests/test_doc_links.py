@@ -57,6 +57,7 @@ def test_the_link_check_finds_a_link_outside() -> None:
     assert not (ROOT / "../shared/DESIGN.md").resolve().is_relative_to(ROOT)
 
 
+@pytest.mark.checkout
 def test_no_tracked_file_points_at_the_shared_folder() -> None:
     texts = _tracked_text()
     assert ROOT / "README.md" in texts
@@ -65,6 +66,7 @@ def test_no_tracked_file_points_at_the_shared_folder() -> None:
     assert offenders == []
 
 
+@pytest.mark.checkout
 def test_no_docstring_cites_a_design_document_a_clone_lacks() -> None:
     cited = {
         str(p.relative_to(ROOT))

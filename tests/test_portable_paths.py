@@ -35,6 +35,7 @@ def _tracked_files() -> list[Path]:
     return [ROOT / name for name in listed.split("\0") if name]
 
 
+@pytest.mark.checkout
 def test_no_tracked_file_holds_a_machine_path() -> None:
     """Every tracked file, text or binary, and every member of a tracked zip (a model's
     ``model.zip`` is deflated, so its bytes alone would hide a path)."""
@@ -68,6 +69,7 @@ def test_the_check_finds_a_machine_path() -> None:
 NOT_COMMITTED = {"docs/results/reward_pilot/best"}
 
 
+@pytest.mark.checkout
 def test_every_committed_record_names_what_the_repository_holds() -> None:
     """The committed run cards' config dirs and the evaluations' model contenders, read
     against their files' directories, are directories of this checkout (a model's holds
