@@ -98,14 +98,19 @@ test-latest:
 	BIPED_UNLOCKED=1 $(LATEST)/bin/pytest -p no:cacheprovider
 
 # Mutation testing of the functions tests/mutation_score.py's SCOPE names (in the modules
-# [tool.mutmut] lists in pyproject.toml), each mutant judged by the fast tests that reach it: about an hour on 2 cores, so not in CI; run it before you stop
-# when you touched those modules (CONTRIBUTING.md). Incremental: a second run redoes only what
-# changed. Prints every survivor's diff, then the score.
+# [tool.mutmut] lists in pyproject.toml), each mutant judged by the fast tests that reach it:
+# an hour or more on 2 cores, so not in CI; run it before you stop when you touched those
+# modules (CONTRIBUTING.md). mutmut re-runs every mutant it is given, so each run is whole;
+# SAMPLE=37 runs the mutants whose numbers end in 3 or 7 (a systematic fifth). Prints every
+# survivor's diff, then the score per module.
+SAMPLE ?=
+MUTATION_SAMPLE := $(if $(SAMPLE),--sample $(SAMPLE))
 mutation: install
-	eval $(BIN)/mutmut run --max-children 2 $$($(BIN)/python tests/mutation_score.py --patterns)
+	eval $(BIN)/mutmut run --max-children 2 \
+		$$($(BIN)/python tests/mutation_score.py --patterns $(MUTATION_SAMPLE))
 	@$(BIN)/mutmut results | sed -n 's/^ *\([^ :]*\): \(survived\|no tests\|suspicious\)$$/\1/p' | \
 		while read -r mutant; do $(BIN)/mutmut show "$$mutant"; done
-	@$(BIN)/mutmut results --all true | $(BIN)/python tests/mutation_score.py
+	@$(BIN)/mutmut results --all true | $(BIN)/python tests/mutation_score.py $(MUTATION_SAMPLE)
 
 clean:
 	rm -rf $(VENV) $(LATEST) mutants .pytest_cache .mypy_cache .ruff_cache
