@@ -90,8 +90,10 @@ def test_only_the_flat_box_mlp_policy_without_squashing_is_exported(policy: obje
 
     flat = FlattenExtractor(_Spaces.observation_space)
     squashed = SimpleNamespace(squash_output=True, pi_features_extractor=flat)
-    with pytest.raises(ValueError, match=r"squashed actions \(gSDE\) is not supported"):
+    with pytest.raises(
+        ValueError, match=r"^--model: a policy with squashed actions \(gSDE\) is not supported$"
+    ):
         _actor_module(squashed, None, SIZE)
     other = SimpleNamespace(pi_features_extractor=object())  # no squash_output at all
-    with pytest.raises(ValueError, match="only the flat-Box MlpPolicy is supported"):
+    with pytest.raises(ValueError, match=r"^--model: only the flat-Box MlpPolicy is supported$"):
         _actor_module(other, None, SIZE)
