@@ -348,10 +348,38 @@ def test_a_saved_policy_without_statistics_acts_on_the_raw_observation(
 def test_ship_names_what_it_cannot_choose_from(normalised_run: Path, tmp_path: Path) -> None:
     from training.ship import ship
 
-    with pytest.raises(ValueError, match="ship: give at least one run directory"):
+    with pytest.raises(ValueError, match=r"^ship: give at least one run directory$"):
         ship([], tmp_path / "out")
+    for name in (MODEL_FILE, NORMALISATION_FILE):
+        unfinished = tmp_path / f"without-{name}"
+        shutil.copytree(normalised_run.parent, unfinished)
+        (unfinished / BEST / name).unlink()
+        with pytest.raises(FileNotFoundError, match=f"without-{name}: not a finished run"):
+            ship([unfinished], tmp_path / "out")
     unscored = tmp_path / "unscored"
     shutil.copytree(normalised_run.parent, unscored)
     (unscored / BEST / STATE_FILE).unlink()
     with pytest.raises(ValueError, match=r"state\.json: no validation score, so no best model"):
         ship([unscored], tmp_path / "out")
+
+
+def test_ship_records_the_checkpoint_and_replaces_a_half_written_copy(
+    normalised_run: Path, tmp_path: Path
+) -> None:
+    """An earlier ship killed half-way left ``<to>.partial`` and an old ``<to>``: both go, the
+    new model directory is whole, and its card says which checkpoint it holds."""
+    from training.ship import ship
+
+    to = tmp_path / "models" / "hybrid"
+    (tmp_path / "models" / "hybrid.partial").mkdir(parents=True)
+    (tmp_path / "models" / "hybrid.partial" / "stale").write_text("from a killed ship")
+    to.mkdir()
+    (to / "old").write_text("the model shipped before")
+    ship([normalised_run.parent], to)
+    assert sorted(p.name for p in (tmp_path / "models").iterdir()) == ["hybrid"]
+    assert {"model.zip", "vecnormalize.pkl", "state.json", "run_card.json"} <= {
+        p.name for p in to.iterdir()
+    }
+    assert not (to / "old").exists()
+    card = json.loads((to / "run_card.json").read_text())
+    assert card["trained_in"]["checkpoint"] == BEST
