@@ -21,7 +21,7 @@ import pytest
 import yaml
 
 from envs.correction_stage import CorrectionConfig, CorrectionStage, ResidualConfig
-from envs.grading import WalkGrader
+from envs.grading import WalkGrader, relative_step
 from envs.rewards import RewardWeights, reward_terms, weighted
 from envs.robot import ControllerConfig
 from envs.walk_env import BipedWalkEnv
@@ -245,3 +245,24 @@ def test_hybrid_adds_the_scaled_action_to_the_paper_and_learned_replaces_it() ->
         CorrectionStage("paper", cfg).combine(analytic, action)
     with pytest.raises(ValueError, match="needs a policy action"):
         CorrectionStage("hybrid", cfg).combine(analytic, None)
+
+
+# ------------------------------------------------------------------ steps on plan
+
+
+@pytest.mark.parametrize(
+    ("yaw_deg", "expected"),
+    [(0.0, (0.15, 0.2)), (90.0, (0.2, -0.15)), (30.0, None)],
+)
+def test_a_step_is_measured_in_the_other_foots_yaw_axes(
+    yaw_deg: float, expected: tuple[float, float] | None
+) -> None:
+    """The left foot 0.15 m ahead and 0.2 m left of the right: in a right foot's frame
+    turned by 90° the step is 0.2 m along its x and 0.15 m to its right; at any yaw the
+    step's length is kept (a rotation)."""
+    feet = np.array([[1.15, 0.7, 0.0], [1.0, 0.5, 0.0]])
+    step = relative_step(feet, math.radians(yaw_deg), 0)
+    if expected is not None:
+        np.testing.assert_allclose(step, expected, atol=1e-12)
+    assert np.linalg.norm(step) == pytest.approx(0.25)
+    np.testing.assert_allclose(relative_step(feet, math.radians(yaw_deg), 1), -step, atol=1e-12)
