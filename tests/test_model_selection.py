@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 from pathlib import Path
 from types import SimpleNamespace
@@ -258,6 +259,7 @@ def test_a_saved_policy_normalises_with_its_training_statistics_frozen(
     from training.policy import SavedPolicy
 
     policy = SavedPolicy(normalised_run)
+    assert policy.timesteps == 64  # its state.json's
     size = policy.model.observation_space.shape[0]
     mean = 0.5 + np.arange(size) / 100.0
     observation = np.linspace(-9.0, 9.0, size).astype(np.float32)
@@ -383,3 +385,43 @@ def test_ship_records_the_checkpoint_and_replaces_a_half_written_copy(
     assert not (to / "old").exists()
     card = json.loads((to / "run_card.json").read_text())
     assert card["trained_in"]["checkpoint"] == BEST
+
+
+def test_a_shipped_model_carries_its_robot_and_disturbance_files_and_names_them_relatively(
+    normalised_run: Path, short_configs: Path, tmp_path: Path
+) -> None:
+    """The card's env reads the copy beside it (``configs``), what the run read is recorded
+    relative to the model directory, and the copy is the run's files byte for byte: the
+    robot's top-level files and the training disturbance file at its relative path."""
+    from training.policy import SavedPolicy
+    from training.ship import ship
+
+    to = ship([normalised_run.parent], tmp_path / "models" / "hybrid")
+    card = json.loads((to / "run_card.json").read_text())
+    assert card["config"]["env"]["config_dir"] == "configs"
+    assert card["env_resolved"]["config_dir"] == "configs"
+    assert (to / card["provenance"]["config_dir"]).resolve() == short_configs.resolve()
+    for file in short_configs.glob("*.yaml"):
+        assert (to / "configs" / file.name).read_bytes() == file.read_bytes(), file.name
+    disturbances = card["env_resolved"]["disturbances"]
+    assert disturbances and not Path(disturbances).is_absolute()
+    copied = to / "configs" / disturbances
+    assert copied.read_bytes() == (short_configs / disturbances).read_bytes()
+    fields = SavedPolicy(to).env_fields
+    assert Path(fields["config_dir"]).resolve() == (to / "configs").resolve()
+
+
+def test_a_directory_without_a_model_or_a_card_is_named(
+    normalised_run: Path, tmp_path: Path
+) -> None:
+    from training.policy import SavedPolicy
+
+    with pytest.raises(FileNotFoundError, match=f"^no model\\.zip in {re.escape(str(tmp_path))}$"):
+        SavedPolicy(tmp_path)
+    lone = tmp_path / "lone"
+    lone.mkdir()
+    shutil.copy2(normalised_run / MODEL_FILE, lone / MODEL_FILE)
+    with pytest.raises(
+        FileNotFoundError, match=r"policy's mode and observation groups are unknown$"
+    ):
+        SavedPolicy(lone)

@@ -237,6 +237,35 @@ def test_poi_ci_draws_x_and_y_independently() -> None:
     assert (low + high) / 2 == pytest.approx(0.5, abs=0.03)
 
 
+def test_bootstrap_limits_are_the_percentiles_of_the_replicates_drawn_as_documented() -> None:
+    """The same draws as the docstring says (``rng.integers(0, runs, (reps, runs, tasks))``,
+    each column its own rows) give the same replicates; the limits are their 2.5th and
+    97.5th percentiles exactly (linear interpolation)."""
+    scores = _normal_scores(5)
+    rows = np.random.default_rng(4).integers(0, 5, size=(300, 5, 3))
+    replicates = [iqm(scores[r, np.arange(3)]) for r in rows]
+    expected = np.percentile(replicates, [2.5, 97.5])
+    _, low, high = stratified_bootstrap_ci(scores, reps=300, rng=np.random.default_rng(4))
+    np.testing.assert_allclose((low, high), expected, rtol=0, atol=1e-12)
+
+
+def test_one_replicate_is_an_interval_of_one_point() -> None:
+    scores = _normal_scores(4)
+    _, low, high = stratified_bootstrap_ci(scores, reps=1, rng=np.random.default_rng(0))
+    assert low == high
+
+
+def test_the_replicates_come_in_chunks_that_add_up_to_reps() -> None:
+    """Large score arrays are resampled in chunks of about 2M values (memory): the chunks
+    cover the replicates exactly, none twice, none lost."""
+    from training.stats import _chunks
+
+    for reps, per_rep in ((2000, 12), (2000, 5000), (7, 10**6), (1, 3 * 10**6), (2001, 1999)):
+        sizes = _chunks(reps, per_rep)
+        assert sum(sizes) == reps and min(sizes) >= 1
+        assert max(sizes) * per_rep <= max(2_000_000, per_rep)
+
+
 def test_poi_ci_is_deterministic_and_brackets_the_point() -> None:
     x = _normal_scores(6, seed=1) + 0.5
     y = _normal_scores(5, seed=2)
@@ -349,7 +378,10 @@ GOOD = np.arange(12.0).reshape(4, 3)
         (lambda: stratified_bootstrap_ci(GOOD, confidence=1.0, rng=RNG), "confidence"),
         (lambda: stratified_bootstrap_ci(GOOD, confidence=0.0, rng=RNG), "confidence"),
         (lambda: stratified_bootstrap_ci(GOOD, confidence=np.nan, rng=RNG), "confidence"),
-        (lambda: stratified_bootstrap_ci(GOOD, rng=np.random.RandomState(0)), "rng must"),  # type: ignore[arg-type]
+        (
+            lambda: stratified_bootstrap_ci(GOOD, rng=np.random.RandomState(0)),  # type: ignore[arg-type]
+            "rng must be a numpy.random.Generator, got RandomState",
+        ),
         (lambda: stratified_bootstrap_ci(GOOD, lambda s: math.nan, rng=RNG), "statistic must"),
         (lambda: probability_of_improvement(GOOD, GOOD[:, :2]), "same number of tasks"),
         (lambda: probability_of_improvement(GOOD.ravel(), GOOD), "x must be 2-D"),

@@ -95,8 +95,9 @@ def ship(runs: list[Path], to: Path) -> Path:
     env = card["config"].get("env", {})
     config_dir = env.get("config_dir")
     copied = bool(config_dir) and Path(config_dir).is_dir()
-    if copied:
-        _copy_robot_files(Path(config_dir), env.get("disturbances"), partial / CONFIGS)
+    if copied:  # the disturbances the env resolved (a config that left them default names none)
+        disturbances = card.get("env_resolved", env).get("disturbances", env.get("disturbances"))
+        _copy_robot_files(Path(config_dir), disturbances, partial / CONFIGS)
     card["config"]["env"] = stored_config_dir(env, to)
     for key in ("env_resolved", "provenance"):
         if key in card:
