@@ -149,6 +149,7 @@ def test_the_plan_end_truncates_and_standing_pays_alive_every_tick(short_configs
     final = infos[-1]
     assert final["episode_figures"]["fell"] is False
     assert final["episode_figures"]["steps_on_plan"] == final["steps_on_plan"]
+    assert final["episode_figures"]["steps_taken"] == final["steps_taken"] >= on_plan[-1]
     assert {k: final[k] for k in reset_info} == reset_info
     assert "episode_figures" not in infos[-2] and "episode_seed" not in infos[-2]
 
@@ -266,3 +267,14 @@ def test_a_step_is_measured_in_the_other_foots_yaw_axes(
         np.testing.assert_allclose(step, expected, atol=1e-12)
     assert np.linalg.norm(step) == pytest.approx(0.25)
     np.testing.assert_allclose(relative_step(feet, math.radians(yaw_deg), 1), -step, atol=1e-12)
+
+
+def test_an_action_that_is_not_finite_or_not_twelve_values_is_named(short_configs: Path) -> None:
+    env = BipedWalkEnv(config_dir=str(short_configs))
+    env.reset(seed=0)
+    bad = np.zeros(12, np.float32)
+    bad[4] = np.nan
+    with pytest.raises(ValueError, match=r"^action contains NaN"):
+        env.step(bad)
+    with pytest.raises(ValueError, match=r"^action must have shape \(12\), got \(11,\)$"):
+        env.step(np.zeros(11, np.float32))

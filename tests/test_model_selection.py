@@ -425,3 +425,33 @@ def test_a_directory_without_a_model_or_a_card_is_named(
         FileNotFoundError, match=r"policy's mode and observation groups are unknown$"
     ):
         SavedPolicy(lone)
+
+
+def test_worker_seeds_start_at_seed_times_envs_and_a_resume_draws_its_own_block() -> None:
+    """training/ppo.py worker_seed: ``seed · n_envs`` from the start (its docstring), so
+    seeds 0, 1, 2 with 4 workers start at 0, 4, 8; a resume's block is a function of (seed,
+    steps done): the same twice, another at other steps, an int the env accepts as a seed."""
+    from training.ppo import worker_seed
+
+    assert [worker_seed(seed, 4) for seed in range(3)] == [0, 4, 8]
+    assert worker_seed(2, 4, 0) == 8
+    resumed = worker_seed(2, 4, 50_000)
+    assert isinstance(resumed, int) and resumed >= 0 and resumed % 4 == 0
+    assert resumed == worker_seed(2, 4, 50_000) != worker_seed(2, 4, 60_000)
+    assert worker_seed(2, 4, 1) != 8
+
+
+def test_a_save_clears_what_a_killed_save_left(tmp_path: Path) -> None:
+    """A save killed half-way leaves ``best.partial`` (being written) or ``best.previous``
+    (the old one moved aside): the next save clears both."""
+
+    class _Saver:
+        def save(self, path: Any) -> None:
+            Path(path).write_text("saved")
+
+    for stale in ("best.partial", "best.previous"):
+        (tmp_path / stale).mkdir()
+        (tmp_path / stale / "left").write_text("by a killed save")
+    save_atomically(_Saver(), _Saver(), tmp_path / BEST, {"timesteps": 3})
+    assert sorted(p.name for p in tmp_path.iterdir()) == [BEST]
+    assert json.loads((tmp_path / BEST / STATE_FILE).read_text()) == {"timesteps": 3}
