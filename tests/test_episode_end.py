@@ -278,3 +278,30 @@ def test_an_action_that_is_not_finite_or_not_twelve_values_is_named(short_config
         env.step(bad)
     with pytest.raises(ValueError, match=r"^action must have shape \(12\), got \(11,\)$"):
         env.step(np.zeros(11, np.float32))
+
+
+def test_each_reset_draws_the_next_episode_and_names_flat_ground(short_configs: Path) -> None:
+    """Three plain resets after one seeded reset: three different episode seeds (the stream
+    moves on each time); with no distribution the scenario is "flat"; a pinned scenario that
+    is not a Scenario is named."""
+    env = BipedWalkEnv(config_dir=str(short_configs), disturbances=None, mode="paper")
+    infos = [env.reset(seed=5)[1]] + [env.reset()[1] for _ in range(2)]
+    assert len({info["episode_seed"] for info in infos}) == 3
+    assert {info["scenario"] for info in infos} == {"flat"}
+    with pytest.raises(ValueError, match=r"scenario must be an envs\.scenarios\.Scenario, got 'x'"):
+        env.reset(options={"scenario": "x"})
+
+
+def test_a_configured_action_unit_reaches_the_correction(short_configs: Path) -> None:
+    """``residual`` overrides the corrector file's unit: one action unit is then 6 mm and
+    0.03 rad in the hybrid's ΔS and in the analytic correction's observation scale."""
+    unit = {"max_translation": 0.006, "max_rotation": 0.03}
+    env = BipedWalkEnv(config_dir=str(short_configs), residual=unit)
+    assert env.run.correction.residual.max_translation == 0.006
+    assert env.run.correction.residual.max_rotation == 0.03
+    env.reset(seed=0)
+    stage = env.controller.correction
+    analytic = np.zeros((2, 6))
+    np.testing.assert_allclose(
+        stage.combine(analytic, np.ones((2, 6))), np.tile([0.006] * 3 + [0.03] * 3, (2, 1))
+    )
