@@ -182,9 +182,7 @@ def planned_within(controller: Controller, ticks: int) -> int:
     """The steps the controller's plan has within its first ``ticks`` ticks, as its walk
     grader grades them (:func:`envs.grading.planned_touchdowns`): ``n_steps`` for the
     whole plan, fewer for a walk shortened by ``seconds``."""
-    grader = controller.walk_grader
-    check_ticks = round(grader.cfg.touchdown_check_s / grader.tick_dt)
-    return planned_touchdowns(controller.plan.contact, ticks, check_ticks)
+    return planned_touchdowns(controller.plan.contact, ticks, controller.walk_grader.check_ticks)
 
 
 def run_episode(

@@ -178,6 +178,11 @@ class WalkGrader:
     _pending: list[_PendingTouchdown] = field(default_factory=list)
     _previous_contact: list[bool] = field(default_factory=lambda: [True, True])
 
+    @property
+    def check_ticks(self) -> int:
+        """Ticks from a planned touchdown to its grading (``touchdown_check_s``)."""
+        return round(self.cfg.touchdown_check_s / self.tick_dt)
+
     def reset(self) -> None:
         self.fell = False
         self.steps_taken = self.steps_on_plan = 0
@@ -196,8 +201,7 @@ class WalkGrader:
                 planned = relative_step(
                     np.asarray(sample.foot_pos), float(sample.foot_yaw[1 - j]), j
                 )
-                check_delay = round(cfg.touchdown_check_s / self.tick_dt)
-                self._pending.append(_PendingTouchdown(j, tick + check_delay, planned))
+                self._pending.append(_PendingTouchdown(j, tick + self.check_ticks, planned))
         if not self._pending:
             return
         still_pending = []

@@ -265,13 +265,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         truncated = bool(result.done) and not terminated
         if result.fell and math.isnan(self._fall_time):
             self._fall_time = result.sample.t
-        info: dict[str, Any] = {
-            **parts,
-            "steps_taken": result.steps_taken,
-            "steps_on_plan": result.steps_on_plan,
-            "tick": result.index,
-            "ik_clipped": result.ik_clipped,
-        }
+        info: dict[str, Any] = {**parts, **_tick_info(result)}
         if terminated or truncated:
             info.update(self._episode_info)
             info["physics_diverged"] = False
@@ -291,10 +285,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         controller = self._require_episode()
         info: dict[str, Any] = {
             **{f"reward_{term}": 0.0 for term in TERMS},
-            "steps_taken": result.steps_taken,
-            "steps_on_plan": result.steps_on_plan,
-            "tick": result.index,
-            "ik_clipped": result.ik_clipped,
+            **_tick_info(result),
             **self._episode_info,
             "physics_diverged": True,
             "physics_warnings": controller.physics.divergence_warnings(),
@@ -419,3 +410,13 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             description=self._episode_info["description"],
             physics_diverged=physics_diverged,
         )
+
+
+def _tick_info(result: TickResult) -> dict[str, Any]:
+    """The step counts and the tick every step's ``info`` carries."""
+    return {
+        "steps_taken": result.steps_taken,
+        "steps_on_plan": result.steps_on_plan,
+        "tick": result.index,
+        "ik_clipped": result.ik_clipped,
+    }
