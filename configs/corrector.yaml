@@ -117,3 +117,32 @@ kajita:
 residual:
   max_translation: 0.003
   max_rotation: 0.015
+
+# The step channel (envs/stepping.py): how far and when a command may move the next
+# touchdown, and the CoM reference offset of a policy's com group. 8 cm is about the
+# capture-point offset of a severe push (0.37 m/s x sqrt(0.7 m / 9.81) ~ 10 cm, issue 21);
+# 0.14 m between the sole centres keeps 2 cm between the 12 cm wide soles.
+step:
+  max_shift_x: 0.08     # m
+  max_shift_y: 0.08     # m
+  max_timing: 0.1       # s
+  min_width: 0.14       # m
+  min_swing_left: 0.08  # s; a touchdown this near is committed
+  tolerance: 0.002      # m; a smaller change is no rebuild
+  replan_interval: 5    # ticks between rebuilds at least
+  max_com_shift: 0.03   # m
+
+# The paper-step mode's capture-point stepper (correction/capture_point.py): the next
+# touchdown moved by gain x the DCM error beyond the deadband x exp(omega T). The deadbands
+# keep the undisturbed walk on its plan: sideways the estimate errs by about 1 cm, forward
+# by 3-4 cm in mid-swing (the torso's pitch sway seen through R_n).
+stepper:
+  gain: 1.0
+  deadband_x: 0.04
+  deadband_y: 0.015
+  velocity_time_constant: 0.03  # s
+  lateral_only: false
+
+# What a hybrid's residual refines: paper (the step group alone moves a touchdown) or
+# paper-step (the step group refines the stepper's shift).
+hybrid_base: paper

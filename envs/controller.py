@@ -5,21 +5,26 @@ drive it, and the modes differ only in who fills the foot correction. The stages
 its own module:
 
 1. plan - this tick's sample of the programmed walk (``envs/gait.py``), refined once per plan
-   by the dynamics filter (``envs/plan_refinement.py``);
+   by the dynamics filter (``envs/plan_refinement.py``); the walk ahead is rebuilt when a step
+   command moves the next touchdown (the step channel, ``envs/stepping.py``,
+   ``envs/online_plan.py``);
 2. :meth:`Controller.observe` - the sensing stage (``envs/sensing.py``: the tick mean of the
    true signals -> raw codes -> the paper's estimates; never simulator truth) and the mode's
    analytic ΔS (``envs/correction_stage.py``). Computed once per tick; a policy reads it
    before acting;
 3. :meth:`Controller.tick` merges the policy action (learned/hybrid), the disturbance's
    landing offset and any extra correction into ΔS = (Δx, Δy, Δz, Δα, Δβ, Δγ) per foot
-   (world frame, SPEC D9 / S2);
+   (world frame, SPEC D9 / S2); a CoM action offsets the CoM reference of the tick;
 4. whole-body mapping (``envs/whole_body.py``, on the controller's nominal model): foot
    targets, the torso pose whose whole-body CoM is the planned CoM, leg IK, the servo
    deflection feed-forward;
 5. physics (``envs/physics.py``): servo targets, the disturbance's pushes, the substeps and
    the tick mean of the sensor signals;
 6. grading (``envs/grading.py``): simulator truth (``envs/truth.py``), falls and the step
-   counts, for grading only.
+   counts, for grading only;
+7. the step channel: the analytic stepper's shift (``paper-step``, or a hybrid on that
+   base: ``correction/capture_point.py`` on ``envs/com_state.py``'s estimate) plus a
+   policy's step action move the next touchdown; the plan is rebuilt from the next tick.
 
 A tick in which MuJoCo found the simulation diverged (``PhysicsStage.diverged``: a bad
 ``qpos``, ``qvel`` or ``qacc``, after which MuJoCo resets the state) is not graded: its truth is
@@ -38,13 +43,14 @@ cheaply. ``envs.episode.run_episode`` runs and grades whole episodes of this loo
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
 from envs import robot
+from envs.com_state import com_from_soles, com_in_torso
 from envs.correction_stage import CorrectionConfig, CorrectionStage, Mode
 from envs.disturbances import Disturbance
 from envs.gait import GaitConfig, PlanSample, WalkingPlan, plan_walk
@@ -52,6 +58,7 @@ from envs.grading import WalkGrader
 from envs.physics import PhysicsStage
 from envs.plan_refinement import refine
 from envs.sensing import Estimates, Sensing, SensingConfig
+from envs.stepping import OnlinePlan
 from envs.truth import TruthRecord
 from envs.whole_body import WholeBodyMapping, set_pose
 from estimation.checks import finite_array
@@ -83,6 +90,9 @@ class TickResult:
     # MuJoCo flagged the state diverged in this tick or before (module docstring): the truth
     # is not the robot's and the walk grader has not seen it
     physics_diverged: bool
+    step_command: FloatArray  # (3,) the next touchdown's shift asked for: Δx m, Δy m, Δt s
+    replanned: bool  # the plan ahead was rebuilt after this tick
+    steps_adjusted: int  # steps whose touchdown or timing a command changed so far
 
 
 @dataclass(frozen=True)
@@ -169,26 +179,43 @@ class Controller:
         self.robot_cfg = program.robot_cfg
         self.cfg = program.robot_cfg.controller
         self.gait_cfg = program.gait_cfg
-        self.plan = program.plan
         self.internal_model = program.internal_model
         self.mapping = program.mapping
-        if abs(self.plan.dt - model.opt.timestep * self.cfg.control_substeps) > 1e-9:
+        dt = program.plan.dt
+        if abs(dt - model.opt.timestep * self.cfg.control_substeps) > 1e-9:
             raise ValueError(
-                f"plan dt {self.plan.dt} s differs from control_substeps x timestep "
+                f"plan dt {dt} s differs from control_substeps x timestep "
                 f"= {self.cfg.control_substeps} x {model.opt.timestep} s"
             )
-        self.physics = PhysicsStage(model, program.robot_cfg, self.plan.dt)
+        self.physics = PhysicsStage(model, program.robot_cfg, dt)
         self.ids = self.physics.ids
         self.sensing = Sensing(model, self.ids, sensing or SensingConfig(), self.mapping.geometry)
         self.correction = CorrectionStage(mode, correction or CorrectionConfig())
+        self.online = OnlinePlan(program.plan, self.correction.cfg.step)
         self.disturbance = disturbance if disturbance is not None else Disturbance()
-        self.walk_grader = WalkGrader(self.cfg, self.plan.dt)
+        self.walk_grader = WalkGrader(self.cfg, dt)
         self._tick = 0
         self._observed: tuple[int, Estimates, FloatArray] | None = None
         self._joint_targets = np.zeros((2, 6))
         self._torso_guess = np.zeros(3)  # the CoM mapping's warm start: last tick's torso
+        # the CoM in the torso frame at the commanded pose (the stepper's CoM estimate)
+        self._com_in_torso = np.zeros(3)
+        self._analytic_step = np.zeros(3)
+        self._imu_in_torso = np.asarray(model.site_pos[self.ids.imu_site], dtype=np.float64)
+        self._omega = float(np.sqrt(self.gait_cfg.gravity / self.gait_cfg.com_height))
 
     # ------------------------------------------------------------------ properties
+
+    @property
+    def plan(self) -> WalkingPlan:
+        """The walk being played: the program's plan, rebuilt ahead by the step channel."""
+        return self.online.plan
+
+    @property
+    def analytic_step(self) -> FloatArray:
+        """(3,) this tick's analytic step shift (Δx m, Δy m, Δt s; zeros without a stepper)."""
+        self.observe()
+        return self._analytic_step
 
     @property
     def data(self) -> mujoco.MjData:
@@ -237,11 +264,13 @@ class Controller:
         model, ids, physics, cfg = self.model, self.ids, self.physics, self.cfg
         physics.reset(data)
         self._tick = 0
+        self.online.reset()
         self.walk_grader.reset()
         sample = self.plan.sample(0)
         torso_rot = np.asarray(sample.torso_rot)
         torso_pos, q = self.mapping.initial_pose(sample)
         self._torso_guess = torso_pos
+        self._com_in_torso = com_in_torso(self.mapping.planned_com(sample), torso_pos, torso_rot)
         noise = rng.uniform(-cfg.joint_noise_rad, cfg.joint_noise_rad, q.shape)
         set_pose(data, ids, torso_pos, torso_rot, q + noise)
         mujoco.mj_kinematics(model, data)
@@ -286,12 +315,39 @@ class Controller:
             estimates = self.sensing.read(self.physics.sensor_mean, self._joint_targets)
             analytic = self.correction.analytic(sample, estimates, self.plan.dt)
             self._observed = (self._tick, estimates, analytic)
+            if self.correction.has_stepper:
+                self._analytic_step = self._stepper_shift(sample, estimates)
         return sample, self._observed[1], self._observed[2]
 
+    def _stepper_shift(self, sample: PlanSample, estimates: Estimates) -> FloatArray:
+        """The analytic stepper's (Δx, Δy, 0) from this tick's estimates and the reference
+        plan (``envs/stepping.py``): the CoM relative to the stance sole, the robot's (from
+        R_n and the commanded legs) against the plan's."""
+        tick = self._tick
+        reference = self.online.reference_sample(tick)
+        single = sample.support != "double"
+        stance = (0 if sample.support == "left" else 1) if single else _coming_stance(sample)
+        measured = com_from_soles(estimates, self._com_in_torso, self._imu_in_torso)[stance]
+        planned_com = self.mapping.planned_com(reference)
+        planned = planned_com - np.asarray(reference.foot_pos[stance])
+        shift = self.correction.step_shift(
+            stance=stance, single_support=single, com_from_stance=measured,
+            planned_com_from_stance=planned,
+            time_to_touchdown=self.online.time_to_touchdown(tick), omega=self._omega,
+            dt=self.plan.dt,
+        )  # fmt: skip
+        return np.array([shift[0], shift[1], 0.0])
+
     def tick(
-        self, foot_correction: FloatArray | None = None, *, action: FloatArray | None = None
+        self,
+        foot_correction: FloatArray | None = None,
+        *,
+        action: FloatArray | None = None,
+        step_action: FloatArray | None = None,
+        com_action: FloatArray | None = None,
     ) -> TickResult:
-        """One 100 Hz tick: sense -> correct -> foot and torso targets -> IK -> servos -> physics.
+        """One 100 Hz tick: sense -> correct -> foot and torso targets -> IK -> servos -> physics
+        -> the step channel.
 
         Parameters
         ----------
@@ -299,6 +355,11 @@ class Controller:
             Δβ, Δγ), world frame (rotation vector about the sole centre), added to the
             planned pose on top of the mode's correction (tests, experiments).
         action : (2, 6) policy action in [-1, 1] (``learned``/``hybrid`` modes only).
+        step_action : (3,) policy step action in [-1, 1] (Δx, Δy, Δt of the next touchdown
+            in units of the step channel's bounds; ``learned``/``hybrid`` only): added to the
+            analytic stepper's shift where the mode has one.
+        com_action : (2,) policy CoM action in [-1, 1] (Δx, Δy of this tick's CoM reference
+            in units of ``step.max_com_shift``; ``learned``/``hybrid`` only).
         """
         extra = (
             None
@@ -308,15 +369,19 @@ class Controller:
         mapping, physics = self.mapping, self.physics
         sample, estimates, analytic = self.observe()
         correction = self.correction.combine(analytic, action)
+        step_command = self._analytic_step + self.correction.step_residual(step_action)
+        com_shift = self.correction.com_residual(com_action)
         correction = correction + self.disturbance.foot_offset(sample)
         if extra is not None:
             correction = correction + extra
         foot_pos, foot_rot = mapping.foot_targets(sample, correction)
         torso_rot = np.asarray(sample.torso_rot)
+        aimed = sample if com_shift is None else _with_com_shift(sample, com_shift)
         torso_pos, q, clipped = mapping.torso_target(
-            sample, torso_rot, foot_pos, foot_rot, self._torso_guess
+            aimed, torso_rot, foot_pos, foot_rot, self._torso_guess
         )
         self._torso_guess = torso_pos
+        self._com_in_torso = com_in_torso(mapping.planned_com(aimed), torso_pos, torso_rot)
         physics.actuate(q, mapping.servo_feedforward(sample, torso_pos, torso_rot, q))
         self._joint_targets = q
         self.disturbance.before_substeps(physics.data, sample.t)
@@ -325,6 +390,8 @@ class Controller:
         diverged = physics.diverged
         if not diverged:  # a diverged state is not the robot's (module docstring)
             self.walk_grader.update(self._tick, sample, truth)
+        stepping = self.correction.has_stepper or step_action is not None
+        replanned = stepping and self.online.command(self._tick, step_command)
         self._tick += 1
         return TickResult(
             index=self._tick - 1,
@@ -342,8 +409,25 @@ class Controller:
             steps_on_plan=self.walk_grader.steps_on_plan,
             done=self._tick >= len(self.plan),
             physics_diverged=diverged,
+            step_command=step_command,
+            replanned=bool(replanned),
+            steps_adjusted=self.online.steps_adjusted,
         )
 
     def truth(self) -> TruthRecord:
         """Simulator truth now (grading only; ``PhysicsStage.truth``)."""
         return self.physics.truth()
+
+
+def _coming_stance(sample: PlanSample) -> int:
+    """In double support, the foot the coming single support stands on: the new foot after
+    a step (SPEC D "n"), else (the first weight shift, the final stance) the left."""
+    new = sample.new_foot
+    return 1 if new == "right" else 0
+
+
+def _with_com_shift(sample: PlanSample, shift: FloatArray) -> PlanSample:
+    """``sample`` with its CoM reference moved by ``shift`` (2,) m."""
+    com = np.asarray(sample.com, dtype=np.float64).copy()
+    com[:2] += shift
+    return replace(sample, com=com)

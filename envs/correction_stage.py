@@ -12,7 +12,15 @@ hybrid differ only in who fills the correction (README, "How it is built"):
   decays instead of following a wrong wrench);
 - ``kajita``: foot damping + foot force difference control (Kajita et al. 2010, hrpsys);
 - ``learned``: the policy's correction alone, ``scale × action``;
-- ``hybrid``: ``paper`` + ``scale × action`` (a residual on top of the analytic ΔS).
+- ``hybrid``: ``paper`` + ``scale × action`` (a residual on top of the analytic ΔS);
+- ``paper-step``: ``paper``'s ΔS, and the capture-point stepper
+  (``correction/capture_point.py``) moving the next touchdown (``envs/stepping.py``).
+
+A hybrid's base is ``hybrid_base``: ``paper`` (no analytic step: the policy's step action
+alone moves a touchdown) or ``paper-step`` (the policy's step action refines the stepper's).
+With a zero action a hybrid is its base, bit for bit, whatever action groups it has.
+The step and CoM actions (``step_residual``, ``com_residual``) are scaled by the step
+channel's bounds (``StepConfig``); the analytic stepper's shift by ``step_shift``.
 """
 
 from __future__ import annotations
@@ -24,18 +32,20 @@ from numpy.typing import NDArray
 from pydantic import Field
 
 from correction.attitude import AttitudeStabiliser, AttitudeStabiliserConfig
+from correction.capture_point import CapturePointStepper, StepperConfig
 from correction.kajita import KajitaConfig, KajitaStabiliser, wanted_moment_from_cop
 from correction.lmn import CorrectorConfig, FootStiffnessConfig, LmnCorrector, Side
 from envs import kernels
 from envs.gait import PlanSample
 from envs.sensing import Estimates
 from envs.sides import SIDES
+from envs.stepping import StepConfig
 from estimation.checks import finite_array
 from estimation.config import Config
 
 FloatArray = NDArray[np.float64]
-Mode = Literal["open-loop", "paper", "kajita", "learned", "hybrid"]
-MODES: tuple[Mode, ...] = ("open-loop", "paper", "kajita", "learned", "hybrid")
+Mode = Literal["open-loop", "paper", "paper-step", "kajita", "learned", "hybrid"]
+MODES: tuple[Mode, ...] = ("open-loop", "paper", "paper-step", "kajita", "learned", "hybrid")
 POLICY_MODES: tuple[Mode, ...] = ("learned", "hybrid")
 
 
@@ -64,6 +74,11 @@ class CorrectionConfig(Config):
     attitude: AttitudeStabiliserConfig = Field(default_factory=AttitudeStabiliserConfig)
     kajita: KajitaConfig = Field(default_factory=KajitaConfig)
     residual: ResidualConfig = Field(default_factory=ResidualConfig)
+    stepper: StepperConfig = Field(default_factory=StepperConfig)
+    step: StepConfig = Field(default_factory=StepConfig)
+    hybrid_base: Literal["paper", "paper-step"] = Field(
+        default="paper", description="what a hybrid's residual is added to"
+    )
 
 
 def planned_loading(sample: PlanSample) -> tuple[float, float]:
@@ -89,7 +104,9 @@ class CorrectionStage:
         self._lmn = LmnCorrector(cfg.lmn, stiffness)
         self._attitude = AttitudeStabiliser(cfg.attitude, stiffness)
         self._kajita = KajitaStabiliser(cfg.kajita)
+        self._stepper = CapturePointStepper(cfg.stepper)
         self._scale = cfg.residual.scale
+        self._step_scale = cfg.step.step_scale
         self.last_analytic = np.zeros((2, 6))
         self._kernel_parameters = self._pack_kernel_parameters()
         self._no_omega = np.zeros(3)
@@ -100,9 +117,18 @@ class CorrectionStage:
 
     @property
     def uses_paper(self) -> bool:
-        return self.mode in ("paper", "hybrid")
+        return self.mode in ("paper", "paper-step", "hybrid")
+
+    @property
+    def has_stepper(self) -> bool:
+        """Whether the capture-point stepper moves touchdowns (``paper-step``, or a hybrid
+        on that base)."""
+        return self.mode == "paper-step" or (
+            self.mode == "hybrid" and self.cfg.hybrid_base == "paper-step"
+        )
 
     def reset(self) -> None:
+        self._stepper.reset()
         self._lmn.reset()
         self._attitude.reset()
         self._kajita.reset()
@@ -129,6 +155,45 @@ class CorrectionStage:
             raise ValueError(f"mode {self.mode!r} needs a policy action (2, 6) in [-1, 1]")
         residual = np.clip(finite_array(action, "action", (2, 6)), -1.0, 1.0) * self._scale
         return residual if self.mode == "learned" else analytic + residual
+
+    def step_shift(
+        self,
+        *,
+        stance: int,
+        single_support: bool,
+        com_from_stance: FloatArray,
+        planned_com_from_stance: FloatArray,
+        time_to_touchdown: float,
+        omega: float,
+        dt: float,
+    ) -> FloatArray:
+        """The capture-point stepper's (Δx, Δy) m of the next touchdown
+        (``correction.capture_point.CapturePointStepper.update``), within the channel's
+        bounds."""
+        shift = self._stepper.update(
+            stance=stance, single_support=single_support, com_from_stance=com_from_stance,
+            planned_com_from_stance=planned_com_from_stance,
+            time_to_touchdown=time_to_touchdown,
+            omega=omega, dt=dt,
+        )  # fmt: skip
+        return np.clip(shift, -self._step_scale[:2], self._step_scale[:2])
+
+    def step_residual(self, action: FloatArray | None) -> FloatArray:
+        """A policy's step action (3,) in [-1, 1] as (Δx m, Δy m, Δt s); zeros for none."""
+        if action is None:
+            return np.zeros(3)
+        if not self.needs_action:
+            raise ValueError(f"mode {self.mode!r} takes no policy step action")
+        return np.clip(finite_array(action, "step action", (3,)), -1.0, 1.0) * self._step_scale
+
+    def com_residual(self, action: FloatArray | None) -> FloatArray | None:
+        """A policy's CoM action (2,) in [-1, 1] as a CoM reference offset (Δx, Δy) m."""
+        if action is None:
+            return None
+        if not self.needs_action:
+            raise ValueError(f"mode {self.mode!r} takes no policy CoM action")
+        clipped = np.clip(finite_array(action, "com action", (2,)), -1.0, 1.0)
+        return clipped * self.cfg.step.max_com_shift
 
     def _pack_kernel_parameters(self) -> FloatArray:
         """The correctors' settings for ``kernels.paper_correction`` (from their public

@@ -9,14 +9,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import Field, field_validator
 
+from envs.actions import ActionConfig
 from envs.correction_stage import MODES, Mode, ResidualConfig
 from envs.observations import DEFAULT_GROUPS, GROUPS
 from envs.resources import CONFIG_DIR
 from envs.rewards import RewardScales, RewardWeights
+from envs.stepping import StepConfig
 from estimation.config import Config, read_yaml_mapping
 
 ENV_FILE = CONFIG_DIR / "env.yaml"
@@ -45,6 +47,10 @@ class EnvConfig(Config):
     shipped ``configs/``). ``disturbances``: a distribution file (``envs/distribution.py``),
     relative paths against ``config_dir``; ``null`` = flat ground. ``residual``: one action
     unit in metres and radians (default: ``corrector.yaml``'s ``residual`` section).
+    ``action``: the action groups (``envs/actions.py``); ``step``: the step and CoM
+    channels' bounds (default: ``corrector.yaml``'s ``step`` section); ``hybrid_base``: what
+    a hybrid's residual refines, ``paper`` or the stepping mode ``paper-step`` (default:
+    ``corrector.yaml``'s ``hybrid_base``).
     """
 
     mode: Mode = "hybrid"
@@ -55,6 +61,9 @@ class EnvConfig(Config):
     reward: RewardWeights = Field(default_factory=RewardWeights)
     reward_scales: RewardScales = Field(default_factory=RewardScales)
     residual: ResidualConfig | None = None
+    action: ActionConfig = Field(default_factory=ActionConfig)
+    step: StepConfig | None = None
+    hybrid_base: Literal["paper", "paper-step"] | None = None
     episode_figures: bool = Field(
         default=True, description="grade the episode as run_episode does (info at the end)"
     )

@@ -208,15 +208,17 @@ def run_episode(
     controller, _, _ = build_controller(run, mode, seed, scenario)
     if controller.correction.needs_action and policy is None:
         raise ValueError(f"mode {mode!r} needs a policy")
-    plan = controller.plan
-    ticks = len(plan) if seconds is None else min(len(plan), max(1, round(seconds / plan.dt)))
+    limit = None if seconds is None else max(1, round(seconds / controller.plan.dt))
     grader = episode_grader(controller)
     fall_time = math.nan
     diverged = False
     wall = time.perf_counter()
-    for _ in range(ticks):
+    ticks = 0
+    # the plan's length is the walk's, and a step command can rebuild it longer or shorter
+    while ticks < len(controller.plan) and (limit is None or ticks < limit):
         action = policy(*controller.observe()) if policy is not None else None
         result = controller.tick(action=action)
+        ticks += 1
         if result.physics_diverged:  # its truth is not the robot's: not graded
             diverged = True
             break
@@ -232,9 +234,13 @@ def run_episode(
         scenario=scenario.name if scenario is not None else "flat",
         seed=seed,
         walk=controller.walk_grader,
-        steps_planned=planned_within(controller, ticks),
+        steps_planned=planned_within(
+            controller, len(controller.plan) if limit is None else min(limit, len(controller.plan))
+        ),
         fall_time=fall_time,
         wall_time=time.perf_counter() - wall,
         description=controller.disturbance.describe(),
         physics_diverged=diverged,
+        plan=controller.plan,
+        steps_adjusted=controller.online.steps_adjusted,
     )

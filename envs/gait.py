@@ -228,6 +228,7 @@ class WalkingPlan:
     normal_force_pred: FloatArray  # (N, 2)
     step_index: NDArray[np.int64]  # (N,)
     swing_phase: FloatArray  # (N,)
+    com_jerk: FloatArray  # (N, 2) the preview's input u_k (x_{k+1} = A x_k + B u_k)
     footsteps: list[Footstep]
     liftoff_times: FloatArray  # (n_steps,) s, start of each single support
     dt: float
@@ -362,13 +363,21 @@ def preview_gains(
 
 
 def run_preview(
-    gains: PreviewGains, zmp_ref: FloatArray, n_ticks: int, start: FloatArray | None = None
+    gains: PreviewGains,
+    zmp_ref: FloatArray,
+    n_ticks: int,
+    start: FloatArray | None = None,
+    *,
+    jerk_out: FloatArray | None = None,
 ) -> FloatArray:
     """Drive the cart-table model along ``zmp_ref``; return states (n_ticks, 3, axes).
 
     ``zmp_ref`` is (n_ticks + N, axes) (already padded for the preview horizon N). The model
     starts at rest at ``start`` (default: the first reference point), with the reference taken
     as constant before tick 0, and is advanced with the incremental law Δu (module docstring).
+    ``jerk_out`` (n_ticks, axes), when given, receives each tick's input ``u_k`` (the jerk
+    that takes ``x_k`` to ``x_{k+1}``: what a continuation of the run needs,
+    ``envs.online_plan``).
     """
     n_preview = gains.preview.shape[0]
     ref = np.asarray(zmp_ref, dtype=np.float64)
@@ -394,6 +403,8 @@ def run_preview(
             + gains.preview @ dref[k + 1 : k + 1 + n_preview]
         )
         u = u + du
+        if jerk_out is not None:
+            jerk_out[k] = u
         x_next = gains.a @ x + np.outer(gains.b, u)
         dx = x_next - x
         x = x_next
@@ -545,7 +556,8 @@ def plan_walk(cfg: GaitConfig, mass: float) -> WalkingPlan:
         cfg.preview_weight_r,
     )
     padded = np.concatenate((zmp, np.repeat(zmp[-1:], gains.preview.shape[0], axis=0)))
-    states = run_preview(gains, padded, n_ticks)
+    jerk = np.empty((n_ticks, 2))
+    states = run_preview(gains, padded, n_ticks, jerk_out=jerk)
     com = np.column_stack((states[:, 0], np.full(n_ticks, cfg.com_height)))
     com_vel = np.column_stack((states[:, 1], np.zeros(n_ticks)))
     com_acc = np.column_stack((states[:, 2], np.zeros(n_ticks)))
@@ -580,6 +592,7 @@ def plan_walk(cfg: GaitConfig, mass: float) -> WalkingPlan:
         normal_force_pred=forces,
         step_index=step_index,
         swing_phase=swing_phase,
+        com_jerk=jerk,
         footsteps=footsteps,
         liftoff_times=t_lift,
         dt=cfg.dt,

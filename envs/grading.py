@@ -251,6 +251,9 @@ class EpisodeReport:
     ticks_planned: int  # the plan's length: ticks < ticks_planned is a shortened or fallen walk
     wall_time: float
     description: str
+    # steps whose touchdown or timing the step channel moved (envs/stepping.py); 0 on a
+    # fixed plan, and in records written before the channel existed
+    steps_adjusted: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -371,8 +374,12 @@ class EpisodeGrader:
         wall_time: float,
         description: str,
         physics_diverged: bool,
+        plan: WalkingPlan | None = None,
+        steps_adjusted: int = 0,
     ) -> EpisodeReport:
-        plan = self.plan
+        """The episode's report; ``plan`` the walk as it was played to the end (rebuilt by
+        the step channel: ``Controller.plan``; default the plan at the start)."""
+        plan = self.plan if plan is None else plan
         graded_com_x = self.com_x
         ticks = len(graded_com_x)
         # nothing graded (it diverged in its first tick): it stands where it started
@@ -417,4 +424,5 @@ class EpisodeGrader:
             ticks_planned=len(plan),
             wall_time=wall_time,
             description=description,
+            steps_adjusted=steps_adjusted,
         )

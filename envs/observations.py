@@ -24,7 +24,8 @@ support                5     planned support one-hot (double, left, right) and p
 body_rate              3     estimated body rate ω (I2-I4), rad/s; ±10
 analytic_correction    12    this tick's analytic ΔS [left, right] (Δx, Δy, Δz, Δα, Δβ, Δγ)
                              divided by the residual scale (one action unit); ±10
-last_action            12    the action applied last tick; ±1
+last_action            n     the action applied last tick (n = the action's size, 12 for
+                             the default foot group); ±1
 sensor_health          2     1 when a foot's FTS has no saturated or stuck channel (F5);
                              [0, 1]
 =====================  ====  ==========================================================
@@ -82,6 +83,7 @@ class Observations:
     plan : the walk (step clock, duration).
     body_weight : N, the wrench scale.
     residual_scale : (6,) one action unit per ΔS component (translations m, rotations rad).
+    action_size : the action's size (the ``last_action`` group's).
     """
 
     def __init__(
@@ -91,6 +93,7 @@ class Observations:
         plan: WalkingPlan,
         body_weight: float,
         residual_scale: FloatArray,
+        action_size: int = 12,
     ) -> None:
         unknown = [g for g in groups if g not in GROUPS]
         if unknown:
@@ -103,14 +106,15 @@ class Observations:
         self._settle, self._step_time, self._steps = gait.settle_time, gait.step_time, gait.n_steps
         self._scale = np.array([1.0 / body_weight] * 3 + [1.0 / (body_weight * MOMENT_ARM_M)] * 3)
         self._per_unit = 1.0 / np.tile(np.asarray(residual_scale, dtype=np.float64), 2)
+        sizes = {g: action_size if g == "last_action" else GROUPS[g].size for g in self.groups}
         self.structure: dict[str, slice] = {}
         start = 0
         for name in self.groups:
-            self.structure[name] = slice(start, start + GROUPS[name].size)
-            start += GROUPS[name].size
+            self.structure[name] = slice(start, start + sizes[name])
+            start += sizes[name]
         self.size = start
-        self.low = np.concatenate([np.full(GROUPS[g].size, GROUPS[g].low) for g in self.groups])
-        self.high = np.concatenate([np.full(GROUPS[g].size, GROUPS[g].bound) for g in self.groups])
+        self.low = np.concatenate([np.full(sizes[g], GROUPS[g].low) for g in self.groups])
+        self.high = np.concatenate([np.full(sizes[g], GROUPS[g].bound) for g in self.groups])
         self.low = self.low.astype(np.float32)
         self.high = self.high.astype(np.float32)
         # build's per-tick work: the groups' slices and functions in order, the bounds as

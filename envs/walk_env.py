@@ -10,16 +10,28 @@ the analytic controller (``envs/controller.py``), the same loop ``biped walk`` a
 ``biped evaluate`` run.
 
 ## Action space
-``Box(-1, 1, (12,), float32)`` in every mode: ΔS for the left foot then the right foot,
-(Δx, Δy, Δz, Δα, Δβ, Δγ), world frame (translations, and a rotation vector about the sole
-centre). One unit is ``residual.max_translation`` m (default 3 mm) and
-``residual.max_rotation`` rad (default 0.015 rad ≈ 0.86°). Values outside [-1, 1] are
-clipped; a NaN or inf is a ``ValueError`` naming ``action``.
+``Box(-1, 1, (n,), float32)`` in every mode, its groups chosen by ``action.groups``
+(``envs/actions.py``; ``env.action_structure`` maps each to its slice, ``action_units`` to
+its units):
 
-- ``hybrid``: ΔS = ΔS_paper + scale · a (a residual on the paper's corrector);
-- ``learned``: ΔS = scale · a (the policy replaces the corrector);
-- ``paper``, ``kajita``, ``open-loop``: analytic modes; the action is ignored (so every mode
-  runs through this one env).
+- ``foot`` (12, the default alone): ΔS for the left foot then the right foot, (Δx, Δy, Δz,
+  Δα, Δβ, Δγ), world frame (translations, and a rotation vector about the sole centre). One
+  unit is ``residual.max_translation`` m (default 3 mm) and ``residual.max_rotation`` rad
+  (default 0.015 rad ≈ 0.86°);
+- ``step`` (3): the next touchdown's (Δx, Δy) in the plan frame and its time Δt, one unit
+  ``step.max_shift_x``/``_y`` (8 cm) and ``step.max_timing`` (0.1 s): the plan ahead is
+  rebuilt from the next tick (``envs/stepping.py``, ``envs/online_plan.py``);
+- ``com`` (2): an offset of this tick's CoM reference, one unit ``step.max_com_shift``
+  (3 cm).
+
+Values outside [-1, 1] are clipped; a NaN or inf is a ``ValueError`` naming ``action``.
+
+- ``hybrid``: each group added to its base, ``hybrid_base``: ``paper`` (ΔS_paper + scale ·
+  a; the step group alone moves a touchdown) or ``paper-step`` (the step group refines the
+  capture-point stepper's shift too). At a = 0 a hybrid is its base, bit for bit;
+- ``learned``: scale · a alone (the policy replaces the corrector and any stepper);
+- ``paper``, ``paper-step``, ``kajita``, ``open-loop``: analytic modes; the action is
+  ignored (so every mode runs through this one env).
 
 ## Observation space
 A float32 Box with finite bounds; groups chosen by ``observation.groups``, by default the
@@ -49,8 +61,11 @@ was drawn (``scenario``, ``scale``, ``episode_seed``, ``description``).
 
 ## Episode end
 ``terminated`` when the robot falls (torso below ``fall_height`` or tilted beyond
-``fall_tilt``); ``truncated`` at the end of the plan (a time limit: PPO bootstraps there).
-``max_episode_steps`` is the plan's length. At the end ``info["episode_figures"]`` holds the
+``fall_tilt``); ``truncated`` at the end of the plan (a time limit: PPO bootstraps there),
+the plan as rebuilt by the step channel. ``max_episode_steps`` is the plan's length, plus
+``max_timing`` per step when the step group can delay touchdowns. Every step's ``info``
+has ``steps_adjusted`` (the steps whose touchdown the channel moved) and ``replanned``.
+At the end ``info["episode_figures"]`` holds the
 episode's graded figures (``envs.grading.EpisodeReport.to_dict()``), equal to
 ``run_episode``'s, and ``info["physics_diverged"]`` (a bool; absent on the steps before the
 end) says whether the simulation diverged.
@@ -71,8 +86,9 @@ diverged state is not the robot's, and is not sensed).
 ``BipedWalkEnv(config=None, render_mode=None, **fields)``: ``config`` an
 :class:`envs.env_config.EnvConfig`, a mapping or a YAML path (default ``configs/env.yaml``);
 ``fields`` override it: ``mode``, ``config_dir``, ``ideal_sensors``, ``disturbances``,
-``observation``, ``reward``, ``reward_scales``, ``residual``, ``episode_figures``, ``render_width``,
-``render_height``. ``render_mode="rgb_array"``: frames from the tracking camera (headless:
+``observation``, ``reward``, ``reward_scales``, ``residual``, ``action``, ``step``,
+``hybrid_base``, ``episode_figures``, ``render_width``, ``render_height``.
+``render_mode="rgb_array"``: frames from the tracking camera (headless:
 ``MUJOCO_GL=egl``, which importing ``envs`` sets when it is unset and there is no display;
 ``envs/headless.py``).
 """
@@ -90,6 +106,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from envs.actions import ActionLayout
 from envs.controller import Controller, TickResult
 from envs.distribution import DisturbanceDistribution
 from envs.env_config import EnvConfig
@@ -103,7 +120,7 @@ from envs.scenarios import Scenario
 from estimation.checks import finite_array
 
 FloatArray = NDArray[np.float64]
-ACTION_SIZE = 12
+ACTION_SIZE = 12  # the default action: the foot group alone
 
 
 @dataclasses.dataclass(frozen=True)
@@ -133,8 +150,17 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.cfg = EnvConfig.resolve(config, fields)
         self.render_mode = render_mode
         run = RunConfig.load(self.cfg.configs, ideal_sensors=self.cfg.ideal_sensors)
-        if self.cfg.residual is not None:
-            correction = run.correction.model_copy(update={"residual": self.cfg.residual})
+        overrides = {
+            field: value
+            for field, value in (
+                ("residual", self.cfg.residual),
+                ("step", self.cfg.step),
+                ("hybrid_base", self.cfg.hybrid_base),
+            )
+            if value is not None
+        }
+        if overrides:
+            correction = run.correction.model_copy(update=overrides)
             run = dataclasses.replace(run, correction=correction)
         self.run = run
         self.mode = self.cfg.mode
@@ -143,26 +169,33 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.distribution = DisturbanceDistribution.load(file) if file is not None else None
         plan = self.program.plan
         self.body_weight = self.program.mapping.mass * 9.81
+        self.actions = ActionLayout(self.cfg.action.groups)
+        self.action_size = self.actions.size
         self.observations = Observations(
             self.cfg.observation.groups,
             plan=plan,
             body_weight=self.body_weight,
             residual_scale=run.correction.residual.scale,
+            action_size=self.action_size,
         )
         self.observation_structure: dict[str, slice] = dict(self.observations.structure)
         self.observation_units: dict[str, str] = self.observations.units
         self.observation_space = spaces.Box(
             self.observations.low, self.observations.high, dtype=np.float32
         )
-        self.action_space = spaces.Box(-1.0, 1.0, (ACTION_SIZE,), dtype=np.float32)
-        self.max_episode_steps = len(plan)
+        self.action_structure: dict[str, slice] = dict(self.actions.structure)
+        self.action_units: dict[str, str] = self.actions.units
+        self.action_space = spaces.Box(-1.0, 1.0, (self.action_size,), dtype=np.float32)
+        step_cfg = run.correction.step
+        delay_ticks = round(step_cfg.max_timing / plan.dt) if "step" in self.action_structure else 0
+        self.max_episode_steps = len(plan) + delay_ticks * run.gait.n_steps
         self._base_seed: int | None = None
         self._episode = 0
         self._controller: Controller | None = None
         self._grader: EpisodeGrader | None = None
         self._sensor_offset = np.zeros((2, 3))
         self._previous_foot_pos: FloatArray | None = None
-        self._last_action = np.zeros(ACTION_SIZE)
+        self._last_action = np.zeros(self.action_size)
         self._episode_info: dict[str, Any] = {}
         self._last_observation: NDArray[np.float32] | None = None
         self._prepared: _PreparedEpisode | None = None
@@ -204,7 +237,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._controller = controller
         self._sensor_offset = sensor_offsets(controller.model, controller.ids)
         self._grader = episode_grader(controller) if self.cfg.episode_figures else None
-        self._last_action = np.zeros(ACTION_SIZE)
+        self._last_action = np.zeros(self.action_size)
         self._previous_foot_pos = None
         self._fall_time = math.nan
         self._episode_info = {
@@ -212,6 +245,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             "scale": scale,
             "episode_seed": int(episode_seed),
             "description": controller.disturbance.describe(),
+            "action_groups": list(self.actions.groups),
         }
         observation = self._last_observation = self._observe()
         return observation, dict(self._episode_info)
@@ -222,15 +256,19 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         controller = self._require_episode()
         # validated (a policy's output), then clipped to [-1, 1] as np.clip does (max, min),
         # in place on the env's own float64 copy
-        given = finite_array(np.array(action, dtype=np.float64), "action", (ACTION_SIZE,))
+        given = finite_array(np.array(action, dtype=np.float64), "action", (self.action_size,))
         np.minimum(np.maximum(given, -1.0, out=given), 1.0, out=given)
         # analytic modes ignore the action: its costs and the last-action group see zeros
         needs_action = controller.correction.needs_action
-        applied = given if needs_action else np.zeros(ACTION_SIZE)
+        applied = given if needs_action else np.zeros(self.action_size)
         steps_before = controller.steps_on_plan
         was_fallen = controller.fell
-        policy_action = applied.reshape(2, 6) if needs_action else None
-        result = controller.tick(action=policy_action)
+        if needs_action:
+            groups = self.actions.split(applied)
+            foot = groups.foot if groups.foot is not None else np.zeros((2, 6))
+            result = controller.tick(action=foot, step_action=groups.step, com_action=groups.com)
+        else:
+            result = controller.tick()
         if result.physics_diverged:
             return self._diverged(result)
         truth = result.truth
@@ -409,6 +447,8 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             wall_time=0.0,
             description=self._episode_info["description"],
             physics_diverged=physics_diverged,
+            plan=controller.plan,
+            steps_adjusted=controller.online.steps_adjusted,
         )
 
 
@@ -419,4 +459,6 @@ def _tick_info(result: TickResult) -> dict[str, Any]:
         "steps_on_plan": result.steps_on_plan,
         "tick": result.index,
         "ik_clipped": result.ik_clipped,
+        "steps_adjusted": result.steps_adjusted,
+        "replanned": result.replanned,
     }

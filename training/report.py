@@ -27,6 +27,7 @@ if TYPE_CHECKING:
 MODE_COLOURS: Mapping[str, str] = {
     "open-loop": "#7f7f7f",  # grey: no correction
     "paper": "#1f77b4",  # blue
+    "paper-step": "#17becf",  # cyan: the paper with the capture-point stepper
     "kajita": "#ff7f0e",  # orange
     "learned": "#2ca02c",  # green
     "hybrid": "#9467bd",  # purple

@@ -1,8 +1,9 @@
 """``biped tune-baselines``: every analytic mode's gains by one rule and one budget.
 
 Fair baselines for the comparison (issue "PPO residual training"): the paper's corrector
-(its time law and the attitude stabiliser) and the Kajita stabiliser (hrpsys gains, made
-for another robot) are tuned the same way, on the training distribution, never on
+(its time law and the attitude stabiliser), the capture-point stepper of ``paper-step`` (on
+the tuned paper corrector) and the Kajita stabiliser (hrpsys gains, made for another robot)
+are tuned the same way, on the training distribution, never on
 evaluation or validation seeds:
 
 - **search box**: each mode's main gains (:data:`SEARCH`), log-uniform between 1/4 and 4
@@ -38,6 +39,13 @@ TUNING_FIRST_SEED = 7000
 # mode -> the dotted fields of the corrector config searched (a pair is searched as one)
 SEARCH: dict[str, tuple[str, ...]] = {
     "paper": ("lmn.time_law.gain", "lmn.time_law.leak_time", "attitude.kp", "attitude.kd"),
+    # the stepper's own settings; the paper's corrector under it keeps its tuned gains
+    "paper-step": (
+        "stepper.gain",
+        "stepper.deadband_x",
+        "stepper.deadband_y",
+        "stepper.velocity_time_constant",
+    ),
     "kajita": (
         "kajita.rot_damping",
         "kajita.rot_time_constant",

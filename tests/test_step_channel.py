@@ -1,0 +1,183 @@
+"""The step and CoM channels in the loop and the env (issue 21): groups, identities, authority.
+
+- at a = 0 a hybrid with every group is its base, bit for bit (``paper``, and the stepping
+  mode ``paper-step`` on an episode where the stepper steps);
+- a step action moves where the simulated foot lands (simulator truth), a CoM action
+  where the torso is aimed;
+- the env's contracts hold with each group set (Gymnasium's and SB3's checkers), and a bad
+  group or bound is a named error.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from envs.scenarios import Scenario
+from envs.walk_env import BipedWalkEnv
+
+PUSH = Scenario(
+    name="push_right",
+    level="severe",
+    families=[
+        {
+            "family": "push",
+            "force_n": 150.0,
+            "duration_s": 0.1,
+            "azimuth_deg": 270.0,
+            "start_s": 1.25,
+        }
+    ],
+)
+ALL_GROUPS = ("foot", "step", "com")
+
+
+def _env(configs: Path, **fields) -> BipedWalkEnv:
+    return BipedWalkEnv(config_dir=str(configs), disturbances=None, **fields)
+
+
+def _episode(env: BipedWalkEnv, seed: int, scenario: Scenario | None, ticks: int | None = None):
+    """Observations, rewards and step infos of a zero-action episode (pinned seed/scenario)."""
+    obs, _ = env.reset(
+        seed=0, options={"seed": seed, "scenario": scenario} if scenario else {"seed": seed}
+    )
+    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    out = [obs]
+    rewards, infos = [], []
+    for _ in range(ticks or env.max_episode_steps):
+        obs, reward, terminated, truncated, info = env.step(zero)
+        out.append(obs)
+        rewards.append(reward)
+        infos.append(
+            {k: v for k, v in info.items() if k not in ("episode_figures", "action_groups")}
+        )
+        if terminated or truncated:
+            break
+    return np.array(out), np.array(rewards), infos
+
+
+@pytest.mark.parametrize("base", ["paper", "paper-step"])
+def test_a_zero_action_hybrid_with_every_group_is_its_base(short_configs: Path, base: str) -> None:
+    base_env = _env(short_configs, mode=base, observation={"groups": ["attitude", "loading"]})
+    hybrid = _env(
+        short_configs,
+        mode="hybrid",
+        hybrid_base=base,
+        action={"groups": list(ALL_GROUPS)},
+        observation={"groups": ["attitude", "loading"]},
+    )
+    assert hybrid.action_space.shape == (17,)
+    obs_a, rew_a, info_a = _episode(base_env, 3, PUSH)
+    obs_b, rew_b, info_b = _episode(hybrid, 3, PUSH)
+    np.testing.assert_array_equal(obs_a, obs_b)
+    np.testing.assert_array_equal(rew_a, rew_b)
+    assert info_a == info_b
+    adjusted = info_b[-1]["steps_adjusted"]
+    # the stepping base steps on this push (else the identity would be paper's again)
+    assert (adjusted > 0) == (base == "paper-step")
+
+
+def test_a_step_action_moves_where_the_foot_lands(short_configs: Path) -> None:
+    """Sideways by the full unit (8 cm, away from the other foot) on one swing: the plan's
+    foothold moves by it, and the simulated sole lands within 1.5 cm of the moved one."""
+    env = _env(short_configs, mode="hybrid", action={"groups": ["step"]})
+    env.reset(seed=0, options={"seed": 1})
+    controller = env.controller
+    plan = controller.plan
+    step = 1
+    side = 0 if plan.footsteps[step].side == "left" else 1
+    outward = 1.0 if side == 0 else -1.0
+    reference = plan.footsteps[step].position.copy()
+    land = round(plan.footsteps[step].t_land / plan.dt)
+    liftoff = round(plan.liftoff_times[step] / plan.dt)
+    action = np.zeros(3, dtype=np.float32)
+    info = {}
+    for tick in range(land + 20):
+        action[1] = outward if liftoff <= tick < land else 0.0
+        _, _, terminated, _, info = env.step(action)
+        assert not terminated
+        if tick == land + 15:
+            true_sole = controller.truth().foot_pos[side]
+    moved = controller.plan.footsteps[step].position
+    np.testing.assert_allclose(moved[1] - reference[1], outward * 0.08, atol=1e-12)
+    assert abs(true_sole[1] - moved[1]) < 0.015
+    assert abs(true_sole[1] - reference[1]) > 0.06
+    assert info["steps_adjusted"] == 1
+
+
+def test_a_com_action_aims_the_torso(short_configs: Path) -> None:
+    """One tick with the CoM reference offset a full unit forward puts the torso target
+    about that much forward of the same tick's target without it (most of the mass moves
+    with the torso)."""
+    targets = []
+    for unit in (0.0, 1.0):
+        env = _env(short_configs, mode="hybrid", action={"groups": ["foot", "com"]})
+        env.reset(seed=0, options={"seed": 2})
+        for _ in range(40):
+            env.step(np.zeros(14, dtype=np.float32))
+        action = np.zeros(14, dtype=np.float32)
+        action[12] = unit
+        env.step(action)
+        targets.append(env.controller._torso_guess.copy())
+    shift = targets[1] - targets[0]
+    assert 0.03 < shift[0] < 0.06  # 3 cm of CoM: the torso carries ~60 % of the mass
+    assert abs(shift[1]) < 0.003
+
+
+@pytest.mark.parametrize(
+    ("mode", "groups"),
+    [
+        ("hybrid", ("step",)),
+        ("hybrid", ALL_GROUPS),
+        pytest.param("learned", ("step", "com"), marks=pytest.mark.slow),
+        pytest.param("paper-step", ("foot",), marks=pytest.mark.slow),
+    ],
+)
+def test_checkers_pass_with_each_group_set(short_configs: Path, mode: str, groups) -> None:
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    env = _env(short_configs, mode=mode, action={"groups": list(groups)})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+        sb3_check_env(env, warn=True)
+
+
+def test_the_action_structure_names_each_group(short_configs: Path) -> None:
+    env = _env(short_configs, mode="hybrid", action={"groups": ["com", "foot", "step"]})
+    assert env.action_structure == {"com": slice(0, 2), "foot": slice(2, 14), "step": slice(14, 17)}
+    assert set(env.action_units) == {"com", "foot", "step"}
+    # the step group may delay every touchdown by max_timing: the limit has room for it
+    assert env.max_episode_steps == len(env.program.plan) + 10 * 4
+    _, info = env.reset(seed=0)
+    assert info["action_groups"] == ["com", "foot", "step"]
+
+
+@pytest.mark.parametrize(
+    ("fields", "named"),
+    [
+        ({"action": {"groups": ["foot", "stepp"]}}, "stepp"),
+        ({"action": {"groups": []}}, "groups"),
+        ({"step": {"max_shift_y": -0.08}}, "max_shift_y"),
+        ({"hybrid_base": "kajita"}, "hybrid_base"),
+    ],
+)
+def test_a_bad_group_or_bound_is_a_named_config_error(short_configs: Path, fields, named) -> None:
+    with pytest.raises(ValueError, match=named):
+        _env(short_configs, mode="hybrid", **fields)
+
+
+def test_analytic_modes_refuse_a_policy_step() -> None:
+    from envs.correction_stage import CorrectionConfig, CorrectionStage
+
+    stage = CorrectionStage("paper-step", CorrectionConfig())
+    with pytest.raises(ValueError, match="step action"):
+        stage.step_residual(np.zeros(3))
+    hybrid = CorrectionStage("hybrid", CorrectionConfig())
+    with pytest.raises(ValueError, match="step action"):
+        hybrid.step_residual(np.array([0.0, np.nan, 0.0]))
+    np.testing.assert_allclose(hybrid.step_residual(np.array([2.0, -0.5, 1.0])), [0.08, -0.04, 0.1])
