@@ -136,11 +136,20 @@ step:
 # touchdown moved by gain x the DCM error beyond the deadband x exp(omega T). The deadbands
 # keep the undisturbed walk on its plan: sideways the estimate errs by about 1 cm, forward
 # by 3-4 cm in mid-swing (the torso's pitch sway seen through R_n).
+# TUNED by the fair-baseline rule (training/tune_baselines.py; the paper's corrector under
+# it keeps its own tuned gains): 12 candidates x 16 tuning episodes (seeds 7000-7015 of the
+# training distribution, never evaluation or validation seeds),
+#   biped tune-baselines --mode paper-step --candidates 12 --episodes 16 --jobs 2
+# winner candidate 10, score 1.859 (15/16 standing) against 1.685 (13/16) for the
+# hand-picked gain 1, deadbands 0.04 / 0.015 m, 0.03 s; the tuned paper alone scored 1.846
+# (15/16) on the same episodes (docs/results/tune_baselines.json). The winner's forward
+# deadband, 12 cm, all but switches the forward step off: it steps sideways, on large errors.
+# docs/results/tune-paper-step/tuning.json.
 stepper:
-  gain: 1.0
-  deadband_x: 0.04
-  deadband_y: 0.015
-  velocity_time_constant: 0.03  # s
+  gain: 0.96
+  deadband_x: 0.118
+  deadband_y: 0.050
+  velocity_time_constant: 0.020  # s
   lateral_only: false
 
 # What a hybrid's residual refines: paper (the step group alone moves a touchdown) or

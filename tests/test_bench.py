@@ -202,3 +202,15 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
     rows = bench_train.report_rows(result)
     assert rows[0]["value"] == "1000 (25%, 50%)" and len(rows) == len(rates) + 10
     assert rows[len(rates)]["value"] == "0.50 (0.40-0.60)"
+
+
+def test_the_online_plans_figures_are_measured(result: dict[str, Any]) -> None:
+    """A rebuild's cost and a walk that rebuilds at its steps (issue 21), beside the one
+    that does not: the same span of the same walk, both ticked."""
+    replan = result["replan"]
+    for key in ("rebuild_us", "first_step_rebuild_us", "steady_tick_us", "stepping_tick_us"):
+        assert _positive_finite(replan[key]), key
+    assert replan["plan_ticks"] > replan["ticks"] > 0
+    # every swing of the span rebuilt at least once (the command alternates every step)
+    assert replan["rebuilds"] >= replan["steps_adjusted"] >= 2
+    assert replan["overhead_goal_met"] == (replan["stepping_overhead"] < bench.OVERHEAD_GOAL)

@@ -27,7 +27,10 @@ repetitions):
    ``(tick time - physics time) / physics time`` with the issue's goal: under 30 % (and the
    same ratio on the very same ticks, their physics timed alone: steadier on a busy machine);
 4. **Gymnasium's Humanoid-v5** (``gymnasium.make("Humanoid-v5")``, seeded random actions)
-   env steps per second as a reference, with its own physics-only rate and overhead.
+   env steps per second as a reference, with its own physics-only rate and overhead;
+5. **the online plan** (``training/bench_replan.py``): µs per rebuild of the plan ahead, and
+   the tick's overhead over a walk that rebuilds at every step against the same walk
+   without a rebuild (issue 21's goal: the 30 % holds on average with rebuilds).
 
 ``--quick`` is a few-second version (the smoke test); ``--json`` prints one JSON object.
 """
@@ -55,6 +58,7 @@ from envs.controller import Controller
 from envs.correction_stage import Mode
 from envs.episode import RunConfig, build_controller
 from envs.resources import CONFIG_DIR
+from training.bench_replan import measure_replan
 from training.provenance import provenance, provenance_line
 
 TARGETS = ("sim", "env", "train")
@@ -402,6 +406,11 @@ def bench_sim(settings: BenchSettings, run: RunConfig | None = None) -> dict[str
             figures["overhead_goal_met"] = bool(figures["overhead"] < OVERHEAD_GOAL)
         modes[mode] = result
     humanoid = measure_humanoid(settings)
+    replan = measure_replan(
+        run, seed=settings.seed, repetitions=settings.repetitions,
+        ticks=None if settings.walk_in else 20 * settings.ticks_per_repetition,
+    )  # fmt: skip
+    replan["overhead_goal_met"] = bool(replan["stepping_overhead"] < OVERHEAD_GOAL)
     return {
         "target": "sim",
         "settings": {
@@ -416,6 +425,7 @@ def bench_sim(settings: BenchSettings, run: RunConfig | None = None) -> dict[str
         "kernels": kernels.enabled(),
         "modes": modes,
         "humanoid_v5": humanoid,
+        "replan": replan,
         "overhead_goal": OVERHEAD_GOAL,
         "overhead_goal_met": all(m["overhead_goal_met"] for m in modes.values()),
         "wall_s": time.perf_counter() - wall,
@@ -519,6 +529,17 @@ def print_report(result: dict[str, Any], console: Console) -> None:
             f"vs raw replay physics {100 * m['overhead_vs_raw_physics']:.0f} %); "
             f"goal < {goal:.0f} %: {verdict}"
         )
+    replan = result["replan"]
+    verdict = "[green]holds[/]" if replan["overhead_goal_met"] else "[red]fails[/]"
+    console.print(
+        f"online plan: a rebuild {replan['rebuild_us'] / 1000:.2f} ms (from the first step "
+        f"{replan['first_step_rebuild_us'] / 1000:.2f} ms, a plan of {replan['plan_ticks']:.0f} "
+        f"ticks); a walk of {replan['ticks']} ticks with {replan['rebuilds']} rebuilds "
+        f"({replan['steps_adjusted']} steps moved): overhead "
+        f"{100 * replan['stepping_overhead']:.0f} % against {100 * replan['steady_overhead']:.0f} "
+        f"% without (rebuilds {100 * replan['rebuild_share_of_tick']:.1f} % of its ticks' time); "
+        f"goal < {goal:.0f} %: {verdict}"
+    )
     console.print(
         f"Humanoid-v5 overhead (env step - physics) / physics = {100 * humanoid['overhead']:.0f} %"
         f"; bench wall time {result['wall_s']:.1f} s"

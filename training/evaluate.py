@@ -42,6 +42,7 @@ from envs.episode import RunConfig, run_episode
 from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, Suite, dump_suite, load_suite
 from training.args import positive_float, positive_int
+from training.paired_modes import paired_rows
 from training.paths import loaded_path, stored_config_dir, stored_path
 from training.progress import Progress
 from training.provenance import provenance, provenance_line
@@ -372,23 +373,55 @@ def run(args: argparse.Namespace) -> int:
         seconds=args.seconds,
         workers=args.jobs,
     )
-    rows = aggregate(read_records(results))
+    records = read_records(results)
+    rows = aggregate(records)
     (out / "aggregate.json").write_text(json.dumps(rows, indent=2))
+    paired = _paired(records, suite, list(args.mode))
+    if paired:
+        (out / "paired.json").write_text(json.dumps(paired, indent=2))
     if args.plot is not None:
         plot(rows, args.plot, metric)
     if args.json:
         print(json.dumps(rows, indent=2))
         return 0
     print_table(f"biped evaluate: {args.suite.name}", _table_rows(rows))
+    for contender, paired_table in paired.items():
+        reference = args.mode[0] if "paper" not in args.mode else "paper"
+        print_table(f"paired by level: {contender} against {reference}", paired_table)
     if args.seconds is not None:
         print(
             f"every walk shortened to its first {args.seconds:g} s (--seconds): steps planned "
             "in that time only"
         )
     print(provenance_line(source))
-    saved = "episodes.jsonl, aggregate.json, config.json, suite.yaml"
+    saved = "episodes.jsonl, aggregate.json, config.json, suite.yaml" + (
+        ", paired.json" if paired else ""
+    )
     print(f"results: {out} ({saved})" + (f"; plot: {args.plot}" if args.plot else ""))
     return 0
+
+
+def _paired(
+    records: Sequence[dict[str, Any]], suite: Suite, modes: Sequence[str]
+) -> dict[str, list[dict[str, Any]]]:
+    """Every other analytic mode against the reference (``paper`` where walked, else the
+    first), paired by level (``training/paired_modes.py``); none for a single mode (trained
+    runs are compared by level in ``biped compare``)."""
+    if len(modes) < 2:
+        return {}
+    reference = "paper" if "paper" in modes else modes[0]
+    levels = {scenario.name: scenario.level for scenario in suite.scenarios}
+    return {
+        contender: paired_rows(
+            records,
+            levels,
+            reference=reference,
+            contender=contender,
+            rng=np.random.default_rng(0),
+        )
+        for contender in modes
+        if contender != reference
+    }
 
 
 CONFIG_FILE = "config.json"

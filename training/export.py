@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from training.onnx_policy import ACTION_SIZE, FORMAT, INPUT, OUTPUT, PREFIX, OnnxPolicy
+from training.onnx_policy import FORMAT, INPUT, OUTPUT, PREFIX, OnnxPolicy
 from training.paths import stored_config_dir, stored_path
 from training.policy import Normalisation, SavedPolicy
 
@@ -92,7 +92,12 @@ def _actor_module(policy: Any, normalisation: Normalisation | None, size: int) -
 
 
 def _metadata(
-    saved: SavedPolicy, structure: dict[str, slice], residual: Any, size: int, base: Path
+    saved: SavedPolicy,
+    structure: dict[str, slice],
+    actions: dict[str, slice],
+    residual: Any,
+    size: int,
+    base: Path,
 ) -> dict[str, str]:
     """The ``biped.*`` metadata of an export into the directory ``base``."""
     normalisation = saved.normalisation
@@ -100,7 +105,8 @@ def _metadata(
         "format": FORMAT,
         "observation_structure": json.dumps({k: [s.start, s.stop] for k, s in structure.items()}),
         "observation_size": str(size),
-        "action_size": str(ACTION_SIZE),
+        "action_size": str(max(s.stop for s in actions.values())),
+        "action_structure": json.dumps({k: [s.start, s.stop] for k, s in actions.items()}),
         "mode": saved.mode,
         "residual": json.dumps(
             {"max_translation": residual.max_translation, "max_rotation": residual.max_rotation}
@@ -143,6 +149,7 @@ def export_onnx(model: str | Path, onnx_file: str | Path, *, check_seed: int = 0
             f"({size},) (observation groups {list(env.observation_structure)})"
         )
     structure = dict(env.observation_structure)
+    actions = dict(env.action_structure)
     residual = env.run.correction.residual
     low, high = box.low, box.high
     env.close()
@@ -170,7 +177,7 @@ def export_onnx(model: str | Path, onnx_file: str | Path, *, check_seed: int = 0
         raise RuntimeError("torch.onnx.export returned no program")
     proto = program.model_proto
     target = Path(onnx_file)
-    props = _metadata(saved, structure, residual, size, target.parent)
+    props = _metadata(saved, structure, actions, residual, size, target.parent)
     onnx.helper.set_model_props(proto, props)
     proto.doc_string = "biped-fts-ins policy: raw observation -> deterministic action in [-1, 1]"
     onnx.checker.check_model(proto)
@@ -209,7 +216,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"exported {result.source} -> {result.path} ({result.path.stat().st_size:,} bytes)")
     print(f"  mode {meta[PREFIX + 'mode']}; observation ({meta[PREFIX + 'observation_size']},):")
     print(f"    {groups}")
-    print(f"  action ({ACTION_SIZE},) in [-1, 1]; one unit {meta[PREFIX + 'residual']}")
+    print(
+        f"  action ({meta[PREFIX + 'action_size']},) in [-1, 1], groups "
+        f"{meta[PREFIX + 'action_structure']}; one foot unit {meta[PREFIX + 'residual']}"
+    )
     print(f"  normalisation {meta[PREFIX + 'normalisation']}; commit {meta[PREFIX + 'commit']}")
     print(
         f"  onnxruntime vs torch on {result.checked} observations from the observation box: "

@@ -46,7 +46,11 @@ KEYS = (
     "commit",  # the run card's provenance commit
     "source",  # the model directory exported, relative to the file's directory
 )
-JSON_KEYS = frozenset({"observation_structure", "residual", "env_fields", "normalisation"})
+# written since the action groups (issue 21); a file without it has the foot group alone
+OPTIONAL_KEYS = {"action_structure": '{"foot": [0, 12]}'}  # JSON {group: [start, stop]}
+JSON_KEYS = frozenset(
+    {"observation_structure", "action_structure", "residual", "env_fields", "normalisation"}
+)
 
 
 def read_metadata(props: dict[str, str]) -> dict[str, Any]:
@@ -59,6 +63,8 @@ def read_metadata(props: dict[str, str]) -> dict[str, Any]:
     for key in KEYS:
         text = props[PREFIX + key]
         meta[key] = json.loads(text) if key in JSON_KEYS else text
+    for key, default in OPTIONAL_KEYS.items():
+        meta[key] = json.loads(props.get(PREFIX + key, default))
     if meta["format"] != FORMAT:
         raise ValueError(f"export format {meta['format']!r}; this runner reads {FORMAT!r}")
     return meta

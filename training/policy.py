@@ -111,12 +111,14 @@ def checkpoint_steps(directory: str | Path) -> int | None:
 
 
 def _env_fields(card: dict[str, Any]) -> dict[str, Any]:
-    """What the policy was trained on: the resolved env (observation groups, action unit)
-    where the card has it, else the training config's env overrides."""
+    """What the policy was trained on: the resolved env (observation groups, action groups
+    and units, the step channel's bounds, the hybrid's base) where the card has it, else the
+    training config's env overrides."""
     resolved = card.get("env_resolved") or {}
+    kept = ("observation", "residual", "action", "step", "hybrid_base")
     return {
         **card["config"].get("env", {}),
-        **{k: resolved[k] for k in ("observation", "residual") if k in resolved},
+        **{k: resolved[k] for k in kept if resolved.get(k) is not None},
     }
 
 
