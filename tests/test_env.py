@@ -72,8 +72,8 @@ def _episode_steps(
     return observations, rewards, infos
 
 
-def _actions(n: int, seed: int, size: float = 1.0) -> np.ndarray:
-    return (np.random.default_rng(seed).uniform(-1, 1, (n, 12)) * size).astype(np.float32)
+def _actions(n: int, seed: int, size: float = 1.0, width: int = 12) -> np.ndarray:
+    return (np.random.default_rng(seed).uniform(-1, 1, (n, width)) * size).astype(np.float32)
 
 
 def _same_infos(a: list[dict[str, Any]], b: list[dict[str, Any]]) -> None:
@@ -106,15 +106,22 @@ def test_registered_limit_is_the_shipped_plan_length() -> None:
     env.close()
 
 
-def test_same_seed_same_episode_bit_for_bit(short_configs: Path) -> None:
-    """A whole (disturbed) episode twice from one seed; a second reset(seed) repeats it."""
-    actions = _actions(400, seed=7, size=0.5)
-    env = _env(short_configs)
+@pytest.mark.parametrize(
+    "fields",
+    [{}, {"hybrid_base": "paper-step", "action": {"groups": ["step", "foot", "com"]}}],
+    ids=["foot", "step-foot-com-on-paper-step"],
+)
+def test_same_seed_same_episode_bit_for_bit(short_configs: Path, fields: dict[str, Any]) -> None:
+    """A whole (disturbed) episode twice from one seed; a second reset(seed) repeats it
+    (with the step channel too: the rebuilt plans are the same plans)."""
+    actions = _actions(400, seed=7, size=0.5, width=17 if fields else 12)
+    env = _env(short_configs, **fields)
     first = _episode(env, actions, seed=11)
     second = _episode(env, actions, seed=11)
-    other = _episode(_env(short_configs), actions, seed=11)
+    other = _episode(_env(short_configs, **fields), actions, seed=11)
     for run in (second, other):
-        assert len(run[0]) == len(first[0]) > 300
+        # random steps of up to 4 cm a tick topple the short walk sooner
+        assert len(run[0]) == len(first[0]) > (100 if fields else 300)
         for a, b in zip(first[0], run[0], strict=True):
             np.testing.assert_array_equal(a, b)
         assert run[1] == first[1]
@@ -171,14 +178,23 @@ def test_episode_figures_equal_run_episode(short_configs: Path) -> None:
     assert got == expected
 
 
-def test_observations_come_from_the_codes_and_the_plan_only(short_configs: Path) -> None:
+@pytest.mark.parametrize(
+    "fields",
+    [{}, {"hybrid_base": "paper-step", "action": {"groups": ["foot", "step", "com"]}}],
+    ids=["foot", "step-com-on-paper-step"],
+)
+def test_observations_come_from_the_codes_and_the_plan_only(
+    short_configs: Path, fields: dict[str, Any]
+) -> None:
     """Feed a second env the first one's raw codes while its sensing reads garbage truth:
     the observation streams are identical, so nothing but the codes (and the plan and the
-    controller's own commands) reaches them."""
+    controller's own commands) reaches them. With the step and CoM groups on the stepping
+    base, the plan itself is rebuilt by the commands and the stepper, from the codes too."""
     pin = {"options": {"scenario": LANDING, "seed": 8}}
-    actions = _actions(120, seed=9, size=0.3)
+    size = 12 + (5 if fields else 0)
+    actions = _actions(120, seed=9, size=0.3, width=size)
     recorded: list[Any] = []
-    source = _env(short_configs, mode="hybrid")
+    source = _env(short_configs, mode="hybrid", **fields)
     source.reset(**pin)
     sensing = source.controller.sensing
     original = sensing.sample_codes
@@ -192,7 +208,7 @@ def test_observations_come_from_the_codes_and_the_plan_only(short_configs: Path)
     for action in actions:
         first.append(source.step(action)[0])
 
-    replay = _env(short_configs, mode="hybrid")
+    replay = _env(short_configs, mode="hybrid", **fields)
     replay.reset(**pin)
     codes = iter(recorded)
     garbage = np.random.default_rng(0)
@@ -207,6 +223,8 @@ def test_observations_come_from_the_codes_and_the_plan_only(short_configs: Path)
         second.append(replay.step(action)[0])
     for a, b in zip(first, second, strict=True):
         np.testing.assert_array_equal(a, b)
+    if fields:  # the commands did rebuild the plan
+        assert source.controller.online.rebuilds > 0
 
 
 def test_episode_draws_depend_only_on_seed_and_index(short_configs: Path) -> None:

@@ -123,6 +123,11 @@ def test_metadata_describes_the_env(exported: Path, saved_run: Path) -> None:
     assert policy.observation_size == env.observation_space.shape[0]
     assert policy.mode == "hybrid"
     assert policy.residual == {"max_translation": 0.003, "max_rotation": 0.015}
+    # the action's groups, as the env makes them (issue 21)
+    assert policy.metadata["action_structure"] == {
+        name: [where.start, where.stop] for name, where in env.action_structure.items()
+    }
+    assert int(policy.metadata["action_size"]) == env.action_space.shape[0]
     card = json.loads((saved_run / "run_card.json").read_text())
     assert policy.metadata["commit"] == card["provenance"]["commit"]
     assert policy.metadata["normalisation"]["clip_obs"] == 3.0
@@ -209,6 +214,15 @@ def _assert_same_figures(got: Any, expected: Any, where: str = "record") -> None
         assert got == pytest.approx(expected, rel=5e-2, abs=1e-3, nan_ok=True), where
     else:
         assert got == expected, where
+
+
+def test_a_file_from_before_the_action_groups_has_the_foot_group() -> None:
+    from training.onnx_policy import KEYS, PREFIX, read_metadata
+
+    props = {PREFIX + key: "{}" for key in KEYS} | {PREFIX + "format": "1"}
+    assert read_metadata(props)["action_structure"] == {"foot": [0, 12]}
+    props[PREFIX + "action_structure"] = '{"foot": [0, 12], "step": [12, 15]}'
+    assert read_metadata(props)["action_structure"]["step"] == [12, 15]
 
 
 def test_a_file_without_the_metadata_is_refused(tmp_path: Path) -> None:
