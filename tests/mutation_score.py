@@ -44,6 +44,14 @@ SCOPE: tuple[str, ...] = (
     "envs.correction_stage.xǁCorrectionStageǁuses_paper",
     "envs.correction_stage.xǁCorrectionStageǁanalytic",
     "envs.correction_stage.xǁResidualConfigǁ*",
+    # the step and CoM actions (issue 21): the groups, their scales, the step commands
+    "envs.actions.*",
+    "envs.correction_stage.xǁCorrectionStageǁstep_residual",
+    "envs.correction_stage.xǁCorrectionStageǁcom_residual",
+    "envs.correction_stage.xǁCorrectionStageǁhas_stepper",
+    "envs.stepping.xǁOnlinePlanǁcommand",
+    "envs.stepping.xǁOnlinePlanǁ_hold_reference",
+    "envs.stepping.xǁOnlinePlanǁnext_step",
     # the reported statistics
     "training.stats.*",
     # model selection: validation, best/, the shipped run, the model a run directory means

@@ -181,3 +181,31 @@ def test_analytic_modes_refuse_a_policy_step() -> None:
     with pytest.raises(ValueError, match="step action"):
         hybrid.step_residual(np.array([0.0, np.nan, 0.0]))
     np.testing.assert_allclose(hybrid.step_residual(np.array([2.0, -0.5, 1.0])), [0.08, -0.04, 0.1])
+
+
+def test_a_run_card_and_a_saved_policy_carry_the_groups_and_bounds() -> None:
+    """What a policy was trained on, from the run card alone: its action groups, the step
+    channel's bounds and the hybrid's base, so the env it is evaluated in is its own."""
+    from training.policy import _env_fields
+    from training.run_card import resolved_env
+    from training.train_config import TrainConfig
+
+    cfg = TrainConfig(
+        env={
+            "action": {"groups": ["foot", "step"]},
+            "hybrid_base": "paper-step",
+            "step": {"max_shift_y": 0.05},
+        },
+    )
+    resolved = resolved_env(cfg)
+    assert resolved["action"] == {"groups": ["foot", "step"]}
+    assert resolved["hybrid_base"] == "paper-step"
+    assert resolved["step"]["max_shift_y"] == 0.05 and resolved["step"]["max_timing"] == 0.1
+    fields = _env_fields({"config": {"env": {}}, "env_resolved": resolved})
+    env = BipedWalkEnv(**fields, disturbances=None)
+    assert env.action_structure == {"foot": slice(0, 12), "step": slice(12, 15)}
+    assert env.run.correction.step.max_shift_y == 0.05
+    assert env.run.correction.hybrid_base == "paper-step"
+    # a card from before the step channel resolves to the shipped defaults
+    plain = _env_fields({"config": {"env": {}}, "env_resolved": {"residual": resolved["residual"]}})
+    assert "action" not in plain and "step" not in plain

@@ -43,13 +43,21 @@ def package_versions() -> dict[str, str]:
 
 def resolved_env(cfg: TrainConfig) -> dict[str, Any]:
     """The env's every field as the run resolves it (``env.yaml`` of its config dir and the
-    run's overrides), with the action unit made explicit: what a policy was trained on."""
+    run's overrides), with the action units (the foot residual's, the step channel's bounds)
+    and the hybrid's base made explicit: what a policy was trained on."""
     from envs.env_config import EnvConfig
     from envs.episode import RunConfig
 
     env = EnvConfig.resolve(None, cfg.env_fields())
-    residual = env.residual or RunConfig.load(env.configs).correction.residual
-    return {**env.to_dict(), "residual": residual.to_dict()}
+    correction = RunConfig.load(env.configs).correction
+    residual = env.residual or correction.residual
+    step = env.step or correction.step
+    return {
+        **env.to_dict(),
+        "residual": residual.to_dict(),
+        "step": step.to_dict(),
+        "hybrid_base": env.hybrid_base or correction.hybrid_base,
+    }
 
 
 def robot_config(config_dir: Path) -> dict[str, Any]:
