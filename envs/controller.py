@@ -43,6 +43,7 @@ cheaply. ``envs.episode.run_episode`` runs and grades whole episodes of this loo
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import mujoco
@@ -57,7 +58,7 @@ from envs.gait import GaitConfig, PlanSample, WalkingPlan, plan_walk
 from envs.grading import WalkGrader
 from envs.physics import PhysicsStage
 from envs.plan_refinement import refine
-from envs.sensing import Estimates, Sensing, SensingConfig
+from envs.sensing import Estimates, RawCodes, Sensing, SensingConfig
 from envs.stepping import OnlinePlan
 from envs.truth import TruthRecord
 from envs.whole_body import WholeBodyMapping, set_pose
@@ -194,6 +195,9 @@ class Controller:
         self.online = OnlinePlan(program.plan, self.correction.cfg.step)
         self.disturbance = disturbance if disturbance is not None else Disturbance()
         self.walk_grader = WalkGrader(self.cfg, dt)
+        # a sensor fault (envs/sensor_faults.py) changes the raw codes before the estimators
+        self._faulty = self.disturbance.corrupts_codes
+        self._code_scales = self.sensing.code_scales
         self._tick = 0
         self._observed: tuple[int, Estimates, FloatArray] | None = None
         self._joint_targets = np.zeros((2, 6))
@@ -312,12 +316,23 @@ class Controller:
         """
         sample = self.plan_stage()
         if self._observed is None or self._observed[0] != self._tick:
-            estimates = self.sensing.read(self.physics.sensor_mean, self._joint_targets)
+            corrupt = self._sensor_fault(sample.t) if self._faulty else None
+            estimates = self.sensing.read(self.physics.sensor_mean, self._joint_targets, corrupt)
             analytic = self.correction.analytic(sample, estimates, self.plan.dt)
             self._observed = (self._tick, estimates, analytic)
             if self.correction.has_stepper:
                 self._analytic_step = self._stepper_shift(sample, estimates)
         return sample, self._observed[1], self._observed[2]
+
+    def _sensor_fault(self, t: float) -> Callable[[RawCodes], RawCodes]:
+        """The disturbance's sensor faults at plan time ``t``, as a change of the codes."""
+        disturbance, scales = self.disturbance, self._code_scales
+
+        def corrupt(codes: RawCodes) -> RawCodes:
+            changed: RawCodes = disturbance.corrupt_codes(codes, t, scales)
+            return changed
+
+        return corrupt
 
     def _stepper_shift(self, sample: PlanSample, estimates: Estimates) -> FloatArray:
         """The analytic stepper's (Δx, Δy, 0) from this tick's estimates and the reference

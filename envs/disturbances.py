@@ -18,6 +18,8 @@ family              class                       how it acts
                                                 pose, unknown to the plan and the corrector
 ``tiles``,          :mod:`envs.terrain`         geoms / hfield added to the world body
 ``heightfield``
+``sensor_fault``    :mod:`envs.sensor_faults`   raw codes changed before the estimators
+                                                (a stuck, saturated or drifting channel)
 ==================  ==========================  ============================================
 
 Life cycle of one episode (the controller loop drives it; every hook is a no-op where the
@@ -146,6 +148,17 @@ class Disturbance:
         """True unit normal (3,) of the walking surface under (x, y); +z by default."""
         return _UP
 
+    def corrupt_codes(self, codes: Any, t: float, scales: Any) -> Any:
+        """The raw codes (an ``envs.sensing.RawCodes``) the estimators get at plan time
+        ``t``: a sensor fault (``envs/sensor_faults.py``) changes them, others hand them on.
+        ``scales`` is the hardware's ``envs.sensor_faults.CodeScales``."""
+        return codes
+
+    @property
+    def corrupts_codes(self) -> bool:
+        """Whether :meth:`corrupt_codes` can change a code (the loop skips it otherwise)."""
+        return type(self).corrupt_codes is not Disturbance.corrupt_codes
+
     def describe(self) -> str:
         """One line for reports."""
         return "nominal (no disturbance)"
@@ -203,6 +216,15 @@ class CompositeDisturbance(Disturbance):
         for part in self.parts:
             total += part.foot_offset(sample)
         return total
+
+    def corrupt_codes(self, codes: Any, t: float, scales: Any) -> Any:
+        for part in self.parts:
+            codes = part.corrupt_codes(codes, t, scales)
+        return codes
+
+    @property
+    def corrupts_codes(self) -> bool:
+        return any(part.corrupts_codes for part in self.parts)
 
     def ground_height(self, x: float, y: float) -> float:
         return 0.0 if self._terrain is None else self._terrain.ground_height(x, y)

@@ -30,6 +30,7 @@ from envs.disturbances import (
     PushConfig,
     Pushes,
 )
+from envs.sensor_faults import SensorFault, SensorFaultConfig
 from envs.terrain import HeightfieldConfig, HeightfieldTerrain, TilesConfig, TileTerrain
 from estimation.config import Config, ConfigError
 
@@ -39,7 +40,8 @@ FamilyConfig = Annotated[
     | PushConfig
     | MassErrorsConfig
     | DriveErrorsConfig
-    | LandingErrorsConfig,
+    | LandingErrorsConfig
+    | SensorFaultConfig,
     Field(discriminator="family"),
 ]
 """One family entry of a scenario, chosen by its ``family`` key."""
@@ -51,6 +53,7 @@ FAMILIES: tuple[str, ...] = (
     "mass_errors",
     "drive_errors",
     "landing_errors",
+    "sensor_fault",
 )
 TERRAIN_FAMILIES = frozenset({"tiles", "heightfield"})
 SINGLE_FAMILIES = TERRAIN_FAMILIES | {"drive_errors", "mass_errors"}
@@ -152,6 +155,8 @@ def _family(config: FamilyConfig, rng: np.random.Generator) -> Disturbance:
         return MassErrors(config)
     if isinstance(config, DriveErrorsConfig):
         return DriveErrors(config, rng)
+    if isinstance(config, SensorFaultConfig):
+        return SensorFault(config)
     return LandingErrors(config)
 
 

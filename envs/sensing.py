@@ -20,6 +20,7 @@ the same ticks (I6).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -69,6 +70,17 @@ class RawCodes:
     gyro: FloatArray  # (3,)
     accel: FloatArray  # (3,)
     fts: FloatArray  # (2, 8) [left, right]
+
+
+@dataclass(frozen=True)
+class CodeScales:
+    """What a sensor fault needs of the hardware (``envs/sensor_faults.py``): each ADC's top
+    code, the gyro's zero codes, the accelerometer's gains (m/s² per code)."""
+
+    fts_top: float
+    imu_top: float
+    gyro_zero: tuple[float, ...]
+    accel_gain: tuple[float, ...]
 
 
 @dataclass(frozen=True)
@@ -223,14 +235,35 @@ class Sensing:
         gyro, accel = self._ids.gyro_adr, self._ids.accel_adr
         return sensordata[gyro : gyro + 3].copy(), sensordata[accel : accel + 3].copy()
 
-    def read(self, sensordata: FloatArray, joint_targets: FloatArray) -> Estimates:
+    def read(
+        self,
+        sensordata: FloatArray,
+        joint_targets: FloatArray,
+        corrupt: Callable[[RawCodes], RawCodes] | None = None,
+    ) -> Estimates:
         """One tick: codes from the true sensor signals, then the paper's processing of them.
 
         ``sensordata`` is MuJoCo's sensor vector averaged over the last tick (the analog
         front end's anti-aliasing, see ``Controller.step_physics``); ``joint_targets``
-        (2, 6) are the joint angles the controller commanded last tick.
+        (2, 6) are the joint angles the controller commanded last tick. ``corrupt``, when
+        given, changes the codes before the processing (a sensor fault,
+        ``envs/sensor_faults.py``).
         """
-        return self.estimate(self.sample_codes(sensordata), joint_targets)
+        codes = self.sample_codes(sensordata)
+        if corrupt is not None:
+            codes = corrupt(codes)
+        return self.estimate(codes, joint_targets)
+
+    @property
+    def code_scales(self) -> CodeScales:
+        """The hardware's code ranges, zero codes and gains (what a fault acts on)."""
+        imu = self.cfg.imu
+        return CodeScales(
+            fts_top=float(2**self.cfg.fts.adc_bits - 1),
+            imu_top=float(2**imu.adc_bits - 1),
+            gyro_zero=tuple(float(c) for c in imu.gyro_zero_codes),
+            accel_gain=tuple(float(g) for g in imu.accel_gains),
+        )
 
     def sample_codes(self, sensordata: FloatArray) -> RawCodes:
         """The hardware: true signals -> raw ADC codes (``envs/sensors.py`` forward models)."""

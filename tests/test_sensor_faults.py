@@ -1,0 +1,125 @@
+"""Sensor faults (``envs/sensor_faults.py``, issue 24): the codes as each fault writes them,
+the window it acts in, what the paper's processing makes of them (F5 flags a saturated
+channel, the stuck detector a held one), and named config errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from envs.episode import RunConfig, build_controller
+from envs.scenarios import Scenario
+from envs.sensing import CodeScales, RawCodes
+from envs.sensor_faults import SensorFault, SensorFaultConfig
+
+SCALES = CodeScales(
+    fts_top=4095.0,
+    imu_top=4095.0,
+    gyro_zero=(2048.0, 2047.0, 2049.0),
+    accel_gain=(0.01, 0.02, 0.04),
+)
+
+
+def _codes(level: float = 1000.0) -> RawCodes:
+    return RawCodes(
+        gyro=np.array([2100.0, 2000.0, 2048.0]),
+        accel=np.array([2048.0, 2050.0, 3000.0]),
+        fts=np.full((2, 8), level),
+    )
+
+
+def _fault(**fields) -> SensorFault:
+    fault = SensorFault(SensorFaultConfig(onset_s=1.0, duration_s=0.5, **fields))
+    fault.reset(None, None, np.random.default_rng(0))  # type: ignore[arg-type]
+    return fault
+
+
+def test_each_fault_writes_its_codes_inside_its_window_only() -> None:
+    stuck = _fault(sensor="fts", kind="stuck", foot="right", channel=3)
+    assert stuck.corrupt_codes(_codes(900.0), 0.99, SCALES).fts[1, 3] == 900.0  # before: as is
+    assert stuck.corrupt_codes(_codes(1000.0), 1.0, SCALES).fts[1, 3] == 1000.0  # held here
+    held = stuck.corrupt_codes(_codes(1234.0), 1.3, SCALES)
+    assert held.fts[1, 3] == 1000.0 and held.fts[1, 2] == 1234.0 and held.fts[0, 3] == 1234.0
+    assert stuck.corrupt_codes(_codes(1234.0), 1.5, SCALES).fts[1, 3] == 1234.0  # ended
+    rail = _fault(sensor="fts", kind="saturated", foot="left", channel=0)
+    assert rail.corrupt_codes(_codes(), 1.2, SCALES).fts[0, 0] == 4095.0
+    drift = _fault(sensor="fts", kind="zero_drift", foot="left", channel=7, magnitude=300.0)
+    assert drift.corrupt_codes(_codes(1000.0), 1.25, SCALES).fts[0, 7] == 1075.0
+    assert (
+        _fault(sensor="fts", kind="zero_drift", foot="left", channel=7, magnitude=-1e6)
+        .corrupt_codes(_codes(), 1.4, SCALES)
+        .fts[0, 7]
+        == 0.0
+    )
+    gyro = _fault(sensor="gyro", kind="saturated", channel=2).corrupt_codes(_codes(), 1.1, SCALES)
+    np.testing.assert_array_equal(gyro.gyro, [2100.0, 2000.0, 4095.0])
+    dead = _fault(sensor="gyro", kind="dead", channel=0).corrupt_codes(_codes(), 1.1, SCALES)
+    assert dead.gyro[0] == 2048.0
+    bias = _fault(sensor="accel", kind="bias_step", channel=1, magnitude=0.5)
+    assert bias.corrupt_codes(_codes(), 1.1, SCALES).accel[1] == 2050.0 + 25.0  # 0.5 / 0.02
+
+
+def test_drawn_foot_channel_and_onset_follow_the_seed() -> None:
+    config = SensorFaultConfig(sensor="fts", kind="stuck", duration_s=1.0, onset_window_s=(3, 5))
+    draws = []
+    for seed in (4, 4, 5):
+        fault = SensorFault(config)
+        fault.reset(None, None, np.random.default_rng(seed))  # type: ignore[arg-type]
+        draws.append((fault.onset, fault.foot, fault.channel))
+    assert draws[0] == draws[1] != draws[2]
+    assert 3.0 <= draws[0][0] <= 5.0
+
+
+@pytest.mark.parametrize(
+    ("fields", "named"),
+    [
+        ({"sensor": "fts", "kind": "stuck", "duration_s": -1.0}, "duration_s"),
+        ({"sensor": "fts", "kind": "stuck", "duration_s": 1.0, "channel": 8}, "channel"),
+        ({"sensor": "gyro", "kind": "stuck", "duration_s": 1.0}, "kind"),
+        ({"sensor": "thermometer", "kind": "stuck", "duration_s": 1.0}, "sensor"),
+        ({"sensor": "gyro", "kind": "dead", "duration_s": 1.0, "foot": "left"}, "foot"),
+        ({"sensor": "accel", "kind": "bias_step", "duration_s": 1.0}, "magnitude"),
+    ],
+)
+def test_a_bad_fault_is_a_named_config_error(fields, named: str) -> None:
+    with pytest.raises(ValueError, match=named):
+        Scenario(name="bad", families=[{"family": "sensor_fault", **fields}])
+
+
+def test_the_processing_flags_a_saturated_channel_and_the_paper_suspends_d1_d9() -> None:
+    """F5 on the simulated robot: from the fault's onset the faulty foot's estimate is
+    flagged (not healthy) and stays healthy before; the other foot is untouched."""
+    run = RunConfig.load()
+    scenario = Scenario(
+        name="rail",
+        families=[
+            {
+                "family": "sensor_fault",
+                "sensor": "fts",
+                "kind": "saturated",
+                "foot": "right",
+                "channel": 1,
+                "onset_s": 1.5,
+                "duration_s": 0.5,
+            }
+        ],
+    )
+    controller, _, _ = build_controller(run, "paper", 0, scenario)
+    health = []
+    for _ in range(220):
+        _, estimates, _ = controller.observe()
+        health.append(
+            (controller.plan_stage().t, estimates.feet[0].healthy, estimates.feet[1].healthy)
+        )
+        controller.tick()
+    before = [h for t, _, h in health if t < 1.5 - 1e-9]
+    during = [h for t, _, h in health if 1.5 + 0.05 <= t < 2.0 - 1e-9]
+    assert all(before) and during and not any(during)
+    assert all(left for _, left, _ in health)
+    assert controller.disturbance.corrupts_codes
+
+
+def test_without_a_fault_the_codes_are_not_touched() -> None:
+    run = RunConfig.load()
+    controller, _, _ = build_controller(run, "paper", 0, None)
+    assert not controller.disturbance.corrupts_codes
