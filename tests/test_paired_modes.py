@@ -68,3 +68,31 @@ def test_no_common_episode_is_named() -> None:
             contender="paper-step",
             rng=np.random.default_rng(0),
         )
+
+
+def test_each_scenario_against_the_same_seeds_without_its_disturbance() -> None:
+    from training.paired_modes import scenario_pairs
+
+    def record(mode, scenario, seed, fell, force):
+        return {
+            "mode": mode,
+            "scenario": scenario,
+            "seed": seed,
+            "fell": fell,
+            "mutual_force_l_rms": force,
+        }
+
+    records = [
+        record("paper", "flat", 0, False, 30.0),
+        record("paper", "flat", 1, False, 31.0),
+        record("paper", "flat", 2, True, 99.0),
+        record("paper", "fault", 0, True, 80.0),
+        record("paper", "fault", 1, False, 36.0),
+        record("paper", "fault", 2, False, 40.0),
+        record("paper", "fault", 3, True, 1.0),  # no flat episode of seed 3: not paired
+        record("kajita", "fault", 0, False, 1.0),  # kajita walked no flat: no row
+    ]
+    (row,) = scenario_pairs(records, baseline="flat", contenders=["paper", "kajita"])
+    assert row["episodes"] == 3 and row["falls"] == "1/3" and row["falls on flat"] == "1/3"
+    assert row["fell with"] == 1 and row["fell without"] == 1
+    assert row["Δ mutual F_l, N (both stood)"] == pytest.approx(36.0 - 31.0)

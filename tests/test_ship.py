@@ -119,3 +119,18 @@ def test_ship_refuses_what_is_not_a_finished_run(two_runs: list[Path], tmp_path:
     (unfinished / "run_card.json").write_text(json.dumps({**card, "status": "running"}))
     with pytest.raises(ValueError, match="'running', not finished"):
         ship([unfinished], tmp_path / "out")
+
+
+def test_a_field_added_since_training_is_no_difference() -> None:
+    from training.run_card import robot_differences
+
+    trained = {"correction": {"residual": {"max_translation": 0.003}}}
+    now = {"correction": {"residual": {"max_translation": 0.002}, "step": {"max_timing": 0.1}}}
+    assert robot_differences(trained, now) == [
+        "correction.residual.max_translation: 0.003 -> 0.002"
+    ]
+    # a field the card has and the configuration dropped is still a difference
+    assert robot_differences(now, trained) == [
+        "correction.residual.max_translation: 0.002 -> 0.003",
+        "correction.step: {'max_timing': 0.1} -> None",
+    ]

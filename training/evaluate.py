@@ -42,7 +42,7 @@ from envs.episode import RunConfig, run_episode
 from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, Suite, dump_suite, load_suite
 from training.args import positive_float, positive_int
-from training.paired_modes import paired_rows
+from training.paired_modes import paired_rows, scenario_pairs
 from training.paths import loaded_path, stored_config_dir, stored_path
 from training.progress import Progress
 from training.provenance import provenance, provenance_line
@@ -112,6 +112,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="skip episodes already in --out; refused when --config-dir, --ideal-sensors, "
         "--seconds, the config dir's files or a scenario differ from the saved ones",
+    )
+    parser.add_argument(
+        "--pair-with",
+        default=None,
+        metavar="SCENARIO",
+        help="also pair every scenario with this one's episodes of the same seeds, per "
+        "contender (e.g. flat: each fault against the same walk without it)",
     )
     parser.add_argument("--json", action="store_true", help="print the aggregate as JSON")
     parser.add_argument(
@@ -329,6 +336,8 @@ def plot(rows: Sequence[dict[str, Any]], path: Path, metric: str = DEFAULT_METRI
 
 def run(args: argparse.Namespace) -> int:
     suite = load_suite(args.suite)
+    if args.pair_with is not None:
+        suite.scenario(args.pair_with)  # --pair-with a name the suite lacks: named, before work
     modes: list[str] = list(args.mode) + [model_contender(m) for m in args.model or ()]
     if args.model and args.seconds is not None:
         raise ValueError("--seconds shortens analytic walks only; a policy walks the whole plan")
@@ -379,12 +388,21 @@ def run(args: argparse.Namespace) -> int:
     paired = _paired(records, suite, list(args.mode))
     if paired:
         (out / "paired.json").write_text(json.dumps(paired, indent=2))
+    against: list[dict[str, Any]] = []
+    if args.pair_with is not None:
+        contenders = list(dict.fromkeys(str(r.get("contender", r["mode"])) for r in records))
+        against = scenario_pairs(records, baseline=args.pair_with, contenders=contenders)
+        (out / "paired_scenarios.json").write_text(json.dumps(against, indent=2))
     if args.plot is not None:
         plot(rows, args.plot, metric)
     if args.json:
         print(json.dumps(rows, indent=2))
         return 0
     print_table(f"biped evaluate: {args.suite.name}", _table_rows(rows))
+    if against:
+        shown = [{k: ("" if v is None else f"{v:+.1f}" if isinstance(v, float) else v)
+                  for k, v in row.items()} for row in against]  # fmt: skip
+        print_table(f"each scenario against {args.pair_with}, same seeds", shown)
     for contender, paired_table in paired.items():
         reference = args.mode[0] if "paper" not in args.mode else "paper"
         print_table(f"paired by level: {contender} against {reference}", paired_table)

@@ -91,3 +91,48 @@ def _delta(
         "Δ falls (points)": point,
         "95 % interval": f"[{100 * estimate.low:+.0f}, {100 * estimate.high:+.0f}]",
     }
+
+
+def scenario_pairs(
+    records: Sequence[Mapping[str, Any]], *, baseline: str, contenders: Sequence[str]
+) -> list[dict[str, Any]]:
+    """Each contender on each scenario against itself on ``baseline``'s episodes of the same
+    seeds (e.g. a fault against the same walk without it, issue 24): falls of both, the
+    episodes it fell in only with the scenario's disturbance ("fell with") and only without
+    ("fell without"), and the mean paired change of the mutual force along l over the seeds
+    it stood in both (N; a fall shortens the window the RMS is taken over). Diverged
+    episodes are left out."""
+    walked: dict[tuple[str, str], dict[int, Mapping[str, Any]]] = {}
+    for record in records:
+        if record.get("physics_diverged", False):
+            continue
+        name = str(record.get("contender", record["mode"]))
+        walked.setdefault((name, str(record["scenario"])), {})[int(record["seed"])] = record
+    scenarios = sorted({scenario for _, scenario in walked if scenario != baseline})
+    rows = []
+    for contender in contenders:
+        plain = walked.get((contender, baseline), {})
+        for scenario in scenarios:
+            disturbed = walked.get((contender, scenario), {})
+            seeds = sorted(set(plain) & set(disturbed))
+            if not seeds:
+                continue
+            with_ = [bool(disturbed[s]["fell"]) for s in seeds]
+            without = [bool(plain[s]["fell"]) for s in seeds]
+            stood = [s for s in seeds if not disturbed[s]["fell"] and not plain[s]["fell"]]
+            change = [
+                disturbed[s]["mutual_force_l_rms"] - plain[s]["mutual_force_l_rms"] for s in stood
+            ]
+            rows.append(
+                {
+                    "contender": contender,
+                    "scenario": scenario,
+                    "episodes": len(seeds),
+                    "falls": f"{sum(with_)}/{len(seeds)}",
+                    f"falls on {baseline}": f"{sum(without)}/{len(seeds)}",
+                    "fell with": sum(a and not b for a, b in zip(with_, without, strict=True)),
+                    "fell without": sum(b and not a for a, b in zip(with_, without, strict=True)),
+                    "Δ mutual F_l, N (both stood)": float(np.mean(change)) if change else None,
+                }
+            )
+    return rows

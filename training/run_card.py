@@ -71,12 +71,18 @@ def robot_config(config_dir: Path) -> dict[str, Any]:
 
 
 def robot_differences(trained: dict[str, Any], now: dict[str, Any]) -> list[str]:
-    """Every leaf where two robot configurations differ, as ``path: trained -> now``."""
+    """Every leaf where two robot configurations differ, as ``path: trained -> now``.
+
+    A section or field the trained card does not have at all is one added to the
+    configuration since (the step channel's ``correction.step``, say): the card cannot
+    differ on it, and it is not listed."""
     differences: list[str] = []
 
     def walk(a: Any, b: Any, path: str) -> None:
         if isinstance(a, dict) and isinstance(b, dict):
             for key in sorted(set(a) | set(b)):
+                if key not in a:
+                    continue
                 walk(a.get(key), b.get(key), f"{path}.{key}" if path else str(key))
         elif a != b:
             differences.append(f"{path}: {a!r} -> {b!r}")
