@@ -10,7 +10,10 @@ would not be one evaluation's). A model contender is stored as ``model:<model di
 the directory of ``episodes.jsonl`` (``training/paths.py``), so an evaluation resumes, and
 its records name the same models, from a copy of it at another path. Episodes run in
 ``--jobs`` worker processes (2 on a 2-core laptop); the result does not depend on the
-number of jobs (each episode is seeded by its scenario's seed alone).
+number of jobs (each episode is seeded by its scenario's seed alone). A worker that dies
+(killed, out of memory) loses no finished episode: the ones it interrupted are run again,
+each alone, and one whose worker dies there too is reported, not recorded
+(``training/worker_pool.py``); ``--resume`` retries it.
 
 Aggregates per scenario and mode: fall rate, and mean ± std over episodes of the steps
 taken and the steps on plan (``envs/grading.py``), torso tilt RMS, R_n tilt error and the
@@ -31,8 +34,7 @@ import argparse
 import json
 import math
 import time
-from collections.abc import Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -48,6 +50,7 @@ from training.progress import Progress
 from training.provenance import provenance, provenance_line
 from training.report import print_table, save_figure, scenario_figure
 from training.walk import ANALYTIC_MODES, MODES_NOT_YET
+from training.worker_pool import Outcome, survive_worker_deaths
 
 DEFAULT_SUITE = CONFIG_DIR / "scenarios" / "suite.yaml"
 
@@ -573,14 +576,32 @@ def run_episodes(
     ]
     print(f"{len(jobs)} episodes, {len(jobs) - len(todo)} already done, writing {results}")
     progress = Progress("episodes", len(todo))
+    lost: list[str] = []
     with results.open("a") as sink:
         if workers == 1:
             _write_all(map(_run_one, todo), sink, progress)
         else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                _write_all(pool.map(_run_one, todo), sink, progress)
+            outcomes = survive_worker_deaths(_run_one, todo, workers)
+            _write_all(_finished(outcomes, lost), sink, progress)
     progress.close()
+    if lost:
+        print(f"{len(lost)} episode(s) not recorded (run again with --resume to retry):")
+        for line in lost:
+            print(f"  {line}")
     return read_records(results)
+
+
+def _finished(
+    outcomes: Iterable[Outcome[Job, dict[str, Any]]], lost: list[str]
+) -> Iterator[dict[str, Any]]:
+    """The finished episodes' records; a lost one (``training/worker_pool.py``) named in
+    ``lost``."""
+    for outcome in outcomes:
+        if outcome.result is None:
+            contender, _, _, _, _, scenario, _, seed = outcome.job
+            lost.append(f"{contender} on {scenario}, seed {seed}: {outcome.lost}")
+            continue
+        yield outcome.result
 
 
 def _write_all(records: Iterable[dict[str, Any]], sink: TextIO, progress: Progress) -> None:
