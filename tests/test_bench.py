@@ -214,3 +214,31 @@ def test_the_online_plans_figures_are_measured(result: dict[str, Any]) -> None:
     # every swing of the span rebuilt at least once (the command alternates every step)
     assert replan["rebuilds"] >= replan["steps_adjusted"] >= 2
     assert replan["overhead_goal_met"] == (replan["stepping_overhead"] < bench.OVERHEAD_GOAL)
+
+
+def test_soak_smoke_reports_memory_and_speed_per_chunk() -> None:
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        code = main(["bench", "soak", "--quick", "--steps", "600", "--chunks", "2", "--json"])
+    result = json.loads(out.getvalue())
+    assert code == (0 if result["memory_holds"] else 1)
+    assert result["steps"] == 600 and len(result["chunks"]) == 2
+    assert result["rss_start_mb"] == result["chunks"][0]["rss_mb"] > 50.0
+    assert result["rss_growth_mb"] == pytest.approx(result["rss_end_mb"] - result["rss_start_mb"])
+    assert result["memory_holds"] == (result["rss_growth_mb"] < result["max_growth_mb"])
+    assert all(_positive_finite(row["steps_per_s"]) for row in result["chunks"])
+
+
+def test_resident_memory_sees_an_allocation() -> None:
+    """RSS, the soak's measure, against a known allocation: 200 MB written to grows it by
+    about that much, and freeing it gives it back."""
+    import numpy as np
+
+    from training.bench_soak import resident_mb
+
+    before = resident_mb()
+    block = np.ones(200 * 2**20 // 8)
+    grown = resident_mb()
+    del block
+    assert 190.0 < grown - before < 215.0
+    assert resident_mb() < grown - 150.0

@@ -61,7 +61,7 @@ from envs.resources import CONFIG_DIR
 from training.bench_replan import measure_replan
 from training.provenance import provenance, provenance_line
 
-TARGETS = ("sim", "env", "train")
+TARGETS = ("sim", "env", "train", "soak")
 MODES: tuple[Mode, ...] = ("open-loop", "paper")
 OVERHEAD_GOAL = 0.30  # the goal: the tick's own work under 30 % of its physics time
 STAGES = (
@@ -573,6 +573,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="steps per layout over all rounds (default: 16384, 2048 with --quick, whose "
         "rollouts are 64 steps an env)",
     )
+    soak = parser.add_argument_group("soak")
+    soak.add_argument(
+        "--steps", type=int, help="env steps in all (default 30000, 3000 with --quick)"
+    )
+    soak.add_argument("--chunks", type=int, default=10, help="chunks measured (RSS, steps/s)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -587,6 +592,8 @@ def run(args: argparse.Namespace) -> int:
         return _run_env(settings, args.json)
     if args.target == "train":
         return _run_train(args)
+    if args.target == "soak":
+        return _run_soak(args)
     result = bench_sim(settings)
     result["provenance"] = provenance(CONFIG_DIR)
     if args.json:
@@ -624,6 +631,20 @@ def _run_env(settings: BenchSettings, as_json: bool) -> int:
     else:
         print_table("biped bench env", env_bench.report_rows(result))
     return 0 if math.isfinite(result["env_step_us"]) else 1
+
+
+def _run_soak(args: argparse.Namespace) -> int:
+    from training import bench_soak
+
+    steps = args.steps if args.steps is not None else 3000 if args.quick else 30000
+    result = bench_soak.soak(steps=steps, chunks=args.chunks, seed=args.seed)
+    result["provenance"] = provenance(CONFIG_DIR)
+    if args.json:
+        print(json.dumps(result, allow_nan=False))
+    else:
+        print("\n".join(bench_soak.report_lines(result)))
+        print(provenance_line(result["provenance"]))
+    return 0 if result["memory_holds"] else 1
 
 
 def _run_train(args: argparse.Namespace) -> int:
