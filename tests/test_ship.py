@@ -51,7 +51,8 @@ def test_ship_takes_the_best_validated_run(two_runs: list[Path], tmp_path: Path)
     from training.policy import SavedPolicy
     from training.ship import ship
 
-    shipped = ship(two_runs, tmp_path / "models" / "hybrid")
+    # deeper than the runs: a path left as the run stored it would name another directory
+    shipped = ship(two_runs, tmp_path / "project" / "models" / "hybrid")
     card = json.loads((shipped / "run_card.json").read_text())
     # every path relative to the model directory (training/paths.py), naming the same runs
     trained_in = card["trained_in"]
@@ -61,6 +62,7 @@ def test_ship_takes_the_best_validated_run(two_runs: list[Path], tmp_path: Path)
         run.resolve() for run in two_runs
     }
     assert card["config"]["env"]["config_dir"] == card["env_resolved"]["config_dir"] == "configs"
+    assert not Path(card["provenance"]["config_dir"]).is_absolute()  # portable: relative
     assert (shipped / card["provenance"]["config_dir"]).resolve() == _CONFIGS_OF[two_runs[1]]
     assert card["trained_in"]["validation_score"] == 1.8
     assert card["trained_in"]["validation_step"] == 300

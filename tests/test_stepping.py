@@ -101,3 +101,14 @@ def test_the_reference_plan_is_the_plan_before_the_steps_own_command(online: Onl
 def test_a_bound_of_the_wrong_sign_is_named(field: str) -> None:
     with pytest.raises(ValueError, match=field):
         StepConfig(**{field: -0.05})
+
+
+def test_an_earlier_touchdown_is_never_nearer_than_the_committed_time(online: OnlinePlan) -> None:
+    """Mid-swing, 0.12 s before the planned touchdown, a touchdown asked 0.1 s earlier lands
+    ``min_swing_left`` (0.08 s) ahead, on a tick, not 0.02 s ahead."""
+    plan = online.nominal
+    step = 4
+    land = round(plan.footsteps[step].t_land / plan.dt)
+    tick = land - 12
+    assert online.command(tick, np.array([0.0, 0.0, -0.1]))
+    assert online.plan.footsteps[step].t_land == pytest.approx((tick + 8) * plan.dt)
