@@ -39,3 +39,25 @@ def test_a_resumed_run_goes_on_from_its_checkpoint_to_the_total(
     assert resumed.timesteps == 256
     assert _steps(out) == [64, 128, 192, 256]
     assert json.loads((out / FINAL / STATE_FILE).read_text())["timesteps"] == 256
+
+
+def test_an_interrupt_right_after_a_resume_counts_from_the_resume(tmp_path) -> None:
+    """Ctrl-C before the resumed run has learned a rollout: the interrupt's record is the
+    resume point's (its steps and its wall time so far), not zero and not a crash."""
+    import json
+    from types import SimpleNamespace
+
+    from training.callbacks import RunCallbacks
+    from training.ppo import _save_interrupted
+    from training.train_config import TrainConfig
+
+    cfg = TrainConfig.from_mapping({"mode": "hybrid", "n_envs": 1, "timesteps": 10_000})
+    venv = SimpleNamespace(normalize_obs=lambda obs: obs)
+    callbacks = RunCallbacks(
+        cfg, seed=0, out=tmp_path, venv=venv, elapsed_before=12.5, resumed_at=4096
+    )
+    assert (callbacks.learned_timesteps, callbacks.learned_wall_s) == (4096, 12.5)
+    interrupted = _save_interrupted(None, venv, callbacks, cfg, 0, tmp_path, done=4096)
+    card = json.loads((tmp_path / "run_card.json").read_text())
+    assert card["status"] == "interrupted" and card["wall_s"] == 12.5
+    assert "nothing saved" in interrupted.saved

@@ -209,3 +209,28 @@ def test_a_run_card_and_a_saved_policy_carry_the_groups_and_bounds() -> None:
     # a card from before the step channel resolves to the shipped defaults
     plain = _env_fields({"config": {"env": {}}, "env_resolved": {"residual": resolved["residual"]}})
     assert "action" not in plain and "step" not in plain
+
+
+@pytest.mark.parametrize("groups", [("foot",), ("step", "foot", "com")])
+def test_each_group_of_the_action_reaches_the_controller(short_configs: Path, groups) -> None:
+    """env.step splits the action by its structure: the foot slice reaches the correction as
+    (2, 6) [left, right], the step and CoM slices as theirs (absent groups as none)."""
+    env = _env(short_configs, mode="hybrid", action={"groups": list(groups)})
+    env.reset(seed=0, options={"seed": 1})
+    given = {}
+    tick = env.controller.tick
+
+    def spy(*args, **kwargs):
+        given.update(kwargs)
+        return tick(*args, **kwargs)
+
+    env.controller.tick = spy  # type: ignore[method-assign]
+    action = np.linspace(-0.9, 0.9, env.action_space.shape[0]).astype(np.float32)
+    env.step(action)
+    where = env.action_structure
+    np.testing.assert_array_equal(given["action"], action[where["foot"]].reshape(2, 6))
+    for name, key in (("step", "step_action"), ("com", "com_action")):
+        if name in where:
+            np.testing.assert_array_equal(given[key], action[where[name]])
+        else:
+            assert given[key] is None
