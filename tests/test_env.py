@@ -421,3 +421,17 @@ def test_a_prepared_episode_is_the_episode_reset_would_build(short_configs: Path
     assert first[2][0] == second[2][0] == {**first[2][0], "scenario": "landing_test"}
     np.testing.assert_array_equal(first[0][-1], second[0][-1])
     assert ahead.prepared_resets == 1  # neither the stale nor the pinned one was taken
+
+
+def test_a_pinned_scenario_is_not_served_the_prepared_episode_of_its_seed(
+    short_configs: Path,
+) -> None:
+    """A reset that pins a scenario with the very seed of the episode built ahead gets its
+    pinned scenario, not the drawn one the prepared episode holds."""
+    env = _env(short_configs)
+    env.reset(seed=31)
+    assert env.prepare_next_episode()
+    seed = env._drawn_seed(env._episode)  # the prepared episode's own seed
+    _, info = env.reset(options={"scenario": LANDING, "seed": seed})
+    assert info["scenario"] == "landing_test" and info["episode_seed"] == seed
+    assert env.prepared_resets == 0
