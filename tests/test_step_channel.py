@@ -234,3 +234,20 @@ def test_each_group_of_the_action_reaches_the_controller(short_configs: Path, gr
             np.testing.assert_array_equal(given[key], action[where[name]])
         else:
             assert given[key] is None
+
+
+def test_the_last_action_group_holds_the_whole_action(short_configs: Path) -> None:
+    """With the step group the action has 15 values, and the last-action observation holds
+    all of them (clipped as applied), not the foot group's 12."""
+    env = _env(
+        short_configs,
+        mode="hybrid",
+        action={"groups": ["foot", "step"]},
+        observation={"groups": ["attitude", "last_action"]},
+    )
+    where = env.observation_structure["last_action"]
+    assert where.stop - where.start == 15
+    env.reset(seed=0, options={"seed": 1})
+    action = np.linspace(-1.5, 1.5, 15).astype(np.float32)
+    obs, *_ = env.step(action)
+    np.testing.assert_allclose(obs[where], np.clip(action, -1.0, 1.0), rtol=0, atol=1e-7)
