@@ -216,11 +216,29 @@ def test_the_online_plans_figures_are_measured(result: dict[str, Any]) -> None:
     assert replan["overhead_goal_met"] == (replan["stepping_overhead"] < bench.OVERHEAD_GOAL)
 
 
-def test_soak_smoke_reports_memory_and_speed_per_chunk() -> None:
+def test_soak_smoke_reports_memory_and_speed_per_chunk(tmp_path) -> None:
     out = io.StringIO()
+    rows = tmp_path / "soak.jsonl"
     with contextlib.redirect_stdout(out):
-        code = main(["bench", "soak", "--quick", "--steps", "600", "--chunks", "2", "--json"])
+        code = main(
+            [
+                "bench",
+                "soak",
+                "--quick",
+                "--steps",
+                "600",
+                "--chunks",
+                "2",
+                "--json",
+                "--out",
+                str(rows),
+            ]
+        )
     result = json.loads(out.getvalue())
+    # each chunk was kept as it ended (a long soak stopped keeps them)
+    kept = [json.loads(line) for line in rows.read_text().splitlines()]
+    assert [row["steps_so_far"] for row in kept] == [300, 600]
+    assert [row["rss_mb"] for row in kept] == [row["rss_mb"] for row in result["chunks"]]
     assert code == (0 if result["memory_holds"] else 1)
     assert result["steps"] == 600 and len(result["chunks"]) == 2
     assert result["rss_start_mb"] == result["chunks"][0]["rss_mb"] > 50.0

@@ -46,6 +46,7 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import AbstractContextManager, contextmanager, nullcontext
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import mujoco
@@ -578,6 +579,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--steps", type=int, help="env steps in all (default 30000, 3000 with --quick)"
     )
     soak.add_argument("--chunks", type=int, default=10, help="chunks measured (RSS, steps/s)")
+    soak.add_argument("--out", type=Path, help="append each chunk's figures here (JSON lines)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -637,7 +639,8 @@ def _run_soak(args: argparse.Namespace) -> int:
     from training import bench_soak
 
     steps = args.steps if args.steps is not None else 3000 if args.quick else 30000
-    result = bench_soak.soak(steps=steps, chunks=args.chunks, seed=args.seed)
+    out = getattr(args, "out", None)
+    result = bench_soak.soak(steps=steps, chunks=args.chunks, seed=args.seed, out=out)
     result["provenance"] = provenance(CONFIG_DIR)
     if args.json:
         print(json.dumps(result, allow_nan=False))

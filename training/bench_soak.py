@@ -10,13 +10,16 @@ compiles everything) and at the end, the growth between them, the first and last
 steps/s and their ratio, and the verdicts against the bounds: growth under
 ``MAX_GROWTH_MB`` and the last chunk no slower than ``MIN_SPEED_RATIO`` of the first
 (the machine's own speed wanders by more than that, so the verdict on speed is a pointer).
-The default is short (30,000 steps); the issue's 10^6 steps is ``--steps 1000000``.
+The default is short (30,000 steps); the issue's 10^6 steps is ``--steps 1000000``, with
+``--out FILE`` to keep each chunk's figures as it ends.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -33,8 +36,10 @@ def resident_mb() -> float:
         return int(statm.read().split()[1]) * _PAGE / 2**20
 
 
-def soak(*, steps: int, chunks: int, seed: int) -> dict[str, Any]:
-    """The soak of the module docstring, one JSON-ready dictionary."""
+def soak(*, steps: int, chunks: int, seed: int, out: Path | None = None) -> dict[str, Any]:
+    """The soak of the module docstring, one JSON-ready dictionary; with ``out``, each
+    chunk's row is appended there (JSON lines) as it ends, so a long soak that is stopped
+    keeps what it measured."""
     from envs.walk_env import BipedWalkEnv
 
     if steps < chunks or chunks < 2:
@@ -60,7 +65,11 @@ def soak(*, steps: int, chunks: int, seed: int) -> dict[str, Any]:
                 episodes += 1
                 mode_index = (mode_index + 1) % len(MODES)
         elapsed = time.perf_counter() - start
-        rows.append({"chunk": chunk, "steps_per_s": per_chunk / elapsed, "rss_mb": resident_mb()})
+        row = {"chunk": chunk, "steps_per_s": per_chunk / elapsed, "rss_mb": resident_mb()}
+        rows.append(row)
+        if out is not None:
+            with out.open("a") as sink:
+                sink.write(json.dumps({**row, "steps_so_far": (chunk + 1) * per_chunk}) + "\n")
     for env in envs.values():
         env.close()
     first, last = rows[0], rows[-1]
