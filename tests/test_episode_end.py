@@ -305,3 +305,29 @@ def test_a_configured_action_unit_reaches_the_correction(short_configs: Path) ->
     np.testing.assert_allclose(
         stage.combine(analytic, np.ones((2, 6))), np.tile([0.006] * 3 + [0.03] * 3, (2, 1))
     )
+
+
+@pytest.mark.parametrize(("load", "counted"), [(15.0, 0), (20.0, 0), (60.0, 1)])
+def test_a_touchdown_counts_as_a_step_only_when_it_carries_the_load(load, counted) -> None:
+    """A planned touchdown is a step taken when, touchdown_check_s later, the robot stands
+    and the landed foot carries more than touchdown_min_force (20 N): the load alone
+    decides here, the robot standing upright."""
+    cfg = ControllerConfig()
+    grader = WalkGrader(cfg, tick_dt=0.01)
+    feet = np.array([[0.0, 0.09, 0.0], [0.15, -0.09, 0.0]])
+    wrench = np.zeros((2, 6))
+    wrench[1, 2] = load
+    truth = SimpleNamespace(
+        torso_pos=np.array([0.0, 0.0, 0.9]),
+        torso_rot=np.eye(3),
+        contact_wrench=wrench,
+        foot_rot=np.stack([np.eye(3)] * 2),
+        foot_pos=feet,
+    )
+    swing = SimpleNamespace(contact=(True, False), foot_pos=feet, foot_yaw=(0.0, 0.0))
+    landed = SimpleNamespace(contact=(True, True), foot_pos=feet, foot_yaw=(0.0, 0.0))
+    grader.update(0, swing, truth)
+    for tick in range(1, 2 + grader.check_ticks):
+        grader.update(tick, landed, truth)
+    assert not grader.fell
+    assert (grader.steps_taken, grader.steps_on_plan) == (counted, counted)

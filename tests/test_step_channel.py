@@ -251,3 +251,29 @@ def test_the_last_action_group_holds_the_whole_action(short_configs: Path) -> No
     action = np.linspace(-1.5, 1.5, 15).astype(np.float32)
     obs, *_ = env.step(action)
     np.testing.assert_allclose(obs[where], np.clip(action, -1.0, 1.0), rtol=0, atol=1e-7)
+
+
+def test_the_step_and_com_actions_are_clipped_on_both_sides_and_named() -> None:
+    from envs.correction_stage import CorrectionConfig, CorrectionStage
+
+    hybrid = CorrectionStage("hybrid", CorrectionConfig())
+    np.testing.assert_allclose(
+        hybrid.step_residual(np.array([-1.5, 3.0, -2.0])), [-0.08, 0.08, -0.1]
+    )
+    np.testing.assert_allclose(hybrid.com_residual(np.array([2.0, -2.0])), [0.03, -0.03])
+    np.testing.assert_allclose(hybrid.com_residual(np.array([0.5, -0.25])), [0.015, -0.0075])
+    assert hybrid.com_residual(None) is None
+    with pytest.raises(ValueError, match=r"^com action\b"):
+        hybrid.com_residual(np.array([np.inf, 0.0]))
+    with pytest.raises(ValueError, match="takes no policy CoM action"):
+        CorrectionStage("paper", CorrectionConfig()).com_residual(np.zeros(2))
+
+
+def test_kajitas_correction_runs_in_the_loop() -> None:
+    """The Kajita stabiliser's stage on the robot: a walk's first ticks in kajita mode give
+    a foot correction that is not zero (its damping acts on the sensed wrenches)."""
+    from envs.episode import RunConfig, build_controller
+
+    controller, _, _ = build_controller(RunConfig.load(), "kajita", 0)
+    corrections = [controller.tick().analytic_correction for _ in range(150)]
+    assert np.all(np.isfinite(corrections)) and np.any(np.abs(corrections) > 1e-6)
