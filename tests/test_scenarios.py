@@ -9,10 +9,12 @@ import numpy as np
 import pytest
 
 from envs.scenarios import FAMILIES, Scenario, build_disturbance, load_suite
+from envs.sensor_faults import KINDS
 from estimation.config import ConfigError
 
 SCENARIOS_DIR = Path(__file__).resolve().parents[1] / "configs" / "scenarios"
 VALIDATION = "validation.yaml"  # model selection only: not in suite.yaml, seeds of its own
+FAULTS = "faults.yaml"  # the sensor faults: a suite of their own (envs/sensor_faults.py)
 LEVELLED_FAMILIES = (
     "tilted_tiles",
     "stepped_tiles",
@@ -43,16 +45,23 @@ def write(tmp_path: Path, name: str, text: str) -> Path:
 
 
 def test_every_shipped_file_loads_and_suite_lists_them_all() -> None:
+    """suite.yaml holds every disturbance of the paper's list; the sensor faults are a
+    suite of their own (faults.yaml, issue 24), off the paper's list and its levels."""
     suite = load_suite(SCENARIOS_DIR / "suite.yaml")
     names = [s.name for s in suite.scenarios]
     for path in SCENARIOS_DIR.glob("*.yaml"):
-        if path.name in ("suite.yaml", VALIDATION):
+        if path.name in ("suite.yaml", VALIDATION, FAULTS):
             continue
         for scenario in load_suite(path).scenarios:
             assert scenario.name in names, f"{path.name}: {scenario.name} missing from suite.yaml"
     assert suite.scenario("flat").families == []
     used = {f.family for s in suite.scenarios for f in s.families}
-    assert used == set(FAMILIES)
+    assert used == set(FAMILIES) - {"sensor_fault"}
+    faults = load_suite(SCENARIOS_DIR / FAULTS).scenarios
+    assert {f.family for s in faults for f in s.families} == {"sensor_fault"}
+    assert {(f.sensor, f.kind) for s in faults for f in s.families} == {
+        (sensor, kind) for sensor, kinds in KINDS.items() for kind in kinds
+    }
     for family in LEVELLED_FAMILIES:
         levels = {s.level for s in suite.scenarios if s.name.startswith(family)}
         assert levels == {"mild", "hard", "severe"}, family
@@ -79,7 +88,7 @@ def test_validation_seeds_are_disjoint_from_every_other_scenario_file() -> None:
     for family in LEVELLED_FAMILIES:
         levels = {s.level for s in validation if s.name.startswith(f"val_{family}")}
         assert levels == {"mild", "hard", "severe"}, family
-    assert {f.family for s in validation for f in s.families} == set(FAMILIES)
+    assert {f.family for s in validation for f in s.families} == set(FAMILIES) - {"sensor_fault"}
 
 
 def test_levels_filter_keeps_those_levels_of_included_and_own_scenarios(tmp_path: Path) -> None:
