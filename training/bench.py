@@ -60,6 +60,7 @@ from envs.correction_stage import Mode
 from envs.episode import RunConfig, build_controller
 from envs.resources import CONFIG_DIR
 from training.bench_replan import measure_replan
+from training.bench_timing import physics_timed
 from training.provenance import provenance, provenance_line
 
 TARGETS = ("sim", "env", "train", "soak")
@@ -211,27 +212,6 @@ def _path_context(path: str) -> AbstractContextManager[None]:
     return kernels.disabled() if path == "readable" else nullcontext()
 
 
-@contextmanager
-def _physics_timed(controller: Controller) -> Iterator[list[float]]:
-    """Only ``PhysicsStage.step`` timed (its seconds accumulate in the yielded list): the
-    untimed ticks' own physics, for the overhead measured on the same ticks."""
-    physics = controller.physics
-    step = physics.step
-    seconds = [0.0]
-    clock = time.perf_counter
-
-    def timed() -> None:
-        start = clock()
-        step()
-        seconds[0] += clock() - start
-
-    physics.step = timed  # type: ignore[method-assign]
-    try:
-        yield seconds
-    finally:
-        del physics.step
-
-
 def measure_mode(mode: Mode, settings: BenchSettings, run: RunConfig) -> dict[str, Any]:
     """Unwrapped tick time and the per-stage split (wrapped), interleaved per repetition.
 
@@ -264,7 +244,7 @@ def measure_mode(mode: Mode, settings: BenchSettings, run: RunConfig) -> dict[st
         order = paths if repetition % 2 else paths[::-1]
         for path in order:
             controller = controllers[path]
-            with _path_context(path), _physics_timed(controller) as physics_s:
+            with _path_context(path), physics_timed(controller) as physics_s:
                 start = time.perf_counter()
                 for _ in range(n):
                     controller.tick()

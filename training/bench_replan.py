@@ -23,6 +23,7 @@ import numpy as np
 from envs.controller import Controller
 from envs.episode import RunConfig, build_controller
 from envs.online_plan import StepSchedule, rebuild, with_touchdown
+from training.bench_timing import physics_timed
 
 
 def rebuild_cost(controller: Controller, repetitions: int) -> dict[str, float]:
@@ -57,12 +58,28 @@ def walk_with_rebuilds(run: RunConfig, seed: int, ticks: int | None) -> dict[str
     """The tick's overhead with a rebuild at every step against none (module docstring, 2)."""
     steady, _, _ = build_controller(run, "hybrid", seed)
     stepping, _, _ = build_controller(run, "hybrid", seed)
-    zero_foot = np.zeros((2, 6))
     span = min(len(steady.plan), ticks) if ticks is not None else len(steady.plan)
-    totals = {"steady": [0.0, 0.0], "stepping": [0.0, 0.0]}  # [tick s, physics s]
-    for name, controller in (("steady", steady), ("stepping", stepping)):
-        _time_physics(controller, totals[name])
+    ticked = {"steady": 0.0, "stepping": 0.0}  # s
+    with physics_timed(steady) as steady_physics, physics_timed(stepping) as stepping_physics:
+        tick = _walk_both(steady, stepping, span, ticked)
+    physics = {"steady": steady_physics[0], "stepping": stepping_physics[0]}
+    out: dict[str, Any] = {"ticks": tick, "rebuilds": stepping.online.rebuilds,
+                           "steps_adjusted": stepping.online.steps_adjusted}  # fmt: skip
+    for name, tick_s in ticked.items():
+        out[f"{name}_tick_us"] = 1e6 * tick_s / max(tick, 1)
+        out[f"{name}_overhead"] = (tick_s - physics[name]) / physics[name]
+    out["rebuild_share_of_tick"] = (ticked["stepping"] - ticked["steady"]) / ticked["stepping"]
+    return out
+
+
+def _walk_both(
+    steady: Controller, stepping: Controller, span: int, ticked: dict[str, float]
+) -> int:
+    """Tick both walks in lockstep (module docstring, 2), each tick's time into ``ticked``;
+    the ticks walked."""
+    zero_foot = np.zeros((2, 6))
     clock = time.perf_counter
+    tick = 0
     for tick in range(span):
         if steady.fell or stepping.fell or tick >= len(stepping.plan) - 1:
             break
@@ -73,30 +90,8 @@ def walk_with_rebuilds(run: RunConfig, seed: int, ticks: int | None) -> dict[str
         ):
             start = clock()
             controller.tick(action=zero_foot, step_action=step)
-            totals[name][0] += clock() - start
-    out: dict[str, Any] = {"ticks": tick, "rebuilds": stepping.online.rebuilds,
-                           "steps_adjusted": stepping.online.steps_adjusted}  # fmt: skip
-    for name, (tick_s, physics_s) in totals.items():
-        out[f"{name}_tick_us"] = 1e6 * tick_s / max(tick, 1)
-        out[f"{name}_overhead"] = (tick_s - physics_s) / physics_s
-    out["rebuild_share_of_tick"] = (totals["stepping"][0] - totals["steady"][0]) / totals[
-        "stepping"
-    ][0]
-    return out
-
-
-def _time_physics(controller: Controller, total: list[float]) -> None:
-    """Accumulate ``PhysicsStage.step``'s seconds into ``total[1]`` (this instance only)."""
-    physics = controller.physics
-    step = physics.step
-    clock = time.perf_counter
-
-    def timed() -> None:
-        start = clock()
-        step()
-        total[1] += clock() - start
-
-    physics.step = timed  # type: ignore[method-assign]
+            ticked[name] += clock() - start
+    return tick
 
 
 def measure_replan(run: RunConfig, *, seed: int, repetitions: int, ticks: int | None) -> dict:
