@@ -384,7 +384,13 @@ class Controller:
         mapping, physics = self.mapping, self.physics
         sample, estimates, analytic = self.observe()
         correction = self.correction.combine(analytic, action)
-        step_command = self._analytic_step + self.correction.step_residual(step_action)
+        # the step channel, where a stepper or a step action drives it (else no command)
+        stepping = self.correction.has_stepper or step_action is not None
+        step_command = (
+            self._analytic_step + self.correction.step_residual(step_action)
+            if stepping
+            else _NO_STEP
+        )
         com_shift = self.correction.com_residual(com_action)
         correction = correction + self.disturbance.foot_offset(sample)
         if extra is not None:
@@ -405,7 +411,6 @@ class Controller:
         diverged = physics.diverged
         if not diverged:  # a diverged state is not the robot's (module docstring)
             self.walk_grader.update(self._tick, sample, truth)
-        stepping = self.correction.has_stepper or step_action is not None
         replanned = stepping and self.online.command(self._tick, step_command)
         self._tick += 1
         return TickResult(
@@ -432,6 +437,10 @@ class Controller:
     def truth(self) -> TruthRecord:
         """Simulator truth now (grading only; ``PhysicsStage.truth``)."""
         return self.physics.truth()
+
+
+_NO_STEP = np.zeros(3)
+_NO_STEP.setflags(write=False)
 
 
 def _coming_stance(sample: PlanSample) -> int:
