@@ -5,10 +5,15 @@ one entry (by ``weight``), a magnitude factor uniformly from its ``scale`` range
 that entry's scenario with every magnitude multiplied by the factor (:func:`scale_scenario`);
 layouts, directions and times are drawn from the episode's seed as in any scenario.
 
+A sensor fault (``sensor_fault``) scales by its ``duration_s`` and ``magnitude`` (a drifting
+zero's rate too, so its total drift grows with the square of the factor); at a factor of 0 it
+is no fault, and the drawn scenario leaves it out.
+
 Schema (YAML, validated; unknown keys are errors naming the field)::
 
     name: training
     description: "..."
+    include: [training.yaml]    # other distribution files (relative): their entries first
     entries:
       - weight: 2.0             # relative probability
         scale: [0.0, 1.25]      # magnitude factor, uniform in this range
@@ -28,7 +33,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from envs.scenarios import FamilyConfig, Scenario
-from estimation.config import Config, read_yaml_mapping
+from estimation.config import Config, ConfigError, read_yaml_mapping
 
 # the magnitude fields of each family: scaled by the factor (drive gain: its error is)
 MAGNITUDES: dict[str, tuple[str, ...]] = {
@@ -38,13 +43,19 @@ MAGNITUDES: dict[str, tuple[str, ...]] = {
     "mass_errors": ("added_mass_kg", "com_offset_m", "inertia_fraction"),
     "drive_errors": ("servo_lag_s", "spread_fraction"),
     "landing_errors": ("position_m", "height_m", "tilt_deg", "yaw_deg"),
+    "sensor_fault": ("duration_s", "magnitude"),
 }
+# families that are absent at a factor of 0 (a fault lasting no time is no fault)
+VANISHING = frozenset({"sensor_fault"})
 
 
-def scale_family(family: FamilyConfig, factor: float) -> FamilyConfig:
-    """The family with every magnitude times ``factor`` (a gain error ``kp_scale − 1`` too)."""
+def scale_family(family: FamilyConfig, factor: float) -> FamilyConfig | None:
+    """The family with every magnitude times ``factor`` (a gain error ``kp_scale − 1`` too);
+    None for a family of ``VANISHING`` at a factor of 0."""
     if not np.isfinite(factor) or factor < 0.0:
         raise ValueError(f"scale factor must be finite and >= 0, got {factor!r}")
+    if factor == 0.0 and family.family in VANISHING:
+        return None
     values = family.to_dict()
     for name in MAGNITUDES[family.family]:
         values[name] = values[name] * factor
@@ -55,11 +66,12 @@ def scale_family(family: FamilyConfig, factor: float) -> FamilyConfig:
 
 def scale_scenario(scenario: Scenario, factor: float, name: str | None = None) -> Scenario:
     """``scenario`` with every family's magnitudes times ``factor`` (module docstring)."""
+    scaled = [scale_family(f, factor) for f in scenario.families]
     return scenario.model_copy(
         update={
             "name": name or scenario.name,
             "level": "custom",
-            "families": [scale_family(f, factor) for f in scenario.families],
+            "families": [family for family in scaled if family is not None],
         }
     )
 
@@ -87,14 +99,21 @@ class DisturbanceDistribution(Config):
 
     name: str = "distribution"
     description: str = ""
-    entries: list[DistributionEntry] = Field(min_length=1)
+    include: list[str] = Field(default_factory=list, description="distribution files, relative")
+    entries: list[DistributionEntry] = Field(default_factory=list)
+
+    @model_validator(mode="after")
+    def _check_entries(self) -> DisturbanceDistribution:
+        if not self.entries and not self.include:
+            raise ValueError("entries: a distribution needs at least one entry or an include")
+        return self
 
     @classmethod
     def load(cls, path: str | Path) -> DisturbanceDistribution:
-        """Read and validate a distribution file (errors name the field and the file)."""
-        file = Path(path)
-        data: dict[str, Any] = read_yaml_mapping(file)
-        return cls.from_mapping(data, source=str(file))
+        """Read and validate a distribution file and its includes, as one distribution
+        (the included files' entries first, in ``include`` order; ``include`` emptied).
+        Errors name the field and the file; an include cycle is an error too."""
+        return _load(Path(path).resolve(), ())
 
     def draw(self, rng: np.random.Generator, magnitude: float = 1.0) -> tuple[Scenario, float]:
         """One episode's scenario (magnitudes scaled, named ``<entry>_x<factor>``) and factor.
@@ -109,3 +128,16 @@ class DisturbanceDistribution(Config):
         factor = float(rng.uniform(*entry.scale)) * magnitude  # x 1.0 is exact
         name = f"{entry.scenario.name}_x{factor:.2f}".replace(".", "p")
         return scale_scenario(entry.scenario, factor, name), factor
+
+
+def _load(path: Path, stack: tuple[Path, ...]) -> DisturbanceDistribution:
+    if path in stack:
+        chain = " -> ".join(str(p) for p in (*stack, path))
+        raise ConfigError(f"include cycle: {chain}")
+    data: dict[str, Any] = read_yaml_mapping(path)
+    distribution = DisturbanceDistribution.from_mapping(data, source=str(path))
+    entries: list[DistributionEntry] = []
+    for entry in distribution.include:
+        entries.extend(_load((path.parent / entry).resolve(), (*stack, path)).entries)
+    entries.extend(distribution.entries)
+    return distribution.model_copy(update={"include": [], "entries": entries})

@@ -7,10 +7,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from envs.distribution import DisturbanceDistribution, scale_scenario
 from envs.episode import RunConfig, build_controller
-from envs.scenarios import Scenario
+from envs.resources import CONFIG_DIR
+from envs.scenarios import Scenario, load_suite
 from envs.sensing import CodeScales, RawCodes
 from envs.sensor_faults import SensorFault, SensorFaultConfig
+from envs.walk_env import BipedWalkEnv
+from estimation.config import ConfigError
 
 SCALES = CodeScales(
     fts_top=4095.0,
@@ -123,3 +127,87 @@ def test_without_a_fault_the_codes_are_not_touched() -> None:
     run = RunConfig.load()
     controller, _, _ = build_controller(run, "paper", 0, None)
     assert not controller.disturbance.corrupts_codes
+
+
+FAULTS_DISTRIBUTION = CONFIG_DIR / "disturbances" / "training_faults.yaml"
+
+
+def test_the_fault_distribution_is_the_training_one_and_each_fault_scaled() -> None:
+    """``training_faults.yaml`` includes ``training.yaml`` (its entries first, unchanged) and
+    adds each fault of ``faults.yaml``; a drawn factor scales the fault's duration and its
+    drift or bias, and a factor of 0 is no fault at all."""
+    training = DisturbanceDistribution.load(CONFIG_DIR / "disturbances" / "training.yaml")
+    faults = DisturbanceDistribution.load(FAULTS_DISTRIBUTION)
+    assert faults.entries[: len(training.entries)] == training.entries
+    suite = {s.name: s for s in load_suite(CONFIG_DIR / "scenarios" / "faults.yaml").scenarios}
+    added = faults.entries[len(training.entries) :]
+    assert {entry.scenario.name for entry in added} == {n for n in suite if n.startswith("fault")}
+    for entry in added:
+        written = suite[entry.scenario.name].families[0]
+        assert entry.scenario.families[0] == written
+        scaled = scale_scenario(entry.scenario, 0.5).families[0]
+        assert scaled.duration_s == pytest.approx(0.5 * written.duration_s)
+        assert scaled.magnitude == pytest.approx(0.5 * written.magnitude)
+        assert (scaled.sensor, scaled.kind) == (written.sensor, written.kind)
+        assert scale_scenario(entry.scenario, 0.0).families == []
+    rng = np.random.default_rng(3)
+    drawn = [faults.draw(rng)[0] for _ in range(400)]
+    with_fault = [s for s in drawn if any(f.family == "sensor_fault" for f in s.families)]
+    # faults are 2 of 10.5 in weight: 76 of 400 expected; 4 sigma either side
+    assert 45 < len(with_fault) < 110
+    assert all(s.name.startswith("fault_") for s in with_fault)
+
+
+def test_a_distribution_include_cycle_or_an_empty_one_is_a_named_error(tmp_path) -> None:
+    (tmp_path / "a.yaml").write_text("include: [b.yaml]\n")
+    (tmp_path / "b.yaml").write_text("include: [a.yaml]\n")
+    with pytest.raises(ConfigError, match="include cycle"):
+        DisturbanceDistribution.load(tmp_path / "a.yaml")
+    (tmp_path / "empty.yaml").write_text("name: nothing\n")
+    with pytest.raises(ConfigError, match="entries"):
+        DisturbanceDistribution.load(tmp_path / "empty.yaml")
+    (tmp_path / "missing.yaml").write_text("include: [nowhere.yaml]\n")
+    with pytest.raises(ConfigError, match=r"nowhere\.yaml"):
+        DisturbanceDistribution.load(tmp_path / "missing.yaml")
+
+
+def test_the_actor_sees_a_fault_only_through_the_codes_it_corrupts(short_configs) -> None:
+    """Until the onset the faulted episode's observations equal the fault-free episode's of
+    the same seed bit for bit (nothing of the fault's truth is observed); from the onset the
+    corrupted gyro codes reach them through the paper's processing. The truth is told in
+    ``info`` (the description) and nowhere else."""
+    onset_s = 1.2
+    fault = Scenario.from_mapping(
+        {
+            "name": "gyro_rail",
+            "families": [
+                {
+                    "family": "sensor_fault",
+                    "sensor": "gyro",
+                    "kind": "saturated",
+                    "channel": 0,
+                    "onset_s": onset_s,
+                    "duration_s": 0.2,
+                }
+            ],
+        }
+    )
+    runs = []
+    for scenario in (Scenario.from_mapping({"name": "flat"}), fault):
+        env = BipedWalkEnv(config_dir=str(short_configs), mode="hybrid")
+        observation, info = env.reset(options={"scenario": scenario, "seed": 4})
+        observations, times = [observation], [env.controller.plan_stage().t]
+        zero = np.zeros(env.action_space.shape, np.float32)
+        for _ in range(int(onset_s / 0.01) + 30):
+            observation, *_ = env.step(zero)
+            observations.append(observation)
+            times.append(env.controller.plan_stage().t)
+        runs.append((np.array(observations), np.array(times), info))
+    (clean, times, clean_info), (faulted, _, fault_info) = runs
+    assert "gyro saturated on axis 0" in fault_info["description"]
+    assert "gyro" not in clean_info["description"]
+    differs = np.flatnonzero(np.any(clean != faulted, axis=1))
+    assert differs.size > 0, "the fault never reached the observation"
+    first = int(differs[0])
+    assert times[first] >= onset_s - 1e-9  # nothing before the onset
+    assert times[first] <= onset_s + 1e-9  # the observation read at the onset

@@ -136,3 +136,18 @@ def test_a_field_added_since_training_is_no_difference() -> None:
         "correction.residual.max_translation: 0.002 -> 0.003",
         "correction.step: {'max_timing': 0.1} -> None",
     ]
+
+
+def test_the_shipped_configs_hold_a_distribution_and_the_files_it_includes(tmp_path: Path) -> None:
+    """A model trained on ``training_faults.yaml`` (which includes ``training.yaml``) ships
+    both: the copy loads to the same distribution as the config dir it was trained on."""
+    from envs.distribution import DisturbanceDistribution
+    from envs.resources import CONFIG_DIR
+    from training.ship import copy_robot_files
+
+    name = "disturbances/training_faults.yaml"
+    copy_robot_files(CONFIG_DIR, name, tmp_path / "configs")
+    for file in ("robot.yaml", "gait.yaml", "disturbances/training.yaml"):
+        assert (tmp_path / "configs" / file).is_file(), file
+    shipped = DisturbanceDistribution.load(tmp_path / "configs" / name)
+    assert shipped.entries == DisturbanceDistribution.load(CONFIG_DIR / name).entries

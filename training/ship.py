@@ -97,7 +97,7 @@ def ship(runs: list[Path], to: Path) -> Path:
     copied = bool(config_dir) and Path(config_dir).is_dir()
     if copied:  # the disturbances the env resolved (a config that left them default names none)
         disturbances = card.get("env_resolved", env).get("disturbances", env.get("disturbances"))
-        _copy_robot_files(Path(config_dir), disturbances, partial / CONFIGS)
+        copy_robot_files(Path(config_dir), disturbances, partial / CONFIGS)
     card["config"]["env"] = stored_config_dir(env, to)
     for key in ("env_resolved", "provenance"):
         if key in card:
@@ -112,17 +112,20 @@ def ship(runs: list[Path], to: Path) -> Path:
     return to
 
 
-def _copy_robot_files(config_dir: Path, disturbances: str | None, target: Path) -> None:
-    """The config dir's top-level files and the env's disturbance file (when it is one of
-    the dir's own, at the same relative path) into ``target``."""
+def copy_robot_files(config_dir: Path, disturbances: str | None, target: Path) -> None:
+    """The config dir's top-level files and, when the env's disturbance file is one of the
+    dir's own, every distribution file beside it (the files it may include) at the same
+    relative paths, into ``target``."""
     target.mkdir()
     for file in sorted(config_dir.glob("*.yaml")):
         shutil.copy2(file, target / file.name)
     if disturbances and not Path(disturbances).is_absolute():
         source = config_dir / disturbances
         if source.is_file():
-            (target / disturbances).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(source, target / disturbances)
+            folder = Path(disturbances).parent
+            (target / folder).mkdir(parents=True, exist_ok=True)
+            for file in sorted(source.parent.glob("*.yaml")):
+                shutil.copy2(file, target / folder / file.name)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
