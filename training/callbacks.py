@@ -8,6 +8,15 @@ normalised with the training ``VecNormalize``'s current statistics without updat
 steps planned)`` in [0, 2]: a task measure, independent of the reward's weights.
 ``best/`` is saved at every validation whose score is at least the best so far: a tie goes
 to the later checkpoint. Each validation prints its progress (episodes) on stderr.
+
+When: validations and periodic checkpoints are taken as a rollout starts, after the last
+rollout's update, so the policy validated or saved "at S steps" has learned from all S;
+the validation first, so a checkpoint at S has its validation row when one was due. A
+validation is due at each multiple of ``every_steps`` (the first rollout start at or past
+it) and at the end of training, unless the last row is already at that step; a resumed
+run's schedule continues from its last kept row. So a run killed anywhere (during a
+rollout, an update, a validation, a checkpoint) and resumed has one metrics row per
+rollout and one validation row per due step, none repeated and none missing (issue 27).
 """
 
 from __future__ import annotations
@@ -117,15 +126,33 @@ class RunCallbacks(BaseCallback):
     def _on_training_start(self) -> None:
         now = self.num_timesteps
         self._next_checkpoint = now + self.cfg.checkpoint_every_steps
-        every = self.cfg.validation.every_steps if self.cfg.validation else 0
-        self._next_validation = now + every if every else math.inf
+        self._next_validation = self._validation_due_after(self._last_validated())
         total = max(self.cfg.timesteps, now)
         self._progress = Progress("train", total, "steps", initial=now)
 
+    def _last_validated(self) -> int:
+        """The step of the last validation row kept (-1: none)."""
+        rows = read_validation(self.out)
+        return int(rows[-1]["timesteps"]) if rows else -1
+
+    def _validation_due_after(self, step: int) -> float:
+        """The first multiple of ``every_steps`` past ``step`` (inf without validation)."""
+        every = self.cfg.validation.every_steps if self.cfg.validation else 0
+        if not every or not self._episodes:
+            return math.inf
+        return (step // every + 1) * every if step >= 0 else every
+
     def _on_rollout_start(self) -> None:
-        # SB3 starts a rollout once the update of the last one is done
+        # SB3 starts a rollout once the update of the last one is done: the policy has
+        # learned from every step so far, the point to validate and save it
         self.learned_timesteps = self.num_timesteps
         self.learned_wall_s = self._wall()
+        if self.num_timesteps >= self._next_validation:
+            self.validate()
+        if self.num_timesteps >= self._next_checkpoint:
+            self._checkpoint(CHECKPOINT)
+            every = self.cfg.checkpoint_every_steps
+            self._next_checkpoint = (self.num_timesteps // every + 1) * every
         self._set_disturbance_magnitude()
 
     def _set_disturbance_magnitude(self) -> None:
@@ -137,13 +164,6 @@ class RunCallbacks(BaseCallback):
             self.training_env.env_method("set_disturbance_magnitude", magnitude)
 
     def _on_step(self) -> bool:
-        if self.num_timesteps >= self._next_checkpoint:
-            self._checkpoint(CHECKPOINT)
-            self._next_checkpoint += self.cfg.checkpoint_every_steps
-        if self.num_timesteps >= self._next_validation and self._episodes:
-            self.validate()
-            every = self.cfg.validation.every_steps if self.cfg.validation else 0
-            self._next_validation += every
         return True
 
     def _on_rollout_end(self) -> None:
@@ -169,7 +189,7 @@ class RunCallbacks(BaseCallback):
         if self._progress is not None:
             self._progress.close()
             self._progress = None
-        if self._episodes:
+        if self._episodes and self._last_validated() < self.num_timesteps:
             self.validate()
         self.close()
 
@@ -191,9 +211,6 @@ class RunCallbacks(BaseCallback):
         its last step, and the files closed, as :meth:`_on_training_end` would have."""
         self.init_callback(model)
         self.num_timesteps = model.num_timesteps
-        rows = read_validation(self.out)
-        if rows and rows[-1]["timesteps"] >= self.num_timesteps:
-            self._episodes = []
         self._on_training_end()
 
     def _checkpoint(self, name: str, score: float | None = None) -> None:
@@ -228,6 +245,7 @@ class RunCallbacks(BaseCallback):
             progress.update(len(records))
         progress.close()
         score = validation_score(records)
+        self._next_validation = self._validation_due_after(self.num_timesteps)
         self._validation.write(
             {
                 "timesteps": self.num_timesteps,
