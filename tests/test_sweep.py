@@ -1,5 +1,7 @@
 """``biped sweep``: config errors that name the field, the trial list, and (slow, with Ray
-Tune installed) a tiny local sweep stopped by SIGKILL, resumed and resumed again.
+Tune installed) a tiny local sweep stopped by SIGKILL, resumed and resumed again, and the
+same on a separate Ray cluster (a head node on loopback, token authentication), its driver
+killed and the sweep resumed against the cluster.
 
 The config tests need no Ray. The sweep test is skipped when ``ray[tune]`` is absent: it is
 the ``sweep`` extra, not in ``dev`` (about 500 MB with pyarrow and pandas).
@@ -7,11 +9,15 @@ the ``sweep`` extra, not in ``dev`` (about 500 MB with pyarrow and pandas).
 
 from __future__ import annotations
 
+import csv
 import json
 import os
+import shutil
 import signal
+import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -302,3 +308,108 @@ def test_sweep_without_ray_says_which_extra(
     code = cli.main(["sweep", "--config", str(tiny_sweep), "--out", str(tmp_path / "new")])
     assert code == 2
     assert ".[sweep]" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- slow, a Ray cluster
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+def _csv_steps(path: Path) -> list[int]:
+    with path.open() as handle:
+        return [int(float(row["timesteps"])) for row in csv.DictReader(handle)]
+
+
+@pytest.fixture
+def loopback_cluster(tmp_path: Path):
+    """A separate Ray head node on loopback, as a user starts one with Ray >= 2.61: a token
+    generated into a temporary home (``ray get-auth-token --generate`` writes
+    ``~/.ray/auth_token``, where the driver then finds it), ``--node-ip-address 127.0.0.1``,
+    2 CPUs, no dashboard; ``--block`` in a session of its own, so that stopping it stops
+    this cluster's processes only (``ray stop`` would stop every Ray on the machine).
+    Yields (address, environment for the driver)."""
+    pytest.importorskip("ray.tune", reason="Ray is not installed (the sweep extra)")
+    ray_cli = str(Path(sys.executable).parent / "ray")  # the venv's, beside this Python
+    home = tmp_path / "home"
+    home.mkdir()
+    env = {**os.environ, "HOME": str(home), "MUJOCO_GL": "egl", "RAY_USAGE_STATS_ENABLED": "0"}
+    subprocess.run(
+        [ray_cli, "get-auth-token", "--generate"], env=env, check=True, capture_output=True,
+        timeout=120,
+    )  # fmt: skip
+    assert (home / ".ray" / "auth_token").is_file()
+    port = _free_port()
+    # a short session directory: Ray's socket paths must fit in 107 characters
+    session_dir = Path(tempfile.mkdtemp(prefix="ray-", dir="/tmp"))
+    log = (tmp_path / "head.log").open("w")
+    head = subprocess.Popen(
+        [ray_cli, "start", "--head", f"--port={port}", "--num-cpus=2",
+         "--node-ip-address=127.0.0.1", "--include-dashboard=false", "--disable-usage-stats",
+         f"--temp-dir={session_dir}", "--block"],
+        env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+    )  # fmt: skip
+    address = f"127.0.0.1:{port}"
+    deadline = time.monotonic() + 180
+    while time.monotonic() < deadline:
+        status = subprocess.run(
+            [ray_cli, "status", f"--address={address}"], env=env, capture_output=True,
+            text=True, timeout=120,
+        )  # fmt: skip
+        if status.returncode == 0 and "CPU" in status.stdout:
+            break
+        assert head.poll() is None, "the head node exited: " + (tmp_path / "head.log").read_text()
+        time.sleep(1.0)
+    else:
+        _kill_session(head.pid)
+        pytest.fail(f"the head node at {address} never answered")
+    try:
+        yield address, env
+    finally:
+        _kill_session(head.pid)
+        head.wait()
+        log.close()
+        shutil.rmtree(session_dir, ignore_errors=True)
+
+
+@pytest.mark.slow
+def test_a_sweep_on_a_cluster_killed_and_resumed_keeps_clean_records(
+    tiny_sweep: Path, tmp_path: Path, loopback_cluster: tuple[str, dict[str, str]]
+) -> None:
+    """The sweep joins the loopback cluster (``--address``), its driver is killed while the
+    second trial trains, ``--resume`` against the still-running cluster finishes it; every
+    run's ``metrics.csv`` has one row per rollout and ``validation.csv`` one per due step,
+    none repeated, none missing at the resume (issue 27)."""
+    address, env = loopback_cluster
+    config = yaml.safe_load(tiny_sweep.read_text())
+    train_file = Path(config["train"]["hybrid"])
+    train = yaml.safe_load(train_file.read_text())
+    train["validation"]["every_steps"] = 128  # a row at every rollout: a gap would show
+    train_file.write_text(yaml.safe_dump(train))
+    out = tmp_path / "out"
+    second = out / "runs" / "hybrid_c1-0"
+    driver = subprocess.Popen(
+        _sweep_command(tiny_sweep, out, "--address", address), cwd=ROOT, env=env,
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+    )  # fmt: skip
+    deadline = time.monotonic() + 420
+    while time.monotonic() < deadline and driver.poll() is None:
+        if (second / "checkpoint" / "state.json").is_file():
+            break
+        time.sleep(0.1)
+    assert driver.poll() is None, "the sweep ended before it could be killed"
+    assert (second / "checkpoint" / "state.json").is_file(), "the second trial never saved"
+    os.kill(driver.pid, signal.SIGKILL)  # the driver alone: the cluster stays up
+    driver.wait()
+    done = subprocess.run(
+        _sweep_command(tiny_sweep, out, "--address", address, "--resume"), cwd=ROOT, env=env,
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    assert "2 of 2 trials finished" in (out / "report.md").read_text()
+    for run in (out / "runs" / "hybrid_c0-0", second):
+        assert _csv_steps(run / "metrics.csv") == [128, 256], run.name
+        assert _csv_steps(run / "validation.csv") == [128, 256], run.name
