@@ -6,6 +6,7 @@ import contextlib
 import io
 import json
 import math
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -245,6 +246,12 @@ def test_soak_smoke_reports_memory_and_speed_per_chunk(tmp_path) -> None:
     assert result["rss_growth_mb"] == pytest.approx(result["rss_end_mb"] - result["rss_start_mb"])
     assert result["memory_holds"] == (result["rss_growth_mb"] < result["max_growth_mb"])
     assert all(_positive_finite(row["steps_per_s"]) for row in result["chunks"])
+    # the summary beside the chunks: the same figures, and no machine path in it
+    summary = json.loads((tmp_path / "soak.summary.json").read_text())
+    assert summary["rss_growth_mb"] == result["rss_growth_mb"]
+    stored = summary["provenance"]["config_dir"]
+    assert not Path(stored).is_absolute()
+    assert (tmp_path / stored).resolve() == Path(result["provenance"]["config_dir"]).resolve()
 
 
 def test_resident_memory_sees_an_allocation() -> None:

@@ -61,6 +61,7 @@ from envs.episode import RunConfig, build_controller
 from envs.resources import CONFIG_DIR
 from training.bench_replan import measure_replan
 from training.bench_timing import physics_timed
+from training.paths import stored_config_dir
 from training.provenance import provenance, provenance_line
 
 TARGETS = ("sim", "env", "train", "soak")
@@ -559,7 +560,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--steps", type=int, help="env steps in all (default 30000, 3000 with --quick)"
     )
     soak.add_argument("--chunks", type=int, default=10, help="chunks measured (RSS, steps/s)")
-    soak.add_argument("--out", type=Path, help="append each chunk's figures here (JSON lines)")
+    soak.add_argument(
+        "--out",
+        type=Path,
+        help="append each chunk's figures here (JSON lines); the summary beside it (.summary.json)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -576,8 +581,9 @@ def run(args: argparse.Namespace) -> int:
         return _run_train(args)
     if args.target == "soak":
         return _run_soak(args)
+    origin = provenance(CONFIG_DIR)
     result = bench_sim(settings)
-    result["provenance"] = provenance(CONFIG_DIR)
+    result["provenance"] = origin
     if args.json:
         print(json.dumps(result, allow_nan=False))
     else:
@@ -620,8 +626,12 @@ def _run_soak(args: argparse.Namespace) -> int:
 
     steps = args.steps if args.steps is not None else 3000 if args.quick else 30000
     out = getattr(args, "out", None)
+    origin = provenance(CONFIG_DIR)  # the code and configs the soak starts with
     result = bench_soak.soak(steps=steps, chunks=args.chunks, seed=args.seed, out=out)
-    result["provenance"] = provenance(CONFIG_DIR)
+    result["provenance"] = origin
+    if out is not None:  # the summary beside the chunks, its config dir relative to it
+        summary = {**result, "provenance": stored_config_dir(origin, Path(out).parent)}
+        Path(out).with_suffix(".summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     if args.json:
         print(json.dumps(result, allow_nan=False))
     else:
@@ -637,6 +647,7 @@ def _run_train(args: argparse.Namespace) -> int:
     timesteps = args.timesteps if args.timesteps is not None else 2048 if args.quick else 16384
     if timesteps < 1:
         raise ValueError(f"--timesteps must be >= 1, got {timesteps}")
+    origin = provenance(CONFIG_DIR)
     result = bench_train.measure(
         timesteps=timesteps,
         seed=args.seed,
@@ -645,7 +656,7 @@ def _run_train(args: argparse.Namespace) -> int:
         repetitions=args.repetitions if args.repetitions is not None else 1 if args.quick else 3,
         n_steps=64 if args.quick else None,
     )
-    result["provenance"] = provenance(CONFIG_DIR)
+    result["provenance"] = origin
     if args.json:
         print(json.dumps(result, allow_nan=False))
     else:
