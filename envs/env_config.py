@@ -16,6 +16,7 @@ from pydantic import Field, field_validator
 from envs.actions import ActionConfig
 from envs.correction_stage import MODES, Mode, ResidualConfig
 from envs.observations import DEFAULT_GROUPS, GROUPS
+from envs.privileged import check_groups
 from envs.resources import CONFIG_DIR
 from envs.rewards import RewardScales, RewardWeights
 from envs.stepping import StepConfig
@@ -25,9 +26,17 @@ ENV_FILE = CONFIG_DIR / "env.yaml"
 
 
 class ObservationConfig(Config):
-    """Which observation groups, in order (``envs/observations.py``)."""
+    """Which observation groups, in order (``envs/observations.py``); ``privileged``: the
+    critic's truth groups (``envs/privileged.py``), appended after them, none by default
+    (then the critic sees what the actor sees)."""
 
     groups: tuple[str, ...] = DEFAULT_GROUPS
+    privileged: tuple[str, ...] = ()
+
+    @field_validator("privileged")
+    @classmethod
+    def _known_privileged(cls, value: tuple[str, ...]) -> tuple[str, ...]:
+        return check_groups(value)
 
     @field_validator("groups")
     @classmethod

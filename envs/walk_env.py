@@ -113,6 +113,7 @@ from envs.env_config import EnvConfig
 from envs.episode import RunConfig, build_controller, episode_grader, walk_program
 from envs.grading import EpisodeGrader, double_support_figures, torso_tilt
 from envs.observations import ObservationInputs, Observations
+from envs.privileged import PrivilegedObservations, TruthInputs
 from envs.render import TrackingRenderer
 from envs.rewards import TERMS, reward_terms, weighted
 from envs.robot import sensor_offsets
@@ -178,10 +179,25 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             residual_scale=run.correction.residual.scale,
             action_size=self.action_size,
         )
+        # the critic's truth groups after the actor's (envs/privileged.py); none by default
+        self.privileged = PrivilegedObservations(
+            self.cfg.observation.privileged, body_weight=self.body_weight
+        )
+        self.actor_size = self.observations.size
         self.observation_structure: dict[str, slice] = dict(self.observations.structure)
-        self.observation_units: dict[str, str] = self.observations.units
+        start = self.actor_size
+        for name, size in self.privileged.sizes.items():
+            self.observation_structure[name] = slice(start, start + size)
+            start += size
+        self.observation_units: dict[str, str] = {
+            **self.observations.units,
+            **self.privileged.units,
+        }
+        bound = self.privileged.bound.astype(np.float32)
         self.observation_space = spaces.Box(
-            self.observations.low, self.observations.high, dtype=np.float32
+            np.concatenate([self.observations.low, -bound]),
+            np.concatenate([self.observations.high, bound]),
+            dtype=np.float32,
         )
         self.action_structure: dict[str, slice] = dict(self.actions.structure)
         self.action_units: dict[str, str] = self.actions.units
@@ -235,6 +251,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             )
         self._episode += 1
         self._controller = controller
+        self.privileged.reset()
         self._sensor_offset = sensor_offsets(controller.model, controller.ids)
         self._grader = episode_grader(controller) if self.cfg.episode_figures else None
         self._last_action = np.zeros(self.action_size)
@@ -429,9 +446,19 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def _observe(self) -> NDArray[np.float32]:
         controller = self._require_episode()
         sample, estimates, analytic = controller.observe()
-        return self.observations.build(
+        actor = self.observations.build(
             ObservationInputs(sample, estimates, analytic, self._last_action)
         )
+        if not self.privileged.size:
+            return actor
+        physics = controller.physics
+        truth = TruthInputs(
+            truth=physics.truth(),
+            sample=sample,
+            dt=controller.plan.dt,
+            push_force=physics.data.xfrc_applied[physics.ids.torso_body, :3],
+        )
+        return np.concatenate([actor, self.privileged.build(truth)])
 
     def _report(self, *, physics_diverged: bool) -> Any:
         controller = self._require_episode()

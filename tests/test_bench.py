@@ -148,6 +148,7 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
         "biped_sb3": [720.0, 360.0, 720.0], "walker2d_sb3": [1500.0, 750.0, 1500.0],
         "biped_physics_batched": [1600.0, 1000.0, 2000.0],
         "walker2d_one_process": [3000.0, 1250.0, 2500.0],
+        "biped_privileged": [1080.0, 480.0, 1000.0],
     }  # fmt: skip
     calls: list[tuple[str, int]] = []
 
@@ -200,8 +201,10 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
     assert layouts["biped_physics_batched"]["label"] == (
         "biped physics only (replayed), 6 envs over 3 workers"
     )
+    assert result["privileged_critic_speed"] == pytest.approx(0.9)  # rounds 0.9, 0.8, 1.0
+    assert layouts["biped_privileged"]["label"] == "biped, 6 envs over 3 workers, privileged critic"
     rows = bench_train.report_rows(result)
-    assert rows[0]["value"] == "1000 (25%, 50%)" and len(rows) == len(rates) + 10
+    assert rows[0]["value"] == "1000 (25%, 50%)" and len(rows) == len(rates) + 11
     assert rows[len(rates)]["value"] == "0.50 (0.40-0.60)"
 
 

@@ -25,8 +25,11 @@ distribution (the real training loop: rollouts, updates, resets, IPC) and on Gym
    near the training loop runs to the physics limit) and ``physics_ceiling`` = this /
    Walker2d (the ratio a controller, reward and grading of no cost would reach);
    ``walker2d_one_process``, giving ``walker2d_worker_gain``, what the second worker does for
-   Walker2d. Each layout's ``env_share`` is the share of its wall time the main process
-   spends in the vectorised env's ``step`` (in one process: the envs' own work, ``f``), and
+   Walker2d; ``biped_privileged``, the batched biped with the asymmetric critic's truth
+   groups (``envs/privileged.py``, ``training/asymmetric.py``), giving
+   ``privileged_critic_speed`` = this / batched biped. Each layout's ``env_share`` is the
+   share of its wall time the main process spends in the vectorised env's ``step`` (in one
+   process: the envs' own work, ``f``), and
    ``worker_gain_bound`` = ``1 / ((1 - f) + f / workers)`` of the biped's one-process layout
    is Amdahl's bound on ``worker_gain`` (the envs split evenly, for free; what stays serial
    is the learner's: the policy's forward pass, ``VecNormalize``, the buffer, the update;
@@ -126,6 +129,7 @@ class Layout:
     n_envs: int
     workers: int | None  # TrainConfig.workers: None = SB3's one process per env
     prepare_resets: bool = True  # BatchedSubprocVecEnv's: episodes built while idle
+    privileged: bool = False  # the asymmetric critic's truth groups (envs/privileged.py)
 
     @property
     def label(self) -> str:
@@ -140,6 +144,8 @@ class Layout:
             where = f"{self.n_envs} envs over {self.workers} workers"
             if not self.prepare_resets:
                 where += ", resets inline"
+        if self.privileged:
+            where += ", privileged critic"
         return f"{robot}, {where}"
 
 
@@ -154,6 +160,7 @@ def layouts(cfg: TrainConfig, envs: int, workers: int) -> list[Layout]:
         Layout("walker2d_sb3", "walker2d", cfg.n_envs, None),
         Layout("biped_physics_batched", "biped_physics", envs, workers),
         Layout("walker2d_one_process", "walker2d", envs, 0),
+        Layout("biped_privileged", "biped", envs, workers, privileged=True),
     ]
 
 
@@ -164,6 +171,11 @@ class _Run:
         from stable_baselines3.common.vec_env import VecNormalize
 
         self.layout = layout
+        if layout.privileged:
+            from envs.privileged import PRIVILEGED_GROUPS
+
+            observation = {**cfg.env.get("observation", {}), "privileged": list(PRIVILEGED_GROUPS)}
+            cfg = cfg.model_copy(update={"env": {**cfg.env, "observation": observation}})
         factory: Any = (
             _Walker()
             if layout.robot == "walker2d"
@@ -307,6 +319,7 @@ RATIOS = {
     "physics_share": ("biped_batched", "biped_physics_batched"),
     "physics_ceiling": ("biped_physics_batched", "walker2d_batched"),
     "walker2d_worker_gain": ("walker2d_batched", "walker2d_one_process"),
+    "privileged_critic_speed": ("biped_privileged", "biped_batched"),
 }
 
 
@@ -352,6 +365,8 @@ def report_rows(result: dict[str, Any]) -> list[dict[str, str]]:
          "value": paired("speedup_over_sb3")},
         {"figure": "resets prepared while idle / inline, the same layout",
          "value": paired("prepared_resets_gain")},
+        {"figure": "with the privileged critic / plain hybrid, the same layout",
+         "value": paired("privileged_critic_speed")},
         {"figure": "ratios: median over the rounds of each round's ratio (range)",
          "value": f"{result['repetitions']} rounds"},
     ]  # fmt: skip

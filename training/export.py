@@ -10,7 +10,10 @@ step stable-baselines3 takes between a raw observation and the env:
    the Gaussian, which is the deterministic action);
 3. the clip to the action space, [-1, 1], which SB3 applies to a Box action before the env.
 
-Input ``observation`` (batch, n) float32, output ``action`` (batch, 12) float32. The file's
+Input ``observation`` (batch, n) float32, output ``action`` (batch, 12) float32. A policy
+trained with an asymmetric critic (``training/asymmetric.py``) is exported as its actor alone:
+n is the actor's part of the observation, the critic's truth groups are not inputs, and the
+env fields recorded have no privileged groups. The file's
 ``metadata_props`` (``training/onnx_policy.py`` reads them) record the observation groups
 and their ``[start, stop)``, the mode, one action unit (metres, radians), the run's env
 fields, the normalisation constants' settings, the run card's commit and the model directory
@@ -64,9 +67,9 @@ def _actor_module(policy: Any, normalisation: Normalisation | None, size: int) -
         raise ValueError("--model: only the flat-Box MlpPolicy is supported")
     if normalisation is None:
         mean, std, clip = np.zeros(size), np.ones(size), np.inf
-    else:
-        mean = normalisation.mean
-        std = np.sqrt(normalisation.var + normalisation.epsilon)  # as VecNormalize, float64
+    else:  # the actor's entries of the statistics (the critic's truth after them is not read)
+        mean = normalisation.mean[:size]
+        std = np.sqrt(normalisation.var[:size] + normalisation.epsilon)  # as VecNormalize
         clip = normalisation.clip
 
     class DeterministicActor(torch.nn.Module):
@@ -111,7 +114,7 @@ def _metadata(
         "residual": json.dumps(
             {"max_translation": residual.max_translation, "max_rotation": residual.max_rotation}
         ),
-        "env_fields": json.dumps(stored_config_dir({**saved.env_fields, "mode": saved.mode}, base)),
+        "env_fields": json.dumps(stored_config_dir(_actor_env_fields(saved), base)),
         "normalisation": json.dumps(
             {"obs": False}
             if normalisation is None
@@ -121,6 +124,16 @@ def _metadata(
         "source": stored_path(saved.directory, base),
     }
     return {PREFIX + key: value for key, value in fields.items()}
+
+
+def _actor_env_fields(saved: SavedPolicy) -> dict[str, Any]:
+    """The run's env fields for the actor alone: no privileged groups (their truth is the
+    critic's, and the exported actor takes the actor's observation only)."""
+    fields = {**saved.env_fields, "mode": saved.mode}
+    observation = dict(fields.get("observation") or {})
+    if observation.pop("privileged", None):
+        fields["observation"] = observation
+    return fields
 
 
 def export_onnx(model: str | Path, onnx_file: str | Path, *, check_seed: int = 0) -> ExportResult:
@@ -148,14 +161,16 @@ def export_onnx(model: str | Path, onnx_file: str | Path, *, check_seed: int = 0
             f"--model: the policy takes observations of shape {model_size}, its env gives "
             f"({size},) (observation groups {list(env.observation_structure)})"
         )
-    structure = dict(env.observation_structure)
+    # the actor alone: its groups (an asymmetric critic's truth groups after them dropped)
+    actor_size = env.actor_size
+    structure = {k: v for k, v in env.observation_structure.items() if v.stop <= actor_size}
     actions = dict(env.action_structure)
     residual = env.run.correction.residual
     low, high = box.low, box.high
     env.close()
 
-    actor = _actor_module(saved.model.policy, saved.normalisation, size)
-    example = torch.zeros((2, size), dtype=torch.float32)
+    actor = _actor_module(saved.model.policy, saved.normalisation, actor_size)
+    example = torch.zeros((2, actor_size), dtype=torch.float32)
     batch = torch.export.Dim("batch", min=1)
     # the exporter logs the torchvision ops it skips and torch.export's own deprecations:
     # noise about torch's internals, not about this policy
@@ -177,7 +192,7 @@ def export_onnx(model: str | Path, onnx_file: str | Path, *, check_seed: int = 0
         raise RuntimeError("torch.onnx.export returned no program")
     proto = program.model_proto
     target = Path(onnx_file)
-    props = _metadata(saved, structure, actions, residual, size, target.parent)
+    props = _metadata(saved, structure, actions, residual, actor_size, target.parent)
     onnx.helper.set_model_props(proto, props)
     proto.doc_string = "biped-fts-ins policy: raw observation -> deterministic action in [-1, 1]"
     onnx.checker.check_model(proto)
@@ -190,7 +205,7 @@ def export_onnx(model: str | Path, onnx_file: str | Path, *, check_seed: int = 0
     rng = np.random.default_rng(check_seed)
     observations = rng.uniform(low, high, size=(CHECK_OBSERVATIONS, size)).astype(np.float32)
     expected = np.stack([saved(o) for o in observations])
-    got = OnnxPolicy(target)(observations)
+    got = OnnxPolicy(target)(observations[:, :actor_size])
     difference = float(np.max(np.abs(got - expected)))
     return ExportResult(target, source, props, difference, CHECK_OBSERVATIONS)
 

@@ -166,19 +166,28 @@ def build_model(cfg: TrainConfig, venv: Any, seed: int, tensorboard: Path | None
     from stable_baselines3 import PPO
 
     activation = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU}[cfg.policy.activation]
+    policy_kwargs: dict[str, Any] = {
+        "net_arch": {"pi": list(cfg.policy.pi), "vf": list(cfg.policy.vf)},
+        "activation_fn": activation,
+        "log_std_init": cfg.policy.log_std_init,
+        "ortho_init": cfg.policy.ortho_init,
+    }
+    # the env's privileged groups (after the actor's) go to the critic alone
+    privileged = privileged_size(cfg)
+    actor_size = int(venv.observation_space.shape[0]) - privileged
+    policy: Any = "MlpPolicy"
+    if privileged:
+        from training.asymmetric import AsymmetricActorCriticPolicy
+
+        policy, policy_kwargs["actor_size"] = AsymmetricActorCriticPolicy, actor_size
     model = PPO(
-        "MlpPolicy",
+        policy,
         venv,
         seed=seed,
         device="cpu",
         verbose=0,
         tensorboard_log=str(tensorboard) if tensorboard is not None else None,
-        policy_kwargs={
-            "net_arch": {"pi": list(cfg.policy.pi), "vf": list(cfg.policy.vf)},
-            "activation_fn": activation,
-            "log_std_init": cfg.policy.log_std_init,
-            "ortho_init": cfg.policy.ortho_init,
-        },
+        policy_kwargs=policy_kwargs,
         **cfg.ppo.to_dict(),
     )
     if cfg.policy.zero_init_action:
@@ -187,6 +196,16 @@ def build_model(cfg: TrainConfig, venv: Any, seed: int, tensorboard: Path | None
             action_net.weight.zero_()
             action_net.bias.zero_()
     return model
+
+
+def privileged_size(cfg: TrainConfig) -> int:
+    """How many observation entries, at the end, are the critic's truth (``envs/privileged.py``)
+    in the env the run's fields resolve to (its ``env.yaml`` included)."""
+    from envs.env_config import EnvConfig
+    from envs.privileged import PRIVILEGED_GROUPS
+
+    groups = EnvConfig.resolve(None, cfg.env_fields()).observation.privileged
+    return sum(PRIVILEGED_GROUPS[g].size for g in groups)
 
 
 def save_atomically(model: Any, venv: Any, directory: Path, state: dict[str, Any]) -> None:

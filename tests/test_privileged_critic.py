@@ -1,0 +1,204 @@
+"""The asymmetric actor-critic (issue 22): the critic's privileged groups are the simulator's
+truth (checked against MuJoCo's own state), the actor never reads them (scrambled truth, the
+same action; no gradient from them to the action), a saved model keeps the split, the ONNX
+export carries the actor alone, and without privileged groups PPO's policy is today's."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from envs.privileged import PRIVILEGED_GROUPS
+from envs.scenarios import Scenario
+from envs.walk_env import BipedWalkEnv
+from estimation.config import ConfigError
+from training.train_config import TrainConfig
+
+ALL = list(PRIVILEGED_GROUPS)
+PUSH = Scenario.from_mapping(
+    {
+        "name": "push_left",
+        "families": [
+            {"family": "push", "force_n": 60.0, "duration_s": 0.2, "azimuth_deg": 90.0,
+             "start_s": 1.0}
+        ],
+    }
+)  # fmt: skip
+
+
+def _env(short_configs: Path, **fields) -> BipedWalkEnv:
+    return BipedWalkEnv(
+        config_dir=str(short_configs), disturbances=None, observation={"privileged": ALL},
+        **fields,
+    )  # fmt: skip
+
+
+def test_the_privileged_groups_are_the_simulators_truth(short_configs: Path) -> None:
+    env = _env(short_configs)
+    structure = env.observation_structure
+    assert env.actor_size == structure["loading"].stop == 20
+    assert env.observation_space.shape == (20 + sum(g.size for g in PRIVILEGED_GROUPS.values()),)
+    env.reset(options={"scenario": PUSH, "seed": 3})
+    zero = np.zeros(env.action_space.shape, np.float32)
+    pushed, previous_com = [], None
+    for _ in range(160):
+        observation, *_ = env.step(zero)
+        controller = env.controller
+        data, ids = controller.physics.data, controller.physics.ids
+        sample = controller.plan_stage()
+        com = data.subtree_com[ids.torso_body]
+        feet = data.site_xpos[ids.sole_centre_sites]
+        # independent of envs/privileged.py: MuJoCo's state and the plan, by the docstring
+        np.testing.assert_allclose(
+            observation[structure["com_error"]][:3], (com - sample.com) / 0.1, atol=1e-5
+        )
+        np.testing.assert_allclose(
+            observation[structure["feet"]], ((feet - sample.foot_pos) / 0.05).ravel(), atol=1e-5
+        )
+        if previous_com is not None:
+            velocity = (com - previous_com) / controller.plan.dt
+            np.testing.assert_allclose(
+                observation[structure["com_error"]][3:], velocity - sample.com_vel, atol=1e-4
+            )
+            dcm = com[:2] + velocity[:2] / np.sqrt(9.81 / sample.com[2])
+            np.testing.assert_allclose(
+                observation[structure["capture_point"]],
+                ((dcm - feet[:, :2]) / 0.1).ravel(),
+                atol=1e-4,
+            )
+        previous_com = com.copy()
+        pushed.append(observation[structure["push"]].copy())
+    pushed = np.array(pushed)
+    during = np.flatnonzero(np.abs(pushed[:, 1] - 0.6) < 1e-6)
+    assert during.size >= 15  # the 0.2 s push, +y 60 N = 0.6 x 100 N, on the torso
+    assert np.all(np.abs(pushed[:, 0]) < 1e-6) and np.all(np.abs(pushed[:, 2]) < 1e-6)
+    assert np.all(pushed[during.max() + 2 :] == 0.0)  # and none after it
+    # the critic's truth is not the actor's: the actor's groups equal a plain env's
+    plain = BipedWalkEnv(config_dir=str(short_configs), disturbances=None)
+    first, _ = plain.reset(options={"scenario": PUSH, "seed": 3})
+    again, _ = env.reset(options={"scenario": PUSH, "seed": 3})
+    np.testing.assert_array_equal(again[:20], first)
+
+
+def _model(short_configs: Path, privileged: list[str]):
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from training.ppo import build_model
+
+    cfg = TrainConfig.from_mapping(
+        {
+            "mode": "hybrid",
+            "env": {"config_dir": str(short_configs), "disturbances": None,
+                    "observation": {"privileged": privileged}},
+            "n_envs": 1,
+            "ppo": {"n_steps": 64, "batch_size": 32},
+            "policy": {"zero_init_action": False},  # an actor whose output moves
+        }
+    )  # fmt: skip
+    venv = DummyVecEnv([lambda: BipedWalkEnv(**cfg.env_fields())])
+    return build_model(cfg, venv, 0, None), venv
+
+
+def test_the_actor_never_reads_the_critics_truth(short_configs: Path, tmp_path: Path) -> None:
+    import torch
+    from stable_baselines3 import PPO
+
+    from training.asymmetric import AsymmetricActorCriticPolicy
+
+    model, venv = _model(short_configs, ALL)
+    policy = model.policy
+    assert isinstance(policy, AsymmetricActorCriticPolicy) and policy.actor_size == 20
+    observation = venv.reset()
+    rng = np.random.default_rng(0)
+    scrambled = observation.copy()
+    scrambled[:, 20:] = rng.uniform(-5, 5, size=scrambled[:, 20:].shape)
+    action, _ = model.predict(observation, deterministic=True)
+    assert np.abs(action).max() > 0.0
+    np.testing.assert_array_equal(model.predict(scrambled, deterministic=True)[0], action)
+    # the value does read it
+    with torch.no_grad():
+        values = [
+            policy.predict_values(policy.obs_to_tensor(o)[0]) for o in (observation, scrambled)
+        ]
+    assert not torch.equal(*values)
+    # no gradient from the truth to the action's mean, some to the value
+    tensor = torch.as_tensor(observation, dtype=torch.float32).requires_grad_(True)
+    distribution = policy.get_distribution(tensor)
+    distribution.distribution.mean.sum().backward()
+    assert torch.all(tensor.grad[:, 20:] == 0.0) and torch.any(tensor.grad[:, :20] != 0.0)
+    tensor.grad = None
+    policy.predict_values(tensor).sum().backward()
+    assert torch.any(tensor.grad[:, 20:] != 0.0)
+    # saved and loaded, the split holds
+    model.save(tmp_path / "model.zip")
+    loaded = PPO.load(tmp_path / "model.zip", device="cpu")
+    assert isinstance(loaded.policy, AsymmetricActorCriticPolicy)
+    assert loaded.policy.actor_size == 20
+    np.testing.assert_array_equal(loaded.predict(scrambled, deterministic=True)[0], action)
+
+
+def test_without_privileged_groups_the_policy_is_sb3s_own(short_configs: Path) -> None:
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    model, _ = _model(short_configs, [])
+    assert type(model.policy) is ActorCriticPolicy
+
+
+def test_an_unknown_privileged_group_is_a_named_config_error(short_configs: Path) -> None:
+    with pytest.raises(ConfigError, match="privileged"):
+        BipedWalkEnv(config_dir=str(short_configs), observation={"privileged": ["com_eror"]})
+
+
+@pytest.mark.slow
+def test_the_onnx_export_is_the_actor_alone(short_configs: Path, tmp_path: Path) -> None:
+    """Exported, an asymmetric policy takes the actor's 20 numbers; its recorded env has no
+    truth groups; and its episode equals the torch policy's in the env with them."""
+    import torch
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from training.export import export_onnx
+    from training.onnx_policy import OnnxPolicy
+    from training.policy import SavedPolicy, policy_episode
+    from training.ppo import FINAL, build_model, save_atomically
+    from training.run_card import write_run_card
+
+    cfg = TrainConfig.from_mapping(
+        {
+            "mode": "hybrid",
+            "env": {"config_dir": str(short_configs), "observation": {"privileged": ALL}},
+            "n_envs": 1,
+            "ppo": {"n_steps": 64, "batch_size": 64},
+            "policy": {"zero_init_action": False},
+            "validation": None,
+        }
+    )
+    venv = VecNormalize(DummyVecEnv([lambda: BipedWalkEnv(**cfg.env_fields())]))
+    model = build_model(cfg, venv, seed=0, tensorboard=None)
+    venv.reset()
+    rng = np.random.default_rng(0)
+    for _ in range(100):  # statistics of real observations
+        venv.step(rng.uniform(-0.2, 0.2, (1, 12)).astype(np.float32))
+    with torch.no_grad():
+        model.policy.action_net.weight.normal_(
+            0.0, 0.02, generator=torch.Generator().manual_seed(1)
+        )
+    run = tmp_path / "run"
+    save_atomically(model, venv, run / FINAL, {"timesteps": 0, "seed": 0, "wall_s": 0.0})
+    write_run_card(run, cfg, 0, status="finished")
+    result = export_onnx(run, tmp_path / "policy.onnx")
+    assert result.max_abs_difference < 1e-5
+    onnx_policy = OnnxPolicy(tmp_path / "policy.onnx")
+    assert "privileged" not in onnx_policy.env_fields.get("observation", {})
+    torch.set_num_threads(1)
+    saved = SavedPolicy(run / FINAL)
+    episodes = []
+    for policy in (saved, onnx_policy):
+        env = BipedWalkEnv(**{**policy.env_fields, "mode": "hybrid", "disturbances": None})
+        assert env.observation_space.shape == ((43,) if policy is saved else (20,))
+        record = policy_episode(env, policy, PUSH, seed=3)
+        record.pop("wall_time", None)
+        episodes.append(record)
+    assert episodes[0]["steps_on_plan"] == episodes[1]["steps_on_plan"]
+    assert episodes[0]["quality"] == pytest.approx(episodes[1]["quality"], rel=1e-4, abs=1e-6)
