@@ -8,6 +8,7 @@ Ctrl-C: nothing is saved on the way out, the files are as the kill left them."""
 from __future__ import annotations
 
 import csv
+import math
 from pathlib import Path
 
 import pytest
@@ -72,6 +73,25 @@ def test_an_uninterrupted_run_validates_each_due_step_once(
     train(_config(short_configs), 0, out)
     assert _steps(out, "metrics.csv") == EVERY_ROLLOUT
     assert _steps(out, "validation.csv") == EVERY_ROLLOUT
+    # the exploration std of each rollout: the first collected at log_std_init = -2
+    with (out / "metrics.csv").open() as handle:
+        stds = [float(row["action_std"]) for row in csv.DictReader(handle)]
+    assert stds[0] == pytest.approx(math.exp(-2.0), rel=1e-6)
+    assert all(0.05 < s < 0.5 for s in stds)
+
+
+def test_a_file_from_before_a_column_keeps_its_own_header(tmp_path: Path) -> None:
+    from training.callbacks import METRICS, _Csv
+
+    path = tmp_path / "metrics.csv"
+    path.write_text("timesteps,wall_s,episodes,ep_rew_mean,ep_len_mean,fps\n64,1.0,0,1.0,2.0,64\n")
+    sink = _Csv(path, METRICS)
+    sink.write({"timesteps": 128, "wall_s": 2.0, "episodes": 1, "ep_rew_mean": 1.5,
+                "ep_len_mean": 3.0, "fps": 64.0, "action_std": 0.1})  # fmt: skip
+    sink.close()
+    lines = path.read_text().splitlines()
+    assert lines[0] == "timesteps,wall_s,episodes,ep_rew_mean,ep_len_mean,fps"
+    assert lines[-1] == "128,2.0,1,1.5,3.0,64.0"
 
 
 @pytest.mark.parametrize(

@@ -38,7 +38,8 @@ from training.ppo import BEST, CHECKPOINT, read_validation, save_atomically
 from training.progress import Progress
 from training.train_config import TrainConfig
 
-METRICS = ("timesteps", "wall_s", "episodes", "ep_rew_mean", "ep_len_mean", "fps")
+# action_std: the exploration noise's mean std (action units) while the rollout was collected
+METRICS = ("timesteps", "wall_s", "episodes", "ep_rew_mean", "ep_len_mean", "fps", "action_std")
 VALIDATION = ("timesteps", "wall_s", "score", "fall_rate", "steps_on_plan", "mutual_force_l_rms")
 
 
@@ -64,10 +65,16 @@ def validation_episodes(cfg: TrainConfig) -> list[tuple[Scenario, int]]:
 
 
 class _Csv:
+    """Rows appended to ``path``; a file begun with other columns (a run from before a
+    column was added) keeps its own header, and its rows the columns it has."""
+
     def __init__(self, path: Path, columns: tuple[str, ...]) -> None:
         new = not path.exists() or path.stat().st_size == 0  # killed before its header
+        if not new:
+            with path.open(newline="") as handle:
+                columns = tuple(next(csv.reader(handle), columns))
         self._handle: TextIO = path.open("a", newline="")
-        self._writer = csv.DictWriter(self._handle, fieldnames=columns)
+        self._writer = csv.DictWriter(self._handle, fieldnames=columns, extrasaction="ignore")
         if new:
             self._writer.writeheader()
             self._handle.flush()
@@ -178,10 +185,19 @@ class RunCallbacks(BaseCallback):
                 "ep_rew_mean": float(np.mean([i["r"] for i in infos])) if infos else math.nan,
                 "ep_len_mean": float(np.mean([i["l"] for i in infos])) if infos else math.nan,
                 "fps": self.num_timesteps / max(wall, 1e-9),
+                "action_std": self._action_std(),
             }
         )
         if self._progress is not None:
             self._progress.update(self.num_timesteps)
+
+    def _action_std(self) -> float:
+        """The mean exploration std over the action's components (nan for a policy without
+        a state-independent ``log_std``)."""
+        log_std = getattr(self.model.policy, "log_std", None)
+        if log_std is None:
+            return math.nan
+        return float(log_std.detach().exp().mean())
 
     def _on_training_end(self) -> None:
         self.learned_timesteps = self.num_timesteps  # every rollout's update is done
