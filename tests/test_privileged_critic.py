@@ -202,3 +202,27 @@ def test_the_onnx_export_is_the_actor_alone(short_configs: Path, tmp_path: Path)
         episodes.append(record)
     assert episodes[0]["steps_on_plan"] == episodes[1]["steps_on_plan"]
     assert episodes[0]["quality"] == pytest.approx(episodes[1]["quality"], rel=1e-4, abs=1e-6)
+
+
+def test_exploration_and_schedule_options_reach_ppo(short_configs: Path) -> None:
+    """gSDE and the linear learning-rate schedule (issue 22, item 4) are SB3's own: the
+    model explores state-dependently, and its rate falls linearly to 0 over the budget."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from training.ppo import build_model
+
+    cfg = TrainConfig.from_mapping(
+        {
+            "mode": "hybrid",
+            "env": {"config_dir": str(short_configs), "disturbances": None},
+            "n_envs": 1,
+            "ppo": {"n_steps": 64, "batch_size": 32, "learning_rate": 4e-4, "use_sde": True,
+                    "sde_sample_freq": 8, "lr_schedule": "linear"},
+        }
+    )  # fmt: skip
+    model = build_model(cfg, DummyVecEnv([lambda: BipedWalkEnv(**cfg.env_fields())]), 0, None)
+    assert model.use_sde and model.sde_sample_freq == 8
+    assert model.lr_schedule(1.0) == pytest.approx(4e-4)  # progress remaining: all of it
+    assert model.lr_schedule(0.25) == pytest.approx(1e-4)
+    with pytest.raises(ConfigError, match="lr_schedule"):
+        TrainConfig.from_mapping({"ppo": {"lr_schedule": "cosine"}})

@@ -180,6 +180,11 @@ def build_model(cfg: TrainConfig, venv: Any, seed: int, tensorboard: Path | None
         from training.asymmetric import AsymmetricActorCriticPolicy
 
         policy, policy_kwargs["actor_size"] = AsymmetricActorCriticPolicy, actor_size
+    ppo = cfg.ppo.to_dict()
+    if ppo.pop("lr_schedule") == "linear":  # over the whole run, resumes included (SB3)
+        from stable_baselines3.common.utils import LinearSchedule
+
+        ppo["learning_rate"] = LinearSchedule(ppo["learning_rate"], 0.0, 1.0)
     model = PPO(
         policy,
         venv,
@@ -188,7 +193,7 @@ def build_model(cfg: TrainConfig, venv: Any, seed: int, tensorboard: Path | None
         verbose=0,
         tensorboard_log=str(tensorboard) if tensorboard is not None else None,
         policy_kwargs=policy_kwargs,
-        **cfg.ppo.to_dict(),
+        **ppo,
     )
     if cfg.policy.zero_init_action:
         action_net: Any = model.policy.action_net

@@ -33,6 +33,11 @@ class PpoConfig(Config):
     vf_coef: float = Field(default=0.5, gt=0.0)
     max_grad_norm: float = Field(default=0.5, gt=0.0)
     target_kl: float | None = Field(default=None, gt=0.0)
+    use_sde: bool = Field(default=False, description="state-dependent exploration (gSDE)")
+    sde_sample_freq: int = Field(default=-1, ge=-1, description="gSDE: steps per noise draw")
+    lr_schedule: Literal["constant", "linear"] = Field(
+        default="constant", description="linear: learning_rate falling to 0 at the budget's end"
+    )
 
 
 class PolicyConfig(Config):
