@@ -344,7 +344,7 @@ def loopback_cluster(tmp_path: Path):
     assert (home / ".ray" / "auth_token").is_file()
     port = _free_port()
     # a short session directory: Ray's socket paths must fit in 107 characters
-    session_dir = Path(tempfile.mkdtemp(prefix="ray-", dir="/tmp"))
+    session_dir = Path(tempfile.mkdtemp(prefix="ray-"))  # the system temporary root
     log = (tmp_path / "head.log").open("w")
     head = subprocess.Popen(
         [ray_cli, "start", "--head", f"--port={port}", "--num-cpus=2",
