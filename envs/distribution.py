@@ -13,7 +13,9 @@ Schema (YAML, validated; unknown keys are errors naming the field)::
 
     name: training
     description: "..."
-    include: [training.yaml]    # other distribution files (relative): their entries first
+    include: [training.yaml]    # other distribution files (relative): their entries first;
+                                #   {file: training.yaml, scale: [0.8, 1.25]} draws every
+                                #   entry of it in that range instead of its own
     entries:
       - weight: 2.0             # relative probability
         scale: [0.0, 1.25]      # magnitude factor, uniform in this range
@@ -94,12 +96,31 @@ class DistributionEntry(Config):
         return self
 
 
+class Included(Config):
+    """An included distribution file whose entries are drawn in ``scale`` instead of their own."""
+
+    file: str
+    scale: tuple[float, float] | None = None
+
+    @model_validator(mode="after")
+    def _check_scale(self) -> Included:
+        if self.scale is not None:
+            low, high = self.scale
+            if not (np.isfinite(low) and np.isfinite(high) and 0.0 <= low <= high <= 5.0):
+                raise ValueError(
+                    f"scale must be [low, high] with 0 <= low <= high <= 5, got {self.scale}"
+                )
+        return self
+
+
 class DisturbanceDistribution(Config):
     """Entries drawn by weight, each with a uniformly drawn magnitude factor."""
 
     name: str = "distribution"
     description: str = ""
-    include: list[str] = Field(default_factory=list, description="distribution files, relative")
+    include: list[str | Included] = Field(
+        default_factory=list, description="distribution files, relative (or file and scale)"
+    )
     entries: list[DistributionEntry] = Field(default_factory=list)
 
     @model_validator(mode="after")
@@ -137,7 +158,16 @@ def _load(path: Path, stack: tuple[Path, ...]) -> DisturbanceDistribution:
     data: dict[str, Any] = read_yaml_mapping(path)
     distribution = DisturbanceDistribution.from_mapping(data, source=str(path))
     entries: list[DistributionEntry] = []
-    for entry in distribution.include:
-        entries.extend(_load((path.parent / entry).resolve(), (*stack, path)).entries)
+    for item in distribution.include:
+        included = item if isinstance(item, Included) else Included(file=item)
+        loaded = _load((path.parent / included.file).resolve(), (*stack, path)).entries
+        if included.scale is not None:  # validated as the entries' own (the largest draw too)
+            loaded = [
+                DistributionEntry.from_mapping(
+                    {**entry.to_dict(), "scale": list(included.scale)}, source=str(path)
+                )
+                for entry in loaded
+            ]
+        entries.extend(loaded)
     entries.extend(distribution.entries)
     return distribution.model_copy(update={"include": [], "entries": entries})

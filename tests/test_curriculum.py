@@ -108,3 +108,20 @@ def test_a_run_from_before_a_new_field_still_belongs_to_its_experiment(tmp_path:
     with_curriculum = cfg.model_copy(update={"curriculum": CurriculumConfig()})
     with pytest.raises(ValueError, match="curriculum"):
         _check_same_config(tmp_path, with_curriculum)
+
+
+def test_the_severe_distribution_is_training_at_its_severe_magnitudes(tmp_path: Path) -> None:
+    """``training_severe.yaml`` (issue 22, item 5): training.yaml's entries, each drawn at
+    0.8-1.25 x instead of 0-1.25 x; a bad include scale is an error naming it."""
+    training = DisturbanceDistribution.load(TRAINING)
+    severe = DisturbanceDistribution.load(TRAINING.with_name("training_severe.yaml"))
+    assert [e.scenario for e in severe.entries] == [e.scenario for e in training.entries]
+    assert [e.weight for e in severe.entries] == [e.weight for e in training.entries]
+    assert {e.scale for e in severe.entries} == {(0.8, 1.25)}
+    rng = np.random.default_rng(1)
+    factors = [severe.draw(rng)[1] for _ in range(200)]
+    assert min(factors) >= 0.8 and max(factors) <= 1.25
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"include: [{{file: {TRAINING}, scale: [1.0, 0.5]}}]\n")
+    with pytest.raises(ConfigError, match="scale"):
+        DisturbanceDistribution.load(bad)
