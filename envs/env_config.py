@@ -26,12 +26,16 @@ ENV_FILE = CONFIG_DIR / "env.yaml"
 
 
 class ObservationConfig(Config):
-    """Which observation groups, in order (``envs/observations.py``); ``privileged``: the
-    critic's truth groups (``envs/privileged.py``), appended after them, none by default
-    (then the critic sees what the actor sees)."""
+    """Which observation groups, in order (``envs/observations.py``); ``history``: the
+    actor's vector is its groups over the last N ticks, oldest first (a memory; 1: this
+    tick's alone); ``privileged``: the critic's truth groups (``envs/privileged.py``),
+    appended after the actor's, none by default (then the critic sees what the actor sees)."""
 
     groups: tuple[str, ...] = DEFAULT_GROUPS
     privileged: tuple[str, ...] = ()
+    history: int = Field(
+        default=1, ge=1, le=16, description="the actor's last N ticks of its groups, oldest first"
+    )
 
     @field_validator("privileged")
     @classmethod

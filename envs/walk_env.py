@@ -95,6 +95,7 @@ diverged state is not the robot's, and is not sensed).
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import math
 from collections.abc import Mapping
@@ -183,8 +184,21 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.privileged = PrivilegedObservations(
             self.cfg.observation.privileged, body_weight=self.body_weight
         )
-        self.actor_size = self.observations.size
-        self.observation_structure: dict[str, slice] = dict(self.observations.structure)
+        # a memory: the actor's groups over the last ``history`` ticks, oldest first; the
+        # groups' slices name this tick's frame, ``history`` the earlier ones
+        self.history = self.cfg.observation.history
+        frame = self.observations.size
+        self.actor_size = self.history * frame
+        newest = self.actor_size - frame
+        self.observation_structure: dict[str, slice] = {
+            name: slice(where.start + newest, where.stop + newest)
+            for name, where in self.observations.structure.items()
+        }
+        if self.history > 1:
+            self.observation_structure = {"history": slice(0, newest), **self.observation_structure}
+        self._frames: collections.deque[NDArray[np.float32]] = collections.deque(
+            maxlen=self.history
+        )
         start = self.actor_size
         for name, size in self.privileged.sizes.items():
             self.observation_structure[name] = slice(start, start + size)
@@ -195,8 +209,8 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         }
         bound = self.privileged.bound.astype(np.float32)
         self.observation_space = spaces.Box(
-            np.concatenate([self.observations.low, -bound]),
-            np.concatenate([self.observations.high, bound]),
+            np.concatenate([np.tile(self.observations.low, self.history), -bound]),
+            np.concatenate([np.tile(self.observations.high, self.history), bound]),
             dtype=np.float32,
         )
         self.action_structure: dict[str, slice] = dict(self.actions.structure)
@@ -252,6 +266,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._episode += 1
         self._controller = controller
         self.privileged.reset()
+        self._frames.clear()
         self._sensor_offset = sensor_offsets(controller.model, controller.ids)
         self._grader = episode_grader(controller) if self.cfg.episode_figures else None
         self._last_action = np.zeros(self.action_size)
@@ -449,6 +464,11 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         actor = self.observations.build(
             ObservationInputs(sample, estimates, analytic, self._last_action)
         )
+        if self.history > 1:  # an episode's first frame stands for the ticks before it
+            if not self._frames:
+                self._frames.extend([actor] * (self.history - 1))
+            self._frames.append(actor)
+            actor = np.concatenate(self._frames)
         if not self.privileged.size:
             return actor
         physics = controller.physics

@@ -29,10 +29,8 @@ PUSH = Scenario.from_mapping(
 
 
 def _env(short_configs: Path, **fields) -> BipedWalkEnv:
-    return BipedWalkEnv(
-        config_dir=str(short_configs), disturbances=None, observation={"privileged": ALL},
-        **fields,
-    )  # fmt: skip
+    fields = {"observation": {"privileged": ALL}, **fields}
+    return BipedWalkEnv(config_dir=str(short_configs), disturbances=None, **fields)
 
 
 def test_the_privileged_groups_are_the_simulators_truth(short_configs: Path) -> None:
@@ -226,3 +224,28 @@ def test_exploration_and_schedule_options_reach_ppo(short_configs: Path) -> None
     assert model.lr_schedule(0.25) == pytest.approx(1e-4)
     with pytest.raises(ConfigError, match="lr_schedule"):
         TrainConfig.from_mapping({"ppo": {"lr_schedule": "cosine"}})
+
+
+def test_the_actors_memory_is_its_last_frames_oldest_first(short_configs: Path) -> None:
+    """``observation.history`` (issue 22, item 2): the actor's vector at tick k is a plain
+    env's observations of ticks k-2, k-1, k (the first frame standing for the ticks before
+    the episode), the groups' slices name the newest frame, and the critic's truth comes
+    after the whole memory."""
+    plain = BipedWalkEnv(config_dir=str(short_configs), disturbances=None)
+    memory = _env(short_configs, observation={"history": 3, "privileged": ["push"]})
+    assert memory.actor_size == 60 and memory.observation_space.shape == (63,)
+    assert memory.observation_structure["history"] == slice(0, 40)
+    assert memory.observation_structure["attitude"] == slice(40, 46)
+    assert memory.observation_structure["push"] == slice(60, 63)
+    frames = [plain.reset(options={"scenario": PUSH, "seed": 5})[0]]
+    stacked = [memory.reset(options={"scenario": PUSH, "seed": 5})[0]]
+    zero = np.zeros(12, np.float32)
+    for _ in range(30):
+        frames.append(plain.step(zero)[0])
+        stacked.append(memory.step(zero)[0])
+    padded = [frames[0], frames[0], *frames]
+    for k, observation in enumerate(stacked):
+        np.testing.assert_array_equal(observation[:60], np.concatenate(padded[k : k + 3]))
+    # a new episode starts its memory afresh
+    again = memory.reset(options={"scenario": PUSH, "seed": 5})[0]
+    np.testing.assert_array_equal(again, stacked[0])
