@@ -84,6 +84,34 @@ class TruthInputs:
     push_force: FloatArray
 
 
+class TrueCom:
+    """The true CoM and its velocity, a backward difference over the tick (the first tick of
+    an episode: the plan's velocity); :meth:`reset` at each episode's start."""
+
+    def __init__(self) -> None:
+        self._previous: FloatArray | None = None
+
+    def reset(self) -> None:
+        self._previous = None
+
+    def update(
+        self, truth: TruthRecord, sample: PlanSample, dt: float
+    ) -> tuple[FloatArray, FloatArray]:
+        com = np.array(truth.com, dtype=np.float64)
+        if self._previous is None:
+            velocity = np.array(sample.com_vel, dtype=np.float64)
+        else:
+            velocity = (com - self._previous) / dt
+        self._previous = com
+        return com, velocity
+
+
+def divergent_component(com: FloatArray, velocity: FloatArray, sample: PlanSample) -> FloatArray:
+    """The DCM (capture point) ξ = c + ċ/ω in the ground plane, ω = √(g / planned CoM height)."""
+    omega = math.sqrt(GRAVITY / max(float(sample.com[2]), 1e-3))
+    return com[:2] + velocity[:2] / omega
+
+
 class PrivilegedObservations:
     """Builds the configured privileged groups (module docstring) tick by tick; the CoM
     velocity is a backward difference, so :meth:`reset` at each episode's start."""
@@ -96,23 +124,18 @@ class PrivilegedObservations:
             [np.full(self.sizes[g], PRIVILEGED_GROUPS[g].bound) for g in self.groups]
         ) if self.groups else np.zeros(0)  # fmt: skip
         self._weight = body_weight
-        self._previous_com: FloatArray | None = None
+        self._com = TrueCom()
 
     @property
     def units(self) -> dict[str, str]:
         return {g: PRIVILEGED_GROUPS[g].units for g in self.groups}
 
     def reset(self) -> None:
-        self._previous_com = None
+        self._com.reset()
 
     def build(self, inputs: TruthInputs) -> NDArray[np.float32]:
         truth, sample = inputs.truth, inputs.sample
-        com = np.asarray(truth.com, dtype=np.float64)
-        if self._previous_com is None:
-            velocity = np.asarray(sample.com_vel, dtype=np.float64)  # no history: as planned
-        else:
-            velocity = (com - self._previous_com) / inputs.dt
-        self._previous_com = com.copy()
+        com, velocity = self._com.update(truth, sample, inputs.dt)
         parts: list[FloatArray] = []
         for group in self.groups:
             if group == "com_error":
@@ -125,8 +148,7 @@ class PrivilegedObservations:
                     )
                 )
             elif group == "capture_point":
-                omega = math.sqrt(GRAVITY / max(float(sample.com[2]), 1e-3))
-                dcm = com[:2] + velocity[:2] / omega
+                dcm = divergent_component(com, velocity, sample)
                 parts.append(((dcm - truth.foot_pos[:, :2]) / COM_SCALE_M).ravel())
             elif group == "contact_forces":
                 parts.append(truth.fts_wrench[:, 2] / self._weight)
@@ -140,3 +162,10 @@ class PrivilegedObservations:
             return np.zeros(0, dtype=np.float32)
         out = np.clip(np.concatenate(parts), -self.bound, self.bound)
         return out.astype(np.float32)
+
+
+def dcm_error_m(com: FloatArray, velocity: FloatArray, sample: PlanSample) -> float:
+    """How far (m) the true DCM is from the plan's own, ξ_plan = c_plan + ċ_plan/ω: zero on
+    the walk as planned, large the tick a push moves the CoM, before any fall."""
+    planned = divergent_component(np.asarray(sample.com), np.asarray(sample.com_vel), sample)
+    return float(np.hypot(*(divergent_component(com, velocity, sample) - planned)))

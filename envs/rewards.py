@@ -28,6 +28,10 @@ slip         −(1 − exp(−path / slip_m)), the loaded soles' horizontal path
 action       −mean(a²)              (a in [-1, 1])
 smoothness   −mean((a − a_previous)²) / 4
 fall         −1 on the tick the robot falls (the episode then terminates)
+capture      sat(|ξ − ξ_plan| / capture_m), the true DCM's distance from the plan's
+             (``envs/privileged.py``): a cost that exists the tick a push or a step
+             decides a fall, not a second later when it happens (issue 22, item 3);
+             weight 0 by default
 ===========  ===================================================================
 
 ``sat(u) = −(1 − exp(−u²))``; its slope is largest at u = 0.71 and nearly gone past
@@ -67,6 +71,7 @@ class RewardScales(Config):
     moment_n_nm: float = Field(default=4.0, gt=0.0)
     rocking_deg: float = Field(default=1.0, gt=0.0)
     slip_m: float = Field(default=1e-3, gt=0.0)
+    capture_m: float = Field(default=0.05, gt=0.0)
 
 
 DEFAULT_SCALES = RewardScales()
@@ -86,6 +91,7 @@ class RewardWeights(Config):
     action: float = Field(default=0.1, ge=0.0)
     smoothness: float = Field(default=0.05, ge=0.0)
     fall: float = Field(default=100.0, ge=0.0)
+    capture: float = Field(default=0.0, ge=0.0)
 
 
 TERMS: tuple[str, ...] = tuple(RewardWeights.model_fields)
@@ -107,8 +113,10 @@ def reward_terms(
     action: FloatArray,
     previous_action: FloatArray,
     scales: RewardScales = DEFAULT_SCALES,
+    dcm_error_m: float = 0.0,
 ) -> dict[str, float]:
-    """The unweighted terms of one tick (module docstring)."""
+    """The unweighted terms of one tick (module docstring); ``dcm_error_m``: the true DCM's
+    distance from the plan's (m), computed by the env only where ``capture`` is weighted."""
     terms = dict.fromkeys(TERMS, 0.0)
     terms["alive"] = 0.0 if fell else 1.0
     terms["progress"] = float(steps_gained)
@@ -126,6 +134,7 @@ def reward_terms(
     terms["action"] = -_mean_square(action)
     terms["smoothness"] = -_mean_square(action - previous_action) / 4.0
     terms["fall"] = -1.0 if fell_now else 0.0
+    terms["capture"] = _saturated(dcm_error_m / scales.capture_m)
     return terms
 
 

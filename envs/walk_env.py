@@ -114,7 +114,12 @@ from envs.env_config import EnvConfig
 from envs.episode import RunConfig, build_controller, episode_grader, walk_program
 from envs.grading import EpisodeGrader, double_support_figures, torso_tilt
 from envs.observations import ObservationInputs, Observations
-from envs.privileged import PrivilegedObservations, TruthInputs
+from envs.privileged import (
+    PrivilegedObservations,
+    TrueCom,
+    TruthInputs,
+    dcm_error_m,
+)
 from envs.render import TrackingRenderer
 from envs.rewards import TERMS, reward_terms, weighted
 from envs.robot import sensor_offsets
@@ -196,6 +201,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         }
         if self.history > 1:
             self.observation_structure = {"history": slice(0, newest), **self.observation_structure}
+        self._true_com = TrueCom()
         self._frames: collections.deque[NDArray[np.float32]] = collections.deque(
             maxlen=self.history
         )
@@ -266,6 +272,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._episode += 1
         self._controller = controller
         self.privileged.reset()
+        self._true_com.reset()
         self._frames.clear()
         self._sensor_offset = sensor_offsets(controller.model, controller.ids)
         self._grader = episode_grader(controller) if self.cfg.episode_figures else None
@@ -317,6 +324,10 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
                 previous_sole_positions=self._previous_foot_pos,
             )
         self._previous_foot_pos = truth.foot_pos
+        capture = 0.0
+        if self.cfg.reward.capture:  # the true DCM against the plan's (envs/privileged.py)
+            com, velocity = self._true_com.update(truth, result.sample, controller.plan.dt)
+            capture = dcm_error_m(com, velocity, result.sample)
         terms = reward_terms(
             fell=result.fell,
             fell_now=result.fell and not was_fallen,
@@ -327,6 +338,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             action=applied,
             previous_action=self._last_action,
             scales=self.cfg.reward_scales,
+            dcm_error_m=capture,
         )
         parts = weighted(terms, self.cfg.reward)
         reward = float(sum(parts.values()))

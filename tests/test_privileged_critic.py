@@ -249,3 +249,30 @@ def test_the_actors_memory_is_its_last_frames_oldest_first(short_configs: Path) 
     # a new episode starts its memory afresh
     again = memory.reset(options={"scenario": PUSH, "seed": 5})[0]
     np.testing.assert_array_equal(again, stacked[0])
+
+
+def test_the_capture_reward_is_the_true_dcm_against_the_plans(short_configs: Path) -> None:
+    """The ``capture`` term (issue 22, item 3), from MuJoCo's state independently of
+    ``envs/privileged.py``: sat(|ξ − ξ_plan| / 0.05 m); small on the walk as planned, large
+    from the tick the push acts; weight 0 by default (today's reward)."""
+    env = BipedWalkEnv(config_dir=str(short_configs), disturbances=None, reward={"capture": 1.0})
+    env.reset(options={"scenario": PUSH, "seed": 3})
+    zero = np.zeros(12, np.float32)
+    terms, previous = [], None
+    for _ in range(160):
+        *_, info = env.step(zero)
+        controller = env.controller
+        com = controller.physics.data.subtree_com[controller.physics.ids.torso_body].copy()
+        sample = controller.plan.sample(controller.tick_index - 1)  # the tick just run
+        velocity = sample.com_vel if previous is None else (com - previous) / controller.plan.dt
+        omega = np.sqrt(9.81 / sample.com[2])
+        error = (com[:2] + velocity[:2] / omega) - (sample.com[:2] + sample.com_vel[:2] / omega)
+        expected = -(1.0 - np.exp(-((np.hypot(*error) / 0.05) ** 2)))
+        assert info["reward_capture"] == pytest.approx(expected, abs=1e-9)
+        terms.append(info["reward_capture"])
+        previous = com
+    before, after = np.array(terms[:95]), np.array(terms[100:130])
+    assert before.min() > -0.1 and after.min() < -0.3  # a 60 N push of 0.2 s
+    plain = BipedWalkEnv(config_dir=str(short_configs), disturbances=None)
+    plain.reset(options={"scenario": PUSH, "seed": 3})
+    assert all(plain.step(zero)[4]["reward_capture"] == 0.0 for _ in range(120))
