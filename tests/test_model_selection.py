@@ -141,11 +141,14 @@ def test_best_is_saved_on_each_improvement_and_a_tie_goes_to_the_later(
     assert env.fields is run.envs_built[0]
     assert run.episodes[:2] == [(env, "flat", 5000), (env, "push", 5001)]
     rows = (tmp_path / "validation.csv").read_text().splitlines()
-    assert rows[0] == "timesteps,wall_s,score,fall_rate,steps_on_plan,mutual_force_l_rms"
+    assert rows[0] == (
+        "timesteps,wall_s,score,fall_rate,steps_on_plan,mutual_force_l_rms,score_low,score_high"
+    )
     assert [row.split(",")[0] for row in rows[1:]] == ["1000", "2000", "3000", "4000", "5000"]
     first = dict(zip(rows[0].split(","), map(float, rows[1].split(",")), strict=True))
     assert (first["score"], first["fall_rate"], first["steps_on_plan"]) == (1.0, 0.5, 5.0)
     assert first["mutual_force_l_rms"] == 35.0
+    assert first["score_low"] <= first["score"] <= first["score_high"]  # episodes 2.0 and 0.0
 
 
 def test_validation_without_observation_normalisation_gives_the_raw_observation(
@@ -455,3 +458,24 @@ def test_a_save_clears_what_a_killed_save_left(tmp_path: Path) -> None:
     save_atomically(_Saver(), _Saver(), tmp_path / BEST, {"timesteps": 3})
     assert sorted(p.name for p in tmp_path.iterdir()) == [BEST]
     assert json.loads((tmp_path / BEST / STATE_FILE).read_text()) == {"timesteps": 3}
+
+
+def test_the_validation_score_has_its_own_interval() -> None:
+    """Issue 22, item 6: each validation row carries the score's 95 % bootstrap interval over
+    its episodes: a point when every episode scores alike, about the mean otherwise, and
+    none from one episode."""
+    import math
+
+    from training.callbacks import validation_interval, validation_score
+
+    def record(fell: bool, steps: int) -> dict:
+        return {"fell": fell, "steps_on_plan": steps, "steps_planned": 10}
+
+    same = [record(False, 10)] * 6
+    assert validation_interval(same) == (2.0, 2.0)
+    mixed = [record(False, 10)] * 3 + [record(True, 4)] * 3  # scores 2.0 and 0.4
+    low, high = validation_interval(mixed)
+    assert validation_score(mixed) == pytest.approx(1.2)
+    assert 0.4 <= low < 1.2 < high <= 2.0
+    assert high - low > 0.5  # six episodes of two outcomes: a wide interval, as it should be
+    assert all(math.isnan(v) for v in validation_interval([record(False, 10)]))

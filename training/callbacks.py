@@ -40,7 +40,11 @@ from training.train_config import TrainConfig
 
 # action_std: the exploration noise's mean std (action units) while the rollout was collected
 METRICS = ("timesteps", "wall_s", "episodes", "ep_rew_mean", "ep_len_mean", "fps", "action_std")
-VALIDATION = ("timesteps", "wall_s", "score", "fall_rate", "steps_on_plan", "mutual_force_l_rms")
+# score_low, score_high: the score's 95 % bootstrap interval over the validation episodes
+VALIDATION = (
+    "timesteps", "wall_s", "score", "fall_rate", "steps_on_plan", "mutual_force_l_rms",
+    "score_low", "score_high",
+)  # fmt: skip
 
 
 def validation_score(records: list[dict[str, Any]]) -> float:
@@ -48,6 +52,20 @@ def validation_score(records: list[dict[str, Any]]) -> float:
     stood = np.mean([not r["fell"] for r in records])
     steps = np.mean([r["steps_on_plan"] / r["steps_planned"] for r in records])
     return float(stood + steps)
+
+
+def validation_interval(records: list[dict[str, Any]], reps: int = 1000) -> tuple[float, float]:
+    """The 95 % percentile-bootstrap interval of :func:`validation_score` over the episodes
+    (resampled with replacement; a fixed stream, so a rerun gives the same bounds)."""
+    from training.stats import stratified_bootstrap_ci
+
+    per_episode = [float(not r["fell"]) + r["steps_on_plan"] / r["steps_planned"] for r in records]
+    if len(per_episode) < 2:
+        return math.nan, math.nan
+    estimate = stratified_bootstrap_ci(
+        np.array(per_episode)[:, None], statistic=np.mean, reps=reps, rng=np.random.default_rng(0)
+    )
+    return estimate.low, estimate.high
 
 
 def validation_episodes(cfg: TrainConfig) -> list[tuple[Scenario, int]]:
@@ -261,6 +279,7 @@ class RunCallbacks(BaseCallback):
             progress.update(len(records))
         progress.close()
         score = validation_score(records)
+        low, high = validation_interval(records)
         self._next_validation = self._validation_due_after(self.num_timesteps)
         self._validation.write(
             {
@@ -272,6 +291,8 @@ class RunCallbacks(BaseCallback):
                 "mutual_force_l_rms": float(
                     np.mean([r["quality"]["mutual_force_l_rms"] for r in records])
                 ),
+                "score_low": low,
+                "score_high": high,
             }
         )
         # a tie goes to the later checkpoint: the validation score is coarse (a share of 9

@@ -9,9 +9,10 @@
 # (near each level's, deliberately not equal to them, so that selection does not favour a
 # policy tuned to the exact evaluation magnitudes; a little below severe where the fall
 # rate grows slowly with magnitude, a little above it for pushes and drives, where paper
-# mode's falls jump from none to most within 10 %), with seeds 5000-5003 (disjoint from the
+# mode's falls jump from none to most within 10 %), with seeds 5000-5003 or 5000-5005 (disjoint from the
 # evaluation seeds 0-5: other tile layouts, bumps, push times and directions, error signs,
-# sensor errors), 4 episodes each. tests/test_scenarios.py checks that the seeds are
+# sensor errors), 4 episodes each, 6 (5000-5005) at the severe level, where model selection
+# is decided (issue 22, item 6). tests/test_scenarios.py checks that the seeds are
 # disjoint from every other shipped scenario file.
 name: validation
 description: "model selection only: families at mild/hard/severe-like magnitudes, seeds 5000+"
@@ -37,7 +38,7 @@ scenarios:
         max_tilt_deg: 1.0
   - name: val_tilted_tiles_severe
     level: severe
-    episodes: 4
+    episodes: 6
     first_seed: 5000
     families:
       - family: tiles
@@ -58,7 +59,7 @@ scenarios:
         max_step_m: 0.0025
   - name: val_stepped_tiles_severe
     level: severe
-    episodes: 4
+    episodes: 6
     first_seed: 5000
     families:
       - family: tiles
@@ -79,7 +80,7 @@ scenarios:
         amplitude_m: 0.0025
   - name: val_heightfield_severe
     level: severe
-    episodes: 4
+    episodes: 6
     first_seed: 5000
     families:
       - family: heightfield
@@ -104,7 +105,7 @@ scenarios:
         start_window_s: [3.0, 12.0]
   - name: val_push_severe
     level: severe
-    episodes: 4
+    episodes: 6
     first_seed: 5000
     families:
       - family: push
@@ -131,7 +132,7 @@ scenarios:
         inertia_fraction: 0.35
   - name: val_mass_errors_severe
     level: severe
-    episodes: 4
+    episodes: 6
     first_seed: 5000
     families:
       - family: mass_errors
@@ -158,7 +159,7 @@ scenarios:
         spread_fraction: 0.1
   - name: val_drive_errors_severe
     level: severe
-    episodes: 4
+    episodes: 6
     first_seed: 5000
     families:
       - family: drive_errors
@@ -187,7 +188,7 @@ scenarios:
         yaw_deg: 0.6
   - name: val_landing_errors_severe
     level: severe
-    episodes: 4
+    episodes: 6
     first_seed: 5000
     families:
       - family: landing_errors
@@ -197,7 +198,7 @@ scenarios:
         yaw_deg: 2.4
   - name: val_combined_severe
     level: severe
-    episodes: 4
+    episodes: 6
     first_seed: 5000
     families:
       - family: tiles
