@@ -479,3 +479,33 @@ def test_the_validation_score_has_its_own_interval() -> None:
     assert 0.4 <= low < 1.2 < high <= 2.0
     assert high - low > 0.5  # six episodes of two outcomes: a wide interval, as it should be
     assert all(math.isnan(v) for v in validation_interval([record(False, 10)]))
+
+
+def test_the_report_checks_that_selection_ranks_runs_as_the_evaluation(tmp_path: Path) -> None:
+    """The report's rank check (issue 22, item 6): Kendall's τ between each run's selected
+    validation score and its evaluation task score: +1 in the same order, −1 reversed."""
+    import json
+
+    from training.compare_report import selection_agreement
+
+    def experiment(validation: list[float], stood: list[int]) -> tuple[dict, dict]:
+        runs, records = {"hybrid": []}, {"hybrid": []}
+        for seed, (score, standing) in enumerate(zip(validation, stood, strict=True)):
+            run = tmp_path / f"{len(list(tmp_path.iterdir()))}" / f"hybrid-{seed}"
+            (run / "best").mkdir(parents=True)
+            (run / "best" / "state.json").write_text(json.dumps({"score": score, "timesteps": 10}))
+            runs["hybrid"].append(run)
+            for episode in range(4):  # ``standing`` of 4 episodes stood, all on plan
+                records["hybrid"].append(
+                    {"model": f"../runs/hybrid-{seed}/best", "scenario": "push", "fell":
+                     episode >= standing, "steps_on_plan": 10, "steps_planned": 10}
+                )  # fmt: skip
+        return runs, records
+
+    _, agree = selection_agreement(*experiment([1.0, 1.5, 1.9], [1, 2, 4]))
+    assert agree["kendall_tau"] == pytest.approx(1.0)
+    assert [r["evaluation"] for r in agree["runs"]] == pytest.approx([0.625, 0.75, 1.0])
+    _, reverse = selection_agreement(*experiment([1.9, 1.5, 1.0], [1, 2, 4]))
+    assert reverse["kendall_tau"] == pytest.approx(-1.0)
+    lines, few = selection_agreement(*experiment([1.0, 1.5], [1, 2]))
+    assert lines == [] and few["kendall_tau"] is None

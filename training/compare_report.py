@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -219,6 +220,47 @@ def _level_sections(
     return lines
 
 
+def selection_agreement(
+    runs: dict[str, list[Path]], by_arm: dict[str, list[dict[str, Any]]]
+) -> tuple[list[str], dict[str, Any]]:
+    """Does model selection agree with the evaluation (issue 22, item 6)? Each trained run's
+    selected checkpoint (``best/``): its validation score and step, against its evaluation
+    task score (the mean over scenarios); Kendall's τ between the two over every trained run
+    (a rank check: 1, the validation orders the runs as the evaluation does)."""
+    from scipy.stats import kendalltau
+
+    rows, table = [], []
+    for arm, directories in runs.items():
+        for directory in directories:
+            state = directory / "best" / "state.json"
+            mine = [r for r in by_arm.get(arm, []) if Path(str(r.get("model", ""))).parent.name
+                    == directory.name]  # fmt: skip
+            if not state.is_file() or not mine:
+                continue
+            saved = json.loads(state.read_text())
+            evaluated = float(np.mean(list(_task_scores(mine).values())))
+            rows.append({"arm": arm, "run": directory.name, "validation": saved.get("score"),
+                         "step": saved.get("timesteps"), "evaluation": evaluated})  # fmt: skip
+            table.append([arm, directory.name, f"{saved.get('score', math.nan):.3f}",
+                          f"{saved.get('timesteps', 0):,}", f"{evaluated:.3f}"])  # fmt: skip
+    if len(rows) < 3:
+        return [], {"runs": rows, "kendall_tau": None}
+    ranks = kendalltau([r["validation"] for r in rows], [r["evaluation"] for r in rows])
+    tau = float(ranks.statistic)
+    lines = [
+        "## Model selection against the evaluation",
+        "",
+        "Each run's selected checkpoint (`best/`: its validation score, 0-2, seeds 5000+) and "
+        f"its evaluation {SCORE} (mean over scenarios, 0-1). Kendall's τ between the two over "
+        f"the {len(rows)} trained runs: **{tau:+.2f}** (1: the validation ranks the runs as the "
+        "evaluation does; 0: no better than chance).",
+        "",
+        _table(["arm", "run", "validation score", "selected at step", SCORE], table),
+        "",
+    ]
+    return lines, {"runs": rows, "kendall_tau": tau}
+
+
 def _training_wall_s(runs: dict[str, list[Path]]) -> float:
     """The runs' own wall times (``run_card.json``), across every resume of them."""
     total = 0.0
@@ -306,6 +348,8 @@ def write_report(
     lines += [_table(_score_header(cfg.reference), rows), ""]
     if levels:
         lines += _level_sections(cfg, records, by_arm, arms, scenarios, levels, rng, summary)
+    selection_lines, summary["selection"] = selection_agreement(runs, by_arm)
+    lines += selection_lines
     learning_curves(runs, out / "learning_curves.png", baselines)
     if baselines:
         lines += [
