@@ -88,9 +88,12 @@ class _EnvFactory:
     """Picklable env constructor for the workers (a lambda over a loop variable would give
     every worker the same arguments)."""
 
-    def __init__(self, fields: dict[str, Any], threads: int) -> None:
+    def __init__(
+        self, fields: dict[str, Any], threads: int, truncate_after_push_s: float | None = None
+    ) -> None:
         self.fields = fields
         self.threads = threads
+        self.truncate_after_push_s = truncate_after_push_s
 
     def __call__(self) -> Any:
         if multiprocessing.parent_process() is not None:
@@ -101,7 +104,12 @@ class _EnvFactory:
         _limit_threads(self.threads)
         from stable_baselines3.common.monitor import Monitor
 
-        return Monitor(self.build())
+        env = self.build()
+        if self.truncate_after_push_s is not None:
+            from training.push_horizon import PushHorizon
+
+            env = PushHorizon(env, self.truncate_after_push_s)
+        return Monitor(env)
 
     def build(self) -> Any:
         """The env itself (before ``Monitor``)."""
@@ -148,7 +156,10 @@ def make_vec_env(cfg: TrainConfig, seed: int) -> Any:
     the caller)."""
     from stable_baselines3.common.vec_env import VecNormalize
 
-    factories = [_EnvFactory(cfg.env_fields(), cfg.torch_threads) for _ in range(cfg.n_envs)]
+    factories = [
+        _EnvFactory(cfg.env_fields(), cfg.torch_threads, cfg.truncate_after_push_s)
+        for _ in range(cfg.n_envs)
+    ]
     venv = vectorise(factories, cfg.workers, cfg.start_method)
     venv.seed(worker_seed(seed, cfg.n_envs))
     return VecNormalize(

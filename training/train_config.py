@@ -110,6 +110,12 @@ class TrainConfig(Config):
     validation: ValidationConfig | None = Field(default_factory=ValidationConfig)
     checkpoint_every_steps: int = Field(default=50_000, ge=1)
     curriculum: CurriculumConfig | None = None
+    truncate_after_push_s: float | None = Field(
+        default=None,
+        gt=0.0,
+        description="training envs: end a pushed episode this long "
+        "after its last push (training/push_horizon.py); null: whole episodes",
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> TrainConfig:
