@@ -12,11 +12,10 @@ import math
 from pathlib import Path
 
 import pytest
+from test_train_resume import ROLLOUT, TOTAL, _tiny  # the tiny in-process run
 
 from training.train_config import TrainConfig
 
-ROLLOUT = 64
-TOTAL = 4 * ROLLOUT
 EVERY_ROLLOUT = [ROLLOUT * k for k in range(1, 5)]
 
 
@@ -25,17 +24,10 @@ class Killed(Exception):
 
 
 def _config(short_configs: Path) -> TrainConfig:
-    return TrainConfig.from_mapping(
-        {
-            "mode": "hybrid",
-            "env": {"config_dir": str(short_configs), "disturbances": None},
-            "timesteps": TOTAL,
-            "n_envs": 1,
-            "workers": 0,
-            "ppo": {"n_steps": ROLLOUT, "batch_size": 32, "n_epochs": 1},
-            "validation": {"only": ["val_flat"], "episodes": 1, "every_steps": ROLLOUT},
-            "checkpoint_every_steps": 2 * ROLLOUT,
-        }
+    return _tiny(
+        short_configs,
+        validation={"only": ["val_flat"], "episodes": 1, "every_steps": ROLLOUT},
+        checkpoint_every_steps=2 * ROLLOUT,
     )
 
 
