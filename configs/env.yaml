@@ -22,6 +22,7 @@ reward:                    # weight of each term (envs/rewards.py); reward = sum
   action: 0.1
   smoothness: 0.05
   fall: 100.0
+  capture: 0.0             # true DCM against the plan's (issue 22): off
 reward_scales:             # where each saturating cost reaches u = 1 (envs/rewards.py)
   tilt_rad: 0.05
   mutual_force_share: 0.1  # of the body weight
@@ -29,6 +30,7 @@ reward_scales:             # where each saturating cost reaches u = 1 (envs/rewa
   moment_n_nm: 4.0         #   saturated a residual that doubled them)
   rocking_deg: 1.0
   slip_m: 0.001
+  capture_m: 0.05          # m of DCM error
 residual: null             # one action unit; null = corrector.yaml's residual section
 episode_figures: true      # grade the episode as run_episode does (info at its end)
 render_width: 320
