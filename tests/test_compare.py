@@ -94,3 +94,20 @@ def test_every_shipped_experiment_loads_with_its_arms_training_configs(path: Pat
         assert train.timesteps == cfg.timesteps
         assert train.mode == arm.name.split("_")[0]
         assert train.processes >= 1 and train.ppo.n_steps * train.n_envs >= train.ppo.batch_size
+
+
+def test_a_run_from_before_a_new_nested_field_still_resumes(tmp_path: Path) -> None:
+    """A run card written before ``ppo`` gained fields (gSDE, the schedule) is the same config
+    when the new fields are at their defaults; a changed value is still refused, named."""
+    from training.compare import _check_same_config
+    from training.train_config import TrainConfig
+
+    cfg = TrainConfig.from_mapping({"mode": "hybrid", "ppo": {"learning_rate": 2e-4}})
+    old = cfg.to_dict()
+    for added in ("use_sde", "sde_sample_freq", "lr_schedule"):
+        del old["ppo"][added]
+    (tmp_path / "run_card.json").write_text(json.dumps({"config": old}))
+    _check_same_config(tmp_path, cfg)  # accepted
+    other = TrainConfig.from_mapping({"mode": "hybrid", "ppo": {"learning_rate": 3e-4}})
+    with pytest.raises(ValueError, match=r"fields \['ppo'\]"):
+        _check_same_config(tmp_path, other)

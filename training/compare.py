@@ -88,10 +88,10 @@ def _check_same_config(directory: Path, wanted: TrainConfig) -> None:
         return
     had = json.loads(card_file.read_text())["config"]
     now = wanted.to_dict()
-    defaults = TrainConfig().to_dict()
-    for field, value in now.items():  # a field added since the run, at its default, is the same
-        if field not in had and value == defaults.get(field):
-            had[field] = value
+    try:  # a field added since the run (at any depth), at its default, is the same
+        had = TrainConfig.from_mapping(had, source=str(card_file)).to_dict()
+    except ValueError:  # a card this version cannot read: compared as written
+        pass
     for config in (had, now):
         config.get("env", {}).pop("config_dir", None)
     if had != now:
