@@ -614,6 +614,8 @@ def test_default_bench_runs_every_profile_at_full_length(
 
 
 @pytest.mark.slow
+# 492 s alone on this 2-core machine today: the tier's 600 s default left no margin
+@pytest.mark.timeout(1500)
 def test_shipped_chain_against_the_drift_sweep_goal_on_the_reported_seeds() -> None:
     """Issue 12 on the reported seeds, both profiles: the shipped chain is under 0.5 deg at
     every (profile, level) but the robot's walk at 10x drift, where its seed means sit on
