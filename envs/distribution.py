@@ -78,6 +78,13 @@ def scale_scenario(scenario: Scenario, factor: float, name: str | None = None) -
     )
 
 
+def check_scale_range(scale: tuple[float, float]) -> None:
+    """A magnitude factor range ``[low, high]`` with 0 <= low <= high <= 5 (ValueError else)."""
+    low, high = scale
+    if not (np.isfinite(low) and np.isfinite(high) and 0.0 <= low <= high <= 5.0):
+        raise ValueError(f"scale must be [low, high] with 0 <= low <= high <= 5, got {scale}")
+
+
 class DistributionEntry(Config):
     """One scenario of the distribution, its weight and its magnitude range."""
 
@@ -87,12 +94,8 @@ class DistributionEntry(Config):
 
     @model_validator(mode="after")
     def _check_scale(self) -> DistributionEntry:
-        low, high = self.scale
-        if not (np.isfinite(low) and np.isfinite(high) and 0.0 <= low <= high <= 5.0):
-            raise ValueError(
-                f"scale must be [low, high] with 0 <= low <= high <= 5, got {self.scale}"
-            )
-        scale_scenario(self.scenario, high)  # the largest draw must be a valid scenario
+        check_scale_range(self.scale)
+        scale_scenario(self.scenario, self.scale[1])  # the largest draw must be a valid scenario
         return self
 
 
@@ -105,11 +108,7 @@ class Included(Config):
     @model_validator(mode="after")
     def _check_scale(self) -> Included:
         if self.scale is not None:
-            low, high = self.scale
-            if not (np.isfinite(low) and np.isfinite(high) and 0.0 <= low <= high <= 5.0):
-                raise ValueError(
-                    f"scale must be [low, high] with 0 <= low <= high <= 5, got {self.scale}"
-                )
+            check_scale_range(self.scale)
         return self
 
 
