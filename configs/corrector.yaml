@@ -56,7 +56,7 @@ lmn:
   moment_l: true
   moment_m: true
   moment_n: true
-    # TUNED (the fair-baseline rule of the comparison, training/tune_baselines.py): shipped
+    # TUNED (the fair-baseline rule of the comparison, training/experiments/tune_baselines.py): shipped
     # value and 11 log-uniform points in [1/4, 4] x it, each walked on the same 16 episodes of
     # the training distribution (tuning seeds 7000-7015), the highest mean of stood + steps on
     # plan / planned; kajita got the same box and budget. Found by
@@ -136,7 +136,7 @@ step:
 # touchdown moved by gain x the DCM error beyond the deadband x exp(omega T). The deadbands
 # keep the undisturbed walk on its plan: sideways the estimate errs by about 1 cm, forward
 # by 3-4 cm in mid-swing (the torso's pitch sway seen through R_n).
-# TUNED by the fair-baseline rule (training/tune_baselines.py; the paper's corrector under
+# TUNED by the fair-baseline rule (training/experiments/tune_baselines.py; the paper's corrector under
 # it keeps its own tuned gains): 12 candidates x 16 tuning episodes (seeds 7000-7015 of the
 # training distribution, never evaluation or validation seeds),
 #   biped tune-baselines --mode paper-step --candidates 12 --episodes 16 --jobs 2

@@ -1,5 +1,5 @@
 # `biped ins-bench`: the paper's debugging stand (SPEC I5) in software. Embedded defaults
-# live in training/ins_bench/config.py; this file sets the bench's profiles and tuned gains.
+# live in training/tools/ins_stand/config.py; this file sets the bench's profiles and tuned gains.
 # `--config FILE` merges another YAML file over this one (mappings key by key).
 #
 # Stand: R_dat = Rz(q1) Ry(-q2) Rz(q3) Rx(-pi/2); the platform is level at
@@ -15,7 +15,7 @@ tune_seeds: [1000, 1001, 1002, 1003, 1004]   # --tune runs on these, not the rep
 imu_calibration:
   bias_window: 400     # I3 n: the whole 4 s rest at 100 Hz
 
-# Gains: `biped ins-bench --tune` (training/ins_bench/tune.py) over the whole drift sweep
+# Gains: `biped ins-bench --tune` (training/tools/ins_stand/tune.py) over the whole drift sweep
 # below: both its profiles (the walking sway and the robot's own walk, robot_walk) at every
 # drift level, on the tune_seeds (not the reported drift_sweep.seeds; for robot_walk a seed
 # also picks the walked episodes). One rule for every filter and for the shipped chain:
@@ -162,7 +162,7 @@ profiles:
       y: [{amplitude: 0.76, frequency_hz: 0.8}]
 
   robot_walk:
-    # The robot's own simulated walk (training/ins_bench/robot_walk.py): paper mode, the
+    # The robot's own simulated walk (training/tools/ins_stand/robot_walk.py): paper mode, the
     # shipped controller and estimators in the loop; the true torso rate, specific force
     # (IMU site, tick means) and orientation of every 100 Hz tick, replayed through the
     # bench's sensor models. The episodes walk back to back (the next one turned to the

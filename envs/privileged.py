@@ -5,7 +5,7 @@ An asymmetric actor-critic (Pinto et al. 2017, arXiv 1710.06542; legged_gym's
 cannot measure, so that credit reaches the tick where a step or a foot pose decided it;
 the actor still acts on the estimators' outputs and the plan alone. These groups are
 appended after the actor's (``observation.privileged`` in the env config); the policy
-(``training/asymmetric.py``) feeds only the actor's part to the action, and a saved
+(``training/rl/asymmetric.py``) feeds only the actor's part to the action, and a saved
 policy's action, its ONNX export and ``biped evaluate --model`` never read them.
 
 =================  ====  ===============================================================

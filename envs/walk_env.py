@@ -384,7 +384,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
 
         Building is the reset's whole cost (the robot compiled with its disturbance, the
         settle, the sensor calibration); a worker calls this while it waits for the learner
-        (``training.vec_env``), so that its episode ends do not wait for it. The episode is
+        (``training.rl.vec_env``), so that its episode ends do not wait for it. The episode is
         the one ``reset()`` would build then: same seed, scenario and magnitude, bit for bit;
         a ``reset`` with a new seed stream, a pinned scenario or another pinned seed, or after
         a change of ``disturbance_magnitude`` or ``mode``, builds its own and drops this one.
@@ -429,7 +429,7 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     def set_disturbance_magnitude(self, magnitude: float) -> None:
         """Scale the distribution's magnitudes from the next drawn episode on (a curriculum,
-        ``training/train_config.py`` ``curriculum``); 1 = as written, pinned scenarios are
+        ``training/rl/train_config.py`` ``curriculum``); 1 = as written, pinned scenarios are
         never scaled."""
         value = float(magnitude)
         if not (math.isfinite(value) and 0.0 <= value <= 1.0):

@@ -53,25 +53,25 @@ SCOPE: tuple[str, ...] = (
     "envs.stepping.xǁOnlinePlanǁ_hold_reference",
     "envs.stepping.xǁOnlinePlanǁnext_step",
     # the reported statistics
-    "training.stats.*",
+    "training.common.intervals.*",
     # model selection: validation, best/, the shipped run, the model a run directory means
-    "training.callbacks.x_validation_score",
-    "training.callbacks.x__best_score",
-    "training.callbacks.x__truncate_after",
-    "training.callbacks.xǁRunCallbacksǁ__init__",
-    "training.callbacks.xǁRunCallbacksǁvalidate",
-    "training.ship.x_best_validation",
-    "training.ship.x_ship",
-    "training.evaluate.x_model_directory",
+    "training.rl.callbacks.x_validation_score",
+    "training.rl.callbacks.x__best_score",
+    "training.rl.callbacks.x__truncate_after",
+    "training.rl.callbacks.xǁRunCallbacksǁ__init__",
+    "training.rl.callbacks.xǁRunCallbacksǁvalidate",
+    "training.rl.ship.x_best_validation",
+    "training.rl.ship.x_ship",
+    "training.rl.policy.x_model_directory",
     # checkpoints, resume, the saved normalisation at save, load and evaluation
-    "training.ppo.x_save_atomically",
-    "training.ppo.x_complete_checkpoint",
-    "training.ppo.x_worker_seed",
-    "training.ppo.x__read_rows",
-    "training.policy.xǁSavedPolicyǁ*",
-    "training.policy.x_policy_episode",
+    "training.rl.ppo.x_save_atomically",
+    "training.rl.ppo.x_complete_checkpoint",
+    "training.rl.ppo.x_worker_seed",
+    "training.rl.ppo.x__read_rows",
+    "training.rl.policy.xǁSavedPolicyǁ*",
+    "training.rl.policy.x_policy_episode",
     # the ONNX export's folding of the normalisation and the clips
-    "training.export.x__actor_module",
+    "training.rl.export.x__actor_module",
 )
 CAUGHT = {"killed", "timeout", "caught by type check"}
 MISSED = {"survived", "no tests", "suspicious", "segfault"}

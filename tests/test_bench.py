@@ -11,8 +11,8 @@ from typing import Any
 
 import pytest
 
-from training import bench
 from training.cli import main
+from training.tools.benchmarks import simulation as bench
 
 
 @pytest.fixture(scope="module")
@@ -140,7 +140,7 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
     rates: no timing here), every layout measured in each round after its warm-up; each
     ratio is the median of the rounds' own ratios (here 0.5, not the medians' 1000/2400),
     with their range."""
-    from training import bench_train
+    from training.tools.benchmarks import training_speed as bench_train
 
     rates = {
         "biped_batched": [1200.0, 600.0, 1000.0], "walker2d_batched": [2400.0, 1000.0, 2500.0],
@@ -262,7 +262,7 @@ def test_resident_memory_sees_an_allocation() -> None:
     about that much, and freeing it gives it back."""
     import numpy as np
 
-    from training.bench_soak import resident_mb
+    from training.tools.benchmarks.soak import resident_mb
 
     before = resident_mb()
     block = np.ones(200 * 2**20 // 8)

@@ -18,8 +18,9 @@ from envs.correction_stage import MODES
 from envs.resources import CONFIG_DIR
 from envs.scenarios import load_suite
 from training import cli
-from training.evaluate import FIGURES, aggregate, episode_list, read_records
-from training.report import MODE_COLOURS, scenario_figure
+from training.common.display import MODE_COLOURS, scenario_figure
+from training.experiments.aggregate import FIGURES, aggregate
+from training.experiments.evaluate import episode_list, read_records
 
 SUITE = Path(__file__).resolve().parents[1] / "configs" / "scenarios" / "suite.yaml"
 

@@ -10,7 +10,7 @@ import yaml
 
 from envs.resources import CONFIG_DIR
 from estimation.config import ConfigError
-from training.compare_config import CompareConfig
+from training.experiments.compare_config import CompareConfig
 
 BASE = {
     "name": "tiny",
@@ -58,7 +58,7 @@ def test_bad_compare_config_names_the_field(tmp_path: Path, change: dict, field:
 def test_tiny_compare_end_to_end_and_resume(tmp_path: Path) -> None:
     """Two seeds of a 256-step hybrid, paper and open loop on flat ground: the report has
     every arm, the stats table and the figures; a resume trains and walks nothing again."""
-    from training.compare import compare
+    from training.experiments.compare import compare
 
     file = tmp_path / "compare.yaml"
     file.write_text(yaml.safe_dump(BASE))
@@ -99,8 +99,8 @@ def test_every_shipped_experiment_loads_with_its_arms_training_configs(path: Pat
 def test_a_run_from_before_a_new_nested_field_still_resumes(tmp_path: Path) -> None:
     """A run card written before ``ppo`` gained fields (gSDE, the schedule) is the same config
     when the new fields are at their defaults; a changed value is still refused, named."""
-    from training.compare import _check_same_config
-    from training.train_config import TrainConfig
+    from training.experiments.compare import _check_same_config
+    from training.rl.train_config import TrainConfig
 
     cfg = TrainConfig.from_mapping({"mode": "hybrid", "ppo": {"learning_rate": 2e-4}})
     old = cfg.to_dict()

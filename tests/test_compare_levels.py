@@ -1,12 +1,12 @@
-"""The by-level answer of the comparison (training/compare_levels.py): paired differences
-against the reference, worked by hand on synthetic episode records."""
+"""The by-level answer of the comparison (training/experiments/compare_levels.py): paired
+differences against the reference, worked by hand on synthetic episode records."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from training.compare_levels import level_rows, paired_differences
+from training.experiments.compare_levels import level_rows, paired_differences
 
 
 def _record(arm: str, model: str, scenario: str, seed: int, fell: bool, mutual: float) -> dict:

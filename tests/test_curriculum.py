@@ -14,7 +14,7 @@ from envs.distribution import MAGNITUDES, DisturbanceDistribution
 from envs.resources import CONFIG_DIR
 from envs.walk_env import BipedWalkEnv
 from estimation.config import ConfigError
-from training.train_config import CurriculumConfig, TrainConfig
+from training.rl.train_config import CurriculumConfig, TrainConfig
 
 TRAINING = CONFIG_DIR / "disturbances" / "training.yaml"
 
@@ -63,7 +63,7 @@ def test_training_sets_the_magnitude_each_rollout(short_configs: Path, tmp_path:
     """A tiny run with a curriculum: each rollout runs at the schedule's value at its start
     (0, 128, 256, 384 of 512 steps), and each rollout's end already sets the next one's (the
     step count does not move during the update), for the episodes built meanwhile."""
-    from training.ppo import train
+    from training.rl.ppo import train
 
     cfg = TrainConfig.from_mapping(
         {
@@ -99,7 +99,7 @@ def test_training_sets_the_magnitude_each_rollout(short_configs: Path, tmp_path:
 
 
 def test_a_run_from_before_a_new_field_still_belongs_to_its_experiment(tmp_path: Path) -> None:
-    from training.compare import _check_same_config
+    from training.experiments.compare import _check_same_config
 
     cfg = TrainConfig.load(CONFIG_DIR / "train" / "hybrid.yaml")
     card = {"config": {k: v for k, v in cfg.to_dict().items() if k != "curriculum"}}

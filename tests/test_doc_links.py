@@ -124,6 +124,6 @@ def test_figures_name_code_that_exists() -> None:
     missing = [f for f in files if not (ROOT / f).is_file() and not (ROOT / "docs" / f).is_file()]
     assert missing == []
     names = _code_names(text)
-    assert "training.stats.binomial_ci" in names  # the check reads the page's names
+    assert "training.common.intervals.binomial_ci" in names  # the check reads the page's names
     assert [n for n in names if not _resolves(n)] == []
-    assert not _resolves("training.stats.no_such_function")
+    assert not _resolves("training.common.intervals.no_such_function")

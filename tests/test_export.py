@@ -22,8 +22,8 @@ from conftest import write_short_configs
 
 from envs.scenarios import Scenario
 from envs.walk_env import BipedWalkEnv
-from training.policy import SavedPolicy, policy_episode
-from training.train_config import TrainConfig
+from training.rl.policy import SavedPolicy, policy_episode
+from training.rl.train_config import TrainConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 LANDING = Scenario.from_mapping(
@@ -40,8 +40,9 @@ def saved_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     import torch
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    from training.ppo import FINAL, build_model, save_atomically
-    from training.run_card import write_run_card
+    from training.rl.ppo import build_model
+    from training.rl.run_card import write_run_card
+    from training.rl.run_files import FINAL, save_atomically
 
     configs = write_short_configs(tmp_path_factory.mktemp("configs"))
     cfg = TrainConfig.from_mapping(
@@ -110,7 +111,7 @@ def torch_episode(saved_run: Path) -> tuple[dict[str, Any], np.ndarray, np.ndarr
 def test_metadata_describes_the_env(exported: Path, saved_run: Path) -> None:
     import onnx
 
-    from training.onnx_policy import OnnxPolicy
+    from training.rl.onnx_policy import OnnxPolicy
 
     model = onnx.load(str(exported))
     assert model.opset_import[0].version >= 17
@@ -142,7 +143,7 @@ def test_metadata_describes_the_env(exported: Path, saved_run: Path) -> None:
 def test_onnxruntime_agrees_with_the_torch_policy_on_recorded_observations(
     exported: Path, torch_episode: tuple[dict[str, Any], np.ndarray, np.ndarray]
 ) -> None:
-    from training.onnx_policy import OnnxPolicy
+    from training.rl.onnx_policy import OnnxPolicy
 
     _, observations, actions = torch_episode
     policy = OnnxPolicy(exported)
@@ -160,8 +161,8 @@ EPISODE_SCRIPT = """
 import json, sys
 from envs.scenarios import Scenario
 from envs.walk_env import BipedWalkEnv
-from training.onnx_policy import OnnxPolicy
-from training.policy import policy_episode
+from training.rl.onnx_policy import OnnxPolicy
+from training.rl.policy import policy_episode
 
 policy = OnnxPolicy(sys.argv[1])
 env = BipedWalkEnv(**policy.env_fields, disturbances=None)
@@ -217,7 +218,7 @@ def _assert_same_figures(got: Any, expected: Any, where: str = "record") -> None
 
 
 def test_a_file_from_before_the_action_groups_has_the_foot_group() -> None:
-    from training.onnx_policy import KEYS, PREFIX, read_metadata
+    from training.rl.onnx_policy import KEYS, PREFIX, read_metadata
 
     props = {PREFIX + key: "{}" for key in KEYS} | {PREFIX + "format": "1"}
     assert read_metadata(props)["action_structure"] == {"foot": [0, 12]}
@@ -226,12 +227,12 @@ def test_a_file_from_before_the_action_groups_has_the_foot_group() -> None:
 
 
 def test_a_file_without_the_metadata_is_refused(tmp_path: Path) -> None:
-    from training.onnx_policy import read_metadata
+    from training.rl.onnx_policy import read_metadata
 
     with pytest.raises(ValueError, match=r"biped\.observation_structure"):
         read_metadata({"biped.format": "1"})
     with pytest.raises(FileNotFoundError, match="no ONNX file"):
-        from training.onnx_policy import OnnxPolicy
+        from training.rl.onnx_policy import OnnxPolicy
 
         OnnxPolicy(tmp_path / "missing.onnx")
 

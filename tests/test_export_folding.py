@@ -1,4 +1,4 @@
-"""The ONNX export's graph module (training/export.py, steps 1-3) against stable-baselines3's
+"""The ONNX export's graph module (training/rl/export.py, steps 1-3) against stable-baselines3's
 own deterministic action on observations normalised by hand: the fold of VecNormalize's
 frozen map, the observation clip, the actor and the action clip, on a small policy built
 here (no env, no ONNX: the fast tier's check of what the slow export tests check end to
@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 
-from training.export import _actor_module
-from training.policy import Normalisation
+from training.rl.export import _actor_module
+from training.rl.policy import Normalisation
 
 SIZE = 5
 

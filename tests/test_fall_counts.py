@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import pytest
 
-from training.fall_counts import (
+from training.experiments.fall_counts import (
     episodes_per_scenario,
     episodes_to_tell_half_from_all,
     fall_rows,

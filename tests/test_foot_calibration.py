@@ -1,4 +1,4 @@
-"""Foot stiffness identification (SPEC D9): envs/foot_calibration.py, training/calibrate.py.
+"""Foot stiffness identification (SPEC D9): envs/foot_calibration.py, training/tools/calibrate.py.
 
 Independent truths: a spring rig whose stiffness follows from its joint springs and
 geometry (C = J⁻ᵀ K J⁻¹); the foot's mirror symmetry (no coupling in the static block); a
@@ -24,7 +24,7 @@ from envs import foot_calibration as fc
 from envs import robot
 from envs.kinematics import leg_ik
 from estimation.rotations import skew
-from training import calibrate as cli
+from training.tools import calibrate as cli
 
 ROOT = Path(__file__).resolve().parents[1]
 CORRECTOR_YAML = ROOT / "configs" / "corrector.yaml"

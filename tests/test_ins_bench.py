@@ -16,18 +16,18 @@ from estimation.ins import STANDARD_GRAVITY
 from estimation.rotations import exp_so3, log_so3, tilt_between
 from estimation.stand import stand_orientation
 from training import cli
-from training.ins_bench.bench import run_profile
-from training.ins_bench.config import BenchConfig, ProfileConfig, load_config
-from training.ins_bench.stand import (
+from training.tools.ins_stand.config import BenchConfig, ProfileConfig, load_config
+from training.tools.ins_stand.stand import (
     envelope,
     joint_trajectory,
     stand_body_rates,
     stand_motion,
     stand_orientations,
 )
-from training.ins_bench.sweep import sweep_goal, worst_case
-from training.ins_bench.tune import choose, grids
-from training.ins_bench.variants import (
+from training.tools.ins_stand.sweep import sweep_goal, worst_case
+from training.tools.ins_stand.trials import run_profile
+from training.tools.ins_stand.tune import choose, grids
+from training.tools.ins_stand.variants import (
     VARIANT_KEYS,
     VARIANTS,
     attitude_config,
@@ -234,7 +234,7 @@ def test_config_override_merges_and_bad_values_name_the_field(tmp_path: Path) ->
 
 def _constant_rate_segment(start: np.ndarray, rate: np.ndarray, ticks: int, dt: float):
     """Ticks of a constant body rate from ``start`` (standing still: force R(t)^T g)."""
-    from training.ins_bench.robot_walk import Segment
+    from training.tools.ins_stand.robot_walk import Segment
 
     rotation = np.array([start @ exp_so3(rate * dt * (k + 1)) for k in range(ticks)])
     middle = np.array([start @ exp_so3(rate * dt * (k + 0.5)) for k in range(ticks)])
@@ -249,7 +249,7 @@ def _rates_from_rotations(start: np.ndarray, rotation: np.ndarray, dt: float) ->
 
 
 def test_standing_bridge_turns_start_into_end_at_a_constant_rate_under_gravity() -> None:
-    from training.ins_bench.robot_walk import standing_bridge
+    from training.tools.ins_stand.robot_walk import standing_bridge
 
     start = exp_so3(np.array([0.002, -0.001, 0.3]))
     end = exp_so3(np.array([-0.001, 0.003, 0.31]))
@@ -274,7 +274,7 @@ def test_standing_bridge_turns_start_into_end_at_a_constant_rate_under_gravity()
 
 
 def test_joined_episodes_keep_the_truth_continuous_and_the_body_signals() -> None:
-    from training.ins_bench.robot_walk import join
+    from training.tools.ins_stand.robot_walk import join
 
     dt = 0.01
     # two "episodes" with their own starts: different headings and a 0.2 deg tilt apart
@@ -312,7 +312,7 @@ def test_joined_episodes_keep_the_truth_continuous_and_the_body_signals() -> Non
 def test_robot_walk_profile_names_scenarios_of_its_suite() -> None:
     from envs.resources import CONFIG_DIR
     from envs.scenarios import load_suite
-    from training.ins_bench.config import RobotWalkProfile
+    from training.tools.ins_stand.config import RobotWalkProfile
 
     config = load_config()
     walks = {n: p for n, p in config.profiles.items() if isinstance(p, RobotWalkProfile)}
@@ -325,7 +325,7 @@ def test_robot_walk_profile_names_scenarios_of_its_suite() -> None:
 
 
 def test_synthesize_rejects_mismatched_truth_naming_the_fields() -> None:
-    from training.ins_bench.synth import synthesize
+    from training.tools.ins_stand.synth import synthesize
 
     config = load_config()
     with pytest.raises(ValueError, match="specific_force"):
@@ -426,8 +426,8 @@ def test_selection_rule_picks_the_lowest_worst_case_tilt() -> None:
 
 
 def test_sweep_goal_checks_every_level_against_limit_and_best_ahrs() -> None:
-    from training.ins_bench.config import DriftLevel
-    from training.ins_bench.sweep import CellFigures, LevelResult, SweepResult
+    from training.tools.ins_stand.config import DriftLevel
+    from training.tools.ins_stand.sweep import CellFigures, LevelResult, SweepResult
 
     def cell(tilt: float) -> list[CellFigures]:
         return [CellFigures(tilt, 2 * tilt, 1.0)]
@@ -520,7 +520,7 @@ def test_recorded_robot_walk_is_the_simulators_motion() -> None:
     """The robot_walk profile's truth: episodes of the configured scenarios and seeds, body
     rates that integrate to the simulator's torso orientation tick by tick, and a specific
     force whose long-time world average is gravity (the premise of I8)."""
-    from training.ins_bench.robot_walk import record_walk
+    from training.tools.ins_stand.robot_walk import record_walk
 
     config = load_config()
     profile = config.profiles["robot_walk"]
@@ -557,8 +557,8 @@ def test_robot_walk_ranks_the_gains_as_the_bench() -> None:
     from envs.episode import RunConfig, run_episode
     from envs.resources import CONFIG_DIR
     from envs.scenarios import load_suite
-    from training.ins_bench.config import PaperGains
-    from training.ins_bench.sweep import run_cell
+    from training.tools.ins_stand.config import PaperGains
+    from training.tools.ins_stand.sweep import run_cell
 
     config = load_config()
     spec = next(s for s in VARIANTS if s.key == config.shipped)
@@ -622,7 +622,7 @@ def test_shipped_chain_against_the_drift_sweep_goal_on_the_reported_seeds() -> N
     the limit (0.500 and 0.501 since the robot walks with this chain in its loop; per seed
     0.47-0.56; README), and beats the best ahrs filter everywhere except walking at 10x
     drift, where it is within 2 % of Mahony; I8 as printed cannot hold the sweep."""
-    from training.ins_bench.sweep import run_sweep
+    from training.tools.ins_stand.sweep import run_sweep
 
     config = load_config()
     sweep = run_sweep(config, jobs=2)

@@ -1,6 +1,6 @@
 """Which policy a run keeps and ships, and that it runs with the observation statistics it
-was trained with (training/callbacks.py, training/ship.py, training/evaluate.py,
-training/policy.py, training/ppo.py).
+was trained with (training/rl/callbacks.py, training/rl/ship.py, training/experiments/evaluate.py,
+training/rl/policy.py, training/rl/ppo.py).
 
 The truth is a crafted history: validation scores given in order, best/ state files
 written by hand, VecNormalize statistics set to known values. A selection that kept the
@@ -24,19 +24,19 @@ import numpy as np
 import pytest
 
 from envs.walk_env import BipedWalkEnv
-from training.callbacks import RunCallbacks, validation_score
-from training.evaluate import model_directory
-from training.ppo import (
+from training.rl.callbacks import RunCallbacks, validation_score
+from training.rl.policy import model_directory
+from training.rl.ppo import build_model
+from training.rl.run_files import (
     BEST,
     CHECKPOINT,
     MODEL_FILE,
     NORMALISATION_FILE,
     STATE_FILE,
-    build_model,
     complete_checkpoint,
     save_atomically,
 )
-from training.train_config import TrainConfig
+from training.rl.train_config import TrainConfig
 
 
 def _record(fell: bool, on_plan: int, planned: int = 4) -> dict[str, Any]:
@@ -86,10 +86,10 @@ class _Validations:
             return SimpleNamespace(fields=fields)
 
         monkeypatch.setattr(
-            "training.callbacks.save_atomically",
+            "training.rl.callbacks.save_atomically",
             lambda model, venv, directory, state: self.saved.append((directory.name, state)),
         )
-        monkeypatch.setattr("training.callbacks.policy_episode", episode)
+        monkeypatch.setattr("training.rl.callbacks.policy_episode", episode)
         monkeypatch.setattr("envs.walk_env.BipedWalkEnv", build_env)
         venv = SimpleNamespace(normalize_obs=lambda obs: obs * 10.0)
         self.callbacks = RunCallbacks(cfg, seed=0, out=out, venv=venv, elapsed_before=0.0)
@@ -199,7 +199,7 @@ def _scored_copy(template: Path, directory: Path, score: float, step: int) -> Pa
 def test_ship_chooses_by_validation_score_not_by_order_or_step(
     normalised_run: Path, tmp_path: Path
 ) -> None:
-    from training.ship import ship
+    from training.rl.ship import ship
 
     finished_run = normalised_run.parent
     best = _scored_copy(finished_run, tmp_path / "a", score=1.9, step=200)
@@ -232,7 +232,7 @@ def normalised_run(short_configs: Path, tmp_path_factory: pytest.TempPathFactory
     """A saved model whose VecNormalize statistics are known: mean 0.5 + i/100, var 4."""
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    from training.run_card import write_run_card
+    from training.rl.run_card import write_run_card
 
     cfg = TrainConfig.from_mapping(
         {"mode": "hybrid", "env": {"config_dir": str(short_configs)}, "n_envs": 1,
@@ -259,7 +259,7 @@ def test_a_saved_policy_normalises_with_its_training_statistics_frozen(
 ) -> None:
     """(obs − mean) / sqrt(var + 1e-8), clipped at ±3 (the run's clip_obs); using the policy
     does not move the statistics (a frozen VecNormalize)."""
-    from training.policy import SavedPolicy
+    from training.rl.policy import SavedPolicy
 
     policy = SavedPolicy(normalised_run)
     assert policy.timesteps == 64  # its state.json's
@@ -320,7 +320,7 @@ def test_a_save_replaces_the_old_one_and_leaves_no_partial(
      ("timesteps,score\n1024,1.0\n", "timesteps,score\n1024,1.0\n")],  # one row, kept
 )  # fmt: skip
 def test_a_resume_keeps_the_rows_up_to_its_checkpoint(tmp_path: Path, text: str, kept: str) -> None:
-    from training.callbacks import _truncate_after
+    from training.rl.callbacks import _truncate_after
 
     path = tmp_path / "metrics.csv"
     path.write_text(text)
@@ -336,7 +336,7 @@ def test_a_saved_policy_without_statistics_acts_on_the_raw_observation(
 ) -> None:
     """A run saved without VecNormalize (normalize.obs off) has no vecnormalize.pkl: its
     observations reach the actor as they are."""
-    from training.policy import SavedPolicy
+    from training.rl.policy import SavedPolicy
 
     run = tmp_path / "run"
     shutil.copytree(normalised_run.parent, run)
@@ -351,7 +351,7 @@ def test_a_saved_policy_without_statistics_acts_on_the_raw_observation(
 
 
 def test_ship_names_what_it_cannot_choose_from(normalised_run: Path, tmp_path: Path) -> None:
-    from training.ship import ship
+    from training.rl.ship import ship
 
     with pytest.raises(ValueError, match=r"^ship: give at least one run directory$"):
         ship([], tmp_path / "out")
@@ -373,7 +373,7 @@ def test_ship_records_the_checkpoint_and_replaces_a_half_written_copy(
 ) -> None:
     """An earlier ship killed half-way left ``<to>.partial`` and an old ``<to>``: both go, the
     new model directory is whole, and its card says which checkpoint it holds."""
-    from training.ship import ship
+    from training.rl.ship import ship
 
     to = tmp_path / "models" / "hybrid"
     (tmp_path / "models" / "hybrid.partial").mkdir(parents=True)
@@ -396,8 +396,8 @@ def test_a_shipped_model_carries_its_robot_and_disturbance_files_and_names_them_
     """The card's env reads the copy beside it (``configs``), what the run read is recorded
     relative to the model directory, and the copy is the run's files byte for byte: the
     robot's top-level files and the training disturbance file at its relative path."""
-    from training.policy import SavedPolicy
-    from training.ship import ship
+    from training.rl.policy import SavedPolicy
+    from training.rl.ship import ship
 
     to = ship([normalised_run.parent], tmp_path / "models" / "hybrid")
     card = json.loads((to / "run_card.json").read_text())
@@ -417,7 +417,7 @@ def test_a_shipped_model_carries_its_robot_and_disturbance_files_and_names_them_
 def test_a_directory_without_a_model_or_a_card_is_named(
     normalised_run: Path, tmp_path: Path
 ) -> None:
-    from training.policy import SavedPolicy
+    from training.rl.policy import SavedPolicy
 
     with pytest.raises(FileNotFoundError, match=f"^no model\\.zip in {re.escape(str(tmp_path))}$"):
         SavedPolicy(tmp_path)
@@ -431,10 +431,10 @@ def test_a_directory_without_a_model_or_a_card_is_named(
 
 
 def test_worker_seeds_start_at_seed_times_envs_and_a_resume_draws_its_own_block() -> None:
-    """training/ppo.py worker_seed: ``seed · n_envs`` from the start (its docstring), so
+    """training/rl/ppo.py worker_seed: ``seed · n_envs`` from the start (its docstring), so
     seeds 0, 1, 2 with 4 workers start at 0, 4, 8; a resume's block is a function of (seed,
     steps done): the same twice, another at other steps, an int the env accepts as a seed."""
-    from training.ppo import worker_seed
+    from training.rl.ppo import worker_seed
 
     assert [worker_seed(seed, 4) for seed in range(3)] == [0, 4, 8]
     assert worker_seed(2, 4, 0) == 8
@@ -466,7 +466,7 @@ def test_the_validation_score_has_its_own_interval() -> None:
     none from one episode."""
     import math
 
-    from training.callbacks import validation_interval, validation_score
+    from training.rl.callbacks import validation_interval, validation_score
 
     def record(fell: bool, steps: int) -> dict:
         return {"fell": fell, "steps_on_plan": steps, "steps_planned": 10}
@@ -486,7 +486,7 @@ def test_the_report_checks_that_selection_ranks_runs_as_the_evaluation(tmp_path:
     validation score and its evaluation task score: +1 in the same order, −1 reversed."""
     import json
 
-    from training.compare_report import selection_agreement
+    from training.experiments.compare_report import selection_agreement
 
     def experiment(validation: list[float], stood: list[int]) -> tuple[dict, dict]:
         runs, records = {"hybrid": []}, {"hybrid": []}

@@ -1,4 +1,4 @@
-"""The paired comparison of two contenders by level (``training/paired_modes.py``), on
+"""The paired comparison of two contenders by level (``training/experiments/paired_modes.py``), on
 crafted records whose answer is known by hand."""
 
 from __future__ import annotations
@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from training.paired_modes import paired_rows
+from training.experiments.paired_modes import paired_rows
 
 
 def _records(mode: str, falls: dict[tuple[str, int], bool]) -> list[dict]:
@@ -71,7 +71,7 @@ def test_no_common_episode_is_named() -> None:
 
 
 def test_each_scenario_against_the_same_seeds_without_its_disturbance() -> None:
-    from training.paired_modes import scenario_pairs
+    from training.experiments.paired_modes import scenario_pairs
 
     def record(mode, scenario, seed, fell, force):
         return {

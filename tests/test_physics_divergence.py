@@ -23,7 +23,8 @@ from envs.controller import Controller
 from envs.episode import RunConfig, build_controller, run_episode
 from envs.scenarios import Scenario
 from envs.walk_env import BipedWalkEnv
-from training.evaluate import aggregate, read_records, run_episodes
+from training.experiments.aggregate import aggregate
+from training.experiments.evaluate import read_records, run_episodes
 
 PUSH_TICK = 5  # start_s 0.05 s at 100 Hz
 
@@ -236,12 +237,12 @@ def test_the_aggregate_leaves_diverged_episodes_out_of_falls_and_figures() -> No
 def test_the_table_shows_a_diverged_column_only_when_an_episode_diverged() -> None:
     """The printed table: with a diverged episode a ``diverged`` column (the count) and the
     fall rate of a row whose episodes all diverged is n/a; without one, the columns as ever."""
-    from training.evaluate import _table_rows
+    from training.experiments.aggregate import table_rows
 
     sound = aggregate([_record(False, 4.0, False)])
-    assert "diverged" not in _table_rows(sound)[0]
+    assert "diverged" not in table_rows(sound)[0]
     mixed = aggregate([_record(False, 4.0, False), {**_record(False, 9.0, True), "mode": "kajita"}])
-    rows = {r["mode"]: r for r in _table_rows(mixed)}
+    rows = {r["mode"]: r for r in table_rows(mixed)}
     assert rows["paper"]["diverged"] == "0" and rows["paper"]["falls"] == "0%"
     assert rows["kajita"]["diverged"] == "1" and rows["kajita"]["falls"] == "n/a"
 

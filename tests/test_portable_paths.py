@@ -1,5 +1,5 @@
 """No machine path in what the repository ships: every path a saved file holds is relative to
-that file's directory (``training/paths.py``), and a shipped model loads and runs from a copy
+that file's directory (``training/common/paths.py``), and a shipped model loads and runs from a copy
 of the repository at another path."""
 
 from __future__ import annotations
@@ -94,7 +94,8 @@ def test_every_committed_record_names_what_the_repository_holds() -> None:
 def test_an_evaluation_stores_its_contenders_relative_to_itself(tmp_path: Path) -> None:
     """A model contender is saved relative to the evaluation's directory; a record written
     before (an absolute path) is the same episode, so ``--resume`` does not run it again."""
-    from training.evaluate import _key, loaded_contender, stored_contender
+    from training.experiments.contenders import loaded_contender, stored_contender
+    from training.experiments.evaluate import _key
 
     evaluation = tmp_path / "compare" / "evaluation"
     model = tmp_path / "compare" / "runs" / "hybrid-0" / "best"
@@ -113,7 +114,7 @@ def test_an_evaluation_stores_its_contenders_relative_to_itself(tmp_path: Path) 
 
 
 def test_stored_paths_are_relative_and_resolve_back(tmp_path: Path) -> None:
-    from training.paths import loaded_path, stored_path
+    from training.common.paths import loaded_path, stored_path
 
     base = tmp_path / "models" / "hybrid"
     target = tmp_path / "docs" / "results" / "configs"
@@ -127,7 +128,7 @@ def test_stored_paths_are_relative_and_resolve_back(tmp_path: Path) -> None:
 def test_a_shipped_model_names_its_env_inside_its_own_directory(tmp_path: Path) -> None:
     """Copied anywhere, ``models/hybrid``'s env fields name its own ``configs/`` copy, which
     holds every file the env reads (robot files, the disturbance distribution)."""
-    from training.policy import trained_env_fields
+    from training.rl.policy import trained_env_fields
 
     copy = tmp_path / "elsewhere" / "hybrid"
     shutil.copytree(ROOT / "models" / "hybrid", copy)
@@ -159,7 +160,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import envs  # registers BipedWalk-v0
-from training.policy import SavedPolicy
+from training.rl.policy import SavedPolicy
 
 here = Path.cwd().resolve()
 assert Path(envs.__file__).resolve().is_relative_to(here), envs.__file__
@@ -172,7 +173,7 @@ for _ in range(5):
     assert np.all(np.isfinite(obs)) and np.isfinite(reward) and not terminated
 result = {"config_dir": policy.env_fields["config_dir"]}
 if Path("models/hybrid/hybrid.onnx").is_file():
-    from training.onnx_policy import OnnxPolicy
+    from training.rl.onnx_policy import OnnxPolicy
 
     onnx_policy = OnnxPolicy("models/hybrid/hybrid.onnx")
     onnx_env = gym.make("BipedWalk-v0", **onnx_policy.env_fields)

@@ -14,7 +14,7 @@ from envs.privileged import PRIVILEGED_GROUPS
 from envs.scenarios import Scenario
 from envs.walk_env import BipedWalkEnv
 from estimation.config import ConfigError
-from training.train_config import TrainConfig
+from training.rl.train_config import TrainConfig
 
 ALL = list(PRIVILEGED_GROUPS)
 PUSH = Scenario.from_mapping(
@@ -83,7 +83,7 @@ def test_the_privileged_groups_are_the_simulators_truth(short_configs: Path) -> 
 def _model(short_configs: Path, privileged: list[str]):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from training.ppo import build_model
+    from training.rl.ppo import build_model
 
     cfg = TrainConfig.from_mapping(
         {
@@ -103,7 +103,7 @@ def test_the_actor_never_reads_the_critics_truth(short_configs: Path, tmp_path: 
     import torch
     from stable_baselines3 import PPO
 
-    from training.asymmetric import AsymmetricActorCriticPolicy
+    from training.rl.asymmetric import AsymmetricActorCriticPolicy
 
     model, venv = _model(short_configs, ALL)
     policy = model.policy
@@ -156,11 +156,12 @@ def test_the_onnx_export_is_the_actor_alone(short_configs: Path, tmp_path: Path)
     import torch
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    from training.export import export_onnx
-    from training.onnx_policy import OnnxPolicy
-    from training.policy import SavedPolicy, policy_episode
-    from training.ppo import FINAL, build_model, save_atomically
-    from training.run_card import write_run_card
+    from training.rl.export import export_onnx
+    from training.rl.onnx_policy import OnnxPolicy
+    from training.rl.policy import SavedPolicy, policy_episode
+    from training.rl.ppo import build_model
+    from training.rl.run_card import write_run_card
+    from training.rl.run_files import FINAL, save_atomically
 
     cfg = TrainConfig.from_mapping(
         {
@@ -207,7 +208,7 @@ def test_exploration_and_schedule_options_reach_ppo(short_configs: Path) -> None
     model explores state-dependently, and its rate falls linearly to 0 over the budget."""
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from training.ppo import build_model
+    from training.rl.ppo import build_model
 
     cfg = TrainConfig.from_mapping(
         {
@@ -276,3 +277,59 @@ def test_the_capture_reward_is_the_true_dcm_against_the_plans(short_configs: Pat
     plain = BipedWalkEnv(config_dir=str(short_configs), disturbances=None)
     plain.reset(options={"scenario": PUSH, "seed": 3})
     assert all(plain.step(zero)[4]["reward_capture"] == 0.0 for _ in range(120))
+
+
+def test_a_model_saved_before_the_move_loads_with_its_policy_class(
+    short_configs: Path, tmp_path: Path
+) -> None:
+    """A model pickled when the policy lived at ``training.asymmetric`` (the pilot's
+    checkpoints, issue 22) loads through ``moved_classes`` as today's class, with the same
+    weights: its actions equal the model's before it was saved."""
+    import base64
+    import json
+    import zipfile
+
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from training.rl.asymmetric import AsymmetricActorCriticPolicy
+    from training.rl.ppo import build_model
+    from training.rl.run_files import moved_classes
+
+    cfg = TrainConfig.from_mapping(
+        {
+            "mode": "hybrid",
+            "env": {"config_dir": str(short_configs), "observation": {"privileged": ALL}},
+            "n_envs": 1,
+            "ppo": {"n_steps": 64, "batch_size": 64},
+            "policy": {"zero_init_action": False},
+            "validation": None,
+        }
+    )
+    venv = DummyVecEnv([lambda: BipedWalkEnv(**cfg.env_fields())])
+    model = build_model(cfg, venv, seed=0, tensorboard=None)
+    observations = np.random.default_rng(2).normal(size=(5, 43)).astype(np.float32)
+    expected, _ = model.predict(observations, deterministic=True)
+    saved = tmp_path / "model.zip"
+    model.save(saved)
+    # the archive as it was written before the move: the class by its old module path
+    old = tmp_path / "old.zip"
+    module, name = b"training.asymmetric", b"AsymmetricActorCriticPolicy"
+    pickled = (
+        b"\x80\x05\x8c" + bytes([len(module)]) + module + b"\x94\x8c"
+        + bytes([len(name)]) + name + b"\x94\x93\x94."
+    )  # fmt: skip
+    with zipfile.ZipFile(saved) as source, zipfile.ZipFile(old, "w") as target:
+        for item in source.infolist():
+            content = source.read(item)
+            if item.filename == "data":
+                data = json.loads(content)
+                data["policy_class"][":serialized:"] = base64.b64encode(pickled).decode()
+                content = json.dumps(data).encode()
+            target.writestr(item, content)
+    assert moved_classes(saved) == {}  # today's path needs nothing
+    assert moved_classes(old) == {"policy_class": AsymmetricActorCriticPolicy}
+    loaded = PPO.load(old, device="cpu", custom_objects=moved_classes(old))
+    assert type(loaded.policy) is AsymmetricActorCriticPolicy
+    actions, _ = loaded.predict(observations, deterministic=True)
+    np.testing.assert_array_equal(actions, expected)

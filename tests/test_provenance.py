@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from training.progress import Progress
-from training.provenance import git_commit, provenance
+from training.common.progress import Progress
+from training.common.provenance import git_commit, provenance
 
 needs_git = pytest.mark.skipif(shutil.which("git") is None, reason="git not installed")
 

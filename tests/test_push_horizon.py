@@ -10,8 +10,8 @@ import pytest
 
 from envs.scenarios import Scenario
 from envs.walk_env import BipedWalkEnv
-from training.push_horizon import PushHorizon
-from training.train_config import TrainConfig
+from training.rl.push_horizon import PushHorizon
+from training.rl.train_config import TrainConfig
 
 PUSH = Scenario.from_mapping(
     {
@@ -48,7 +48,7 @@ def test_a_pushed_episode_ends_after_its_push_and_an_unpushed_one_runs_whole(
 
 
 def test_only_the_training_envs_are_wrapped(short_configs: Path) -> None:
-    from training.ppo import _EnvFactory, make_vec_env
+    from training.rl.ppo import EnvFactory, make_vec_env
 
     cfg = TrainConfig.from_mapping(
         {"mode": "hybrid", "env": {"config_dir": str(short_configs)}, "n_envs": 1,
@@ -59,4 +59,4 @@ def test_only_the_training_envs_are_wrapped(short_configs: Path) -> None:
     venv.close()
     # validation and evaluation build the env from the env fields, which do not carry it
     assert not any("push" in key for key in cfg.env_fields())
-    assert _EnvFactory(cfg.env_fields(), 1)().env.__class__ is BipedWalkEnv
+    assert EnvFactory(cfg.env_fields(), 1)().env.__class__ is BipedWalkEnv

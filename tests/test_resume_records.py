@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from test_train_resume import ROLLOUT, TOTAL, _tiny  # the tiny in-process run
 
-from training.train_config import TrainConfig
+from training.rl.train_config import TrainConfig
 
 EVERY_ROLLOUT = [ROLLOUT * k for k in range(1, 5)]
 
@@ -39,7 +39,7 @@ def _steps(out: Path, name: str) -> list[int]:
 def _kill_at(monkeypatch: pytest.MonkeyPatch, method: str, call: int) -> None:
     """Kill in the ``call``-th call of ``RunCallbacks.method`` (of ``_checkpoint``: the
     ``call``-th periodic checkpoint, not a best model's save)."""
-    from training.callbacks import RunCallbacks
+    from training.rl.callbacks import RunCallbacks
 
     original = getattr(RunCallbacks, method)
     calls = {"n": 0}
@@ -59,7 +59,7 @@ def test_an_uninterrupted_run_validates_each_due_step_once(
 ) -> None:
     """The last step is due (a multiple of every_steps) and is the end of training too: one
     row there, not two (the old end-of-training validation repeated it)."""
-    from training.ppo import train
+    from training.rl.ppo import train
 
     out = tmp_path / "run"
     train(_config(short_configs), 0, out)
@@ -73,7 +73,7 @@ def test_an_uninterrupted_run_validates_each_due_step_once(
 
 
 def test_a_file_from_before_a_column_keeps_its_own_header(tmp_path: Path) -> None:
-    from training.callbacks import METRICS, _Csv
+    from training.rl.callbacks import METRICS, _Csv
 
     path = tmp_path / "metrics.csv"
     path.write_text("timesteps,wall_s,episodes,ep_rew_mean,ep_len_mean,fps\n64,1.0,0,1.0,2.0,64\n")
@@ -100,7 +100,7 @@ def test_a_file_from_before_a_column_keeps_its_own_header(tmp_path: Path) -> Non
 def test_a_killed_and_resumed_run_has_every_row_once(
     short_configs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, method: str, call: int
 ) -> None:
-    from training.ppo import train
+    from training.rl.ppo import train
 
     cfg, out = _config(short_configs), tmp_path / "run"
     _kill_at(monkeypatch, method, call)

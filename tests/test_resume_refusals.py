@@ -14,13 +14,13 @@ import pytest
 import yaml
 
 from training import cli
-from training.evaluate import FIGURES
+from training.experiments.aggregate import FIGURES
 
 
 def _fake_episodes(monkeypatch: pytest.MonkeyPatch) -> list[int]:
     """``run_episodes`` replaced by one that writes one graded record per job without
     walking (the refusals come before any episode; the physics is not what is tested)."""
-    import training.evaluate as evaluate
+    import training.experiments.evaluate as evaluate
 
     calls: list[int] = []
 

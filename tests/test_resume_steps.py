@@ -1,4 +1,4 @@
-"""A resumed training run counts its steps on from its checkpoint (training/ppo.py ``train``):
+"""A resumed training run counts its steps on from its checkpoint (training/rl/ppo.py ``train``):
 it ends at the configured total, its metrics rows go on from the checkpoint without a
 repeat or a gap, and its final model says the total. In process and in one env, so the fast
 tier catches what only the slow kill-and-resume test (tests/test_train.py) did."""
@@ -9,8 +9,9 @@ import csv
 import json
 from pathlib import Path
 
-from training.ppo import CHECKPOINT, FINAL, STATE_FILE, train
-from training.train_config import TrainConfig
+from training.rl.ppo import train
+from training.rl.run_files import CHECKPOINT, FINAL, STATE_FILE
+from training.rl.train_config import TrainConfig
 
 
 def _config(short_configs: Path, timesteps: int) -> TrainConfig:
@@ -47,9 +48,9 @@ def test_an_interrupt_right_after_a_resume_counts_from_the_resume(tmp_path) -> N
     import json
     from types import SimpleNamespace
 
-    from training.callbacks import RunCallbacks
-    from training.ppo import _save_interrupted
-    from training.train_config import TrainConfig
+    from training.rl.callbacks import RunCallbacks
+    from training.rl.ppo import _save_interrupted
+    from training.rl.train_config import TrainConfig
 
     cfg = TrainConfig.from_mapping({"mode": "hybrid", "n_envs": 1, "timesteps": 10_000})
     venv = SimpleNamespace(normalize_obs=lambda obs: obs)

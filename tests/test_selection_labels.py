@@ -12,8 +12,8 @@ from typing import Any
 import pytest
 
 from envs.scenarios import Scenario
-from training.evaluate import contender_label
-from training.policy import checkpoint_steps
+from training.experiments.contenders import contender_label
+from training.rl.policy import checkpoint_steps
 
 
 def test_a_model_label_names_its_run_and_its_checkpoint_step() -> None:
@@ -37,8 +37,8 @@ def test_a_policy_record_carries_its_checkpoint_and_step(
 ) -> None:
     """The record ``biped evaluate --model`` writes for a run's best/ trained to 8,192
     steps (the policy and its episode stubbed: the bookkeeping is what is tested)."""
-    import training.evaluate as evaluate
-    import training.policy as policy_module
+    import training.experiments.evaluate as evaluate
+    import training.rl.policy as policy_module
 
     model = tmp_path / "runs" / "hybrid-0" / "best"
     policy = SimpleNamespace(mode="hybrid", timesteps=8192)
@@ -62,13 +62,13 @@ def test_a_validation_prints_its_progress(
 ) -> None:
     """Three validation episodes at 24,576 steps (episodes stubbed, saves not written):
     stderr counts them to 3/3 under the step count."""
-    from training.callbacks import RunCallbacks
-    from training.train_config import TrainConfig
+    from training.rl.callbacks import RunCallbacks
+    from training.rl.train_config import TrainConfig
 
     record = {"fell": False, "steps_on_plan": 4, "steps_planned": 4,
               "quality": {"mutual_force_l_rms": 30.0}}  # fmt: skip
-    monkeypatch.setattr("training.callbacks.policy_episode", lambda *_: record)
-    monkeypatch.setattr("training.callbacks.save_atomically", lambda *_: None)
+    monkeypatch.setattr("training.rl.callbacks.policy_episode", lambda *_: record)
+    monkeypatch.setattr("training.rl.callbacks.save_atomically", lambda *_: None)
     cfg = TrainConfig.from_mapping({"mode": "hybrid", "n_envs": 1})
     venv = SimpleNamespace(normalize_obs=lambda obs: obs)
     callbacks = RunCallbacks(cfg, seed=0, out=tmp_path, venv=venv, elapsed_before=0.0)
@@ -84,7 +84,7 @@ def test_a_validation_prints_its_progress(
 def test_a_table_never_cuts_a_label(capsys: pytest.CaptureFixture[str]) -> None:
     """A row wider than 160 columns (the evaluation table with a model's label): every
     cell printed whole."""
-    from training.report import print_table
+    from training.common.display import print_table
 
     label, scenario = "hybrid:hybrid_curriculum_half_unit-1@400,384", "val_landing_errors_severe"
     print_table(

@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from envs.walk_env import BipedWalkEnv
-from training.train_config import TrainConfig
+from training.rl.train_config import TrainConfig
 
 
 def _finished_run(directory: Path, configs: Path, score: float, step: int) -> Path:
@@ -19,8 +19,9 @@ def _finished_run(directory: Path, configs: Path, score: float, step: int) -> Pa
     validation score) and a finished run card."""
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    from training.ppo import build_model, save_atomically
-    from training.run_card import write_run_card
+    from training.rl.ppo import build_model
+    from training.rl.run_card import write_run_card
+    from training.rl.run_files import save_atomically
 
     cfg = TrainConfig.from_mapping(
         {"mode": "hybrid", "env": {"config_dir": str(configs)}, "n_envs": 1,
@@ -48,13 +49,13 @@ def two_runs(short_configs: Path, tmp_path_factory: pytest.TempPathFactory) -> l
 
 
 def test_ship_takes_the_best_validated_run(two_runs: list[Path], tmp_path: Path) -> None:
-    from training.policy import SavedPolicy
-    from training.ship import ship
+    from training.rl.policy import SavedPolicy
+    from training.rl.ship import ship
 
     # deeper than the runs: a path left as the run stored it would name another directory
     shipped = ship(two_runs, tmp_path / "project" / "models" / "hybrid")
     card = json.loads((shipped / "run_card.json").read_text())
-    # every path relative to the model directory (training/paths.py), naming the same runs
+    # every path relative to the model directory (training/common/paths.py), naming the same runs
     trained_in = card["trained_in"]
     assert not Path(trained_in["run"]).is_absolute()
     assert (shipped / trained_in["run"]).resolve() == two_runs[1].resolve()
@@ -79,8 +80,8 @@ def test_robot_differences_name_the_changed_field(
 ) -> None:
     """The same config dir: no difference; one estimator gain changed: exactly that field,
     with both values; a card from before ``robot`` was recorded gets it from its config dir."""
-    from training.policy import SavedPolicy
-    from training.ship import ship
+    from training.rl.policy import SavedPolicy
+    from training.rl.ship import ship
 
     card_file = two_runs[0] / "run_card.json"
     card = json.loads(card_file.read_text())
@@ -100,18 +101,18 @@ def test_robot_differences_name_the_changed_field(
     assert len(differences) == 1
     assert "attitude.vertical_gain" in differences[0]
     assert f"{trained_gain!r} -> {trained_gain * 2!r}" in differences[0]
-    from training.policy import trained_robot_differences
+    from training.rl.policy import trained_robot_differences
 
     # the card alone, as biped evaluate reads it before loading any policy
     assert trained_robot_differences(shipped, other) == differences
-    from training.evaluate import _note_robot_differences
+    from training.experiments.evaluate import _note_robot_differences
 
     _note_robot_differences(shipped, other)
     assert "trained on a robot configured otherwise" in capsys.readouterr().out
 
 
 def test_ship_refuses_what_is_not_a_finished_run(two_runs: list[Path], tmp_path: Path) -> None:
-    from training.ship import ship
+    from training.rl.ship import ship
 
     with pytest.raises(FileNotFoundError, match="not a finished run"):
         ship([tmp_path], tmp_path / "out")
@@ -124,7 +125,7 @@ def test_ship_refuses_what_is_not_a_finished_run(two_runs: list[Path], tmp_path:
 
 
 def test_a_field_added_since_training_is_no_difference() -> None:
-    from training.run_card import robot_differences
+    from training.rl.run_card import robot_differences
 
     trained = {"correction": {"residual": {"max_translation": 0.003}}}
     now = {"correction": {"residual": {"max_translation": 0.002}, "step": {"max_timing": 0.1}}}
@@ -143,7 +144,7 @@ def test_the_shipped_configs_hold_a_distribution_and_the_files_it_includes(tmp_p
     both: the copy loads to the same distribution as the config dir it was trained on."""
     from envs.distribution import DisturbanceDistribution
     from envs.resources import CONFIG_DIR
-    from training.ship import copy_robot_files
+    from training.rl.ship import copy_robot_files
 
     name = "disturbances/training_faults.yaml"
     copy_robot_files(CONFIG_DIR, name, tmp_path / "configs")

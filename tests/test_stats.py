@@ -1,6 +1,6 @@
 """Across-seed statistics (Agarwal et al. 2021, rliable's definitions) against hand values.
 
-The truth here is computed independently of ``training.stats``: IQMs of small arrays by
+The truth here is computed independently of ``training.common.intervals``: IQMs of small arrays by
 hand, Mann-Whitney U by counting pairs and by ``scipy.stats.mannwhitneyu``, Wilson's
 interval by its closed formula and by ``scipy.stats.binomtest``.
 """
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from training.stats import (
+from training.common.intervals import (
     Estimate,
     binomial_ci,
     iqm,
@@ -258,7 +258,7 @@ def test_one_replicate_is_an_interval_of_one_point() -> None:
 def test_the_replicates_come_in_chunks_that_add_up_to_reps() -> None:
     """Large score arrays are resampled in chunks of about 2M values (memory): the chunks
     cover the replicates exactly, none twice, none lost."""
-    from training.stats import _chunks
+    from training.common.intervals import _chunks
 
     for reps, per_rep in ((2000, 12), (2000, 5000), (7, 10**6), (1, 3 * 10**6), (2001, 1999)):
         sizes = _chunks(reps, per_rep)

@@ -186,9 +186,9 @@ def test_analytic_modes_refuse_a_policy_step() -> None:
 def test_a_run_card_and_a_saved_policy_carry_the_groups_and_bounds() -> None:
     """What a policy was trained on, from the run card alone: its action groups, the step
     channel's bounds and the hybrid's base, so the env it is evaluated in is its own."""
-    from training.policy import _env_fields
-    from training.run_card import resolved_env
-    from training.train_config import TrainConfig
+    from training.rl.policy import _env_fields
+    from training.rl.run_card import resolved_env
+    from training.rl.train_config import TrainConfig
 
     cfg = TrainConfig(
         env={

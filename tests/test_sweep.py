@@ -28,7 +28,7 @@ from conftest import write_short_configs
 
 from envs.resources import CONFIG_DIR
 from estimation.config import ConfigError, read_yaml_mapping
-from training.sweep_config import SweepConfig
+from training.experiments.sweep_config import SweepConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -23,9 +23,9 @@ from envs.resources import CONFIG_DIR, MODELS_DIR
 from envs.scenarios import Scenario
 from envs.walk_env import BipedWalkEnv
 from estimation.config import ConfigError
-from training.compare_config import CompareConfig
-from training.policy import policy_episode
-from training.train_config import TrainConfig
+from training.experiments.compare_config import CompareConfig
+from training.rl.policy import policy_episode
+from training.rl.train_config import TrainConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 LANDING = Scenario.from_mapping(
@@ -77,8 +77,8 @@ def test_workers_default_keeps_one_process_per_env() -> None:
     (one env in-process); set, it counts the processes the envs are spread over."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    from training.ppo import vectorise
-    from training.vec_env import BatchedSubprocVecEnv
+    from training.rl.ppo import vectorise
+    from training.rl.vec_env import BatchedSubprocVecEnv
 
     assert TrainConfig.load(CONFIG_DIR / "train" / "hybrid.yaml").workers is None
     base = {"mode": "hybrid", "ppo": {"n_steps": 128, "batch_size": 64}}
@@ -119,7 +119,7 @@ def test_fresh_hybrid_policy_is_the_paper_corrector(short_configs: Path) -> None
     model's episode equals paper-only's bit for bit (issue: residual starts at zero)."""
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-    from training.ppo import build_model
+    from training.rl.ppo import build_model
 
     cfg = _tiny(short_configs, n_envs=1)
     fields = cfg.env_fields() | {"disturbances": None}
@@ -155,7 +155,7 @@ def _metrics_without_clock(out: Path) -> list[dict[str, str]]:
 def test_same_config_and_seed_train_the_same(short_configs: Path, tmp_path: Path) -> None:
     """Reproducibility: two tiny runs of one config and seed give the same metrics.csv and
     validation records (clock columns aside), and the same final weights."""
-    from training.ppo import train
+    from training.rl.ppo import train
 
     cfg = _tiny(short_configs)
     outs = [tmp_path / "a", tmp_path / "b"]
@@ -206,7 +206,7 @@ def test_killed_run_resumes_to_the_same_step_count(short_configs: Path, tmp_path
     assert done.returncode == 0, done.stderr[-2000:]
     final = json.loads((out / "final" / "state.json").read_text())
     assert cfg.timesteps <= final["timesteps"] < cfg.timesteps + 256  # one rollout's rounding
-    from training.policy import SavedPolicy
+    from training.rl.policy import SavedPolicy
 
     policy = SavedPolicy(out / "final")
     assert policy(np.zeros(20, np.float32)).shape == (12,)
@@ -215,7 +215,7 @@ def test_killed_run_resumes_to_the_same_step_count(short_configs: Path, tmp_path
 def test_worker_seeds_of_different_runs_never_meet() -> None:
     """Runs of seeds 0-9 with 2 or 4 workers: no two workers share a reset seed (episode
     stream); a resume takes a block of its own."""
-    from training.ppo import worker_seed
+    from training.rl.ppo import worker_seed
 
     for n_envs in (2, 4):
         blocks = [{worker_seed(seed, n_envs) + i for i in range(n_envs)} for seed in range(10)]
@@ -225,7 +225,7 @@ def test_worker_seeds_of_different_runs_never_meet() -> None:
 
 
 def test_resume_drops_rows_logged_after_the_checkpoint(tmp_path: Path) -> None:
-    from training.callbacks import _truncate_after
+    from training.rl.callbacks import _truncate_after
 
     path = tmp_path / "metrics.csv"
     path.write_text("timesteps,score\n1024,1.0\n2048,1.5\n3072,1.2\n")
@@ -234,7 +234,7 @@ def test_resume_drops_rows_logged_after_the_checkpoint(tmp_path: Path) -> None:
 
 
 def test_a_model_without_run_card_is_an_error(tmp_path: Path) -> None:
-    from training.policy import SavedPolicy
+    from training.rl.policy import SavedPolicy
 
     shipped = MODELS_DIR / "hybrid" / "model.zip"
     (tmp_path / "model").mkdir()

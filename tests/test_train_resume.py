@@ -20,7 +20,7 @@ from typing import Any
 import pytest
 import yaml
 
-from training.train_config import TrainConfig
+from training.rl.train_config import TrainConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 ROLLOUT = 64
@@ -50,7 +50,7 @@ def _metric_steps(out: Path) -> list[int]:
 
 def _interrupt_at_rollout_end(monkeypatch: pytest.MonkeyPatch, rollout: int) -> None:
     """Ctrl-C as the ``rollout``-th rollout ends (before its metrics row is written)."""
-    from training.callbacks import RunCallbacks
+    from training.rl.callbacks import RunCallbacks
 
     original = RunCallbacks._on_rollout_end
     ended = {"count": 0}
@@ -67,7 +67,7 @@ def _interrupt_at_rollout_end(monkeypatch: pytest.MonkeyPatch, rollout: int) -> 
 def test_ctrl_c_saves_a_checkpoint_and_the_resume_finishes_the_run(
     short_configs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys
 ) -> None:
-    from training.ppo import TrainingInterrupted, train
+    from training.rl.ppo import TrainingInterrupted, train
 
     cfg, out = _tiny(short_configs), tmp_path / "run"
     _interrupt_at_rollout_end(monkeypatch, rollout=3)
@@ -104,8 +104,8 @@ def test_a_run_killed_before_its_first_checkpoint_starts_again_cleanly(
     """What a kill before the first checkpoint leaves (a running card, rows, a best model
     of that attempt, no checkpoint): the resume starts from scratch, every rollout's row
     once, no best/ of the dead attempt."""
-    from training.ppo import train
-    from training.run_card import write_run_card
+    from training.rl.ppo import train
+    from training.rl.run_card import write_run_card
 
     cfg, out = _tiny(short_configs), tmp_path / "run"
     out.mkdir()
@@ -129,7 +129,7 @@ def test_a_run_killed_before_its_first_checkpoint_starts_again_cleanly(
 
 
 def test_truncating_at_zero_keeps_the_header_only(tmp_path: Path) -> None:
-    from training.callbacks import _truncate_after
+    from training.rl.callbacks import _truncate_after
 
     path = tmp_path / "metrics.csv"
     path.write_text("timesteps,score\n1024,1.0\n2048,1.5\n")
@@ -140,7 +140,7 @@ def test_truncating_at_zero_keeps_the_header_only(tmp_path: Path) -> None:
 def test_a_resumed_progress_line_counts_to_the_total_at_its_own_rate() -> None:
     import io
 
-    from training.progress import Progress
+    from training.common.progress import Progress
 
     stream = io.StringIO()
     progress = Progress("train", 400, "steps", stream=stream, initial=200)
@@ -190,10 +190,10 @@ def test_ctrl_c_in_an_experiment_says_how_to_resume_the_experiment(
     """Ctrl-C while ``biped compare`` trains a run: the run's checkpoint is kept and the
     message resumes the experiment, not only that run; any other command's Ctrl-C is one
     line, exit status 130, without a traceback."""
-    import training.compare as compare
-    import training.walk as walk
+    import training.experiments.compare as compare
+    import training.tools.walk as walk
     from training import cli
-    from training.ppo import TrainingInterrupted
+    from training.rl.ppo import TrainingInterrupted
 
     run = tmp_path / "experiment" / "runs" / "hybrid-0"
 

@@ -7,7 +7,7 @@ import numpy as np
 from envs.correction_stage import CorrectionConfig
 from envs.episode import RunConfig
 from envs.resources import CONFIG_DIR
-from training.tune_baselines import SEARCH, SPAN, _apply, candidates, shipped_value
+from training.experiments.tune_baselines import SEARCH, SPAN, _apply, candidates, shipped_value
 
 
 def test_candidates_start_with_the_shipped_setting_and_stay_in_the_box() -> None:

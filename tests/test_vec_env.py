@@ -22,7 +22,7 @@ from gymnasium import spaces
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-from training.vec_env import IDLE_S, BatchedSubprocVecEnv, WorkerError, blocks
+from training.rl.vec_env import IDLE_S, BatchedSubprocVecEnv, WorkerError, blocks
 
 START = "forkserver"
 

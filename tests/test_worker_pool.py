@@ -1,4 +1,4 @@
-"""Workers that die (``training/worker_pool.py``, issue 24): a killed worker loses no
+"""Workers that die (``training/common/worker_pool.py``, issue 24): a killed worker loses no
 finished job, the jobs it interrupted run again, and a job that kills its worker each time
 is reported lost while the rest finish; ``biped evaluate``'s episodes survive it."""
 
@@ -8,7 +8,7 @@ import os
 import signal
 from pathlib import Path
 
-from training.worker_pool import survive_worker_deaths
+from training.common.worker_pool import survive_worker_deaths
 
 
 def _square_or_die(job: tuple[int, str]) -> int:
@@ -45,7 +45,7 @@ def test_an_evaluation_survives_a_killed_worker(tmp_path: Path, monkeypatch, cap
     """run_episodes with a worker killed under one episode: every other episode is
     recorded, the one that kills its worker each time is reported, not recorded."""
     from envs.scenarios import Scenario
-    from training import evaluate
+    from training.experiments import evaluate
 
     monkeypatch.setattr(evaluate, "_run_one", _fake_episode)
     flat = Scenario(name="flat", episodes=4)

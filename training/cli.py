@@ -1,4 +1,5 @@
-"""The ``biped`` command line: one subcommand per job, each in its own module.
+"""The ``biped`` command line: one subcommand per job, each in its own module of
+:mod:`training.commands`.
 
 Each command module defines ``add_arguments(parser)`` and ``run(args) -> int``; modules are
 imported only when their command runs, so ``biped --help`` stays fast and a command's
@@ -15,7 +16,7 @@ import os
 import sys
 from collections.abc import Sequence
 
-from training.provenance import package_version
+from training.common.provenance import package_version
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
@@ -45,18 +46,36 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
 
 # command name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
-    "ins-bench": ("training.ins_bench", "the paper's INS test stand in software (I1-I9)"),
-    "walk": ("training.walk", "run the programmed walk once and print its figures"),
-    "bench": ("training.bench", "side-by-side speed benchmarks (bench sim)"),
-    "calibrate": ("training.calibrate", "identify the foot stiffness C (D9) from the model"),
-    "evaluate": ("training.evaluate", "run a scenario suite and aggregate the figures"),
-    "tune-baselines": ("training.tune_baselines", "tune paper's and kajita's gains by one rule"),
-    "train": ("training.train", "train a PPO residual (hybrid) or learned-only policy"),
-    "compare": ("training.compare", "train arms over seeds, compare them with the analytic modes"),
-    "sweep": ("training.sweep", "Ray Tune trials over modes x seeds x config values, reported"),
-    "ship": ("training.ship", "a run's best-validated policy as a self-contained model dir"),
-    "export": ("training.export", "a trained policy as an ONNX graph (normalisation folded in)"),
-    "demo": ("training.demo", "the short end-to-end demo on the shipped configs"),
+    "ins-bench": ("training.commands.ins_bench", "the paper's INS test stand in software (I1-I9)"),
+    "walk": ("training.commands.walk", "run the programmed walk once and print its figures"),
+    "bench": ("training.commands.bench", "side-by-side speed benchmarks (bench sim)"),
+    "calibrate": (
+        "training.commands.calibrate",
+        "identify the foot stiffness C (D9) from the model",
+    ),
+    "evaluate": ("training.commands.evaluate", "run a scenario suite and aggregate the figures"),
+    "tune-baselines": (
+        "training.commands.tune_baselines",
+        "tune paper's and kajita's gains by one rule",
+    ),
+    "train": ("training.commands.train", "train a PPO residual (hybrid) or learned-only policy"),
+    "compare": (
+        "training.commands.compare",
+        "train arms over seeds, compare them with the analytic modes",
+    ),
+    "sweep": (
+        "training.commands.sweep",
+        "Ray Tune trials over modes x seeds x config values, reported",
+    ),
+    "ship": (
+        "training.commands.ship",
+        "a run's best-validated policy as a self-contained model dir",
+    ),
+    "export": (
+        "training.commands.export",
+        "a trained policy as an ONNX graph (normalisation folded in)",
+    ),
+    "demo": ("training.commands.demo", "the short end-to-end demo on the shipped configs"),
 }
 
 

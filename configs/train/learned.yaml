@@ -1,4 +1,4 @@
-# PPO learned-only: the policy replaces the paper's corrector (training/train_config.py TrainConfig).
+# PPO learned-only: the policy replaces the paper's corrector (training/rl/train_config.py TrainConfig).
 #   biped train --config configs/train/learned.yaml --seed 0 --out runs/learned-0
 mode: learned
 env:                         # BipedWalkEnv fields (configs/env.yaml is the base)
@@ -6,7 +6,7 @@ env:                         # BipedWalkEnv fields (configs/env.yaml is the base
 timesteps: 1000000
 n_envs: 2                    # SubprocVecEnv workers (one per core)
 workers: null                # null: one process per env; w: the n_envs spread over w processes,
-                             #   each stepping its robots in one call (training/vec_env.py).
+                             #   each stepping its robots in one call (training/rl/vec_env.py).
                              #   n_envs 8, workers 2, ppo.n_steps 128: rollouts still of 1024
                              #   steps, from 8 robots (4 a worker), faster (biped bench train);
                              #   other samples than 2 robots' 512 steps, so another run
