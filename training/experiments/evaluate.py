@@ -183,15 +183,25 @@ def evaluate_suite(
 
     Parameters
     ----------
-    suite_file : the scenario suite (``configs/scenarios/*.yaml``).
-    modes, models : the analytic modes and the trained policies (run or model dirs).
-    only, episodes, seconds : scenario names to run, episodes per scenario, walk length.
-    config_dir, ideal_sensors : the robot's configs; every sensor error off.
-    jobs : worker processes.
-    out, resume : the output directory (default ``runs/evaluate-<time>``); continue it.
-    pair_with : also pair every scenario with this one's episodes of the same seeds.
-    plot_file, metric : a bar chart of the aggregate, with ``metric`` above the fall rate.
-    arguments : the command's arguments, saved in ``config.json`` (paths relative to out).
+    suite_file : Path
+        The scenario suite (``configs/scenarios/*.yaml``).
+    modes, models : sequence of str, sequence of Path
+        The analytic modes; the trained policies (run or model directories).
+    only, episodes, seconds : sequence of str, int, float, optional
+        Scenario names to run (all: None), episodes per scenario (each scenario's own:
+        None), the walk's length (the whole plan: None).
+    config_dir, ideal_sensors : Path, bool
+        The robot's configs; every sensor error off.
+    jobs : int
+        Worker processes.
+    out, resume : Path, bool
+        The output directory (``runs/evaluate-<time>``: None); continue it.
+    pair_with : str, optional
+        Also pair every scenario with this one's episodes of the same seeds.
+    plot_file, metric : Path, str, optional
+        A bar chart of the aggregate, with ``metric`` above the fall rate.
+    arguments : dict, optional
+        The command's arguments, saved in ``config.json`` (paths relative to ``out``).
 
     Raises
     ------

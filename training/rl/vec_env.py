@@ -233,17 +233,23 @@ def _prepare_while_idle(remote: Connection, block: _Block) -> bool:
 class BatchedSubprocVecEnv(VecEnv):
     """``len(env_fns)`` envs over ``workers`` processes, each stepping its block in one call.
 
-    Args:
-        env_fns: one picklable constructor per env (env ``i`` is built by ``env_fns[i]`` in
-            the worker that holds it).
-        workers: the number of worker processes, 1 to ``len(env_fns)``; blocks are
-            contiguous and differ in size by at most one (:func:`blocks`).
-        start_method: ``multiprocessing``'s start method (``forkserver``, ``spawn``,
-            ``fork``); ``None`` = forkserver where available, as SB3.
-        close_timeout_s: how long :meth:`close` waits for the workers (a pending step,
-            the envs' own ``close``) before it terminates them.
-        prepare_resets: build the envs' next episodes while the workers are idle
-            (module docstring); the same results either way.
+    Parameters
+    ----------
+    env_fns : sequence of callables
+        One picklable constructor per env (env ``i`` is built by ``env_fns[i]`` in the
+        worker that holds it).
+    workers : int
+        The number of worker processes, 1 to ``len(env_fns)``; blocks are contiguous and
+        differ in size by at most one (:func:`blocks`).
+    start_method : str or None
+        ``multiprocessing``'s start method (``forkserver``, ``spawn``, ``fork``); ``None`` =
+        forkserver where available, as SB3.
+    close_timeout_s : float
+        How long :meth:`close` waits for the workers (a pending step, the envs' own
+        ``close``) before it terminates them.
+    prepare_resets : bool
+        Build the envs' next episodes while the workers are idle (module docstring); the
+        same results either way.
     """
 
     def __init__(
