@@ -56,7 +56,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import Field
 
-from envs.metrics import DoubleSupportTick
+from envs.task import TaskTick
 from estimation.config import Config
 
 FloatArray = NDArray[np.float64]
@@ -103,26 +103,16 @@ def _saturated(ratio: float) -> float:
 
 
 def reward_terms(
-    *,
-    fell: bool,
-    fell_now: bool,
-    steps_gained: int,
-    torso_tilt: float,
-    double_support: DoubleSupportTick | None,
-    body_weight: float,
-    action: FloatArray,
-    previous_action: FloatArray,
-    scales: RewardScales = DEFAULT_SCALES,
-    dcm_error_m: float = 0.0,
+    tick: TaskTick, *, body_weight: float, scales: RewardScales = DEFAULT_SCALES
 ) -> dict[str, float]:
-    """The unweighted terms of one tick (module docstring); ``dcm_error_m``: the true DCM's
-    distance from the plan's (m), computed by the env only where ``capture`` is weighted."""
+    """The unweighted terms of one tick (module docstring), read from its task view
+    (``envs/task.py``); ``body_weight`` (N) scales the mutual force."""
     terms = dict.fromkeys(TERMS, 0.0)
-    terms["alive"] = 0.0 if fell else 1.0
-    terms["progress"] = float(steps_gained)
-    terms["upright"] = _saturated(torso_tilt / scales.tilt_rad)
-    if double_support is not None:
-        ds = double_support
+    terms["alive"] = 0.0 if tick.fell else 1.0
+    terms["progress"] = float(tick.steps_gained)
+    terms["upright"] = _saturated(tick.torso_tilt / scales.tilt_rad)
+    ds = tick.double_support
+    if ds is not None:
         force_scale = scales.mutual_force_share * body_weight
         terms["mutual_force"] = _saturated(ds.mutual_force_l / force_scale)
         terms["twist"] = _saturated(ds.twist_l / scales.twist_nm)
@@ -131,10 +121,10 @@ def reward_terms(
             rocking_rad = math.radians(scales.rocking_deg)
             terms["rocking"] = _saturated(sum(ds.rocking) / len(ds.rocking) / rocking_rad)
         terms["slip"] = -(1.0 - math.exp(-sum(ds.slip) / scales.slip_m))
-    terms["action"] = -_mean_square(action)
-    terms["smoothness"] = -_mean_square(action - previous_action) / 4.0
-    terms["fall"] = -1.0 if fell_now else 0.0
-    terms["capture"] = _saturated(dcm_error_m / scales.capture_m)
+    terms["action"] = -_mean_square(tick.action)
+    terms["smoothness"] = -_mean_square(tick.action - tick.previous_action) / 4.0
+    terms["fall"] = -1.0 if tick.fell_now else 0.0
+    terms["capture"] = _saturated(tick.dcm_error_m / scales.capture_m)
     return terms
 
 

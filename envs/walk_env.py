@@ -124,6 +124,7 @@ from envs.render import TrackingRenderer
 from envs.rewards import TERMS, reward_terms, weighted
 from envs.robot import sensor_offsets
 from envs.scenarios import Scenario
+from envs.task import TaskTick, episode_end
 from estimation.checks import finite_array
 
 FloatArray = NDArray[np.float64]
@@ -328,23 +329,22 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if self.cfg.reward.capture:  # the true DCM against the plan's (envs/privileged.py)
             com, velocity = self._true_com.update(truth, result.sample, controller.plan.dt)
             capture = dcm_error_m(com, velocity, result.sample)
-        terms = reward_terms(
+        tick = TaskTick(
             fell=result.fell,
             fell_now=result.fell and not was_fallen,
+            plan_done=result.done,
             steps_gained=result.steps_on_plan - steps_before,
             torso_tilt=torso_tilt(truth.torso_rot),
             double_support=double_support,
-            body_weight=self.body_weight,
             action=applied,
             previous_action=self._last_action,
-            scales=self.cfg.reward_scales,
             dcm_error_m=capture,
         )
+        terms = reward_terms(tick, body_weight=self.body_weight, scales=self.cfg.reward_scales)
         parts = weighted(terms, self.cfg.reward)
         reward = float(sum(parts.values()))
         self._last_action = applied
-        terminated = bool(result.fell)
-        truncated = bool(result.done) and not terminated
+        terminated, truncated = episode_end(tick)
         if result.fell and math.isnan(self._fall_time):
             self._fall_time = result.sample.t
         info: dict[str, Any] = {**parts, **_tick_info(result)}

@@ -26,6 +26,7 @@ from envs.metrics import QualityMeter, double_support_tick
 from envs.resources import CONFIG_DIR
 from envs.rewards import TERMS, reward_terms, weighted
 from envs.scenarios import Scenario, load_suite
+from envs.task import TaskTick
 from envs.walk_env import BipedWalkEnv
 from estimation.config import ConfigError
 from estimation.rotations import tilt_between
@@ -350,11 +351,17 @@ def test_rewards_and_figures_are_the_readable_forms_of_the_recorded_truth(
         double_ticks += figures is not None
         applied = np.clip(action.astype(np.float64), -1.0, 1.0)
         terms = reward_terms(
-            fell=result.fell, fell_now=result.fell and not fell,
-            steps_gained=result.steps_on_plan - steps, torso_tilt=torso_tilt(truth.torso_rot),
-            double_support=expected_figures, body_weight=env.body_weight, action=applied,
-            previous_action=last_action,
-        )  # fmt: skip
+            TaskTick(
+                fell=result.fell,
+                fell_now=result.fell and not fell,
+                steps_gained=result.steps_on_plan - steps,
+                torso_tilt=torso_tilt(truth.torso_rot),
+                double_support=expected_figures,
+                action=applied,
+                previous_action=last_action,
+            ),
+            body_weight=env.body_weight,
+        )
         parts = weighted(terms, env.cfg.reward)
         assert repr(reward) == repr(float(sum(parts.values())))
         assert repr({k: info[k] for k in parts}) == repr(parts)

@@ -24,6 +24,7 @@ from envs.correction_stage import CorrectionConfig, CorrectionStage, ResidualCon
 from envs.grading import WalkGrader, relative_step
 from envs.rewards import RewardWeights, reward_terms, weighted
 from envs.robot import ControllerConfig
+from envs.task import TaskTick
 from envs.walk_env import BipedWalkEnv
 
 WEIGHTS = RewardWeights()
@@ -168,14 +169,16 @@ def _terms(
     """One tick's terms, on flat ground (no double support), upright."""
     zero = np.zeros(12)
     return reward_terms(
-        fell=fell,
-        fell_now=fell_now,
-        steps_gained=steps_gained,
-        torso_tilt=0.0,
-        double_support=None,
+        TaskTick(
+            fell=fell,
+            fell_now=fell_now,
+            steps_gained=steps_gained,
+            torso_tilt=0.0,
+            double_support=None,
+            action=zero if action is None else action,
+            previous_action=zero if previous_action is None else previous_action,
+        ),
         body_weight=400.0,
-        action=zero if action is None else action,
-        previous_action=zero if previous_action is None else previous_action,
     )
 
 
@@ -331,3 +334,23 @@ def test_a_touchdown_counts_as_a_step_only_when_it_carries_the_load(load, counte
         grader.update(tick, landed, truth)
     assert not grader.fell
     assert (grader.steps_taken, grader.steps_on_plan) == (counted, counted)
+
+
+@pytest.mark.parametrize(
+    ("fell", "plan_done", "expected"),
+    [(False, False, (False, False)), (True, False, (True, False)),
+     (False, True, (False, True)), (True, True, (True, False))],
+)  # fmt: skip
+def test_a_fall_terminates_and_the_plan_end_truncates(
+    fell: bool, plan_done: bool, expected: tuple[bool, bool]
+) -> None:
+    """The task's episode end (``envs/task.py``): a fall is terminal (no value after it),
+    the plan's end a truncation (the value bootstraps), a fall on the last tick terminal."""
+    from envs.task import TaskTick, episode_end
+
+    zero = np.zeros(12)
+    tick = TaskTick(
+        fell=fell, fell_now=fell, steps_gained=0, torso_tilt=0.0, double_support=None,
+        action=zero, previous_action=zero, plan_done=plan_done,
+    )  # fmt: skip
+    assert episode_end(tick) == expected

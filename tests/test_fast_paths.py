@@ -32,6 +32,7 @@ from envs.gait import PlanSample
 from envs.grading import sole_wrenches_world, sole_wrenches_world_unchecked
 from envs.metrics import DoubleSupportTick, double_support_tick, double_support_tick_unchecked
 from envs.rewards import reward_terms
+from envs.task import TaskTick
 from envs.truth import ContactWrenches, TruthRecord
 from estimation.fts import wrench_about_sole
 
@@ -227,9 +228,17 @@ def test_planned_loading_and_reward_sums_are_numpys_to_the_bit() -> None:
         rocking = tuple(rng.uniform(0.0, 0.05, rng.integers(1, 3)).tolist())
         ds = DoubleSupportTick(1.0, 0.1, 0.2, rocking, (1e-4,))
         terms = reward_terms(
-            fell=False, fell_now=False, steps_gained=0, torso_tilt=0.01, double_support=ds,
-            body_weight=392.4, action=action, previous_action=previous,
-        )  # fmt: skip
+            TaskTick(
+                fell=False,
+                fell_now=False,
+                steps_gained=0,
+                torso_tilt=0.01,
+                double_support=ds,
+                action=action,
+                previous_action=previous,
+            ),
+            body_weight=392.4,
+        )
         assert terms["action"] == -float(np.mean(np.square(action)))
         assert terms["smoothness"] == -float(np.mean(np.square(action - previous))) / 4.0
         ratio = float(np.mean(rocking)) / np.radians(1.0)

@@ -12,6 +12,7 @@ import pytest
 from envs.env_config import EnvConfig
 from envs.metrics import DoubleSupportTick
 from envs.rewards import RewardScales, reward_terms
+from envs.task import TaskTick
 from envs.walk_env import BipedWalkEnv
 from estimation.config import ConfigError
 
@@ -24,14 +25,16 @@ TICK = DoubleSupportTick(
 def _terms(scales: RewardScales) -> dict[str, float]:
     zero = np.zeros(12)
     return reward_terms(
-        fell=False,
-        fell_now=False,
-        steps_gained=0,
-        torso_tilt=0.03,
-        double_support=TICK,
+        TaskTick(
+            fell=False,
+            fell_now=False,
+            steps_gained=0,
+            torso_tilt=0.03,
+            double_support=TICK,
+            action=zero,
+            previous_action=zero,
+        ),
         body_weight=BODY_WEIGHT,
-        action=zero,
-        previous_action=zero,
         scales=scales,
     )
 
@@ -107,14 +110,16 @@ def test_a_tick_standing_is_worth_more_than_any_costs() -> None:
              "smoothness")  # fmt: skip
     assert sum(getattr(weights, c) for c in costs) < weights.alive
     worst = reward_terms(
-        fell=False,
-        fell_now=False,
-        steps_gained=0,
-        torso_tilt=1.0,
-        double_support=DoubleSupportTick(1e4, 1e3, 1e3, (1.0, 1.0), (1.0, 1.0)),
+        TaskTick(
+            fell=False,
+            fell_now=False,
+            steps_gained=0,
+            torso_tilt=1.0,
+            double_support=DoubleSupportTick(1e4, 1e3, 1e3, (1.0, 1.0), (1.0, 1.0)),
+            action=np.ones(12),
+            previous_action=-np.ones(12),
+        ),
         body_weight=BODY_WEIGHT,
-        action=np.ones(12),
-        previous_action=-np.ones(12),
     )
     assert all(-1.0 <= worst[c] <= 0.0 for c in costs)
     assert sum(getattr(weights, t) * v for t, v in worst.items()) > 0.0
