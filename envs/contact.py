@@ -1,9 +1,9 @@
 """How a geom takes part in contact, copied from one MjSpec geom to another.
 
-A terrain tile is the same ground as the floor (``envs/terrain.py``); the foot rig's floor
-and sole are the robot's (``envs/foot_calibration.py``). Each copy takes every attribute of
-the source geom but its shape, placement, identity, looks and inertia, read off the geom
-rather than listed, so a MuJoCo release that drops a contact attribute (4.2 dropped
+A terrain tile is the same ground as the floor (``envs/disturbances/terrain.py``); the foot
+rig's floor and sole are the robot's (``envs/foot_calibration.py``). Each copy takes every
+attribute of the source geom but its shape, placement, identity, looks and inertia, read off
+the geom rather than listed, so a MuJoCo release that drops a contact attribute (4.2 dropped
 ``solmix``) or adds one (a new adhesion or solver parameter) still builds, and the copy
 keeps the source's contact.
 """

@@ -195,7 +195,8 @@ class Controller:
         self.online = OnlinePlan(program.plan, self.correction.cfg.step)
         self.disturbance = disturbance if disturbance is not None else Disturbance()
         self.walk_grader = WalkGrader(self.cfg, dt)
-        # a sensor fault (envs/sensor_faults.py) changes the raw codes before the estimators
+        # a sensor fault (envs/disturbances/sensor_fault.py) changes the raw codes before the
+        # estimators
         self._faulty = self.disturbance.corrupts_codes
         self._code_scales = self.sensing.code_scales
         self._tick = 0

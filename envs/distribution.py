@@ -5,9 +5,9 @@ one entry (by ``weight``), a magnitude factor uniformly from its ``scale`` range
 that entry's scenario with every magnitude multiplied by the factor (:func:`scale_scenario`);
 layouts, directions and times are drawn from the episode's seed as in any scenario.
 
-A sensor fault (``sensor_fault``) scales by its ``duration_s`` and ``magnitude`` (a drifting
-zero's rate too, so its total drift grows with the square of the factor); at a factor of 0 it
-is no fault, and the drawn scenario leaves it out.
+Which parameters of a family the factor scales, and whether a factor of 0 means the family is
+absent (a sensor fault: the drawn scenario leaves it out), is the family's own declaration
+(``magnitudes``, ``gains``, ``vanishing`` of its ``FAMILY``, ``envs/disturbances/family.py``).
 
 Schema (YAML, validated; unknown keys are errors naming the field)::
 
@@ -34,36 +34,26 @@ from typing import Any
 import numpy as np
 from pydantic import Field, model_validator
 
-from envs.scenarios import FamilyConfig, Scenario
+from envs.disturbances import FamilyConfig, family_of
+from envs.scenarios import Scenario
 from estimation.config import Config, ConfigError, read_yaml_mapping
 
-# the magnitude fields of each family: scaled by the factor (drive gain: its error is)
-MAGNITUDES: dict[str, tuple[str, ...]] = {
-    "tiles": ("max_tilt_deg", "max_step_m"),
-    "heightfield": ("amplitude_m",),
-    "push": ("force_n",),
-    "mass_errors": ("added_mass_kg", "com_offset_m", "inertia_fraction"),
-    "drive_errors": ("servo_lag_s", "spread_fraction"),
-    "landing_errors": ("position_m", "height_m", "tilt_deg", "yaw_deg"),
-    "sensor_fault": ("duration_s", "magnitude"),
-}
-# families that are absent at a factor of 0 (a fault lasting no time is no fault)
-VANISHING = frozenset({"sensor_fault"})
 
-
-def scale_family(family: FamilyConfig, factor: float) -> FamilyConfig | None:
-    """The family with every magnitude times ``factor`` (a gain error ``kp_scale − 1`` too);
-    None for a family of ``VANISHING`` at a factor of 0."""
+def scale_family(config: FamilyConfig, factor: float) -> FamilyConfig | None:
+    """The family entry with each of its family's ``magnitudes`` times ``factor`` and each of
+    its ``gains`` at ``1 + (gain − 1) · factor``; None for a ``vanishing`` family at a factor
+    of 0 (``envs.disturbances.Family``)."""
     if not np.isfinite(factor) or factor < 0.0:
         raise ValueError(f"scale factor must be finite and >= 0, got {factor!r}")
-    if factor == 0.0 and family.family in VANISHING:
+    family = family_of(config)
+    if factor == 0.0 and family.vanishing:
         return None
-    values = family.to_dict()
-    for name in MAGNITUDES[family.family]:
+    values = config.to_dict()
+    for name in family.magnitudes:
         values[name] = values[name] * factor
-    if family.family == "drive_errors":
-        values["kp_scale"] = 1.0 + (values["kp_scale"] - 1.0) * factor
-    return type(family).from_mapping(values)
+    for name in family.gains:
+        values[name] = 1.0 + (values[name] - 1.0) * factor
+    return type(config).from_mapping(values)
 
 
 def scale_scenario(scenario: Scenario, factor: float, name: str | None = None) -> Scenario:

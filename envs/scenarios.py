@@ -2,61 +2,25 @@
 
 The file format (suite and scenario keys, every family's parameters and defaults, the
 rules on repeated families and on seeds) is described once, in
-``configs/scenarios/README.md``; the pydantic models below and the family parameter
-classes (:class:`envs.terrain.TilesConfig`, :class:`envs.disturbances.PushConfig`, ...)
-validate it on load. :func:`load_suite` reads a file with its includes,
-:func:`build_disturbance` turns one episode of a :class:`Scenario` into a
+``configs/scenarios/README.md``; the pydantic models below and the registered families'
+parameter classes (:class:`envs.disturbances.tiles.TilesConfig`,
+:class:`envs.disturbances.push.PushConfig`, ...; the registry is
+``envs/disturbances/family.py``) validate it on load. :func:`load_suite` reads a file with
+its includes, :func:`build_disturbance` turns one episode of a :class:`Scenario` into a
 :class:`envs.disturbances.CompositeDisturbance`.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Literal
 
 import numpy as np
 import yaml
 from pydantic import Field, model_validator
 
-from envs.disturbances import (
-    CompositeDisturbance,
-    Disturbance,
-    DriveErrors,
-    DriveErrorsConfig,
-    LandingErrors,
-    LandingErrorsConfig,
-    MassErrors,
-    MassErrorsConfig,
-    PushConfig,
-    Pushes,
-)
-from envs.sensor_faults import SensorFault, SensorFaultConfig
-from envs.terrain import HeightfieldConfig, HeightfieldTerrain, TilesConfig, TileTerrain
+from envs.disturbances import CompositeDisturbance, FamilyEntry, family_of
 from estimation.config import Config, ConfigError
-
-FamilyConfig = Annotated[
-    TilesConfig
-    | HeightfieldConfig
-    | PushConfig
-    | MassErrorsConfig
-    | DriveErrorsConfig
-    | LandingErrorsConfig
-    | SensorFaultConfig,
-    Field(discriminator="family"),
-]
-"""One family entry of a scenario, chosen by its ``family`` key."""
-
-FAMILIES: tuple[str, ...] = (
-    "tiles",
-    "heightfield",
-    "push",
-    "mass_errors",
-    "drive_errors",
-    "landing_errors",
-    "sensor_fault",
-)
-TERRAIN_FAMILIES = frozenset({"tiles", "heightfield"})
-SINGLE_FAMILIES = TERRAIN_FAMILIES | {"drive_errors", "mass_errors"}
 
 Level = Literal["nominal", "mild", "hard", "severe", "custom"]
 """A scenario's level, for tables and for a suite's ``levels`` filter (module docstring)."""
@@ -70,17 +34,21 @@ class Scenario(Config):
     description: str = ""
     episodes: int = Field(default=6, ge=1, le=10_000, description="number of seeded episodes")
     first_seed: int = Field(default=0, ge=0, description="episode i uses seed first_seed + i")
-    families: list[FamilyConfig] = Field(default_factory=list)
+    families: list[FamilyEntry] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _check_families(self) -> Scenario:
-        kinds: list[str] = [f.family for f in self.families]
-        terrains = [k for k in kinds if k in TERRAIN_FAMILIES]
+        """Each family's ``kind`` (``envs.disturbances.FamilyKind``) says how often it may
+        appear: at most one terrain of any name, at most once for a ``single`` one."""
+        listed = [family_of(config) for config in self.families]
+        terrains = [family.name for family in listed if family.kind == "terrain"]
         if len(terrains) > 1:
             raise ValueError(f"families: at most one terrain family, got {terrains}")
-        for kind in SINGLE_FAMILIES - TERRAIN_FAMILIES:
-            if kinds.count(kind) > 1:
-                raise ValueError(f"families: {kind!r} given {kinds.count(kind)} times")
+        names = [family.name for family in listed]
+        for family in listed:
+            count = names.count(family.name)
+            if family.kind == "single" and count > 1:
+                raise ValueError(f"families: {family.name!r} given {count} times")
         return self
 
     @property
@@ -144,22 +112,6 @@ def _load(path: Path, stack: tuple[Path, ...]) -> Suite:
     return Suite.from_mapping(merged, source=str(path))
 
 
-def _family(config: FamilyConfig, rng: np.random.Generator) -> Disturbance:
-    if isinstance(config, TilesConfig):
-        return TileTerrain(config)
-    if isinstance(config, HeightfieldConfig):
-        return HeightfieldTerrain(config)
-    if isinstance(config, PushConfig):
-        return Pushes(config)
-    if isinstance(config, MassErrorsConfig):
-        return MassErrors(config)
-    if isinstance(config, DriveErrorsConfig):
-        return DriveErrors(config, rng)
-    if isinstance(config, SensorFaultConfig):
-        return SensorFault(config)
-    return LandingErrors(config)
-
-
 def build_disturbance(scenario: Scenario, rng: np.random.Generator) -> CompositeDisturbance:
     """The disturbance of one episode of ``scenario`` (nominal when it has no families).
 
@@ -169,7 +121,10 @@ def build_disturbance(scenario: Scenario, rng: np.random.Generator) -> Composite
     """
     children = rng.spawn(len(scenario.families))
     return CompositeDisturbance(
-        [_family(config, child) for config, child in zip(scenario.families, children, strict=True)]
+        [
+            family_of(config).build(config, child)
+            for config, child in zip(scenario.families, children, strict=True)
+        ]
     )
 
 

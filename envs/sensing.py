@@ -74,8 +74,8 @@ class RawCodes:
 
 @dataclass(frozen=True)
 class CodeScales:
-    """What a sensor fault needs of the hardware (``envs/sensor_faults.py``): each ADC's top
-    code, the gyro's zero codes, the accelerometer's gains (m/s² per code)."""
+    """What a sensor fault needs of the hardware (``envs/disturbances/sensor_fault.py``): each
+    ADC's top code, the gyro's zero codes, the accelerometer's gains (m/s² per code)."""
 
     fts_top: float
     imu_top: float
@@ -247,7 +247,7 @@ class Sensing:
         front end's anti-aliasing, see ``Controller.step_physics``); ``joint_targets``
         (2, 6) are the joint angles the controller commanded last tick. ``corrupt``, when
         given, changes the codes before the processing (a sensor fault,
-        ``envs/sensor_faults.py``).
+        ``envs/disturbances/sensor_fault.py``).
         """
         codes = self.sample_codes(sensordata)
         if corrupt is not None:

@@ -10,15 +10,10 @@ import pytest
 
 from envs import robot
 from envs.contact import contact_attributes, copy_contact
+from envs.disturbances.heightfield import HeightfieldConfig, HeightfieldTerrain
+from envs.disturbances.terrain import FLOOR_GEOM, is_ground_geom
+from envs.disturbances.tiles import TilesConfig, TileTerrain
 from envs.foot_calibration import build_foot_rig
-from envs.terrain import (
-    FLOOR_GEOM,
-    HeightfieldConfig,
-    HeightfieldTerrain,
-    TilesConfig,
-    TileTerrain,
-    is_ground_geom,
-)
 
 # how a geom takes part in a contact, as MjModel holds it (a field this MuJoCo lacks is skipped)
 CONTACT_FIELDS = (

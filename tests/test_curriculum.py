@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from envs.distribution import MAGNITUDES, DisturbanceDistribution
+from envs.distribution import DisturbanceDistribution
+from envs.disturbances import family_named
 from envs.resources import CONFIG_DIR
 from envs.walk_env import BipedWalkEnv
 from estimation.config import ConfigError
@@ -28,7 +29,7 @@ def test_a_capped_draw_is_the_same_draw_with_every_magnitude_scaled() -> None:
         for big, small in zip(full.families, capped.families, strict=True):
             assert type(big) is type(small)
             for name, value in big.to_dict().items():
-                if name in MAGNITUDES[big.family]:
+                if name in family_named(big.family).magnitudes:
                     assert small.to_dict()[name] == pytest.approx(0.4 * value), name
                 elif name != "kp_scale":  # its error scales: 1 + (kp - 1) x factor
                     assert small.to_dict()[name] == value, name

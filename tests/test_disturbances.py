@@ -12,16 +12,12 @@ from envs.disturbances import (
     KP_SCALE_FIELD,
     SERVO_LAG_FIELD,
     CompositeDisturbance,
-    DriveErrors,
-    DriveErrorsConfig,
-    LandingErrors,
-    LandingErrorsConfig,
-    MassErrors,
-    MassErrorsConfig,
-    PushConfig,
-    Pushes,
     apply_robot_overrides,
 )
+from envs.disturbances.drive_errors import DriveErrors, DriveErrorsConfig
+from envs.disturbances.landing_errors import LandingErrors, LandingErrorsConfig
+from envs.disturbances.mass_errors import MassErrors, MassErrorsConfig
+from envs.disturbances.push import PushConfig, Pushes
 from envs.gait import GaitConfig, plan_walk
 from estimation.config import ConfigError
 

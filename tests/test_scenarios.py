@@ -8,13 +8,15 @@ import mujoco
 import numpy as np
 import pytest
 
-from envs.scenarios import FAMILIES, Scenario, build_disturbance, load_suite
-from envs.sensor_faults import KINDS
+from envs.disturbances import registered
+from envs.disturbances.sensor_fault import KINDS
+from envs.scenarios import Scenario, build_disturbance, load_suite
 from estimation.config import ConfigError
 
 SCENARIOS_DIR = Path(__file__).resolve().parents[1] / "configs" / "scenarios"
 VALIDATION = "validation.yaml"  # model selection only: not in suite.yaml, seeds of its own
-FAULTS = "faults.yaml"  # the sensor faults: a suite of their own (envs/sensor_faults.py)
+FAULTS = "faults.yaml"  # the sensor faults: a suite of their own (envs/disturbances/)
+FAMILIES = [family.name for family in registered()]
 LEVELLED_FAMILIES = (
     "tilted_tiles",
     "stepped_tiles",
@@ -240,12 +242,7 @@ def test_scenario_episodes_are_seeded_on_the_robot() -> None:
 
 
 def _family_classes() -> dict[str, type]:
-    from typing import get_args
-
-    from envs.scenarios import FamilyConfig
-
-    union = get_args(FamilyConfig)[0]
-    return {cls.model_fields["family"].default: cls for cls in get_args(union)}
+    return {family.config.model_fields["family"].default: family.config for family in registered()}
 
 
 def test_the_one_schema_description_names_every_key_and_default() -> None:

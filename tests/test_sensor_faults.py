@@ -1,6 +1,6 @@
-"""Sensor faults (``envs/sensor_faults.py``, issue 24): the codes as each fault writes them,
-the window it acts in, what the paper's processing makes of them (F5 flags a saturated
-channel, the stuck detector a held one), and named config errors."""
+"""Sensor faults (``envs/disturbances/sensor_fault.py``, issue 24): the codes as each fault
+writes them, the window it acts in, what the paper's processing makes of them (F5 flags a
+saturated channel, the stuck detector a held one), and named config errors."""
 
 from __future__ import annotations
 
@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from envs.distribution import DisturbanceDistribution, scale_scenario
+from envs.disturbances.sensor_fault import SensorFault, SensorFaultConfig
 from envs.episode import RunConfig, build_controller
 from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, load_suite
 from envs.sensing import CodeScales, RawCodes
-from envs.sensor_faults import SensorFault, SensorFaultConfig
 from envs.walk_env import BipedWalkEnv
 from estimation.config import ConfigError
 

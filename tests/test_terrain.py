@@ -8,14 +8,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from envs.terrain import (
-    FLOOR_GEOM,
-    HeightfieldConfig,
-    HeightfieldTerrain,
-    Terrain,
-    TilesConfig,
-    TileTerrain,
-)
+from envs.disturbances.heightfield import HeightfieldConfig, HeightfieldTerrain
+from envs.disturbances.terrain import FLOOR_GEOM, Terrain
+from envs.disturbances.tiles import TilesConfig, TileTerrain
 
 FLOOR_XML = """
 <mujoco>

@@ -1,6 +1,6 @@
 # The training distribution (training.yaml) and the sensor faults of configs/scenarios/
-# faults.yaml (envs/sensor_faults.py, issue 24), for a policy that must keep walking when a
-# strain gauge, a gyro axis or an accelerometer fails. Each fault entry scales its duration
+# faults.yaml (envs/disturbances/sensor_fault.py, issue 24), for a policy that must keep
+# walking when a strain gauge, a gyro axis or an accelerometer fails. Each fault entry scales its duration
 # (and a drift's rate or a bias) from 0 (no fault) to 1.25 x the suite's; the foot, channel
 # and onset (3-12 s) are drawn per episode, and nothing of the fault reaches the actor's
 # observation. Faults are 2 of 10.5 in weight: about one episode in five.

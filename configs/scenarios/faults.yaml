@@ -1,5 +1,5 @@
-# Sensor faults (envs/sensor_faults.py, issue 24): the hardware failing under the paper's
-# processing, on flat ground, so that a fall or a worse double support is the fault's. One
+# Sensor faults (envs/disturbances/sensor_fault.py, issue 24): the hardware failing under the
+# paper's processing, on flat ground, so that a fall or a worse double support is the fault's. One
 # fault an episode, its foot, channel or axis and its onset (3-12 s, while walking) drawn per
 # seed; the nominal walk of the same seeds is the no-fault pair. Magnitudes: a foot channel
 # held, at the rail or drifting 300 codes/s (a quarter of the ADC range in 3 s); a gyro axis

@@ -22,6 +22,11 @@ paper's processing has answers to some of them: F5 flags a saturated channel and
 estimator detects a stuck one (``estimation/fts.py``), and the paper's mode then suspends
 D1-D9 (``envs/correction_stage.py``). The fault's truth (what, where, when) is in the
 episode's description and record, never in the actor's observation.
+
+A distribution's magnitude factor (``envs/distribution.py``) scales a fault's
+``duration_s`` and ``magnitude`` (a drifting zero's rate too, so its total drift grows with
+the square of the factor); at a factor of 0 it is no fault, and the drawn scenario leaves
+it out.
 """
 
 from __future__ import annotations
@@ -33,9 +38,9 @@ import mujoco
 import numpy as np
 from pydantic import Field, model_validator
 
-from envs.disturbances import TIME_EPS_S, Disturbance
+from envs.disturbances.base import TIME_EPS_S, Disturbance
+from envs.disturbances.family import Family, FamilyConfig
 from envs.sensing import CodeScales, RawCodes
-from estimation.config import Config
 
 Sensor = Literal["fts", "gyro", "accel"]
 Kind = Literal["stuck", "saturated", "zero_drift", "dead", "bias_step"]
@@ -47,7 +52,7 @@ KINDS: dict[str, tuple[str, ...]] = {
 CHANNELS = {"fts": 8, "gyro": 3, "accel": 3}
 
 
-class SensorFaultConfig(Config):
+class SensorFaultConfig(FamilyConfig):
     """One sensor fault of a scenario (module docstring)."""
 
     family: Literal["sensor_fault"] = "sensor_fault"
@@ -157,3 +162,13 @@ class SensorFault(Disturbance):
             f"{cfg.sensor} {cfg.kind}{size} on {where}, "
             f"t={self.onset:.2f} s for {cfg.duration_s:g} s"
         )
+
+
+FAMILY = Family(
+    name="sensor_fault",
+    config=SensorFaultConfig,
+    build=lambda config, rng: SensorFault(config),
+    magnitudes=("duration_s", "magnitude"),
+    vanishing=True,  # a fault lasting no time is no fault
+    kind="repeatable",  # one fault per entry; a scenario may list several
+)
