@@ -88,7 +88,7 @@ class StabiliserState:
 
     A stabiliser's :attr:`AttitudeStabiliser.state` is its live state, not a copy: the same
     C-contiguous float64 arrays for the stabiliser's lifetime, written in place by every tick
-    (and by a compiled copy of the tick, ``envs/kernels.py``, which may advance them
+    (and by a compiled copy of the tick, ``envs/kernels/``, which may advance them
     instead). :meth:`copy` is a snapshot, and :meth:`AttitudeStabiliser.restore` puts one
     back.
 
@@ -177,8 +177,12 @@ class AttitudeStabiliser:
         *,
         R_left: ArrayLike | None = None,
         R_right: ArrayLike | None = None,
+        checked: bool = True,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """One tick: (dS_left, dS_right), world-frame 6-vectors, rotation part only.
+
+        S1 as :func:`tilt_error` states it, S2 by D9's yield, on Python floats
+        (``tests/test_attitude_stabiliser.py`` and ``tests/test_fast_paths.py`` bind them).
 
         Parameters
         ----------
@@ -196,55 +200,42 @@ class AttitudeStabiliser:
         R_left, R_right
             (3, 3) foot orientations (world <- foot), the stiffness frames; identity if
             omitted (flat feet aligned with the world).
+        checked
+            ``False`` skips the validation of the arguments: for the control loop's own
+            arrays (``envs/correction_stage.py``: proper rotations, a finite ω, D2's shares),
+            where the checks cost a tenth of the readable tick.
         """
-        dt = positive(dt, "dt")
-        r_n = _rotation(R_n, "R_n")
-        r_p = _rotation(R_planned, "R_planned")
-        shares = {"left": float(k_left), "right": float(k_right)}
-        for side, share in shares.items():
-            if not np.isfinite(share) or not 0.0 <= share <= 1.0:
-                raise ValueError(f"k_{side} must lie in [0, 1], got {share!r}")
-        if shares["left"] + shares["right"] > 1.0 + _COEFFICIENT_SLACK:
-            raise ValueError("k_left + k_right must not exceed 1")
-        feet = [
-            _IDENTITY if rotation is None else _rotation(rotation, name)
-            for rotation, name in ((R_left, "R_left"), (R_right, "R_right"))
-        ]
-        rate = None if omega is None else finite_array(omega, "omega", (3,)).tolist()
-        left, right = self.update_unchecked(
-            r_n=r_n.ravel().tolist(),
-            r_p=r_p.ravel().tolist(),
-            omega=rate,
-            k_left=shares["left"],
-            k_right=shares["right"],
-            dt=dt,
-            r_left=feet[0].ravel().tolist(),
-            r_right=feet[1].ravel().tolist(),
-        )
-        return np.array(left), np.array(right)
-
-    def update_unchecked(
-        self,
-        *,
-        r_n: Sequence[float],
-        r_p: Sequence[float],
-        omega: Sequence[float] | None,
-        k_left: float,
-        k_right: float,
-        dt: float,
-        r_left: Sequence[float],
-        r_right: Sequence[float],
-    ) -> tuple[list[float], list[float]]:
-        """:meth:`update` on Python floats, without validating (rotations flat, row-major).
-
-        The control loop's own path (``envs/correction_stage.py``): R_n, the plan's torso
-        rotation and the feet's are proper rotations, ω finite, the shares D2's. S1 as
-        :func:`tilt_error` states it (``tests/test_attitude_stabiliser.py`` binds them).
-        """
+        if checked:
+            dt = positive(dt, "dt")
+            rotations = [_rotation(R_n, "R_n"), _rotation(R_planned, "R_planned")]
+            shares = {"left": float(k_left), "right": float(k_right)}
+            for side, share in shares.items():
+                if not np.isfinite(share) or not 0.0 <= share <= 1.0:
+                    raise ValueError(f"k_{side} must lie in [0, 1], got {share!r}")
+            if shares["left"] + shares["right"] > 1.0 + _COEFFICIENT_SLACK:
+                raise ValueError("k_left + k_right must not exceed 1")
+            k_left, k_right = shares["left"], shares["right"]
+            rotations += [
+                _IDENTITY if rotation is None else _rotation(rotation, name)
+                for rotation, name in ((R_left, "R_left"), (R_right, "R_right"))
+            ]
+            body_rate = None if omega is None else finite_array(omega, "omega", (3,)).tolist()
+        else:
+            rotations = [
+                np.asarray(rotation, dtype=np.float64)
+                for rotation in (
+                    R_n,
+                    R_planned,
+                    _IDENTITY if R_left is None else R_left,
+                    _IDENTITY if R_right is None else R_right,
+                )
+            ]
+            body_rate = None if omega is None else np.asarray(omega, dtype=np.float64).tolist()
+        r_n, r_p, r_left, r_right = (rotation.ravel().tolist() for rotation in rotations)
         state = self._state
         error = _tilt((r_n[2], r_n[5], r_n[8]), (r_p[2], r_p[5], r_p[8]))
-        if omega is not None:
-            wx, wy, wz = omega
+        if body_rate is not None:
+            wx, wy, wz = body_rate
             rate = [
                 r_n[0] * wx + r_n[1] * wy + r_n[2] * wz,
                 r_n[3] * wx + r_n[4] * wy + r_n[5] * wz,
@@ -281,4 +272,4 @@ class AttitudeStabiliser:
                 limited[i] = previous[i] + min(max(goal - previous[i], -max_step), max_step)
             state.previous[j] = limited
             out.append(limited)
-        return out[0], out[1]
+        return np.array(out[0]), np.array(out[1])

@@ -143,6 +143,11 @@ def _rotation(value: ArrayLike, name: str) -> NDArray[np.float64]:
     return r
 
 
+def _floats(value: ArrayLike) -> list[float]:
+    """A finite array or sequence of floats as a flat list of Python floats (no validation)."""
+    return np.asarray(value, dtype=np.float64).ravel().tolist()
+
+
 def _coefficient(value: float, name: str) -> float:
     number = float(value)
     if not np.isfinite(number) or not 0.0 <= number <= 1.0:
@@ -155,7 +160,7 @@ def _coefficient(value: float, name: str) -> float:
 # --------------------------------------------------------------------------------------
 
 
-def lmn_frame(p_old: ArrayLike, p_new: ArrayLike) -> NDArray[np.float64]:
+def lmn_frame(p_old: ArrayLike, p_new: ArrayLike, *, checked: bool = True) -> NDArray[np.float64]:
     """SPEC (D1), robust form of erratum D1: ``R_lmn = [l | m | n]`` (world <- lmn).
 
     ``l = (p_n − p_o)/|p_n − p_o|``, ``m = (−l2, l1, 0)/sqrt(l1² + l2²)`` (horizontal,
@@ -163,22 +168,20 @@ def lmn_frame(p_old: ArrayLike, p_new: ArrayLike) -> NDArray[np.float64]:
     ``n_z = sqrt(l1² + l2²) ≥ 0``. Equals the printed form up to sign (the printed one
     for l2 < 0).
 
+    ``checked=False`` skips the shape and finiteness checks of the poles (the graders' own
+    finite arrays, on every double-support tick); D1's errors still apply.
+
     Raises
     ------
     ValueError
         Naming ``p_old``/``p_new`` when the poles coincide or l is (near) vertical.
     """
-    po = finite_array(p_old, "p_old", (3,))
-    pn = finite_array(p_new, "p_new", (3,))
-    l_axis, m_axis, n_axis = _lmn_axes(po.tolist(), pn.tolist())
-    return np.column_stack([l_axis, m_axis, n_axis])
-
-
-def lmn_frame_unchecked(p_old: Sequence[float], p_new: Sequence[float]) -> NDArray[np.float64]:
-    """:func:`lmn_frame` of the loop's own finite poles, without validating them: the same
-    matrix (values and memory layout; D1's errors still apply), built without
-    ``np.column_stack``'s overhead (``tests/test_fast_paths.py``)."""
-    (lx, ly, lz), (mx, my, mz), (nx, ny, nz) = _lmn_axes(p_old, p_new)
+    if checked:
+        po, pn = finite_array(p_old, "p_old", (3,)), finite_array(p_new, "p_new", (3,))
+    else:
+        po, pn = np.asarray(p_old, dtype=np.float64), np.asarray(p_new, dtype=np.float64)
+    (lx, ly, lz), (mx, my, mz), (nx, ny, nz) = _lmn_axes(po.tolist(), pn.tolist())
+    # the columns l, m, n (np.column_stack's values and C layout, without its overhead)
     return np.array([[lx, mx, nx], [ly, my, ny], [lz, mz, nz]])
 
 
@@ -197,10 +200,13 @@ def _lmn_axes(po: Sequence[float], pn: Sequence[float]) -> tuple[Vec3, Vec3, Vec
     return (lx, ly, lz), (mx, my, 0.0), (ly * 0.0 - lz * my, lz * mx - lx * 0.0, lx * my - ly * mx)
 
 
-def loading_coefficients(f_old_pred: float, f_new_pred: float) -> tuple[float, float]:
+def loading_coefficients(
+    f_old_pred: float, f_new_pred: float, *, checked: bool = True
+) -> tuple[float, float]:
     """SPEC (D2): ``k_o = F*_no/(F*_no + F*_nn)``, ``k_n = F*_nn/(F*_no + F*_nn)``.
 
-    The F* are the *planned* normal forces (N) on the old and new feet.
+    The F* are the *planned* normal forces (N) on the old and new feet; ``checked=False``
+    skips the check of each (the plan's own forces, on every double-support tick).
 
     Raises
     ------
@@ -210,7 +216,7 @@ def loading_coefficients(f_old_pred: float, f_new_pred: float) -> tuple[float, f
     """
     fo = float(f_old_pred)
     fn = float(f_new_pred)
-    for value, name in ((fo, "f_old_pred"), (fn, "f_new_pred")):
+    for value, name in ((fo, "f_old_pred"), (fn, "f_new_pred")) if checked else ():
         if not np.isfinite(value) or value < 0.0:
             raise ValueError(f"{name} must be a finite non-negative force, got {value!r}")
     total = fo + fn
@@ -462,7 +468,7 @@ class LmnState:
 
     A corrector's :attr:`LmnCorrector.state` is its live state, not a copy: the same
     C-contiguous float64 arrays for the corrector's lifetime (its integrators' own), written
-    in place by every tick (and by a compiled copy of the tick, ``envs/kernels.py``, which may
+    in place by every tick (and by a compiled copy of the tick, ``envs/kernels/``, which may
     advance them instead). :meth:`copy` is a snapshot, and :meth:`LmnCorrector.restore` puts
     one back.
     """
@@ -533,8 +539,12 @@ class LmnCorrector:
         f_old_pred: float,
         f_new_pred: float,
         dt: float,
+        *,
+        checked: bool = True,
     ) -> LmnCorrection:
-        """One tick.
+        """One tick: D1-D9 on D1's frame, :func:`compensated_wrenches` and
+        :func:`foot_displacement` on Python floats (``tests/test_fast_paths.py`` binds them),
+        then the time law.
 
         Parameters
         ----------
@@ -552,74 +562,36 @@ class LmnCorrector:
             Planned normal forces (N) for D2.
         dt
             Tick length (s).
+        checked
+            ``False`` skips the validation of the arguments (shapes, finite values, proper
+            rotations, a positive ``dt``; D1's and D2's errors still apply): for the control
+            loop's own arrays (``envs/correction_stage.py``), the estimators' finite arrays
+            and proper rotations, where the checks cost a tenth of the readable tick.
         """
-        dt = positive(dt, "dt")
-        if old_side is None:
-            left, right, _, _, k_old, k_new = self.update_unchecked(
-                old_side=None, p_old=[], p_new=[], w_old=[], w_new=[], r_old=[], r_new=[],
-                f_old_pred=0.0, f_new_pred=0.0, dt=dt,
-            )  # fmt: skip
-            zero = np.zeros(6)
-            return LmnCorrection(np.array(left), np.array(right), zero, zero, k_old, k_new)
-        if old_side not in ("left", "right"):
-            raise ValueError(f"old_side must be 'left', 'right' or None, got {old_side!r}")
-        lmn_frame(p_old, p_new)  # its errors, named after the arguments
-        loading_coefficients(f_old_pred, f_new_pred)
-        values = [
-            finite_array(value, name, (6,)).tolist()
-            for value, name in ((w_old_world, "wrench_world"), (w_new_world, "wrench_world"))
-        ]
-        rotations = [_rotation(R_old, "R_old").ravel().tolist()]
-        rotations.append(_rotation(R_new, "R_new").ravel().tolist())
-        left, right, target_left, target_right, k_old, k_new = self.update_unchecked(
-            old_side=old_side,
-            p_old=finite_array(p_old, "p_old", (3,)).tolist(),
-            p_new=finite_array(p_new, "p_new", (3,)).tolist(),
-            w_old=values[0],
-            w_new=values[1],
-            r_old=rotations[0],
-            r_new=rotations[1],
-            f_old_pred=float(f_old_pred),
-            f_new_pred=float(f_new_pred),
-            dt=dt,
-        )
-        return LmnCorrection(
-            np.array(left),
-            np.array(right),
-            np.array(target_left),
-            np.array(target_right),
-            k_old,
-            k_new,
-        )
-
-    def update_unchecked(
-        self,
-        *,
-        old_side: Side | None,
-        p_old: Sequence[float],
-        p_new: Sequence[float],
-        w_old: Sequence[float],
-        w_new: Sequence[float],
-        r_old: Sequence[float],
-        r_new: Sequence[float],
-        f_old_pred: float,
-        f_new_pred: float,
-        dt: float,
-    ) -> tuple[list[float], list[float], list[float], list[float], float, float]:
-        """:meth:`update` on Python floats, without validating (rotations flat, row-major).
-
-        The control loop's own path (``envs/correction_stage.py``): its inputs are the
-        estimators' finite arrays and proper rotations; D1's and D2's errors still apply.
-        The same D1-D9 as the readable :func:`lmn_frame`, :func:`compensated_wrenches` and
-        :func:`foot_displacement` (``tests/test_lmn.py`` binds them).
-        Returns (dS_left, dS_right, target_left, target_right, k_old, k_new).
-        """
-        zero = [0.0] * 6
+        if checked:
+            dt = positive(dt, "dt")
         if old_side is None:
             left = self._integrators["left"]._advance(None, dt)
             right = self._integrators["right"]._advance(None, dt)
-            return left, right, zero, zero, math.nan, math.nan
-        axes = _lmn_axes(p_old, p_new)
+            return LmnCorrection(
+                np.array(left), np.array(right), np.zeros(6), np.zeros(6), math.nan, math.nan
+            )
+        if checked:
+            if old_side not in ("left", "right"):
+                raise ValueError(f"old_side must be 'left', 'right' or None, got {old_side!r}")
+            lmn_frame(p_old, p_new)  # its errors, named after the arguments
+            loading_coefficients(f_old_pred, f_new_pred)
+            po = finite_array(p_old, "p_old", (3,)).tolist()
+            pn = finite_array(p_new, "p_new", (3,)).tolist()
+            w_old = finite_array(w_old_world, "wrench_world", (6,)).tolist()
+            w_new = finite_array(w_new_world, "wrench_world", (6,)).tolist()
+            r_old = _rotation(R_old, "R_old").ravel().tolist()
+            r_new = _rotation(R_new, "R_new").ravel().tolist()
+        else:
+            po, pn = _floats(p_old), _floats(p_new)
+            w_old, w_new = _floats(w_old_world), _floats(w_new_world)
+            r_old, r_new = _floats(R_old), _floats(R_new)
+        axes = _lmn_axes(po, pn)
         k_old, k_new = loading_coefficients(f_old_pred, f_new_pred)
         (lx, ly, lz), (mx, my, mz), (nx, ny, nz) = axes
         lmn = []
@@ -647,4 +619,11 @@ class LmnCorrector:
             target_left, target_right = target_new, target_old
         left = self._integrators["left"]._advance(target_left, dt)
         right = self._integrators["right"]._advance(target_right, dt)
-        return left, right, target_left, target_right, k_old, k_new
+        return LmnCorrection(
+            np.array(left),
+            np.array(right),
+            np.array(target_left),
+            np.array(target_right),
+            k_old,
+            k_new,
+        )

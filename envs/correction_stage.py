@@ -37,6 +37,8 @@ from correction.kajita import KajitaConfig, KajitaStabiliser, wanted_moment_from
 from correction.lmn import CorrectorConfig, FootStiffnessConfig, LmnCorrector, Side
 from envs import kernels
 from envs.gait import PlanSample
+from envs.kernels.correction import paper_correction
+from envs.kernels.layouts import CORRECTION
 from envs.sensing import Estimates
 from envs.sides import SIDES
 from envs.stepping import StepConfig
@@ -196,35 +198,50 @@ class CorrectionStage:
         return clipped * self.cfg.step.max_com_shift
 
     def _pack_kernel_parameters(self) -> FloatArray:
-        """The correctors' settings for ``kernels.paper_correction`` (from their public
-        configurations and compliances)."""
+        """The correctors' settings for ``envs.kernels.correction.paper_correction`` (a
+        :data:`~envs.kernels.layouts.CORRECTION` vector, from their public configurations and
+        compliances)."""
         lmn, law, att = self.cfg.lmn, self.cfg.lmn.time_law, self.cfg.attitude
 
-        def compliance(matrix: FloatArray) -> list[float]:
+        def diagonal(matrix: FloatArray) -> float:
             off = matrix - np.diag(np.diag(matrix))  # correction.lmn._Compliance's shortcut
-            return [0.0 if off.any() else 1.0, *matrix.ravel().tolist()]
+            return 0.0 if off.any() else 1.0
 
-        packed = np.array(
-            [
-                lmn.k_old_max, lmn.k_new_max,
-                *(float(on) for on in (lmn.force_l, lmn.moment_l, lmn.moment_m, lmn.moment_n)),
-                law.gain, law.leak_time, law.release_time, float(law.inactive == "reset"),
-                law.max_displacement, law.max_rotation, law.max_rate, law.max_angular_rate,
-                *compliance(self._lmn.compliance),
-                float(att.enabled), att.kp, att.kd, att.max_moment, att.max_rotation,
-                att.max_rate, *compliance(self._attitude.compliance), 2.0,
-            ],
-            dtype=np.float64,
-        )  # fmt: skip
-        assert packed.size == kernels.CORRECTION_PARAMETERS
-        return packed
+        lmn_compliance, stabiliser_compliance = self._lmn.compliance, self._attitude.compliance
+        return CORRECTION.pack(
+            {
+                "k_max": (lmn.k_old_max, lmn.k_new_max),
+                "force_l": lmn.force_l,
+                "moment_l": lmn.moment_l,
+                "moment_m": lmn.moment_m,
+                "moment_n": lmn.moment_n,
+                "gain": law.gain,
+                "leak_time": law.leak_time,
+                "release_time": law.release_time,
+                "reset": law.inactive == "reset",
+                "limit": (law.max_displacement, law.max_rotation),
+                "rate": (law.max_rate, law.max_angular_rate),
+                "lmn_diagonal": diagonal(lmn_compliance),
+                "lmn_compliance": lmn_compliance,
+                "stabiliser_enabled": att.enabled,
+                "kp": att.kp,
+                "kd": att.kd,
+                "max_moment": att.max_moment,
+                "max_rotation": att.max_rotation,
+                "max_rate": att.max_rate,
+                "stabiliser_diagonal": diagonal(stabiliser_compliance),
+                "stabiliser_compliance": stabiliser_compliance,
+                "square_exponent": 2.0,
+            }
+        )
 
     def _paper(self, sample: PlanSample, est: Estimates, dt: float) -> FloatArray:
-        """D1-D9 + time law, plus S1-S2, on the loop's own inputs (the correctors' unvalidated
-        float paths: the estimates are the estimators' finite arrays, their rotations proper).
+        """D1-D9 + time law, plus S1-S2, on the loop's own inputs (the correctors' ticks with
+        ``checked=False``: the estimates are the estimators' finite arrays, their rotations
+        proper).
 
-        By ``kernels.paper_correction`` where enabled (the same bits; the correctors' public
-        states advanced in place), else the readable float paths below.
+        By ``envs.kernels.correction.paper_correction`` where enabled (the same bits; the
+        correctors' public states advanced in place), else the correctors' readable ticks.
         """
         if kernels.enabled():
             compiled = self._paper_compiled(sample, est, dt)
@@ -236,51 +253,34 @@ class CorrectionStage:
             old = None  # F5: a saturated or stuck channel's wrench is not acted on
         if old is None:
             # outside double support (or on a flagged sensor) both corrections decay
-            lmn_left, lmn_right = self._lmn.update_unchecked(
-                old_side=None, p_old=[], p_new=[], w_old=[], w_new=[], r_old=[], r_new=[],
-                f_old_pred=0.0, f_new_pred=0.0, dt=dt,
-            )[:2]  # fmt: skip
-            feet: list[list[float]] | None = None
+            lmn = self._lmn.update(None, (), (), (), (), (), (), 0.0, 0.0, dt, checked=False)
         else:
             o = 0 if old == "left" else 1
             n = 1 - o
             side: Side = "left" if o == 0 else "right"
-            pos = est.sole_pos.tolist()
-            wrench = est.wrench_world.tolist()
-            feet = est.sole_rot.reshape(2, 9).tolist()
-            lmn_left, lmn_right = self._lmn.update_unchecked(
-                old_side=side, p_old=pos[o], p_new=pos[n], w_old=wrench[o], w_new=wrench[n],
-                r_old=feet[o], r_new=feet[n], f_old_pred=float(forces[o]),
-                f_new_pred=float(forces[n]), dt=dt,
-            )[:2]  # fmt: skip
+            lmn = self._lmn.update(
+                side, est.sole_pos[o], est.sole_pos[n], est.wrench_world[o], est.wrench_world[n],
+                est.sole_rot[o], est.sole_rot[n], float(forces[o]), float(forces[n]), dt,
+                checked=False,
+            )  # fmt: skip
         if not self.cfg.attitude.enabled:
-            return np.array([lmn_left, lmn_right])
+            return np.array([lmn.dS_left, lmn.dS_right])
         k_left, k_right = planned_loading(sample)
-        if feet is None:
-            feet = est.sole_rot.reshape(2, 9).tolist()
-        omega = est.attitude.omega
-        att_left, att_right = self._attitude.update_unchecked(
-            r_n=est.attitude.rotation.ravel().tolist(),
-            r_p=np.asarray(sample.torso_rot, dtype=np.float64).ravel().tolist(),
-            omega=None if omega is None else omega.tolist(),
-            k_left=k_left, k_right=k_right, dt=dt, r_left=feet[0], r_right=feet[1],
+        att_left, att_right = self._attitude.update(
+            est.attitude.rotation, sample.torso_rot, est.attitude.omega, k_left, k_right, dt,
+            R_left=est.sole_rot[0], R_right=est.sole_rot[1], checked=False,
         )  # fmt: skip
-        return np.array(
-            [
-                [a + b for a, b in zip(lmn_left, att_left, strict=True)],
-                [a + b for a, b in zip(lmn_right, att_right, strict=True)],
-            ]
-        )
+        return np.array([lmn.dS_left + att_left, lmn.dS_right + att_right])
 
     def _paper_compiled(self, sample: PlanSample, est: Estimates, dt: float) -> FloatArray | None:
-        """:meth:`_paper` by ``kernels.paper_correction``; ``None`` (nothing changed) where the
-        readable form raises (D1, D2), which then runs."""
+        """:meth:`_paper` by ``envs.kernels.correction.paper_correction``; ``None`` (nothing
+        changed) where the readable form raises (D1, D2), which then runs."""
         old = sample.old_foot
         omega = est.attitude.omega
         lmn, att = self._lmn.state, self._attitude.state
         left, right = est.feet
         out = np.empty((2, 6))
-        status = kernels.paper_correction(
+        status = paper_correction(
             -1 if old is None else (0 if old == "left" else 1), est.sole_pos, est.wrench_world,
             est.sole_rot, est.attitude.rotation, sample.torso_rot,
             self._no_omega if omega is None else omega, omega is not None,

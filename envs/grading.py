@@ -37,11 +37,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from envs.gait import PlanSample, WalkingPlan
-from envs.metrics import DoubleSupportTick, QualityMeter, double_support_tick_unchecked
+from envs.metrics import DoubleSupportTick, QualityMeter, double_support_tick
 from envs.robot import ControllerConfig
 from envs.sensing import Estimates
 from envs.truth import TruthRecord
-from estimation.fts import wrench_about_sole
 from estimation.rotations import heading_of, tilts_between
 
 FloatArray = NDArray[np.float64]
@@ -63,22 +62,13 @@ def relative_step(foot_pos: FloatArray, other_yaw: float, side: int) -> FloatArr
 
 
 def sole_wrenches_world(truth: TruthRecord, sensor_offset: FloatArray) -> FloatArray:
-    """True ground-on-foot wrenches (2, 6), world axes, each about its own sole centre."""
-    return np.stack(
-        [
-            wrench_about_sole(truth.foot_rot[j], truth.contact_wrench[j], sensor_offset[j])
-            for j in range(2)
-        ]
-    )
+    """True ground-on-foot wrenches (2, 6), world axes, each about its own sole centre.
 
-
-def sole_wrenches_world_unchecked(truth: TruthRecord, sensor_offset: FloatArray) -> FloatArray:
-    """:func:`sole_wrenches_world` without re-validating the loop's own arrays: same bits.
-
-    ``wrench_about_sole``'s products ``R o``, ``R F``, ``R M`` of both feet by one stacked
-    matmul (it makes, per vector, the BLAS call ``R @ v`` makes), the lever moment
-    ``(R o) × F`` by hand in np.cross's own operation order; float64 truth and a (2, 3)
-    float64 ``sensor_offset``. ``tests/test_fast_paths.py`` binds it bit for bit.
+    F4 of each foot (``estimation.fts.wrench_about_sole``: ``F = R ᴰF``, ``M = R ᴰM +
+    (R o) × F``) for both feet at once: the products ``R o``, ``R F``, ``R M`` by one stacked
+    matmul (per vector the BLAS call ``R @ v`` makes), the lever moment by hand in np.cross's
+    own operation order; float64 truth and a (2, 3) float64 ``sensor_offset``.
+    ``tests/test_fast_paths.py`` holds it to ``wrench_about_sole`` bit for bit.
     """
     vectors = np.concatenate(  # (foot, [o, F, M], xyz)
         [sensor_offset[:, None, :], truth.contact_wrench.reshape(2, 2, 3)], axis=1
@@ -109,7 +99,7 @@ def double_support_figures(
 
     :func:`envs.metrics.double_support_tick` of the true sole wrenches
     (:func:`sole_wrenches_world`), sole poses and ground normals, with the plan's old foot
-    and F*, by the unchecked float paths (same bits). Computed once per tick and shared by
+    and F*. Computed once per tick and shared by
     the quality meter (:meth:`EpisodeGrader.add`) and the env's reward.
 
     ``previous_sole_positions``: the true sole centres (2, 3) one tick earlier, ``None`` on
@@ -120,14 +110,15 @@ def double_support_figures(
     foot_pos = truth.foot_pos
     (x_left, y_left), (x_right, y_right) = foot_pos[:, :2].tolist()
     normals = np.array([ground_normal(x_left, y_left), ground_normal(x_right, y_right)], float)
-    return double_support_tick_unchecked(
+    return double_support_tick(
         sample.old_foot,
         np.asarray(sample.normal_force_pred),
-        sole_wrenches_world_unchecked(truth, sensor_offset),
+        sole_wrenches_world(truth, sensor_offset),
         foot_pos,
         truth.foot_rot,
         normals,
         previous_sole_positions,
+        checked=False,
     )
 
 

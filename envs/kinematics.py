@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import mujoco
@@ -62,7 +61,7 @@ class LegGeometry:
     @functools.cached_property
     def constants(self) -> LegConstants:
         """The scalars the IK/FK use on every call, computed once per geometry (also what the
-        compiled IK and FK of ``envs/kernels.py`` read)."""
+        compiled IK and FK of ``envs/kernels/kinematics.py`` read)."""
         x, y, z = (float(v) for v in self.hip_offset)
         low, high = self.limits[:, 0].tolist(), self.limits[:, 1].tolist()
         return LegConstants(
@@ -186,15 +185,7 @@ def leg_fk(
     position (3,), rotation (3, 3) torso <- sole.
     """
     _check_side(side)
-    pos, rot = leg_fk_unchecked(side, _scalars(q, "q", (6,)), geometry)
-    return np.array(pos), np.array(rot).reshape(3, 3)
-
-
-def leg_fk_unchecked(
-    side: str, q: Sequence[float], geometry: LegGeometry
-) -> tuple[tuple[float, float, float], Matrix9]:
-    """:func:`leg_fk` on Python floats (no validation): position, rotation row-major."""
-    q1, q2, q3, q4, q5, q6 = q
+    q1, q2, q3, q4, q5, q6 = _scalars(q, "q", (6,))
     k = geometry.constants
     hx, hy, hz = k.hip[side]
     ca, sa, cb, sb = math.cos(q1), math.sin(q1), math.cos(q2), math.sin(q2)
@@ -209,7 +200,7 @@ def leg_fk_unchecked(
     x = hx - thigh * r_hip[2] - shank * r_shank[2] - height * r_foot[2]
     y = hy - thigh * r_hip[5] - shank * r_shank[5] - height * r_foot[5]
     z = hz - thigh * r_hip[8] - shank * r_shank[8] - height * r_foot[8]
-    return (x, y, z), r_foot
+    return np.array([x, y, z]), np.array(r_foot).reshape(3, 3)
 
 
 @dataclass(frozen=True)

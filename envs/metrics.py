@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from correction.lmn import lmn_frame, lmn_frame_unchecked, loading_coefficients
+from correction.lmn import lmn_frame, loading_coefficients
 from envs.sides import side_index
 
 FloatArray = NDArray[np.float64]
@@ -57,66 +57,32 @@ def double_support_tick(
     ground_normals: FloatArray,
     previous_sole_positions: FloatArray | None,
     loaded_force: float = LOADED_FORCE_N,
+    *,
+    checked: bool = True,
 ) -> DoubleSupportTick:
     """The paper's double-support figures of one tick (the quality meter and the reward).
 
-    Arguments as :meth:`QualityMeter.update`; ``previous_sole_positions`` (2, 3) are the
-    sole centres one tick earlier (``None``: no slip counted this tick). The lmn frame is
-    D1's, built on the true sole centres; D6's coefficients are D2's of the planned forces.
+    Arguments as :meth:`QualityMeter.update`, float64 arrays; ``previous_sole_positions``
+    (2, 3) are the sole centres one tick earlier (``None``: no slip counted this tick). The
+    lmn frame is D1's, built on the true sole centres; D6's coefficients are D2's of the
+    planned forces. A sole is loaded when its world F_z exceeds ``loaded_force``.
+
+    D3's ``R_lmnᵀ v`` of the four 3-vectors (F and M of each foot) by one stacked matmul,
+    which makes per vector the BLAS call ``R_lmn.T @ v`` makes, and the clip and the slip's
+    norm in floats: the same bits as the per-vector numpy form (``tests/test_fast_paths.py``
+    holds it to that form), at a fraction of its overhead on a tick the grader runs.
+    ``checked=False`` skips D1's and D2's input checks (the graders' own truth and plan, on
+    every double-support tick: a quarter of this function's time); their errors otherwise
+    apply.
     """
     o = side_index(old_foot)
     n = 1 - o
-    r_lmn = lmn_frame(sole_positions[o], sole_positions[n])
-    force_o, moment_o = r_lmn.T @ wrenches[o, :3], r_lmn.T @ wrenches[o, 3:]
-    force_n, moment_n = r_lmn.T @ wrenches[n, :3], r_lmn.T @ wrenches[n, 3:]
-    k_old, _ = loading_coefficients(planned_normal_forces[o], planned_normal_forces[n])
-    rocking = []
-    slip = []
-    loaded = wrenches[:, :3] @ _UP > loaded_force
-    for j in np.flatnonzero(loaded):
-        cos_tilt = np.clip(sole_rotations[j][:, 2] @ ground_normals[j], -1.0, 1.0)
-        rocking.append(float(np.arccos(cos_tilt)))
-        if previous_sole_positions is not None:
-            step = sole_positions[j, :2] - previous_sole_positions[j, :2]
-            slip.append(float(np.linalg.norm(step)))
-    return DoubleSupportTick(
-        mutual_force_l=abs(float(force_n[0] - force_o[0])),
-        twist_l=float((moment_o[0] + moment_n[0]) * k_old - moment_o[0]),
-        moment_n=float(np.hypot(moment_o[2], moment_n[2])),
-        rocking=tuple(rocking),
-        slip=tuple(slip),
-    )
-
-
-def double_support_tick_unchecked(
-    old_foot: str,
-    planned_normal_forces: FloatArray,
-    wrenches: FloatArray,
-    sole_positions: FloatArray,
-    sole_rotations: FloatArray,
-    ground_normals: FloatArray,
-    previous_sole_positions: FloatArray | None,
-    loaded_force: float = LOADED_FORCE_N,
-) -> DoubleSupportTick:
-    """:func:`double_support_tick` on arrays the loop made itself: no validation, same bits.
-
-    For float64 arrays of the documented shapes with finite values (the graders' truth);
-    ``old_foot`` is ``"left"`` or ``"right"``. The same numpy operations on the same operands
-    as the readable form (D1's frame, the same BLAS products on the same layouts), with the
-    checks and the small-array overheads left out: D2's coefficient in floats, a sole is
-    loaded when its world F_z exceeds ``loaded_force`` (what ``wrench @ e_z`` is, exactly),
-    the four D3 products at once, the clip and the slip's norm in floats.
-    ``tests/test_fast_paths.py`` binds it to the readable form bit for bit.
-    """
-    o = 0 if old_foot == "left" else 1
-    n = 1 - o
-    r_t = lmn_frame_unchecked(sole_positions[o].tolist(), sole_positions[n].tolist()).T
-    # D3's R_lmnᵀ w of the four 3-vectors (F, M of each foot) by one stacked matmul: per
-    # vector the BLAS call ``r_t @ v`` makes
+    r_t = lmn_frame(sole_positions[o], sole_positions[n], checked=checked).T
     lmn = (r_t @ wrenches.reshape(4, 3, 1))[..., 0].tolist()
     force_o, moment_o, force_n, moment_n = lmn[2 * o], lmn[2 * o + 1], lmn[2 * n], lmn[2 * n + 1]
-    f_old, f_new = float(planned_normal_forces[o]), float(planned_normal_forces[n])
-    k_old = f_old / (f_old + f_new)
+    k_old, _ = loading_coefficients(
+        planned_normal_forces[o], planned_normal_forces[n], checked=checked
+    )
     rocking = []
     slip = []
     for j in (0, 1):

@@ -34,9 +34,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs import kernels, robot
+from envs.kernels.layouts import TRUTH
+from envs.kernels.physics import servo_targets, truth_gather
 from envs.truth import ContactWrenches, TruthRecord
 
 FloatArray = NDArray[np.float64]
+# the compiled truth buffer, field by field (looked up once: the unpacking is per tick)
+_TRUTH = {name: field.span for name, field in TRUTH.fields.items()}
 
 # MuJoCo's warnings of a diverged state (module docstring), by the name reports give them
 DIVERGENCE_WARNINGS: dict[str, mujoco.mjtWarning] = {
@@ -68,7 +72,7 @@ class PhysicsStage:
         kv_nominal = np.array([[servo.kv.get(j) for j in robot.LEG_JOINTS] for _ in robot.SIDES])
         self._lead = (kv_nominal / self.kp_nominal).ravel()  # kv / kp, s
         self._kp_flat = self.kp_nominal.ravel()
-        # the compiled paths' index arrays (envs.kernels)
+        # the compiled paths' index arrays (envs.kernels.physics)
         self._actuators = np.ascontiguousarray(self.ids.actuator_ids.ravel(), dtype=np.int64)
         self._sole_sites = np.ascontiguousarray(self.ids.sole_centre_sites, dtype=np.int64)
         self._fts_index = np.ascontiguousarray(self.ids.fts_index, dtype=np.int64)
@@ -130,8 +134,8 @@ class PhysicsStage:
         """
         flat = q.ravel()
         if kernels.enabled() and torque is not None and self._previous_q is not None:
-            # the same targets compiled (envs.kernels.servo_targets, same bits)
-            kernels.servo_targets(
+            # the same targets compiled (envs.kernels.physics.servo_targets, same bits)
+            servo_targets(
                 q, torque, self._kp_flat, self._lead, self._previous_q,
                 self.cfg.velocity_feedforward, self.tick_dt, self.data.ctrl, self._actuators,
             )  # fmt: skip
@@ -182,23 +186,23 @@ class PhysicsStage:
         read, which must happen before the next :meth:`step` (``envs/truth.py``)."""
         model, data, ids = self.model, self.data, self.ids
         torso = ids.torso_body
-        if kernels.enabled():  # the same copies compiled into one buffer (envs.kernels)
-            out = np.empty(kernels.TRUTH_SIZE)
-            kernels.truth_gather(
+        if kernels.enabled():  # the same copies compiled into one buffer (envs.kernels.physics)
+            out = np.empty(TRUTH.size)
+            truth_gather(
                 data.xpos, data.xmat, data.qvel, data.subtree_com, data.site_xpos,
                 data.site_xmat, self.sensor_mean, torso, ids.root_qvel, self._sole_sites,
                 self._fts_index, out,
             )  # fmt: skip
-            k = kernels
+            field = _TRUTH
             return TruthRecord(
                 time=float(data.time),
-                torso_pos=out[k.T_TORSO_POS : k.T_TORSO_POS + 3],
-                torso_rot=out[k.T_TORSO_ROT : k.T_TORSO_ROT + 9].reshape(3, 3),
-                torso_vel=out[k.T_TORSO_VEL : k.T_TORSO_VEL + 3],
-                com=out[k.T_COM : k.T_COM + 3],
-                foot_pos=out[k.T_FOOT_POS : k.T_FOOT_POS + 6].reshape(2, 3),
-                foot_rot=out[k.T_FOOT_ROT : k.T_FOOT_ROT + 18].reshape(2, 3, 3),
-                fts_wrench=out[k.T_FTS : k.T_FTS + 12].reshape(2, 6),
+                torso_pos=out[field["torso_pos"]],
+                torso_rot=out[field["torso_rot"]].reshape(3, 3),
+                torso_vel=out[field["torso_vel"]],
+                com=out[field["com"]],
+                foot_pos=out[field["foot_pos"]].reshape(2, 3),
+                foot_rot=out[field["foot_rot"]].reshape(2, 3, 3),
+                fts_wrench=out[field["fts_wrench"]].reshape(2, 6),
                 _contact=ContactWrenches((model, data, ids)),
             )
         return TruthRecord(

@@ -30,6 +30,9 @@ from numpy.typing import NDArray
 from pydantic import Field
 
 from envs import kernels, kinematics, robot
+from envs.kernels import layouts
+from envs.kernels.sensing import estimate_tick
+from envs.kernels.sensors import sensor_codes
 from envs.sensors import AccelModel, FootSensorModel, GyroModel, SensorErrors
 from estimation.attitude import AttitudeConfig, AttitudeEstimate, AttitudeEstimator
 from estimation.checks import finite_array
@@ -39,6 +42,9 @@ from estimation.ins import ImuCalibration
 from estimation.ins import specific_force as specific_force_of
 
 FloatArray = NDArray[np.float64]
+# the compiled stage's result buffers, field by field (looked up once: the unpacking is per tick)
+_NUMBER = {name: field.span for name, field in layouts.ESTIMATE.fields.items()}
+_FLAG = {name: field.span for name, field in layouts.FLAGS.fields.items()}
 
 
 class SensingConfig(Config):
@@ -113,6 +119,20 @@ class Estimates:
         return self.wrench_world[:, 2].copy()
 
 
+def foot_sensor_parameters(cal: FtsCalibration) -> FloatArray:
+    """One foot processor's calibration as a :data:`~envs.kernels.layouts.FOOT_SENSOR` vector
+    (``envs.kernels.fts.fts_step``'s settings)."""
+    return layouts.FOOT_SENSOR.pack(
+        {
+            "zero_codes": cal.zero_codes,
+            "gains": cal.gains,
+            "matrix": cal.matrix(),
+            "full_scale": float(cal.full_scale_code),
+            "stuck_ticks": float(cal.stuck_ticks),
+        }
+    )
+
+
 class Sensing:
     """Reads the hardware's raw codes from MuJoCo and runs the paper's estimators on them."""
 
@@ -141,9 +161,9 @@ class Sensing:
         # the tick means of the sensor vector the last calibration used (truth, never an
         # observation; the INS bench's robot-walk recorder replays them as its rest)
         self.calibration_sensordata: FloatArray = np.zeros((0, model.nsensordata))
-        # the compiled hardware models' inputs (envs.kernels.sensor_codes), packed on reset
+        # the compiled hardware models' inputs (envs.kernels.sensors), packed on reset
         self._fts_index = np.ascontiguousarray(ids.fts_index, dtype=np.int64)
-        self._leg_constants = kernels.leg_constants(geometry)
+        self._leg_constants = layouts.leg_constants(geometry)
         self._sensor_offset_c = np.ascontiguousarray(self._sensor_offset, dtype=np.float64)
         self._sensor_parameters: FloatArray | None = None
         self._sensor_parameters_dt = float("nan")
@@ -183,7 +203,8 @@ class Sensing:
         self._pack_estimation_parameters()
 
     def _pack_sensor_parameters(self) -> None:
-        """The models' settings and this episode's drawn errors, for ``kernels.sensor_codes``.
+        """The models' settings and this episode's drawn errors, for
+        ``envs.kernels.sensors.sensor_codes`` (a :data:`~envs.kernels.layouts.SENSORS` vector).
 
         The models are not changed after :meth:`reset` (their drawn errors are the episode's
         hardware); the drift is state and is passed on each tick.
@@ -196,37 +217,48 @@ class Sensing:
             return
         g, a, f = gyro.errors, accel.errors, feet[0].errors
         decay, step_std, noise = gyro.step_factors(self._dt)
-        switches = (
-            g.cross_axis, g.gimbal_stop, g.drift_rate_rw > 0.0, g.noise_density > 0.0,
-            a.noise_std > 0.0, f.noise_codes > 0.0, f.overload_stop,
-        )  # fmt: skip
-        packed = np.concatenate(
-            [
-                np.asarray(gyro.cal.k_alpha, dtype=np.float64),
-                np.asarray(gyro.cal.omega_max, dtype=np.float64),
-                gyro.bias,
-                np.asarray(gyro.cal.gyro_zero_codes, dtype=np.float64),
-                gyro.true_gain_pos,
-                gyro.true_gain_neg,
-                accel.scale,
-                accel.offset,
-                np.asarray(accel.cal.accel_zero_codes, dtype=np.float64),
-                np.asarray(accel.cal.accel_gains, dtype=np.float64),
-                [a.noise_std, a.range_m_s2, float(2**accel.cal.adc_bits - 1)],
-                feet[0].true_gains,
-                feet[1].true_gains,
-                feet[0].true_zero_codes,
-                feet[1].true_zero_codes,
-                [f.noise_codes, f.overload_fz / 4.0, float(2 ** feet[0].cal.adc_bits - 1)],
-                [decay, step_std, noise],
-                [float(on) for on in switches],
-            ]
-        ).astype(np.float64)
-        assert packed.size == kernels.SENSOR_PARAMETERS
+        switches = {
+            "cross_axis": g.cross_axis,
+            "gimbal_stop": g.gimbal_stop,
+            "drift": g.drift_rate_rw > 0.0,
+            "gyro_noise_on": g.noise_density > 0.0,
+            "accel_noise_on": a.noise_std > 0.0,
+            "fts_noise_on": f.noise_codes > 0.0,
+            "overload_stop": f.overload_stop,
+        }
+        packed = layouts.SENSORS.pack(
+            {
+                "k_alpha": gyro.cal.k_alpha,
+                "omega_max": gyro.cal.omega_max,
+                "gyro_bias": gyro.bias,
+                "gyro_zero": gyro.cal.gyro_zero_codes,
+                "gyro_gain_pos": gyro.true_gain_pos,
+                "gyro_gain_neg": gyro.true_gain_neg,
+                "accel_scale": accel.scale,
+                "accel_offset": accel.offset,
+                "accel_zero": accel.cal.accel_zero_codes,
+                "accel_gain": accel.cal.accel_gains,
+                "accel_noise": a.noise_std,
+                "accel_range": a.range_m_s2,
+                "imu_top": float(2**accel.cal.adc_bits - 1),
+                "fts_gain": [*feet[0].true_gains, *feet[1].true_gains],
+                "fts_zero": [*feet[0].true_zero_codes, *feet[1].true_zero_codes],
+                "fts_noise": f.noise_codes,
+                "fts_limit": f.overload_fz / 4.0,
+                "fts_top": float(2 ** feet[0].cal.adc_bits - 1),
+                "drift_decay": decay,
+                "drift_step_std": step_std,
+                "gyro_noise": noise,
+                **switches,
+            }
+        )
         self._sensor_parameters = packed
         self._sensor_parameters_dt = self._dt
         self._split = np.array(split, dtype=np.float64)
-        self._draws = 3 * sum(switches[2:5]) + 16 * int(switches[5])
+        # the tick's normal draws: 3 per gyro drift, gyro noise, accelerometer noise; 8 per
+        # foot's noise
+        three = ("drift", "gyro_noise_on", "accel_noise_on")
+        self._draws = 3 * sum(switches[k] for k in three) + 16 * int(switches["fts_noise_on"])
 
     def _true_fts(self, sensordata: FloatArray, j: int) -> FloatArray:
         return robot.fts_true_wrench(sensordata, self._ids, robot.SIDES[j])
@@ -283,7 +315,7 @@ class Sensing:
         return RawCodes(gyro=gyro_codes, accel=accel_codes, fts=fts)
 
     def _pack_estimation_parameters(self) -> None:
-        """The estimators' settings for ``kernels.estimate_tick`` (from their public
+        """The estimators' settings for ``envs.kernels.sensing.estimate_tick`` (from their public
         calibrations and settings) and their live states (``AttitudeEstimator.state``,
         ``FootSensorProcessor.state``: the same arrays for an estimator's lifetime, advanced
         in place by either path); ``None`` where the kernel does not cover the settings."""
@@ -293,33 +325,33 @@ class Sensing:
         fts_sections = feet[0].filter.sections
         if not np.array_equal(fts_sections, feet[1].filter.sections):
             return  # one sections array serves both feet in the kernel
-        switches = (cfg.bias_compensation, cfg.cross_axis_correction, cfg.vertical_correction)
-        attitude = np.array(
-            [
-                *cal.accel_zero_codes, *cal.accel_gains, *cal.gyro_zero_codes,
-                *cal.gyro_gain_pos, *cal.gyro_gain_neg, *cal.omega_max.tolist(),
-                *cal.k_alpha, float(cal.full_scale_code), cfg.vertical_window_s,
-                cfg.vertical_gain, cfg.online_bias_gain, cfg.online_bias_limit,
-                *(float(on) for on in switches),
-            ],
-            dtype=np.float64,
-        )  # fmt: skip
-        assert attitude.size == kernels.ATTITUDE_PARAMETERS
-        fts = np.array(
-            [
-                [
-                    *foot.cal.zero_codes, *foot.cal.gains, *foot.cal.matrix().ravel().tolist(),
-                    float(foot.cal.full_scale_code), float(foot.cal.stuck_ticks),
-                ]
-                for foot in feet
-            ],
-            dtype=np.float64,
-        )  # fmt: skip
-        assert fts.shape == (2, kernels.FTS_PARAMETERS)
-        frame = np.concatenate(
-            [self._leg_constants, self._imu_in_torso, self._sensor_offset.ravel()]
-        ).astype(np.float64)
-        assert frame.size == kernels.FRAME_PARAMETERS
+        attitude = layouts.ATTITUDE.pack(
+            {
+                "accel_zero": cal.accel_zero_codes,
+                "accel_gain": cal.accel_gains,
+                "gyro_zero": cal.gyro_zero_codes,
+                "gyro_gain_pos": cal.gyro_gain_pos,
+                "gyro_gain_neg": cal.gyro_gain_neg,
+                "omega_max": cal.omega_max,
+                "k_alpha": cal.k_alpha,
+                "full_scale": float(cal.full_scale_code),
+                "vertical_window": cfg.vertical_window_s,
+                "vertical_gain": cfg.vertical_gain,
+                "online_bias_gain": cfg.online_bias_gain,
+                "online_bias_limit": cfg.online_bias_limit,
+                "bias_compensation": cfg.bias_compensation,
+                "cross_axis_correction": cfg.cross_axis_correction,
+                "vertical_correction": cfg.vertical_correction,
+            }
+        )
+        fts = np.stack([foot_sensor_parameters(foot.cal) for foot in feet])
+        frame = layouts.FRAMES.pack(
+            {
+                "geometry": self._leg_constants,
+                "imu": self._imu_in_torso,
+                "sensor_offset": self._sensor_offset,
+            }
+        )
         a = est.state
         states = [foot.state for foot in feet]
         self._estimation_parameters = (
@@ -334,7 +366,7 @@ class Sensing:
         )  # fmt: skip
 
     def _estimate_compiled(self, codes: RawCodes, joint_targets: FloatArray) -> Estimates | None:
-        """:meth:`estimate` by ``kernels.estimate_tick`` (same bits, the estimators' states
+        """:meth:`estimate` by ``envs.kernels.sensing.estimate_tick`` (same bits, the states
         advanced in place); ``None`` when the kernel refuses an input (nothing changed: the
         readable path then raises its error). The estimate's arrays are views of one buffer
         per tick (and one of flags)."""
@@ -342,44 +374,44 @@ class Sensing:
         attitude, accel_sections, attitude_state, fts, fts_sections, left, right, frame = (
             self._estimation_parameters
         )
-        out = np.empty(kernels.ESTIMATE_SIZE)
-        flags = np.empty(kernels.FLAGS_SIZE, dtype=np.bool_)
-        status = kernels.estimate_tick(
+        out = np.empty(layouts.ESTIMATE.size)
+        flags = np.empty(layouts.FLAGS.size, dtype=np.bool_)
+        status = estimate_tick(
             codes.gyro, codes.accel, codes.fts, joint_targets, self._dt, attitude,
             accel_sections, attitude_state, fts, fts_sections, left, right, frame, out, flags,
         )  # fmt: skip
         if status != 0:
             return None
-        k = kernels
+        number, flag = _NUMBER, _FLAG
         return Estimates(
             attitude=AttitudeEstimate(
-                rotation=out[k.E_ROTATION : k.E_ROTATION + 9].reshape(3, 3),
-                omega=out[k.E_OMEGA : k.E_OMEGA + 3],
-                specific_force=out[k.E_Q : k.E_Q + 3],
-                rate_saturated=flags[k.B_RATE : k.B_RATE + 3],
-                bias=out[k.E_BIAS : k.E_BIAS + 3],
+                rotation=out[number["rotation"]].reshape(3, 3),
+                omega=out[number["omega"]],
+                specific_force=out[number["specific_force"]],
+                rate_saturated=flags[flag["rate_saturated"]],
+                bias=out[number["bias"]],
             ),
             feet=(
                 FootWrench(
-                    wrench=out[k.E_WRENCH : k.E_WRENCH + 6],
-                    beam_forces=out[k.E_BEAMS : k.E_BEAMS + 8],
-                    saturated=flags[k.B_SATURATED : k.B_SATURATED + 8],
-                    stuck=flags[k.B_STUCK : k.B_STUCK + 8],
+                    wrench=out[number["left_wrench"]],
+                    beam_forces=out[number["left_beams"]],
+                    saturated=flags[flag["left_saturated"]],
+                    stuck=flags[flag["left_stuck"]],
                 ),
                 FootWrench(
-                    wrench=out[k.E_WRENCH + 14 : k.E_WRENCH + 20],
-                    beam_forces=out[k.E_BEAMS + 14 : k.E_BEAMS + 22],
-                    saturated=flags[k.B_SATURATED + 8 : k.B_SATURATED + 16],
-                    stuck=flags[k.B_STUCK + 8 : k.B_STUCK + 16],
+                    wrench=out[number["right_wrench"]],
+                    beam_forces=out[number["right_beams"]],
+                    saturated=flags[flag["right_saturated"]],
+                    stuck=flags[flag["right_stuck"]],
                 ),
             ),
-            sole_pos=out[k.E_SOLE_POS : k.E_SOLE_POS + 6].reshape(2, 3),
-            sole_rot=out[k.E_SOLE_ROT : k.E_SOLE_ROT + 18].reshape(2, 3, 3),
-            wrench_world=out[k.E_WORLD : k.E_WORLD + 12].reshape(2, 6),
+            sole_pos=out[number["sole_pos"]].reshape(2, 3),
+            sole_rot=out[number["sole_rot"]].reshape(2, 3, 3),
+            wrench_world=out[number["wrench_world"]].reshape(2, 6),
         )
 
     def _sample_codes_compiled(self, sensordata: FloatArray) -> RawCodes | None:
-        """:meth:`sample_codes` by ``envs.kernels.sensor_codes`` (same bits, same draws).
+        """:meth:`sample_codes` by ``envs.kernels.sensors.sensor_codes`` (same bits, same draws).
 
         The models' standard normal draws of one tick, taken as one draw of their total count
         (a ``Generator`` draws them one after another either way: the same numbers); ``None``
@@ -392,7 +424,7 @@ class Sensing:
         normals = self._rng.standard_normal(self._draws) if self._draws else np.empty(0)
         drift = self._gyro.drift.copy()
         gyro, accel, fts = np.empty(3), np.empty(3), np.empty((2, 8))
-        status = kernels.sensor_codes(
+        status = sensor_codes(
             np.ascontiguousarray(sensordata, dtype=np.float64), self._fts_index,
             self._ids.gyro_adr, self._ids.accel_adr, self._sensor_parameters, self._split,
             normals, drift, gyro, accel, fts,
@@ -409,16 +441,22 @@ class Sensing:
             if compiled is not None:
                 return compiled
         attitude = self.attitude.update(codes.gyro, codes.accel, self._dt)
-        fts = finite_array(codes.fts, "fts codes", (2, 8))  # once for both feet
-        feet = (self._feet[0].update_unchecked(fts[0]), self._feet[1].update_unchecked(fts[1]))
-        # the frame changes on Python floats (``joint_targets`` is the loop's own finite
-        # (2, 6) array): FK of each leg, R_n times it, the wrench rotated into the world and
-        # its moment carried from the sensor centre down to the sole centre (shift_wrench)
+        fts = finite_array(codes.fts, "fts codes", (2, 8))
+        feet = (self._feet[0].update(fts[0]), self._feet[1].update(fts[1]))
+        # the frame changes on Python floats: FK of each leg, R_n times it, the wrench rotated
+        # into the world and its moment carried from the sensor centre down to the sole
+        # centre: F4 (estimation.fts.wrench_about_sole) unrolled, in the operation order of
+        # its compiled copy (envs.kernels.sensing.frame_changes), which numpy's BLAS products
+        # in wrench_about_sole do not share; tests/test_fast_paths.py binds this to F4 and the
+        # FK, tests/test_kernels.py the compiled copy to this, bit for bit
         n00, n01, n02, n10, n11, n12, n20, n21, n22 = attitude.rotation.ravel().tolist()
         ix, iy, iz = self._imu_in_torso_list
         sole_pos, sole_rot, wrench_world = [], [], []
-        for j, q in enumerate(finite_array(joint_targets, "joint_targets", (2, 6)).tolist()):
-            (px, py, pz), t = kinematics.leg_fk_unchecked(robot.SIDES[j], q, self._geometry)
+        targets = finite_array(joint_targets, "joint_targets", (2, 6))
+        for j, side in enumerate(robot.SIDES):
+            leg_pos, leg_rot = kinematics.leg_fk(side, targets[j], self._geometry)
+            px, py, pz = leg_pos.tolist()
+            t = leg_rot.ravel().tolist()
             px, py, pz = px - ix, py - iy, pz - iz
             sole_pos.append(
                 (

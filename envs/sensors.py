@@ -228,7 +228,7 @@ class FootSensorModel:
     @property
     def split(self) -> FloatArray:
         """(8, 6) the minimum-norm split ``pinv(A)`` of a wrench into beam forces (read-only;
-        the compiled sensor models, ``envs/kernels.py``, take it)."""
+        the compiled sensor models, ``envs/kernels/sensors.py``, take it)."""
         view: FloatArray = self._split.view()
         view.flags.writeable = False
         return view

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from envs import kernels, robot
+from envs.kernels import truth as compiled
 
 FloatArray = NDArray[np.float64]
 
@@ -22,11 +23,12 @@ FloatArray = NDArray[np.float64]
 def compiled_contact_wrenches(
     model: mujoco.MjModel, data: mujoco.MjData, ids: robot.RobotIds
 ) -> FloatArray | None:
-    """``robot.contact_wrenches(model, data, ids)`` by ``kernels.contact_wrenches`` (the same
-    bits; ``tests/test_kernels.py``), or ``None`` where the kernel declines the contacts."""
+    """``robot.contact_wrenches(model, data, ids)`` by ``envs.kernels.truth.contact_wrenches``
+    (the same bits; ``tests/test_kernels.py``), or ``None`` where the kernel declines the
+    contacts."""
     contact = data.contact
     out = np.empty((2, 6))
-    status = kernels.contact_wrenches(
+    status = compiled.contact_wrenches(
         contact.geom, contact.efc_address, contact.dim, contact.frame, contact.pos,
         contact.friction, data.efc_force, int(model.opt.cone), ids.foot_of_geom,
         data.site_xpos, data.site_xmat, ids.fts_sites, out,

@@ -34,6 +34,8 @@ from numpy.typing import NDArray
 
 from envs import kernels, robot
 from envs.gait import PlanSample, WalkingPlan
+from envs.kernels import whole_body as compiled
+from envs.kernels.layouts import leg_constants
 from envs.kinematics import LegGeometry, geometry_from_model, leg_ik_clipped
 from estimation.rotations import exp_so3, rot_z
 
@@ -125,7 +127,7 @@ class WholeBodyMapping:
         self.com_offset = np.zeros((len(plan), 2)) if com_offset is None else com_offset
         # the compiled kernels' constants and views (envs.kernels); the planned foot rotations
         # rot_z(yaw) by yaw pair, computed by the readable code once
-        self._leg_constants = kernels.leg_constants(self.geometry)
+        self._leg_constants = leg_constants(self.geometry)
         self._joint_qpos = np.ascontiguousarray(self.ids.joint_qpos.ravel(), dtype=np.int64)
         self._joint_qvel = np.ascontiguousarray(self.ids.joint_qvel.ravel(), dtype=np.int64)
         self._sole_sites = np.ascontiguousarray(self.ids.sole_centre_sites, dtype=np.int64)
@@ -160,7 +162,7 @@ class WholeBodyMapping:
         if planned_rot is None:
             planned_rot = self._planned_rot[key] = foot_targets(sample, None)[1]
         pos, rot = np.empty((2, 3)), np.empty((2, 3, 3))
-        kernels.foot_targets(
+        compiled.foot_targets(
             np.asarray(sample.foot_pos, dtype=np.float64), planned_rot,
             np.ascontiguousarray(correction, dtype=np.float64), pos, rot, np.empty(9),
         )  # fmt: skip
@@ -246,11 +248,11 @@ class WholeBodyMapping:
         foot_rot: FloatArray,
         guess: FloatArray,
     ) -> TorsoTarget | None:
-        """:meth:`torso_target` by ``envs.kernels.torso_target`` (same bits); ``None`` when an
-        IK target is not finite (the readable path then raises its error)."""
+        """:meth:`torso_target` by ``envs.kernels.whole_body.torso_target`` (same bits);
+        ``None`` when an IK target is not finite (the readable path then raises its error)."""
         scratch = self._scratch
         pos, q = np.empty(3), np.empty((2, 6))
-        status = kernels.torso_target(
+        status = compiled.torso_target(
             self.model._address, scratch._address, scratch.qpos, scratch.xipos,
             self._body_mass, self.mass, self.ids.root_qpos, self._joint_qpos,
             self.planned_com(sample), np.ascontiguousarray(guess, dtype=np.float64),
@@ -266,10 +268,11 @@ class WholeBodyMapping:
     def _servo_feedforward_compiled(
         self, sample: PlanSample, torso_pos: FloatArray, torso_rot: FloatArray, q: FloatArray
     ) -> FloatArray:
-        """:meth:`servo_feedforward` by ``envs.kernels.servo_feedforward`` (same bits)."""
+        """:meth:`servo_feedforward` by ``envs.kernels.whole_body.servo_feedforward`` (same
+        bits)."""
         scratch = self._scratch
         out = np.empty((2, 6))
-        kernels.servo_feedforward(
+        compiled.servo_feedforward(
             self.model._address, scratch._address, scratch.qpos, scratch.qvel,
             self.ids.root_qpos, self._joint_qpos, self._joint_qvel, self._sole_sites,
             np.ascontiguousarray(torso_pos, dtype=np.float64),

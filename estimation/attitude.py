@@ -119,7 +119,7 @@ class AttitudeState:
 
     An estimator's :attr:`AttitudeEstimator.state` is its live state, not a copy: C-contiguous
     float64 arrays of fixed shape that every tick writes in place (and that a compiled copy
-    of the tick, ``envs/kernels.py``, may advance instead). :meth:`copy` is a snapshot, and
+    of the tick, ``envs/kernels/``, may advance instead). :meth:`copy` is a snapshot, and
     :meth:`AttitudeEstimator.restore` puts one back.
 
     Attributes

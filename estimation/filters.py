@@ -64,7 +64,7 @@ class BiquadState:
 
     A filter's :attr:`LowPassBiquad.state` is its live state, not a copy: C-contiguous float64
     arrays of fixed shape that every step writes in place (and that a compiled copy of the
-    step, ``envs/kernels.py``, may advance instead). :meth:`copy` is a snapshot of it, and
+    step, ``envs/kernels/``, may advance instead). :meth:`copy` is a snapshot of it, and
     :meth:`LowPassBiquad.restore` puts one back.
     """
 

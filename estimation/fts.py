@@ -180,7 +180,7 @@ class FtsState:
 
     A processor's :attr:`FootSensorProcessor.state` is its live state, not a copy: arrays of
     fixed shape that every tick writes in place (and that a compiled copy of the tick,
-    ``envs/kernels.py``, may advance instead). :meth:`copy` is a snapshot, and
+    ``envs/kernels/``, may advance instead). :meth:`copy` is a snapshot, and
     :meth:`FootSensorProcessor.restore` puts one back.
 
     Attributes
@@ -269,22 +269,19 @@ class FootSensorProcessor:
         self._state.unchanged_ticks[:] = 0
 
     def update(self, codes: ArrayLike) -> FootWrench:
-        """Process one tick of 8 raw codes (F1 -> F2 -> F3, F5 flags)."""
-        return self.update_unchecked(finite_array(codes, "codes", (N_CHANNELS,)))
-
-    def update_unchecked(self, raw: NDArray[np.float64]) -> FootWrench:
-        """:meth:`update` on 8 finite float64 codes, unvalidated (the sensing stage's path).
+        """Process one tick of 8 raw codes (F1 -> F2 -> F3, F5 flags).
 
         The flags and the offsets ``C - C0`` on Python floats (the same operations as
         numpy's elementwise form, so the same bits) and the F1 filter's float step; the
         F3 product stays numpy's.
         """
-        codes = raw.tolist()
+        raw = finite_array(codes, "codes", (N_CHANNELS,))
+        values = raw.tolist()
         full_scale = self._full_scale
-        saturated = np.array([c <= 0.0 or c >= full_scale for c in codes])
+        saturated = np.array([c <= 0.0 or c >= full_scale for c in values])
         stuck = self._update_stuck(raw)
         offsets = np.array(
-            self._filter._update([c - c0 for c, c0 in zip(codes, self._zero_list, strict=True)])
+            self._filter._update([c - c0 for c, c0 in zip(values, self._zero_list, strict=True)])
         )
         return FootWrench(
             wrench=self._matrix @ offsets,

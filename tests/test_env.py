@@ -302,7 +302,7 @@ def test_distribution_scales_magnitudes_and_validates(tmp_path: Path) -> None:
 def test_rewards_and_figures_are_the_readable_forms_of_the_recorded_truth(
     short_configs: Path,
 ) -> None:
-    """The env computes each tick's double-support figures once, by unchecked float paths,
+    """The env computes each tick's double-support figures once, by the graders' float forms,
     for its reward and its quality meter, and its error and tilt series in one pass at the
     end. Recompute all of it tick by tick from the recorded truth with the readable forms
     (``double_support_tick`` on ``sole_wrenches_world``, ``reward_terms``, a

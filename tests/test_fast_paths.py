@@ -1,10 +1,13 @@
-"""The control loop's float fast paths against the readable SPEC-cited forms beside them.
+"""The control loop's float arithmetic against the SPEC formulas as they read.
 
-The loop calls unvalidated float paths (``update_unchecked``, ``leg_fk_unchecked``, the
-sensing stage's inline frame changes) for speed; each is bound here to the readable form of
-the same SPEC item, evaluated independently on random inputs. The graders' paths (the
-double-support figures the quality meter and the env's reward share, the reward's float
-sums) must give the readable forms' floats exactly: episode records do not change with them.
+The loop's ticks compute on Python floats, in the operation order of their compiled copies
+(``envs/kernels/``, bound to them bit for bit by ``tests/test_kernels.py``): the correctors'
+ticks (``update``, with ``checked=False`` in the loop), the sensing stage's frame changes.
+Each is bound here to the readable form of the same SPEC item (``lmn_frame``,
+``compensated_wrenches``, ``foot_displacement``, ``tilt_error``, ``wrench_about_sole``, the
+leg FK), evaluated independently on random inputs. The graders' forms (the double-support
+figures the quality meter and the env's reward share, the reward's float sums) must give
+the per-vector numpy forms' floats exactly: episode records do not change with them.
 """
 
 from __future__ import annotations
@@ -23,15 +26,15 @@ from correction.lmn import (
     compensated_wrenches,
     foot_displacement,
     lmn_frame,
-    lmn_frame_unchecked,
     loading_coefficients,
     to_lmn,
 )
 from envs.correction_stage import planned_loading
 from envs.gait import PlanSample
-from envs.grading import sole_wrenches_world, sole_wrenches_world_unchecked
-from envs.metrics import DoubleSupportTick, double_support_tick, double_support_tick_unchecked
+from envs.grading import sole_wrenches_world
+from envs.metrics import LOADED_FORCE_N, DoubleSupportTick, double_support_tick
 from envs.rewards import reward_terms
+from envs.sides import side_index
 from envs.truth import ContactWrenches, TruthRecord
 from estimation.fts import wrench_about_sole
 
@@ -44,7 +47,7 @@ def _random_rotation(rng: np.random.Generator, angle: float = 0.2) -> np.ndarray
 
 
 @pytest.mark.parametrize("seed", range(5))
-def test_lmn_fast_path_target_is_d1_to_d9(seed: int) -> None:
+def test_lmn_tick_target_is_d1_to_d9(seed: int) -> None:
     """One double-support tick's static target = D9(D4-D8(D3(w))) on D1's frame, D2's k."""
     rng = np.random.default_rng(seed)
     p_old = rng.uniform(-0.1, 0.1, 3)
@@ -53,19 +56,16 @@ def test_lmn_fast_path_target_is_d1_to_d9(seed: int) -> None:
     r_old, r_new = _random_rotation(rng), _random_rotation(rng)
     f_old, f_new = rng.uniform(50.0, 350.0, 2)
     cfg = CorrectorConfig()
-    result = LmnCorrector(cfg, STIFFNESS).update_unchecked(
-        old_side="right",
-        p_old=p_old.tolist(),
-        p_new=p_new.tolist(),
-        w_old=w_old.tolist(),
-        w_new=w_new.tolist(),
-        r_old=r_old.ravel().tolist(),
-        r_new=r_new.ravel().tolist(),
-        f_old_pred=float(f_old),
-        f_new_pred=float(f_new),
-        dt=DT,
+    checked = LmnCorrector(cfg, STIFFNESS).update(
+        "right", p_old, p_new, w_old, w_new, r_old, r_new, float(f_old), float(f_new), DT
     )
-    target_left, target_right, k_old, k_new = result[2], result[3], result[4], result[5]
+    result = LmnCorrector(cfg, STIFFNESS).update(
+        "right", p_old, p_new, w_old, w_new, r_old, r_new, float(f_old), float(f_new), DT,
+        checked=False,
+    )  # fmt: skip
+    assert repr(result) == repr(checked)  # the checks change nothing but what raises
+    target_left, target_right = result.target_left, result.target_right
+    k_old, k_new = result.k_old, result.k_new
     r_lmn = lmn_frame(p_old, p_new)
     k = loading_coefficients(f_old, f_new)
     dw_old, dw_new = compensated_wrenches(
@@ -82,23 +82,18 @@ def test_lmn_fast_path_target_is_d1_to_d9(seed: int) -> None:
 
 
 @pytest.mark.parametrize("seed", range(5))
-def test_attitude_fast_path_is_s1_s2(seed: int) -> None:
+def test_attitude_tick_is_s1_s2(seed: int) -> None:
     """The stabiliser's first tick (no rate, unlimited) = S2's yield of the S1 PD moment."""
     rng = np.random.default_rng(seed)
     cfg = AttitudeStabiliserConfig(max_moment=1e9, max_rate=1e9, max_rotation=1e9)
     r_n, r_planned = _random_rotation(rng, 0.05), _random_rotation(rng, 0.02)
     r_left, r_right = _random_rotation(rng, 0.05), _random_rotation(rng, 0.05)
     k_left = float(rng.uniform(0.0, 1.0))
-    left, right = AttitudeStabiliser(cfg, STIFFNESS).update_unchecked(
-        r_n=r_n.ravel().tolist(),
-        r_p=r_planned.ravel().tolist(),
-        omega=[0.0, 0.0, 0.0],
-        k_left=k_left,
-        k_right=1.0 - k_left,
-        dt=DT,
-        r_left=r_left.ravel().tolist(),
-        r_right=r_right.ravel().tolist(),
-    )
+    arguments = (r_n, r_planned, np.zeros(3), k_left, 1.0 - k_left, DT)
+    feet = {"R_left": r_left, "R_right": r_right}
+    left, right = AttitudeStabiliser(cfg, STIFFNESS).update(*arguments, **feet, checked=False)
+    checked = AttitudeStabiliser(cfg, STIFFNESS).update(*arguments, **feet)
+    assert left.tobytes() == checked[0].tobytes() and right.tobytes() == checked[1].tobytes()
     moment = -cfg.kp * tilt_error(r_n, r_planned)  # S1 with zero rate
     for share, rotation, got in ((k_left, r_left, left), (1.0 - k_left, r_right, right)):
         excess = np.concatenate([np.zeros(3), -share * moment])
@@ -166,28 +161,80 @@ def _wrenches(rng: np.random.Generator) -> np.ndarray:
     return wrench
 
 
-def test_lmn_frame_fast_path_is_d1_to_the_bit() -> None:
+def test_lmn_frame_is_d1_to_the_bit() -> None:
+    """D1's columns l, m, n by numpy's own column_stack: the same values and layout."""
     rng = np.random.default_rng(0)
     for _ in range(200):
         p_old, p_new = rng.uniform(-0.3, 0.3, (2, 3))
-        fast = lmn_frame_unchecked(p_old.tolist(), p_new.tolist())
-        readable = lmn_frame(p_old, p_new)
-        assert fast.tobytes() == readable.tobytes()  # bit for bit, signed zeros too
-        assert fast.strides == readable.strides  # the BLAS products see the same layout
+        frame = lmn_frame(p_old, p_new)
+        d = p_new - p_old
+        l_axis = d / math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        horizontal = math.hypot(l_axis[0], l_axis[1])
+        m_axis = np.array([-l_axis[1] / horizontal + 0.0, l_axis[0] / horizontal + 0.0, 0.0])
+        n_axis = np.array(
+            [
+                l_axis[1] * 0.0 - l_axis[2] * m_axis[1],
+                l_axis[2] * m_axis[0] - l_axis[0] * 0.0,
+                l_axis[0] * m_axis[1] - l_axis[1] * m_axis[0],
+            ]
+        )
+        readable = np.column_stack([l_axis, m_axis, n_axis])
+        assert frame.tobytes() == readable.tobytes()  # bit for bit, signed zeros too
+        assert frame.strides == readable.strides  # the BLAS products see the same layout
 
 
 @pytest.mark.parametrize("seed", range(3))
-def test_grader_sole_wrenches_fast_path_is_f4_to_the_bit(seed: int) -> None:
+def test_grader_sole_wrenches_are_f4_to_the_bit(seed: int) -> None:
     rng = np.random.default_rng(seed)
     offsets = rng.normal(scale=0.05, size=(2, 3))
     for _ in range(100):
         truth = _truth(rng, _wrenches(rng))
-        fast = sole_wrenches_world_unchecked(truth, offsets)
-        assert fast.tobytes() == sole_wrenches_world(truth, offsets).tobytes()
+        per_foot = np.stack(
+            [
+                wrench_about_sole(truth.foot_rot[j], truth.contact_wrench[j], offsets[j])
+                for j in range(2)
+            ]
+        )
+        assert sole_wrenches_world(truth, offsets).tobytes() == per_foot.tobytes()
+
+
+def _figures_per_vector(
+    old_foot: str,
+    planned_normal_forces: np.ndarray,
+    wrenches: np.ndarray,
+    sole_positions: np.ndarray,
+    sole_rotations: np.ndarray,
+    ground_normals: np.ndarray,
+    previous_sole_positions: np.ndarray | None,
+) -> DoubleSupportTick:
+    """The double-support figures as their definitions read (module docstring of
+    ``envs/metrics.py``), one numpy product per vector: D1's frame, D3, D2, D4, D6, D8."""
+    o = side_index(old_foot)
+    n = 1 - o
+    r_lmn = lmn_frame(sole_positions[o], sole_positions[n])
+    force_o, moment_o = r_lmn.T @ wrenches[o, :3], r_lmn.T @ wrenches[o, 3:]
+    force_n, moment_n = r_lmn.T @ wrenches[n, :3], r_lmn.T @ wrenches[n, 3:]
+    k_old, _ = loading_coefficients(planned_normal_forces[o], planned_normal_forces[n])
+    rocking = []
+    slip = []
+    loaded = wrenches[:, :3] @ np.array([0.0, 0.0, 1.0]) > LOADED_FORCE_N
+    for j in np.flatnonzero(loaded):
+        cos_tilt = np.clip(sole_rotations[j][:, 2] @ ground_normals[j], -1.0, 1.0)
+        rocking.append(float(np.arccos(cos_tilt)))
+        if previous_sole_positions is not None:
+            step = sole_positions[j, :2] - previous_sole_positions[j, :2]
+            slip.append(float(np.linalg.norm(step)))
+    return DoubleSupportTick(
+        mutual_force_l=abs(float(force_n[0] - force_o[0])),
+        twist_l=float((moment_o[0] + moment_n[0]) * k_old - moment_o[0]),
+        moment_n=float(np.hypot(moment_o[2], moment_n[2])),
+        rocking=tuple(rocking),
+        slip=tuple(slip),
+    )
 
 
 @pytest.mark.parametrize("old_foot", ["left", "right"])
-def test_double_support_fast_path_is_the_readable_figures_to_the_bit(old_foot: str) -> None:
+def test_double_support_figures_are_their_per_vector_definitions_to_the_bit(old_foot: str) -> None:
     """Every figure of every tick: loaded and unloaded soles, tilted ground, with and
     without a previous tick, a sole at exactly the loaded threshold."""
     rng = np.random.default_rng(1 if old_foot == "left" else 2)
@@ -198,9 +245,10 @@ def test_double_support_fast_path_is_the_readable_figures_to_the_bit(old_foot: s
         previous = None if k % 10 == 0 else truth.foot_pos + rng.normal(0, 1e-3, (2, 3))
         forces = rng.uniform(0.0, 400.0, 2)
         args = (old_foot, forces, wrenches, truth.foot_pos, truth.foot_rot, normals, previous)
-        fast = double_support_tick_unchecked(*args)
-        assert isinstance(fast, DoubleSupportTick)
-        assert repr(fast) == repr(double_support_tick(*args))  # every float's repr: its bits
+        figures = double_support_tick(*args)
+        assert isinstance(figures, DoubleSupportTick)
+        assert repr(figures) == repr(_figures_per_vector(*args))  # every float's repr: its bits
+        assert repr(double_support_tick(*args, checked=False)) == repr(figures)
 
 
 def _plan_sample(forces: tuple[float, float]) -> PlanSample:
@@ -234,3 +282,31 @@ def test_planned_loading_and_reward_sums_are_numpys_to_the_bit() -> None:
         assert terms["smoothness"] == -float(np.mean(np.square(action - previous))) / 4.0
         ratio = float(np.mean(rocking)) / np.radians(1.0)
         assert terms["rocking"] == -(1.0 - math.exp(-ratio * ratio))
+
+
+def test_the_sensing_frame_changes_are_the_leg_fk_and_f4() -> None:
+    """The readable sensing stage's inline frame changes (kernels off): the sole poses are
+    R_n times the leg FK of the commanded angles, each wrench F4 about its sole centre."""
+    from envs import kernels
+    from envs.episode import RunConfig, build_controller
+    from envs.kinematics import leg_fk
+
+    rng = np.random.default_rng(5)
+    with kernels.disabled():
+        controller, _, _ = build_controller(RunConfig.load(), "paper", 3)
+        sensing = controller.sensing
+        for _ in range(20):
+            codes = sensing.sample_codes(controller.physics.sensor_mean)
+            targets = controller._joint_targets + rng.normal(scale=0.1, size=(2, 6))
+            est = sensing.estimate(codes, targets)
+            r_n = est.attitude.rotation
+            for j, side in enumerate(("left", "right")):
+                pos, rot = leg_fk(side, targets[j], sensing._geometry)
+                np.testing.assert_allclose(
+                    est.sole_pos[j], r_n @ (pos - sensing._imu_in_torso), rtol=0, atol=1e-12
+                )
+                np.testing.assert_allclose(est.sole_rot[j], r_n @ rot, rtol=0, atol=1e-12)
+                expected = wrench_about_sole(
+                    est.sole_rot[j], est.feet[j].wrench, sensing._sensor_offset[j]
+                )
+                np.testing.assert_allclose(est.wrench_world[j], expected, rtol=1e-12, atol=1e-9)

@@ -1,4 +1,4 @@
-"""The compiled kernels (``envs/kernels.py``) against the readable forms they stand in for.
+"""The compiled kernels (``envs/kernels/``) against the readable forms they stand in for.
 
 Every kernel must give the readable form's bits (``tobytes`` equality, signed zeros included):
 the episode records do not change with the accelerator. Random inputs for each building
@@ -22,7 +22,13 @@ from scipy.spatial.transform import Rotation
 
 from envs import kernels, robot
 from envs.episode import RunConfig, build_controller
-from envs.kinematics import DEFAULT_GEOMETRY, _solve, leg_fk_unchecked
+from envs.kernels import kinematics as compiled_kinematics
+from envs.kernels import native, scalars
+from envs.kernels import truth as compiled_truth
+from envs.kernels.attitude import attitude_step
+from envs.kernels.fts import fts_step
+from envs.kernels.layouts import FOOT_SENSOR, leg_constants
+from envs.kinematics import DEFAULT_GEOMETRY, _solve, leg_fk
 from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, load_suite
 from envs.truth import compiled_contact_wrenches, solve_contact_wrenches
@@ -42,7 +48,7 @@ def test_hypot_is_cpythons_to_the_bit() -> None:
     values = rng.normal(size=(20000, 2)) * scales
     values[:20] = [[0.0, 0.0], [-0.0, 0.0], [3.0, 4.0], [1e-320, 0.0]] * 5
     for x, y in values.tolist():
-        assert math.hypot(x, y) == kernels.py_hypot(x, y), (x, y)
+        assert math.hypot(x, y) == scalars.py_hypot(x, y), (x, y)
 
 
 def test_products_are_numpys_to_the_bit() -> None:
@@ -51,19 +57,19 @@ def test_products_are_numpys_to_the_bit() -> None:
     for _ in range(500):
         a, b = rng.normal(size=(2, 3, 3))
         v = rng.normal(size=3)
-        kernels.matmul33(a, b, out33)
+        native.matmul33(a, b, out33)
         assert _same(out33, a @ b)
-        kernels.matmul33_at(a, b, out33)
+        native.matmul33_at(a, b, out33)
         assert _same(out33, a.T @ b)
-        kernels.matvec(a, v, out3)
+        native.matvec(a, v, out3)
         assert _same(out3, a @ v)
-        kernels.matvec_t(a, v, out3)
+        native.matvec_t(a, v, out3)
         assert _same(out3, a.T @ v)
         tall, weights = rng.normal(size=(17, 3)), rng.uniform(size=17)
-        kernels.matvec_t(tall, weights, out3)
+        native.matvec_t(tall, weights, out3)
         assert _same(out3, weights @ tall)
         wide, long_v, out6 = rng.normal(size=(6, 8)), rng.normal(size=8), np.empty(6)
-        kernels.matvec(wide, long_v, out6)
+        native.matvec(wide, long_v, out6)
         assert _same(out6, wide @ long_v)
 
 
@@ -72,7 +78,7 @@ def test_exp_so3_is_the_readable_map_to_the_bit() -> None:
     out = np.empty((3, 3))
     for scale in (1e-12, 1e-9, 1e-7, 1e-3, 0.3, 3.0):
         for v in (rng.normal(size=(200, 3)) * scale).tolist():
-            kernels.exp_so3_into(v[0], v[1], v[2], out)
+            scalars.exp_so3_into(v[0], v[1], v[2], out)
             assert _same(out, exp_so3(v))
 
 
@@ -80,7 +86,7 @@ def test_exp_so3_is_the_readable_map_to_the_bit() -> None:
 def test_leg_ik_is_the_readable_solve_to_the_bit(side: int) -> None:
     """Reachable, out-of-reach and out-of-limit targets (both clip flags)."""
     rng = np.random.default_rng(3 + side)
-    g = kernels.leg_constants(DEFAULT_GEOMETRY)
+    g = leg_constants(DEFAULT_GEOMETRY)
     hip = np.array(DEFAULT_GEOMETRY.hip_position(("left", "right")[side]))
     q = np.empty(6)
     flags_seen = set()
@@ -89,7 +95,7 @@ def test_leg_ik_is_the_readable_solve_to_the_bit(side: int) -> None:
         rot = Rotation.from_rotvec(rng.normal(scale=0.4, size=3)).as_matrix()
         readable = _solve(("left", "right")[side], p.tolist(), rot.ravel().tolist(),
                           DEFAULT_GEOMETRY, clip=True)  # fmt: skip
-        flags = kernels._solve_clipped(side, p, np.ascontiguousarray(rot), g, q)
+        flags = compiled_kinematics.solve_clipped(side, p, np.ascontiguousarray(rot), g, q)
         assert _same(q, readable.q)
         assert flags == int(readable.reach_clipped) + 2 * int(readable.limits_clipped)
         flags_seen.add(flags)
@@ -98,12 +104,12 @@ def test_leg_ik_is_the_readable_solve_to_the_bit(side: int) -> None:
 
 def test_leg_fk_is_the_readable_fk_to_the_bit() -> None:
     rng = np.random.default_rng(6)
-    g = kernels.leg_constants(DEFAULT_GEOMETRY)
+    g = leg_constants(DEFAULT_GEOMETRY)
     pos, rot = np.empty(3), np.empty(9)
     for q in rng.uniform(-2.0, 2.0, (2000, 6)):
         for side, name in enumerate(("left", "right")):
-            kernels.leg_fk(side, q, g, pos, rot)
-            readable_pos, readable_rot = leg_fk_unchecked(name, q.tolist(), DEFAULT_GEOMETRY)
+            compiled_kinematics.leg_fk(side, q, g, pos, rot)
+            readable_pos, readable_rot = leg_fk(name, q, DEFAULT_GEOMETRY)
             assert _same(pos, readable_pos) and _same(rot, readable_rot)
 
 
@@ -329,7 +335,7 @@ def test_attitude_tick_is_the_readable_estimator_to_the_bit(
         state = fast.state
         rotation, omega, q, bias = np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3)
         saturated = np.empty(3, dtype=bool)
-        status = kernels.attitude_step(
+        status = attitude_step(
             gyro, accel, sensing._dt, p, sections, state.rotation,
             state.averaged_specific_force, state.online_bias, state.static_bias,
             state.accel_filter.z1, state.accel_filter.z2, rotation, omega, q, bias, saturated,
@@ -365,6 +371,7 @@ def test_attitude_kernel_refuses_what_the_readable_estimator_raises_on() -> None
 @pytest.mark.parametrize("stuck_ticks", [0, 3])
 def test_foot_sensor_tick_is_the_readable_processor_to_the_bit(stuck_ticks: int) -> None:
     """Random codes, some at the rails (F5) and some repeated (stuck detection)."""
+    from envs.sensing import foot_sensor_parameters
     from estimation.fts import FootSensorProcessor, FtsCalibration
 
     rng = np.random.default_rng(21)
@@ -374,11 +381,8 @@ def test_foot_sensor_tick_is_the_readable_processor_to_the_bit(stuck_ticks: int)
     start = np.rint(np.asarray(zero) + rng.normal(scale=200.0, size=8))
     fast.reset(start)
     slow.reset(start)
-    p = np.array(
-        [*cal.zero_codes, *cal.gains, *cal.matrix().ravel(), cal.full_scale_code, stuck_ticks],
-        dtype=np.float64,
-    )
-    assert p.size == kernels.FTS_PARAMETERS
+    p = foot_sensor_parameters(cal)
+    assert p.size == FOOT_SENSOR.size
     codes = start.copy()
     flagged = {"saturated": False, "stuck": False}
     for k in range(600):
@@ -390,7 +394,7 @@ def test_foot_sensor_tick_is_the_readable_processor_to_the_bit(stuck_ticks: int)
         state = fast.state
         wrench, beams = np.empty(6), np.empty(8)
         saturated, stuck = np.empty(8, dtype=bool), np.empty(8, dtype=bool)
-        kernels.fts_step(
+        fts_step(
             codes, p, fast.filter.sections, state.filter.z1, state.filter.z2,
             state.last_codes, state.unchanged_ticks, wrench, beams, saturated, stuck,
         )  # fmt: skip
@@ -560,7 +564,7 @@ def test_the_moment_norm_is_cpythons_pow_not_a_product() -> None:
     differs = 0
     for m in rng.normal(size=(20000, 3)) * rng.choice([1e-3, 1.0, 40.0, 1e3], (20000, 1)):
         a, b, c = m.tolist()
-        assert kernels.moment_norm(m, 2.0) == math.sqrt(a**2 + b**2 + c**2)
+        assert scalars.moment_norm(m, 2.0) == math.sqrt(a**2 + b**2 + c**2)
         differs += math.sqrt(a**2 + b**2 + c**2) != math.sqrt(a * a + b * b + c * c)
     assert differs > 0  # the case the pow call is for does occur
 
@@ -667,14 +671,14 @@ def test_an_env_episode_steps_in_lockstep_with_the_readable_contact_wrenches(
     from envs.walk_env import BipedWalkEnv
 
     solved = 0
-    compiled = kernels.contact_wrenches
+    compiled = compiled_truth.contact_wrenches
 
     def counted(*args: Any) -> int:
         nonlocal solved
         solved += 1
         return int(compiled(*args))
 
-    monkeypatch.setattr(kernels, "contact_wrenches", counted)
+    monkeypatch.setattr(compiled_truth, "contact_wrenches", counted)
     fast = BipedWalkEnv(config_dir=str(short_configs), mode="hybrid")
     slow = BipedWalkEnv(config_dir=str(short_configs), mode="hybrid")
     options = {"scenario": _scenario("heightfield_hard"), "seed": 5}

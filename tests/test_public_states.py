@@ -2,7 +2,7 @@
 
 Each stateful class of ``estimation/`` and ``correction/`` that runs in the 100 Hz loop exposes
 its whole tick state as a small dataclass of arrays, live (written in place by every tick;
-the compiled copies of the ticks in ``envs/kernels.py`` advance the same arrays). Round trips:
+the compiled copies of the ticks in ``envs/kernels/`` advance the same arrays). Round trips:
 a snapshot (``state.copy()``) restored replays the same ticks to the bit; the state stays the
 object's own through ``copy.deepcopy``; a malformed snapshot is refused.
 """
