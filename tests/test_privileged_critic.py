@@ -28,6 +28,20 @@ PUSH = Scenario.from_mapping(
 )  # fmt: skip
 
 
+def _asymmetric_run(short_configs: Path) -> TrainConfig:
+    """A one-env hybrid run whose critic reads every truth group, its residual not zeroed."""
+    return TrainConfig.from_mapping(
+        {
+            "mode": "hybrid",
+            "env": {"config_dir": str(short_configs), "observation": {"privileged": ALL}},
+            "n_envs": 1,
+            "ppo": {"n_steps": 64, "batch_size": 64},
+            "policy": {"zero_init_action": False},
+            "validation": None,
+        }
+    )
+
+
 def _env(short_configs: Path, **fields) -> BipedWalkEnv:
     fields = {"observation": {"privileged": ALL}, **fields}
     return BipedWalkEnv(config_dir=str(short_configs), disturbances=None, **fields)
@@ -163,16 +177,7 @@ def test_the_onnx_export_is_the_actor_alone(short_configs: Path, tmp_path: Path)
     from training.rl.run_card import write_run_card
     from training.rl.run_files import FINAL, save_atomically
 
-    cfg = TrainConfig.from_mapping(
-        {
-            "mode": "hybrid",
-            "env": {"config_dir": str(short_configs), "observation": {"privileged": ALL}},
-            "n_envs": 1,
-            "ppo": {"n_steps": 64, "batch_size": 64},
-            "policy": {"zero_init_action": False},
-            "validation": None,
-        }
-    )
+    cfg = _asymmetric_run(short_configs)
     venv = VecNormalize(DummyVecEnv([lambda: BipedWalkEnv(**cfg.env_fields())]))
     model = build_model(cfg, venv, seed=0, tensorboard=None)
     venv.reset()
@@ -296,16 +301,7 @@ def test_a_model_saved_before_the_move_loads_with_its_policy_class(
     from training.rl.ppo import build_model
     from training.rl.run_files import moved_classes
 
-    cfg = TrainConfig.from_mapping(
-        {
-            "mode": "hybrid",
-            "env": {"config_dir": str(short_configs), "observation": {"privileged": ALL}},
-            "n_envs": 1,
-            "ppo": {"n_steps": 64, "batch_size": 64},
-            "policy": {"zero_init_action": False},
-            "validation": None,
-        }
-    )
+    cfg = _asymmetric_run(short_configs)
     venv = DummyVecEnv([lambda: BipedWalkEnv(**cfg.env_fields())])
     model = build_model(cfg, venv, seed=0, tensorboard=None)
     observations = np.random.default_rng(2).normal(size=(5, 43)).astype(np.float32)
