@@ -100,3 +100,23 @@ def test_the_value_is_read_after_the_push_in_the_runs_own_env(
     assert all(math.isfinite(v) for v in result.fell + result.stood)
     with pytest.raises(ValueError, match="no push"):
         fall_prediction(run / FINAL, [(Scenario.from_mapping({"name": "flat"}), 0)])
+
+
+def test_the_curve_signals_read_the_rise_after_200k_and_the_exploration_std() -> None:
+    from training.experiments.value_signal import curve_signals
+
+    def scores(*pairs: tuple[int, float]) -> list[dict[str, float]]:
+        return [{"timesteps": float(t), "score": s} for t, s in pairs]
+
+    metrics = [{"timesteps": 1024.0, "action_std": 0.135}, {"timesteps": 2048.0},
+               {"timesteps": 3072.0, "action_std": 0.114}]  # fmt: skip
+    # the pilot's plain hybrid, seed 0: 1.48 at 100k, never as high again
+    flat = curve_signals(scores((100_352, 1.48), (200_704, 1.10), (300_032, 1.27)), metrics)
+    assert flat == {"rising_after_200k": False, "action_std_first": 0.135,
+                    "action_std_last": 0.114}  # fmt: skip
+    rising = curve_signals(scores((100_000, 1.0), (200_000, 1.1), (400_000, 1.2)), [])
+    assert rising == {"rising_after_200k": True, "action_std_first": None,
+                      "action_std_last": None}  # fmt: skip
+    # 200k itself counts as early; nothing after it is no rise
+    assert not curve_signals(scores((100_000, 1.0), (200_000, 1.3)), [])["rising_after_200k"]
+    assert not curve_signals(scores((300_000, 1.3)), [])["rising_after_200k"]

@@ -164,6 +164,7 @@ def compare(cfg: CompareConfig, out: Path, *, config_file: str | Path | None = N
     configs = snapshot_configs(out)
     runs = train_arms(cfg, out, configs)
     baselines = validation_baselines(cfg, out, configs)
+    signals = run_signals(cfg, runs, configs)
     contenders = list(cfg.analytic)
     arm_of: dict[str, str] = {}  # by the contender as the records store it
     evaluation = out / EVALUATION
@@ -187,7 +188,25 @@ def compare(cfg: CompareConfig, out: Path, *, config_file: str | Path | None = N
         record["arm"] = arm_of.get(contender, contender)
     wall = time.perf_counter() - start
     levels = {scenario.name: scenario.level for scenario in suite.scenarios}
-    return write_report(cfg, out, records, runs, wall_s=wall, baselines=baselines, levels=levels)
+    return write_report(
+        cfg, out, records, runs, wall_s=wall, baselines=baselines, levels=levels, signals=signals
+    )
+
+
+def run_signals(
+    cfg: CompareConfig, runs: dict[str, list[Path]], configs: Path
+) -> dict[str, dict[str, float | int | bool | None]]:
+    """Each run's early signals (``training/experiments/value_signal.py``), by its directory
+    name; the fall signal on the push episodes of the run's own validation set."""
+    from training.experiments.value_signal import early_signals
+    from training.rl.callbacks import validation_episodes
+
+    signals = {}
+    for arm in cfg.arms:
+        episodes = validation_episodes(cfg.train_config(arm, configs))
+        for directory in runs.get(arm.name, []):
+            signals[directory.name] = early_signals(directory, episodes, config_dir=configs)
+    return signals
 
 
 def validation_baselines(cfg: CompareConfig, out: Path, configs: Path) -> dict[str, float]:

@@ -267,6 +267,43 @@ def selection_agreement(
     return lines, {"runs": rows, "kendall_tau": tau}
 
 
+def signal_lines(signals: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """The early signals' section: a row per run (``training/experiments/value_signal.py``)."""
+
+    def shown(value: Any, digits: int = 3) -> str:
+        return (
+            "-"
+            if value is None
+            else f"{value:.{digits}f}"
+            if isinstance(value, float)
+            else str(value)
+        )
+
+    rows = [
+        [
+            name,
+            "yes" if s.get("rising_after_200k") else "no",
+            f"{shown(s.get('action_std_first'))} -> {shown(s.get('action_std_last'))}",
+            shown(s.get("fall_auc"), 2),
+            f"{shown(s.get('fell'))} / {shown(s.get('stood'))} / {shown(s.get('fell_before'))}",
+        ]
+        for name, s in signals.items()
+    ]
+    header = ["run", "validation rising after 200k", "exploration std, first -> last",
+              "critic's fall AUC", "fell / stood / fell before the reading"]  # fmt: skip
+    return [
+        "## Early signals (issue 22)",
+        "",
+        "Per run: whether its best validation score after 200k steps beats its best before; "
+        "its exploration std over training; the critic's fall prediction, the ranking AUC of "
+        "its value 0.3 s after the push on its validation push episodes (0.5: it cannot tell "
+        "a falling episode from a standing one).",
+        "",
+        _table(header, rows),
+        "",
+    ]
+
+
 def _training_wall_s(runs: dict[str, list[Path]]) -> float:
     """The runs' own wall times (``run_card.json``), across every resume of them."""
     total = 0.0
@@ -301,10 +338,12 @@ def write_report(
     title: str = "Comparison",
     baselines: dict[str, float] | None = None,
     levels: Mapping[str, str] | None = None,
+    signals: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> Path:
     """Write ``report.md``, ``report.json``, ``learning_curves.png``, ``scenarios.png``
     (``title``: the report's heading, ``biped sweep``'s says Sweep; ``levels``: each
-    scenario's level, for the by-level answer)."""
+    scenario's level, for the by-level answer; ``signals``: each run's early signals, by
+    its directory's name)."""
     from training.experiments.aggregate import aggregate
 
     arms = [*cfg.analytic, *(a.name for a in cfg.arms)]
@@ -356,6 +395,9 @@ def write_report(
         lines += _level_sections(cfg, records, by_arm, arms, scenarios, levels, rng, summary)
     selection_lines, summary["selection"] = selection_agreement(runs, by_arm)
     lines += selection_lines
+    if signals:
+        lines += signal_lines(signals)
+        summary["signals"] = {name: dict(s) for name, s in signals.items()}
     learning_curves(runs, out / "learning_curves.png", baselines)
     if baselines:
         lines += [

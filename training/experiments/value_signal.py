@@ -17,7 +17,7 @@ the evaluation's seeds; an episode that fell before the instant has no reading (
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -105,3 +105,70 @@ def fall_prediction(
     return FallPrediction(
         auc=ranking_auc(fell, stood), fell=fell, stood=stood, fell_before=fell_before
     )
+
+
+SIGNALS_FILE = "signals.json"
+RISE_AFTER_STEPS = 200_000
+
+
+def push_episodes(episodes: Sequence[tuple[Scenario, int]]) -> list[tuple[Scenario, int]]:
+    """The pinned episodes among ``episodes`` whose scenario pushes (its families list a
+    ``push``): the validation episodes the fall signal reads."""
+    return [(s, seed) for s, seed in episodes if any(f.family == "push" for f in s.families)]
+
+
+def curve_signals(
+    validation: Sequence[Mapping[str, float]], metrics: Sequence[Mapping[str, float]]
+) -> dict[str, float | bool | None]:
+    """``rising_after_200k`` (the best validation score after 200k steps above the best up
+    to then; False without scores on both sides) and the first and last rollout's
+    exploration std (None where ``metrics.csv`` has no ``action_std``)."""
+    early = [r["score"] for r in validation if r["timesteps"] <= RISE_AFTER_STEPS]
+    late = [r["score"] for r in validation if r["timesteps"] > RISE_AFTER_STEPS]
+    stds = [r["action_std"] for r in metrics if "action_std" in r]
+    return {
+        "rising_after_200k": bool(early and late and max(late) > max(early)),
+        "action_std_first": stds[0] if stds else None,
+        "action_std_last": stds[-1] if stds else None,
+    }
+
+
+def early_signals(
+    run: Path, episodes: Sequence[tuple[Scenario, int]], *, config_dir: Path | None = None
+) -> dict[str, float | int | bool | None]:
+    """A run's early signals (issue 22, item 7), saved in ``run/signals.json`` and read back
+    while the run's final model is unchanged (its step count):
+
+    - ``rising_after_200k``: its best validation score after 200k steps is above its best
+      up to then (``validation.csv``);
+    - ``action_std_first``, ``action_std_last``: the exploration std of its first and last
+      rollout (``metrics.csv``);
+    - ``fall_auc`` (and how many episodes fell, stood, fell before the reading): the critic's
+      fall prediction on the push episodes of ``episodes`` (:func:`fall_prediction`), None
+      without them.
+    """
+    import json
+
+    from training.rl.policy import checkpoint_steps, model_directory
+    from training.rl.run_files import read_metrics, read_validation
+
+    model = model_directory(run)
+    steps = checkpoint_steps(model)
+    saved = run / SIGNALS_FILE
+    if saved.is_file():
+        signals = json.loads(saved.read_text())
+        if signals.get("model_steps") == steps and signals.get("model") == model.name:
+            return dict(signals)
+    pushes = push_episodes(episodes)
+    prediction = fall_prediction(model, pushes, config_dir=config_dir) if pushes else None
+    signals = {
+        "model": model.name,
+        "model_steps": steps,
+        **curve_signals(read_validation(run), read_metrics(run)),
+        "fall_auc": None if prediction is None else prediction.auc,
+        "fell": None if prediction is None else len(prediction.fell),
+        "stood": None if prediction is None else len(prediction.stood),
+        "fell_before": None if prediction is None else prediction.fell_before,
+    }
+    saved.write_text(json.dumps(signals, indent=2))
+    return signals
