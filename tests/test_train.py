@@ -111,7 +111,9 @@ def test_shipped_train_and_compare_configs_load() -> None:
         assert file.stem.startswith(cfg.mode) or file.stem == "demo", file
     for file in (CONFIG_DIR / "compare").glob("*.yaml"):
         cfg = CompareConfig.load(file)
-        assert cfg.reference == "paper" and len(cfg.seeds) >= 1
+        # against paper, or against the analytic mode its hybrids refine (paper-step)
+        bases = {cfg.train_config(a, CONFIG_DIR).env_fields().get("hybrid_base") for a in cfg.arms}
+        assert cfg.reference in {"paper", *bases} and len(cfg.seeds) >= 1, file
 
 
 def test_fresh_hybrid_policy_is_the_paper_corrector(short_configs: Path) -> None:

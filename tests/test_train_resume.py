@@ -190,8 +190,8 @@ def test_ctrl_c_in_an_experiment_says_how_to_resume_the_experiment(
     """Ctrl-C while ``biped compare`` trains a run: the run's checkpoint is kept and the
     message resumes the experiment, not only that run; any other command's Ctrl-C is one
     line, exit status 130, without a traceback."""
-    import training.experiments.compare as compare
-    import training.tools.walk as walk
+    import training.commands.compare as compare
+    import training.commands.walk as walk
     from training import cli
     from training.rl.ppo import TrainingInterrupted
 
@@ -210,9 +210,9 @@ def test_ctrl_c_in_an_experiment_says_how_to_resume_the_experiment(
         error
     )
 
-    def ctrl_c(*_: Any) -> int:
+    def ctrl_c(*_: Any, **__: Any) -> int:
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(walk, "run", ctrl_c)
+    monkeypatch.setattr(walk, "walk_once", ctrl_c)
     assert cli.main(["walk", "--seconds", "0.1"]) == 130
     assert capsys.readouterr().err == "biped walk: interrupted\n"
