@@ -24,6 +24,7 @@ from envs import foot_calibration as fc
 from envs import robot
 from envs.kinematics import leg_ik
 from estimation.rotations import skew
+from training.commands import calibrate as command
 from training.tools import calibrate as cli
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -254,10 +255,10 @@ def test_cli_writes_a_loadable_matrix(tmp_path: Path, capsys: pytest.CaptureFixt
     path = tmp_path / "corrector.yaml"
     path.write_text(CORRECTOR_YAML.read_text())
     parser = argparse.ArgumentParser()
-    cli.add_arguments(parser)
+    command.add_arguments(parser)
     args = parser.parse_args(["foot", "--write", "--json", "--config", str(path)])
     # without --chain the contact-only C is written, as before
-    assert cli.run(args) == 0
+    assert command.run(args) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["checks"]["fresh_max_relative_error"] < 0.03
     assert abs(report["checks"]["vertical_fit_vs_direct"]) < 0.01
@@ -385,11 +386,11 @@ def test_cli_chain_writes_the_chain_matrix(
     path = tmp_path / "corrector.yaml"
     path.write_text(CORRECTOR_YAML.read_text())
     parser = argparse.ArgumentParser()
-    cli.add_arguments(parser)
+    command.add_arguments(parser)
     args = parser.parse_args(
         ["foot", "--chain", "--write", "--json", "--config", str(path), "--config-dir", "configs"]
     )
-    assert cli.run(args) == 0
+    assert command.run(args) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["written_matrix"] == "chain"
     loaded = FootStiffnessConfig.from_yaml(path, "foot_stiffness").stiffness()
