@@ -11,7 +11,9 @@ from typing import Any
 
 import pytest
 
+from envs.env_config import EnvConfig
 from training.cli import main
+from training.rl.train_config import TrainConfig
 from training.tools.benchmarks import simulation as bench
 
 
@@ -132,6 +134,14 @@ def test_train_bench_json_has_the_ratio() -> None:
     assert layouts["walker2d_batched"]["prepared_reset_share"] is None
     assert layouts["biped_batched"]["n_envs"] == 4 and layouts["biped_batched"]["workers"] == 2
     assert layouts["biped_sb3"]["workers"] is None and result["n_steps"] == 64
+    for ratio, layout in (
+        ("privileged_critic_speed", "biped_privileged"),
+        ("memory_speed", "biped_memory"),
+        ("recurrent_speed", "biped_recurrent"),
+    ):
+        assert result[ratio] == pytest.approx(
+            layouts[layout]["steps_per_s"] / result["biped_steps_per_s"]
+        ), ratio  # fmt: skip
     assert all(_positive_finite(layout["steps_per_s"]) for layout in layouts.values())
 
 
@@ -148,7 +158,8 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
         "biped_sb3": [720.0, 360.0, 720.0], "walker2d_sb3": [1500.0, 750.0, 1500.0],
         "biped_physics_batched": [1600.0, 1000.0, 2000.0],
         "walker2d_one_process": [3000.0, 1250.0, 2500.0],
-        "biped_privileged": [1080.0, 480.0, 1000.0],
+        "biped_privileged": [1080.0, 480.0, 1000.0], "biped_memory": [960.0, 540.0, 700.0],
+        "biped_recurrent": [600.0, 240.0, 400.0],
     }  # fmt: skip
     calls: list[tuple[str, int]] = []
 
@@ -203,9 +214,36 @@ def test_train_bench_figures_from_the_layouts_rates(monkeypatch: pytest.MonkeyPa
     )
     assert result["privileged_critic_speed"] == pytest.approx(0.9)  # rounds 0.9, 0.8, 1.0
     assert layouts["biped_privileged"]["label"] == "biped, 6 envs over 3 workers, privileged critic"
+    assert result["memory_speed"] == pytest.approx(0.8)  # rounds 0.8, 0.9, 0.7
+    assert result["recurrent_speed"] == pytest.approx(0.4)  # rounds 0.5, 0.4, 0.4
+    assert result["ranges"]["recurrent_speed"] == pytest.approx([0.4, 0.5])
+    assert layouts["biped_recurrent"]["label"] == (
+        "biped, 6 envs over 3 workers, privileged critic, LSTM 64 each"
+    )
     rows = bench_train.report_rows(result)
-    assert rows[0]["value"] == "1000 (25%, 50%)" and len(rows) == len(rates) + 11
+    assert rows[0]["value"] == "1000 (25%, 50%)" and len(rows) == len(rates) + 13
     assert rows[len(rates)]["value"] == "0.50 (0.40-0.60)"
+
+
+def test_the_train_benchs_learners_are_the_learning_changes() -> None:
+    """Each compared learner (issue 22) is the training config with its change alone: the
+    critic's truth groups; with them the actor's body rate, last action and 3 frames; or
+    the truth with an LSTM for the actor and one for the critic."""
+    from envs.privileged import PRIVILEGED_GROUPS
+    from training.tools.benchmarks import training_speed as bench_train
+
+    cfg = TrainConfig.load(bench_train.DEFAULT_CONFIG)
+    configs = {name: bench_train.learner_config(cfg, name) for name in bench_train.LEARNERS}
+    assert configs["plain"] == cfg
+    for name in ("privileged", "memory", "recurrent"):
+        observation = configs[name].env["observation"]
+        assert observation["privileged"] == list(PRIVILEGED_GROUPS), name
+        assert configs[name].ppo == cfg.ppo and configs[name].timesteps == cfg.timesteps
+    memory = configs["memory"].env["observation"]
+    assert memory["history"] == 3 and {"body_rate", "last_action"} <= set(memory["groups"])
+    assert set(EnvConfig.resolve(None, {}).observation.groups) <= set(memory["groups"])
+    assert configs["recurrent"].policy.recurrent is not None
+    assert all(configs[n].policy.recurrent is None for n in ("plain", "privileged", "memory"))
 
 
 def test_the_online_plans_figures_are_measured(result: dict[str, Any]) -> None:

@@ -62,8 +62,6 @@ def fall_prediction(
     ValueError
         A non-positive ``delay_s``; an episode whose scenario draws no push.
     """
-    import torch
-
     from envs.walk_env import BipedWalkEnv
     from training.rl.policy import SavedPolicy
 
@@ -78,6 +76,7 @@ def fall_prediction(
     stood: list[float] = []
     fell_before = 0
     for scenario, seed in episodes:
+        policy.reset()
         obs, _ = env.reset(options={"scenario": scenario, "seed": int(seed)})
         pushes = env.controller.disturbance.push_events()
         if not pushes:
@@ -88,9 +87,7 @@ def fall_prediction(
         tick = 0
         while True:
             if value is None and tick * dt >= instant:
-                with torch.no_grad():
-                    tensor = torch.as_tensor(policy.normalise(obs)[None])
-                    value = float(policy.model.policy.predict_values(tensor)[0, 0])
+                value = policy.value(obs)
             obs, _, terminated, truncated, _ = env.step(policy(obs))
             tick += 1
             if terminated or truncated:

@@ -34,7 +34,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, load_suite
 from training.common.progress import Progress
-from training.rl.policy import policy_episode
+from training.rl.policy import PolicyActor, policy_episode
 from training.rl.run_files import BEST, CHECKPOINT, read_validation, save_atomically
 from training.rl.train_config import TrainConfig
 
@@ -264,12 +264,12 @@ class RunCallbacks(BaseCallback):
 
         if self._eval_env is None:
             self._eval_env = BipedWalkEnv(**{**self.cfg.env_fields(), "episode_figures": True})
-        venv, model = self.venv, self.model
+        venv = self.venv
 
-        def act(obs: np.ndarray) -> np.ndarray:
-            normalised = venv.normalize_obs(obs) if self.cfg.normalize.obs else obs
-            action, _ = model.predict(normalised, deterministic=True)
-            return np.asarray(action, dtype=np.float32)
+        def normalise(obs: np.ndarray) -> np.ndarray:
+            return venv.normalize_obs(obs) if self.cfg.normalize.obs else obs
+
+        act = PolicyActor(self.model, normalise)
 
         # the final validation runs after the training line's 100 %: say what it is doing
         progress = Progress(f"validation at {self.num_timesteps:,} steps", len(self._episodes))

@@ -62,6 +62,11 @@ def _actor_module(policy: Any, normalisation: Normalisation | None, size: int) -
 
     if getattr(policy, "squash_output", False):
         raise ValueError("--model: a policy with squashed actions (gSDE) is not supported")
+    if hasattr(policy, "lstm_actor"):
+        raise ValueError(
+            "--model: a recurrent policy (policy.recurrent) is not exported: the graph would "
+            "need its LSTM states as inputs and outputs; evaluate it with biped evaluate --model"
+        )
     if not isinstance(policy.pi_features_extractor, FlattenExtractor):
         raise ValueError("--model: only the flat-Box MlpPolicy is supported")
     if normalisation is None:

@@ -1,7 +1,8 @@
 """A trained policy as a function ``observation -> action``, and its episodes on a suite.
 
 :class:`SavedPolicy` loads a run's ``model.zip`` and ``vecnormalize.pkl`` (the observation
-statistics, frozen) and gives the deterministic action; its ``env_fields`` (what
+statistics, frozen) and gives the deterministic action (:class:`PolicyActor`: a recurrent
+policy's memory carried from tick to tick, cleared at an episode's start); its ``env_fields`` (what
 ``gym.make("BipedWalk-v0", **policy.env_fields)`` takes) have the card's ``config_dir``
 resolved against the card's directory (``training/common/paths.py``), so a model loads from any
 copy of the repository. :func:`policy_episode` runs one
@@ -17,7 +18,7 @@ import pickle
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,6 +26,75 @@ from numpy.typing import NDArray
 from envs.scenarios import Scenario
 
 ObservationNormaliser = Callable[[NDArray[np.float32]], NDArray[np.float32]]
+
+
+@runtime_checkable
+class EpisodeActor(Protocol):
+    """An ``observation -> action`` with a memory that :func:`policy_episode` clears at
+    each episode's start (a recurrent policy's LSTM states)."""
+
+    def reset(self) -> None: ...
+
+    def __call__(self, observation: NDArray[np.float32]) -> NDArray[np.float32]: ...
+
+
+class PolicyActor:
+    """A PPO or ``RecurrentPPO`` model's deterministic action, one tick after another.
+
+    A plain model's action is ``model.predict``'s. A recurrent model's carries its LSTM
+    states from one call to the next (the actor's and the critic's, sb3-contrib's
+    ``forward``, clipped to the action space as ``predict`` clips) until :meth:`reset`,
+    which an episode's start must call. :meth:`value` is the critic's value of the
+    observation the next call acts on, from the critic's own memory.
+    """
+
+    def __init__(self, model: Any, normalise: ObservationNormaliser) -> None:
+        self.model = model
+        self.normalise = normalise
+        self.recurrent = hasattr(model.policy, "lstm_actor")
+        self.reset()
+
+    def reset(self) -> None:
+        self._states: Any = None  # RNNStates of the last call, None at an episode's start
+
+    def __call__(self, observation: NDArray[np.float32]) -> NDArray[np.float32]:
+        normalised = self.normalise(observation)
+        if not self.recurrent:
+            action, _ = self.model.predict(normalised, deterministic=True)
+            return np.asarray(action, dtype=np.float32)
+        actions, _, self._states = self._recurrent_pass(normalised)
+        space = self.model.action_space
+        return np.clip(actions[0], space.low, space.high).astype(np.float32)
+
+    def value(self, observation: NDArray[np.float32]) -> float:
+        """The critic's value of ``observation`` (normalised as the actor's), its memory
+        left as it was: the next call acts on the same observation."""
+        import torch
+
+        normalised = self.normalise(observation)
+        if self.recurrent:
+            return float(self._recurrent_pass(normalised)[1])
+        with torch.no_grad():
+            tensor = torch.as_tensor(normalised[None])
+            return float(self.model.policy.predict_values(tensor)[0, 0])
+
+    def _recurrent_pass(self, normalised: NDArray[np.float32]) -> tuple[Any, float, Any]:
+        """sb3-contrib's ``forward`` on one observation from the carried states: the
+        deterministic action (unclipped, numpy), the value and the states after it."""
+        import torch
+        from sb3_contrib.common.recurrent.type_aliases import RNNStates
+
+        policy = self.model.policy
+        policy.set_training_mode(False)
+        states = self._states
+        if states is None:
+            zeros = torch.zeros(policy.lstm_hidden_state_shape)
+            states = RNNStates((zeros, zeros), (zeros, zeros))
+        with torch.no_grad():
+            tensor, _ = policy.obs_to_tensor(normalised)
+            episode_start = torch.tensor([float(self._states is None)])
+            actions, values, _, states = policy(tensor, states, episode_start, deterministic=True)
+        return actions.cpu().numpy(), float(values[0, 0]), states
 
 
 def model_directory(directory: Path) -> Path:
@@ -51,9 +121,8 @@ class SavedPolicy:
 
     def __init__(self, directory: str | Path) -> None:
         import torch
-        from stable_baselines3 import PPO
 
-        from training.rl.run_files import moved_classes
+        from training.rl.run_files import load_model
 
         # one torch thread: the env ticks in this process between two calls, and a small
         # MLP on one observation gains nothing from more; on a busy 2-core machine two
@@ -63,7 +132,7 @@ class SavedPolicy:
         model_file = self.directory / "model.zip"
         if not model_file.is_file():
             raise FileNotFoundError(f"no model.zip in {self.directory}")
-        self.model = PPO.load(model_file, device="cpu", custom_objects=moved_classes(model_file))
+        self.model = load_model(model_file, device="cpu")
         self.card = _run_card(self.directory)
         if not self.card:
             raise FileNotFoundError(
@@ -81,6 +150,7 @@ class SavedPolicy:
             with stats.open("rb") as handle:
                 self._normaliser = pickle.load(handle)
             self._normaliser.training = False
+        self.actor = PolicyActor(self.model, self.normalise)
 
     def robot_differences(self, config_dir: str | Path) -> list[str]:
         """What the robot of ``config_dir`` configures otherwise than the one the policy was
@@ -106,10 +176,22 @@ class SavedPolicy:
             return observation
         return np.asarray(self._normaliser.normalize_obs(observation), dtype=np.float32)
 
+    @property
+    def recurrent(self) -> bool:
+        """Whether the policy has a memory (an LSTM, ``training/rl/recurrent.py``)."""
+        return self.actor.recurrent
+
+    def reset(self) -> None:
+        """Clear a recurrent policy's memory: call it at each episode's start."""
+        self.actor.reset()
+
     def __call__(self, observation: NDArray[np.float32]) -> NDArray[np.float32]:
-        """The deterministic action (12,) for one observation."""
-        action, _ = self.model.predict(self.normalise(observation), deterministic=True)
-        return np.asarray(action, dtype=np.float32)
+        """The deterministic action (12,) for one observation (:class:`PolicyActor`)."""
+        return self.actor(observation)
+
+    def value(self, observation: NDArray[np.float32]) -> float:
+        """The critic's value of ``observation``, before the call that acts on it."""
+        return self.actor.value(observation)
 
 
 def checkpoint_steps(directory: str | Path) -> int | None:
@@ -172,7 +254,10 @@ def policy_episode(
     scenario: Scenario,
     seed: int,
 ) -> dict[str, Any]:
-    """One pinned episode of ``act`` in ``env``; its graded record (``run_episode``'s)."""
+    """One pinned episode of ``act`` in ``env``; its graded record (``run_episode``'s). An
+    :class:`EpisodeActor`'s memory is cleared first."""
+    if isinstance(act, EpisodeActor):
+        act.reset()
     obs, _ = env.reset(options={"scenario": scenario, "seed": int(seed)})
     while True:
         obs, _, terminated, truncated, info = env.step(act(obs))

@@ -58,7 +58,7 @@ from training.rl.run_files import (
     NORMALISATION_FILE,
     STATE_FILE,
     complete_checkpoint,
-    moved_classes,
+    load_model,
     save_atomically,
 )
 from training.rl.train_config import TrainConfig
@@ -189,7 +189,8 @@ def make_vec_env(cfg: TrainConfig, seed: int) -> VecNormalize:
 
 
 def build_model(cfg: TrainConfig, venv: VecEnv, seed: int, tensorboard: Path | None) -> PPO:
-    """PPO on ``venv`` with the residual at exactly zero (module docstring, item 2)."""
+    """PPO on ``venv`` with the residual at exactly zero (module docstring, item 2); with
+    ``policy.recurrent``, sb3-contrib's ``RecurrentPPO`` (``training/rl/recurrent.py``)."""
     import torch
     from stable_baselines3 import PPO
 
@@ -206,8 +207,23 @@ def build_model(cfg: TrainConfig, venv: VecEnv, seed: int, tensorboard: Path | N
     if shape is None or len(shape) != 1:
         raise ValueError(f"PPO's observations must be a vector, got shape {shape}")
     actor_size = int(shape[0]) - privileged
+    algorithm: Any = PPO
     policy: Any = "MlpPolicy"
-    if privileged:
+    if cfg.policy.recurrent is not None:
+        from sb3_contrib import RecurrentPPO
+
+        algorithm, policy = RecurrentPPO, "MlpLstmPolicy"
+        policy_kwargs.update(
+            lstm_hidden_size=cfg.policy.recurrent.hidden_size,
+            n_lstm_layers=cfg.policy.recurrent.layers,
+            shared_lstm=False,
+            enable_critic_lstm=True,
+        )
+        if privileged:
+            from training.rl.recurrent import RecurrentAsymmetricPolicy
+
+            policy, policy_kwargs["actor_size"] = RecurrentAsymmetricPolicy, actor_size
+    elif privileged:
         from training.rl.asymmetric import AsymmetricActorCriticPolicy
 
         policy, policy_kwargs["actor_size"] = AsymmetricActorCriticPolicy, actor_size
@@ -216,7 +232,7 @@ def build_model(cfg: TrainConfig, venv: VecEnv, seed: int, tensorboard: Path | N
         from stable_baselines3.common.utils import LinearSchedule
 
         ppo["learning_rate"] = LinearSchedule(ppo["learning_rate"], 0.0, 1.0)
-    model = PPO(
+    model = algorithm(
         policy,
         venv,
         seed=seed,
@@ -254,7 +270,6 @@ def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> Tr
     checkpoint = out / CHECKPOINT
     start = time.perf_counter()
     if resume and complete_checkpoint(checkpoint):
-        from stable_baselines3 import PPO
         from stable_baselines3.common.vec_env import VecNormalize
 
         state = json.loads((checkpoint / STATE_FILE).read_text())
@@ -263,9 +278,7 @@ def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> Tr
         raw = make_vec_env(cfg, seed).venv
         venv = VecNormalize.load(str(checkpoint / NORMALISATION_FILE), raw)
         model_file = checkpoint / MODEL_FILE
-        model = PPO.load(
-            model_file, env=venv, device="cpu", custom_objects=moved_classes(model_file)
-        )
+        model = load_model(model_file, env=venv, device="cpu")
         model.tensorboard_log = str(out / "tensorboard")
         done = int(state["timesteps"])
         elapsed = float(state.get("wall_s", 0.0))

@@ -83,11 +83,40 @@ MOVED_CLASSES = {
 }
 
 
-def moved_classes(model_file: Path) -> dict[str, Any]:
-    """``custom_objects`` for ``PPO.load`` of ``model_file``: its policy class where the model
-    names it by a module path of before the move (:data:`MOVED_CLASSES`), else none."""
-    import base64
+def load_model(model_file: Path, **kwargs: Any) -> Any:
+    """``PPO.load`` of ``model_file``, or ``RecurrentPPO.load`` when its policy is recurrent
+    (``training/rl/recurrent.py``), with :func:`moved_classes`; ``kwargs`` go to ``load``."""
+    from stable_baselines3 import PPO
+
+    custom_objects = moved_classes(model_file)
+    policy_class = custom_objects.get("policy_class") or _saved_class(model_file)
+    algorithm: Any = PPO
+    if policy_class is not None:
+        from sb3_contrib import RecurrentPPO
+        from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
+
+        if isinstance(policy_class, type) and issubclass(policy_class, RecurrentActorCriticPolicy):
+            algorithm = RecurrentPPO
+    return algorithm.load(model_file, custom_objects=custom_objects, **kwargs)
+
+
+def _saved_class(model_file: Path) -> type | None:
+    """The policy class ``model_file`` names, imported, or ``None`` when it cannot be."""
     import importlib
+
+    names = _policy_class_names(model_file)
+    if len(names) < 2:
+        return None
+    try:
+        found = getattr(importlib.import_module(names[0]), names[1])
+    except (ImportError, AttributeError):
+        return None  # a moved class (moved_classes) or a broken archive: PPO.load says
+    return found if isinstance(found, type) else None
+
+
+def _policy_class_names(model_file: Path) -> list[str]:
+    """The strings of the pickled policy class in ``model_file``'s data (module, name first)."""
+    import base64
     import pickletools
     import zipfile
 
@@ -95,12 +124,20 @@ def moved_classes(model_file: Path) -> dict[str, Any]:
         data = json.loads(archive.read("data"))
     serialized = (data.get("policy_class") or {}).get(":serialized:")
     if serialized is None:
-        return {}
-    strings = [
+        return []
+    return [
         arg
         for op, arg, _ in pickletools.genops(base64.b64decode(serialized))
         if isinstance(arg, str)
     ]
+
+
+def moved_classes(model_file: Path) -> dict[str, Any]:
+    """``custom_objects`` for ``PPO.load`` of ``model_file``: its policy class where the model
+    names it by a module path of before the move (:data:`MOVED_CLASSES`), else none."""
+    import importlib
+
+    strings = _policy_class_names(model_file)
     for (module, name), (new_module, new_name) in MOVED_CLASSES.items():
         if strings[:2] == [module, name]:
             return {"policy_class": getattr(importlib.import_module(new_module), new_name)}

@@ -40,8 +40,17 @@ class PpoConfig(Config):
     )
 
 
+class RecurrentConfig(Config):
+    """The actor's and the critic's LSTMs (sb3-contrib ``RecurrentPPO``,
+    ``training/rl/recurrent.py``), before their ``pi`` and ``vf`` MLPs."""
+
+    hidden_size: int = Field(default=64, ge=1, le=1024)
+    layers: int = Field(default=1, ge=1, le=4)
+
+
 class PolicyConfig(Config):
-    """The actor-critic MLP; the residual starts at zero (``zero_init_action``)."""
+    """The actor-critic MLP; the residual starts at zero (``zero_init_action``); with
+    ``recurrent``, an LSTM before each MLP (null: none, today's runs)."""
 
     pi: tuple[int, ...] = (128, 128)
     vf: tuple[int, ...] = (128, 128)
@@ -53,6 +62,7 @@ class PolicyConfig(Config):
         default=True, description="the action net's last layer starts at exactly 0"
     )
     ortho_init: bool = True
+    recurrent: RecurrentConfig | None = None
 
 
 class NormalizeConfig(Config):

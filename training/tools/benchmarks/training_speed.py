@@ -27,9 +27,13 @@ distribution (the real training loop: rollouts, updates, resets, IPC) and on Gym
    ``walker2d_one_process``, giving ``walker2d_worker_gain``, what the second worker does for
    Walker2d; ``biped_privileged``, the batched biped with the asymmetric critic's truth
    groups (``envs/privileged.py``, ``training/rl/asymmetric.py``), giving
-   ``privileged_critic_speed`` = this / batched biped. Each layout's ``env_share`` is the
-   share of its wall time the main process spends in the vectorised env's ``step`` (in one
-   process: the envs' own work, ``f``), and
+   ``privileged_critic_speed`` = this / batched biped; ``biped_memory``, the same with the
+   actor's body rate, last action and 3 frames of memory (the step pilot's bundle), giving
+   ``memory_speed``; ``biped_recurrent``, the privileged critic with an LSTM for the actor
+   and one for the critic (``policy.recurrent``, sb3-contrib's RecurrentPPO), giving
+   ``recurrent_speed`` (issue 22: what the learning changes cost). Each layout's
+   ``env_share`` is the share of its wall time the main process spends in the vectorised
+   env's ``step`` (in one process: the envs' own work, ``f``), and
    ``worker_gain_bound`` = ``1 / ((1 - f) + f / workers)`` of the biped's one-process layout
    is Amdahl's bound on ``worker_gain`` (the envs split evenly, for free; what stays serial
    is the learner's: the policy's forward pass, ``VecNormalize``, the buffer, the update;
@@ -60,6 +64,7 @@ from typing import Any
 
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
+from envs.privileged import PRIVILEGED_GROUPS
 from envs.resources import CONFIG_DIR
 from training.rl.ppo import EnvFactory, build_model, limit_threads, vectorise
 from training.rl.train_config import TrainConfig
@@ -129,7 +134,7 @@ class Layout:
     n_envs: int
     workers: int | None  # TrainConfig.workers: None = SB3's one process per env
     prepare_resets: bool = True  # BatchedSubprocVecEnv's: episodes built while idle
-    privileged: bool = False  # the asymmetric critic's truth groups (envs/privileged.py)
+    learner: str = "plain"  # a key of LEARNERS: the critic's truth, the actor's memory
 
     @property
     def label(self) -> str:
@@ -144,9 +149,45 @@ class Layout:
             where = f"{self.n_envs} envs over {self.workers} workers"
             if not self.prepare_resets:
                 where += ", resets inline"
-        if self.privileged:
-            where += ", privileged critic"
+        if self.learner != "plain":
+            where += f", {LEARNER_LABELS[self.learner]}"
         return f"{robot}, {where}"
+
+
+# the training config's changes of each learner (issue 22): the critic's privileged truth;
+# with it the actor's memory as the step pilot's bundle has it (its groups and the body
+# rate and last action, 3 frames); or an LSTM for each of them (policy.recurrent)
+LEARNERS: dict[str, dict[str, Any]] = {
+    "plain": {},
+    "privileged": {"observation": {"privileged": list(PRIVILEGED_GROUPS)}},
+    "memory": {
+        "observation": {"privileged": list(PRIVILEGED_GROUPS), "history": 3},
+        "actor_groups": ["body_rate", "last_action"],
+    },
+    "recurrent": {
+        "observation": {"privileged": list(PRIVILEGED_GROUPS)},
+        "policy": {"recurrent": {"hidden_size": 64}},
+    },
+}
+LEARNER_LABELS = {
+    "privileged": "privileged critic",
+    "memory": "privileged critic, body rate, last action, 3 frames",
+    "recurrent": "privileged critic, LSTM 64 each",
+}
+
+
+def learner_config(cfg: TrainConfig, learner: str) -> TrainConfig:
+    """``cfg`` with ``learner``'s observation and policy changes (:data:`LEARNERS`)."""
+    from envs.env_config import EnvConfig
+
+    change = LEARNERS[learner]
+    observation = {**cfg.env.get("observation", {}), **change.get("observation", {})}
+    if change.get("actor_groups"):
+        groups = EnvConfig.resolve(None, cfg.env_fields()).observation.groups
+        observation["groups"] = [*groups, *change["actor_groups"]]
+    env = {**cfg.env, "observation": observation} if observation else cfg.env
+    policy = {**cfg.policy.to_dict(), **change.get("policy", {})}
+    return TrainConfig.from_mapping({**cfg.to_dict(), "env": env, "policy": policy})
 
 
 def layouts(cfg: TrainConfig, envs: int, workers: int) -> list[Layout]:
@@ -160,7 +201,9 @@ def layouts(cfg: TrainConfig, envs: int, workers: int) -> list[Layout]:
         Layout("walker2d_sb3", "walker2d", cfg.n_envs, None),
         Layout("biped_physics_batched", "biped_physics", envs, workers),
         Layout("walker2d_one_process", "walker2d", envs, 0),
-        Layout("biped_privileged", "biped", envs, workers, privileged=True),
+        Layout("biped_privileged", "biped", envs, workers, learner="privileged"),
+        Layout("biped_memory", "biped", envs, workers, learner="memory"),
+        Layout("biped_recurrent", "biped", envs, workers, learner="recurrent"),
     ]
 
 
@@ -171,11 +214,8 @@ class _Run:
         from stable_baselines3.common.vec_env import VecNormalize
 
         self.layout = layout
-        if layout.privileged:
-            from envs.privileged import PRIVILEGED_GROUPS
-
-            observation = {**cfg.env.get("observation", {}), "privileged": list(PRIVILEGED_GROUPS)}
-            cfg = cfg.model_copy(update={"env": {**cfg.env, "observation": observation}})
+        if layout.learner != "plain":
+            cfg = learner_config(cfg, layout.learner)
         factory: Any = (
             _Walker()
             if layout.robot == "walker2d"
@@ -320,6 +360,8 @@ RATIOS = {
     "physics_ceiling": ("biped_physics_batched", "walker2d_batched"),
     "walker2d_worker_gain": ("walker2d_batched", "walker2d_one_process"),
     "privileged_critic_speed": ("biped_privileged", "biped_batched"),
+    "memory_speed": ("biped_memory", "biped_batched"),
+    "recurrent_speed": ("biped_recurrent", "biped_batched"),
 }
 
 
@@ -367,6 +409,10 @@ def report_rows(result: dict[str, Any]) -> list[dict[str, str]]:
          "value": paired("prepared_resets_gain")},
         {"figure": "with the privileged critic / plain hybrid, the same layout",
          "value": paired("privileged_critic_speed")},
+        {"figure": "  and the actor's body rate, last action, 3 frames / plain hybrid",
+         "value": paired("memory_speed")},
+        {"figure": "privileged critic, an LSTM each (RecurrentPPO) / plain hybrid",
+         "value": paired("recurrent_speed")},
         {"figure": "ratios: median over the rounds of each round's ratio (range)",
          "value": f"{result['repetitions']} rounds"},
     ]  # fmt: skip
