@@ -34,6 +34,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from envs.resources import CONFIG_DIR
 from envs.scenarios import Scenario, load_suite
 from training.common.progress import Progress
+from training.rl.critic_warmup import set_actor_trainable
 from training.rl.policy import PolicyActor, policy_episode
 from training.rl.run_files import BEST, CHECKPOINT, read_validation, save_atomically
 from training.rl.train_config import TrainConfig
@@ -193,6 +194,9 @@ class RunCallbacks(BaseCallback):
 
     def _on_rollout_end(self) -> None:
         self._set_disturbance_magnitude()
+        if self.cfg.critic_warmup_steps:  # this rollout's update: the critic's alone?
+            warm = self.num_timesteps > self.cfg.critic_warmup_steps
+            set_actor_trainable(self.model.policy, trainable=warm)
         infos = list(self.model.ep_info_buffer or [])
         wall = self._wall()
         self._metrics.write(

@@ -120,6 +120,12 @@ class TrainConfig(Config):
     validation: ValidationConfig | None = Field(default_factory=ValidationConfig)
     checkpoint_every_steps: int = Field(default=50_000, ge=1)
     curriculum: CurriculumConfig | None = None
+    critic_warmup_steps: int = Field(
+        default=0,
+        ge=0,
+        description="the updates of the first this many steps train the critic alone "
+        "(training/rl/critic_warmup.py); 0: off",
+    )
     truncate_after_push_s: float | None = Field(
         default=None,
         gt=0.0,
@@ -138,6 +144,11 @@ class TrainConfig(Config):
             raise ValueError(
                 f"workers {self.workers} must be at most n_envs {self.n_envs} (each worker "
                 "process holds at least one env)"
+            )
+        if self.critic_warmup_steps >= self.timesteps:
+            raise ValueError(
+                f"critic_warmup_steps {self.critic_warmup_steps} must be below timesteps "
+                f"{self.timesteps} (the actor would never learn)"
             )
         rollout = self.ppo.n_steps * self.n_envs
         if rollout % self.ppo.batch_size:
