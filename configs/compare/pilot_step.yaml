@@ -7,12 +7,14 @@
 # 8 robots over 2 workers, validation on the severe scenarios every 100k steps; evaluated on
 # the hard and severe levels against paper and paper-step.
 #   biped compare --config configs/compare/pilot_step.yaml --out docs/results/pilot-step [--resume]
+# A third arm, added after plain's seed 0 lost return from ~100k steps on: plain with the
+# critic's warm-up (the actor frozen for the first 100k steps, training/rl/critic_warmup.py).
 # Early signals (the report's learning curves, metrics.csv's action_std, the critic's fall
 # AUC of training/experiments/value_signal.py): validation still rising after 200k steps,
 # falls against paper-step on the severe level. Should the bundle help, the experiment
 # ablates it; should it not, no single change of it is run for days.
 name: pilot_step
-description: "hybrid over paper-step, plain vs every learning change; 2 seeds x 1M steps"
+description: "hybrid over paper-step, plain vs the critic warm-up vs every learning change; 2 seeds x 1M steps"
 seeds: [0, 1]
 timesteps: 1000000
 arms:
@@ -33,6 +35,14 @@ arms:
                val_landing_errors_severe, val_combined_severe]
         episodes: 2
         every_steps: 100000
+  - name: hybrid_step_warmup
+    train: train/hybrid.yaml
+    overrides:
+      <<: *common
+      env:
+        hybrid_base: paper-step
+        action: {groups: [foot, step, com]}
+      critic_warmup_steps: 100000
   - name: hybrid_step_bundle
     train: train/hybrid.yaml
     overrides:
