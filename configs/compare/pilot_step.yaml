@@ -7,14 +7,17 @@
 # 8 robots over 2 workers, validation on the severe scenarios every 100k steps; evaluated on
 # the hard and severe levels against paper and paper-step.
 #   biped compare --config configs/compare/pilot_step.yaml --out docs/results/pilot-step [--resume]
-# A third arm, added after plain's seed 0 lost return from ~100k steps on: plain with the
-# critic's warm-up (the actor frozen for the first 100k steps, training/rl/critic_warmup.py).
+# Two arms added after plain's seed 0 lost return from ~100k steps on (and the bundle's from
+# its start): plain with the critic's warm-up (the actor frozen for the first 100k steps,
+# training/rl/critic_warmup.py), and plain with updates of 8 times the data at a third of
+# the rate, bounded by a KL target (8,192 steps a rollout: the field's locomotion PPO
+# updates on ~10^5; 1,024 is under one episode of the 8 robots).
 # Early signals (the report's learning curves, metrics.csv's action_std, the critic's fall
 # AUC of training/experiments/value_signal.py): validation still rising after 200k steps,
 # falls against paper-step on the severe level. Should the bundle help, the experiment
 # ablates it; should it not, no single change of it is run for days.
 name: pilot_step
-description: "hybrid over paper-step, plain vs the critic warm-up vs every learning change; 2 seeds x 1M steps"
+description: "hybrid over paper-step: plain, critic warm-up, large conservative updates, every learning change; 2 seeds x 1M steps"
 seeds: [0, 1]
 timesteps: 1000000
 arms:
@@ -43,6 +46,16 @@ arms:
         hybrid_base: paper-step
         action: {groups: [foot, step, com]}
       critic_warmup_steps: 100000
+  - name: hybrid_step_batch
+    train: train/hybrid.yaml
+    overrides:
+      <<: *common
+      ppo: {n_steps: 1024, batch_size: 2048, n_epochs: 5, learning_rate: 1.0e-4, gamma: 0.99,
+            gae_lambda: 0.95, clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5,
+            target_kl: 0.02}
+      env:
+        hybrid_base: paper-step
+        action: {groups: [foot, step, com]}
   - name: hybrid_step_bundle
     train: train/hybrid.yaml
     overrides:
