@@ -247,6 +247,14 @@ def build_model(cfg: TrainConfig, venv: VecEnv, seed: int, tensorboard: Path | N
         with torch.no_grad():
             action_net.weight.zero_()
             action_net.bias.zero_()
+    if cfg.policy.log_std_init_by_group:  # each entry's column (gSDE: a matrix's)
+        from envs.env_config import EnvConfig
+
+        groups = EnvConfig.resolve(None, cfg.env_fields()).action.groups
+        initial = torch.as_tensor(cfg.initial_log_std(groups), dtype=torch.float32)
+        log_std: Any = model.policy.log_std
+        with torch.no_grad():
+            log_std.copy_(initial.expand_as(log_std))
     return model
 
 

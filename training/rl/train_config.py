@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from envs.resources import CONFIG_DIR
 from estimation.config import Config, ConfigError, read_yaml_mapping
@@ -58,11 +58,24 @@ class PolicyConfig(Config):
     log_std_init: float = Field(
         default=-2.0, ge=-10.0, le=2.0, description="initial exploration std = exp(this)"
     )
+    log_std_init_by_group: dict[str, float] = Field(
+        default_factory=dict,
+        description="action group -> its own log_std_init (the others keep log_std_init); "
+        "white noise on the CoM reference is a disturbance of its own",
+    )
     zero_init_action: bool = Field(
         default=True, description="the action net's last layer starts at exactly 0"
     )
     ortho_init: bool = True
     recurrent: RecurrentConfig | None = None
+
+    @field_validator("log_std_init_by_group")
+    @classmethod
+    def _in_range(cls, value: dict[str, float]) -> dict[str, float]:
+        bad = {group: v for group, v in value.items() if not -10.0 <= v <= 2.0}
+        if bad:
+            raise ValueError(f"log_std_init_by_group must be in [-10, 2], got {bad}")
+        return value
 
 
 class NormalizeConfig(Config):
@@ -168,6 +181,21 @@ class TrainConfig(Config):
         """The env's fields, the mode included."""
         return {**self.env, "mode": self.mode}
 
+    def initial_log_std(self, groups: tuple[str, ...]) -> list[float]:
+        """The exploration's initial log std per action entry of an env with the action
+        ``groups``: ``policy.log_std_init``, or its group's ``log_std_init_by_group``."""
+        from envs.actions import ActionLayout
+
+        layout = ActionLayout(groups)
+        unknown = sorted(set(self.policy.log_std_init_by_group) - set(layout.structure))
+        if unknown:
+            raise ValueError(f"{unknown} not among the env's action groups {list(groups)}")
+        values = [self.policy.log_std_init] * max(s.stop for s in layout.structure.values())
+        for group, value in self.policy.log_std_init_by_group.items():
+            part = layout.structure[group]
+            values[part] = [value] * (part.stop - part.start)
+        return values
+
     def validation_file(self, base: Path) -> Path | None:
         if self.validation is None:
             return None
@@ -195,6 +223,10 @@ class TrainConfig(Config):
         disturbances = env.disturbance_file
         if disturbances is not None and not disturbances.is_file():
             raise ConfigError(f"env.disturbances{where}: no such file {disturbances}")
+        try:
+            self.initial_log_std(env.action.groups)
+        except ValueError as error:
+            raise ConfigError(f"policy.log_std_init_by_group{where}: {error}") from None
         suite = self.validation_file(env.configs if env.config_dir else CONFIG_DIR)
         if suite is not None and not suite.is_file():
             raise ConfigError(f"validation.suite{where}: no such file {suite}")
