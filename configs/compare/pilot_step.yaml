@@ -11,13 +11,16 @@
 # its start): plain with the critic's warm-up (the actor frozen for the first 100k steps,
 # training/rl/critic_warmup.py), and plain with updates of 8 times the data at a third of
 # the rate, bounded by a KL target (8,192 steps a rollout: the field's locomotion PPO
-# updates on ~10^5; 1,024 is under one episode of the 8 robots).
+# updates on ~10^5; 1,024 is under one episode of the 8 robots). And a fifth, after white
+# exploration noise of std e^-2 on every action entry was measured to make 18 of 24 training
+# episodes of paper-step fall (1 of 24 without; 16 of 24 with the noise on the CoM group
+# alone): the warm-up with an exploration of std e^-3 (foot, step) and e^-4 (CoM).
 # Early signals (the report's learning curves, metrics.csv's action_std, the critic's fall
 # AUC of training/experiments/value_signal.py): validation still rising after 200k steps,
 # falls against paper-step on the severe level. Should the bundle help, the experiment
 # ablates it; should it not, no single change of it is run for days.
 name: pilot_step
-description: "hybrid over paper-step: plain, critic warm-up, large conservative updates, every learning change; 2 seeds x 1M steps"
+description: "hybrid over paper-step: plain, critic warm-up, large conservative updates, warm-up with gentle exploration, every learning change; 2 seeds x 1M steps"
 seeds: [0, 1]
 timesteps: 1000000
 arms:
@@ -56,6 +59,15 @@ arms:
       env:
         hybrid_base: paper-step
         action: {groups: [foot, step, com]}
+  - name: hybrid_step_gentle
+    train: train/hybrid.yaml
+    overrides:
+      <<: *common
+      env:
+        hybrid_base: paper-step
+        action: {groups: [foot, step, com]}
+      critic_warmup_steps: 100000
+      policy: {log_std_init: -3.0, log_std_init_by_group: {com: -4.0}}
   - name: hybrid_step_bundle
     train: train/hybrid.yaml
     overrides:
