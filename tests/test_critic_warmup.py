@@ -93,7 +93,7 @@ def test_the_warm_up_trains_the_critic_alone_then_the_actor(
         short_configs,
         timesteps=384,
         critic_warmup_steps=128,
-        checkpoint_every_steps=128,
+        checkpoint_every_steps=64,
     )
     # built as train builds it: one torch thread (the orthogonal init's QR differs in its
     # last bits between thread counts)
@@ -108,8 +108,8 @@ def test_the_warm_up_trains_the_critic_alone_then_the_actor(
         model = load_model(out / "checkpoint" / "model.zip", device="cpu")
         states.append((model.num_timesteps, dict(model.policy.named_parameters())))
 
-    # the checkpoints at 128 (after the first, critic-only, update) and 256 (after the
-    # second, the first of the actor's), read as each is written
+    # the checkpoints (rollouts of 64 steps) at 128, after the second update, the last of the
+    # critic alone, and at 192, after the first of the actor's; read as each is written
     from training.rl import callbacks
 
     original = callbacks.RunCallbacks._checkpoint
@@ -124,8 +124,8 @@ def test_the_warm_up_trains_the_critic_alone_then_the_actor(
         train(cfg, 0, out)
     finally:
         callbacks.RunCallbacks._checkpoint = original  # type: ignore[method-assign]
-    (at_128, warm), (at_256, learned) = states[:2]
-    assert (at_128, at_256) == (128, 256)
+    by_step = dict(states)
+    warm, learned = by_step[128], by_step[192]
     for name, value in start.items():
         moved = not torch.equal(warm[name].detach(), value)
         assert moved == (name not in actor), name  # the critic moved, the actor did not

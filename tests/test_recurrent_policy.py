@@ -162,6 +162,16 @@ def test_the_recurrent_actor_never_reads_the_critics_truth(
     tensor.grad = None
     policy.predict_values(tensor, states.vf, starts).sum().backward()
     assert torch.any(tensor.grad[:, 20:] != 0.0)
+    # the optimizer holds the sliced LSTM (built after the parent's optimizer), and it learns
+    assert {id(p) for group in policy.optimizer.param_groups for p in group["params"]} == {
+        id(p) for p in policy.parameters()
+    }
+    before = [p.detach().clone() for p in policy.lstm_actor.parameters()]
+    model.learn(32)
+    learned = policy.lstm_actor.parameters()
+    assert all(not torch.equal(a, b) for a, b in zip(before, learned, strict=True))
+    trained = PolicyActor(model, _identity)
+    runs = [([trained(o) for o in observations], [])]
     # saved and loaded, the split holds
     model.save(tmp_path / "model.zip")
     loaded = load_model(tmp_path / "model.zip", device="cpu")

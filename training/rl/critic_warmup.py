@@ -11,8 +11,10 @@ With ``critic_warmup_steps: N`` the updates of the rollouts that end at or befor
 change the critic only: the actor's parameters (its network, LSTM, action net and
 exploration ``log_std``) take no gradient, so the optimizer leaves them as they are (Adam
 skips a parameter without a gradient; its moments for them start at the first update
-after the warm-up). Decided from the step count at each rollout's end, so a resumed run
-continues it.
+after the warm-up). Only the parameters are frozen: ``VecNormalize``'s observation
+statistics keep learning, so an actor that is not at zero still sees its inputs shift (a
+zero-initialised residual's mean stays exactly 0). Decided from the step count at each
+rollout's end, so a resumed run continues it.
 """
 
 from __future__ import annotations

@@ -52,6 +52,8 @@ class PolicyActor:
         self.model = model
         self.normalise = normalise
         self.recurrent = hasattr(model.policy, "lstm_actor")
+        if self.recurrent and getattr(model.policy, "squash_output", False):
+            raise ValueError("a recurrent policy with squashed actions is not supported")
         self.reset()
 
     def reset(self) -> None:
@@ -88,11 +90,11 @@ class PolicyActor:
         policy.set_training_mode(False)
         states = self._states
         if states is None:
-            zeros = torch.zeros(policy.lstm_hidden_state_shape)
+            zeros = torch.zeros(policy.lstm_hidden_state_shape, device=policy.device)
             states = RNNStates((zeros, zeros), (zeros, zeros))
         with torch.no_grad():
             tensor, _ = policy.obs_to_tensor(normalised)
-            episode_start = torch.tensor([float(self._states is None)])
+            episode_start = torch.tensor([float(self._states is None)], device=policy.device)
             actions, values, _, states = policy(tensor, states, episode_start, deterministic=True)
         return actions.cpu().numpy(), float(values[0, 0]), states
 

@@ -61,7 +61,9 @@ class PolicyConfig(Config):
     log_std_init_by_group: dict[str, float] = Field(
         default_factory=dict,
         description="action group -> its own log_std_init (the others keep log_std_init); "
-        "white noise on the CoM reference is a disturbance of its own",
+        "white noise on the CoM reference is a disturbance of its own. With gSDE it scales "
+        "the group's columns of the exploration matrix (the action's std is that times the "
+        "latent's norm): only the ratios between groups are the stds'",
     )
     zero_init_action: bool = Field(
         default=True, description="the action net's last layer starts at exactly 0"
@@ -224,7 +226,7 @@ class TrainConfig(Config):
         if disturbances is not None and not disturbances.is_file():
             raise ConfigError(f"env.disturbances{where}: no such file {disturbances}")
         try:
-            self.initial_log_std(env.action.groups)
+            self.initial_log_std(EnvConfig.resolve(None, self.env_fields()).action.groups)
         except ValueError as error:
             raise ConfigError(f"policy.log_std_init_by_group{where}: {error}") from None
         suite = self.validation_file(env.configs if env.config_dir else CONFIG_DIR)
