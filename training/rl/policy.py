@@ -51,7 +51,8 @@ class PolicyActor:
     def __init__(self, model: Any, normalise: ObservationNormaliser) -> None:
         self.model = model
         self.normalise = normalise
-        self.recurrent = hasattr(model.policy, "lstm_actor")
+        # a plain model is used through its predict alone
+        self.recurrent = hasattr(getattr(model, "policy", None), "lstm_actor")
         if self.recurrent and getattr(model.policy, "squash_output", False):
             raise ValueError("a recurrent policy with squashed actions is not supported")
         self.reset()
