@@ -14,14 +14,16 @@
 # updates on ~10^5; 1,024 is under one episode of the 8 robots). And a fifth, after white
 # exploration noise of std e^-2 on every action entry was measured to make 18 of 24 training
 # episodes of paper-step fall (1 of 24 without; 16 of 24 with the noise on the CoM group
-# alone): the warm-up with an exploration of std e^-3 (foot, step) and e^-4 (CoM); and that
-# with the large conservative updates.
+# alone): the warm-up with an exploration of std e^-3 (foot, step) and e^-4 (CoM), and that
+# with the large conservative updates; those two moved on to configs/compare/pilot_gentle.yaml
+# with their seed-0 runs. These four arms were stopped at their last checkpoints once their
+# early signal was read (README, "The step pilot"); they are a record, not to be resumed.
 # Early signals (the report's learning curves, metrics.csv's action_std, the critic's fall
 # AUC of training/experiments/value_signal.py): validation still rising after 200k steps,
 # falls against paper-step on the severe level. Should the bundle help, the experiment
 # ablates it; should it not, no single change of it is run for days.
 name: pilot_step
-description: "hybrid over paper-step: plain, critic warm-up, large conservative updates, warm-up with gentle exploration, every learning change; 2 seeds x 1M steps"
+description: "hybrid over paper-step: plain, critic warm-up, large conservative updates, every learning change; seed 0, stopped early"
 seeds: [0, 1]
 timesteps: 1000000
 arms:
@@ -60,27 +62,6 @@ arms:
       env:
         hybrid_base: paper-step
         action: {groups: [foot, step, com]}
-  - name: hybrid_step_gentle
-    train: train/hybrid.yaml
-    overrides:
-      <<: *common
-      env:
-        hybrid_base: paper-step
-        action: {groups: [foot, step, com]}
-      critic_warmup_steps: 100000
-      policy: {log_std_init: -3.0, log_std_init_by_group: {com: -4.0}}
-  - name: hybrid_step_gentle_batch
-    train: train/hybrid.yaml
-    overrides:
-      <<: *common
-      ppo: {n_steps: 1024, batch_size: 2048, n_epochs: 5, learning_rate: 1.0e-4, gamma: 0.99,
-            gae_lambda: 0.95, clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5,
-            target_kl: 0.02}
-      env:
-        hybrid_base: paper-step
-        action: {groups: [foot, step, com]}
-      critic_warmup_steps: 100000
-      policy: {log_std_init: -3.0, log_std_init_by_group: {com: -4.0}}
   - name: hybrid_step_bundle
     train: train/hybrid.yaml
     overrides:
