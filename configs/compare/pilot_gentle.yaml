@@ -7,7 +7,9 @@
 # 0.02). Their seed-0 runs began under pilot_step.yaml (the same configs) and moved here.
 # 2 seeds x 1M steps, 8 robots over 2 workers, validation on the severe scenarios every 100k
 # steps; evaluated on the hard and severe levels against paper and paper-step.
-#   biped compare --config configs/compare/pilot_gentle.yaml --out docs/results/pilot-gentle --resume
+# A record, not to resume: the gentle arm stopped at its 750k checkpoint (validation 1.39 at
+# 100k, 0.57 at 700k: it does not hold); the gentle-batch arm, still rising at 606k, moved
+# with its seed-0 run to configs/compare/pilot_gentle_batch.yaml (docs/results/pilot-gentle-batch/).
 # Early signal wanted: validation still rising after 200k steps on both seeds, and fewer
 # severe falls than paper-step. Only then the 5-seed experiment (item 8).
 name: pilot_gentle
