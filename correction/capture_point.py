@@ -95,11 +95,13 @@ class CapturePointStepper:
             alpha = dt / (self.cfg.velocity_time_constant + dt)
             self._velocity = self._velocity + alpha * (rate - self._velocity)
         self._previous, self._stance = deviation, stance
+        # the estimate is kept in double support too (an observation of it, envs/
+        # observations.py's step_state); the law acts in single support only
+        error = deviation + self._velocity / omega
+        self.dcm_error = error
         if not single_support or not math.isfinite(time_to_touchdown):
             self.shift = np.zeros(2)
             return self.shift
-        error = deviation + self._velocity / omega
-        self.dcm_error = error
         band = np.array([self.cfg.deadband_x, self.cfg.deadband_y])
         beyond = np.sign(error) * np.maximum(np.abs(error) - band, 0.0)
         shift = self.cfg.gain * beyond * math.exp(omega * max(time_to_touchdown, 0.0))

@@ -59,7 +59,7 @@ from envs.grading import WalkGrader
 from envs.physics import PhysicsStage
 from envs.plan_refinement import refine
 from envs.sensing import Estimates, RawCodes, Sensing, SensingConfig
-from envs.stepping import OnlinePlan
+from envs.stepping import OnlinePlan, StepState
 from envs.truth import TruthRecord
 from envs.whole_body import WholeBodyMapping, set_pose
 from estimation.checks import finite_array
@@ -206,6 +206,7 @@ class Controller:
         # the CoM in the torso frame at the commanded pose (the stepper's CoM estimate)
         self._com_in_torso = np.zeros(3)
         self._analytic_step = np.zeros(3)
+        self._dcm_tick = -1  # the tick of the stepper's last DCM estimate
         self._imu_in_torso = np.asarray(model.site_pos[self.ids.imu_site], dtype=np.float64)
         self._omega = float(np.sqrt(self.gait_cfg.gravity / self.gait_cfg.com_height))
 
@@ -299,6 +300,7 @@ class Controller:
         physics.sample_sensors_now()
         self._joint_targets = q.copy()
         self._observed = None
+        self._dcm_tick = -1
         self.correction.reset()
         self.disturbance.reset(model, data, rng)
         return physics.truth()
@@ -323,7 +325,24 @@ class Controller:
             self._observed = (self._tick, estimates, analytic)
             if self.correction.has_stepper:
                 self._analytic_step = self._stepper_shift(sample, estimates)
+                self._dcm_tick = self._tick
         return sample, self._observed[1], self._observed[2]
+
+    def step_state(self) -> StepState:
+        """This tick's :class:`envs.stepping.StepState`. Without a stepper the DCM estimate
+        is made here, its shift unused: call it at every tick from the reset on (as the
+        env's ``step_state`` observation does), since its velocity is a filtered difference
+        of consecutive ticks."""
+        sample, estimates, _ = self.observe()
+        if self._dcm_tick != self._tick:
+            self._stepper_shift(sample, estimates)
+            self._dcm_tick = self._tick
+        return StepState(
+            dcm_error=self.correction.dcm_error,
+            analytic_shift=self._analytic_step[:2].copy(),
+            adjustment=self.online.adjustment(self._tick),
+            time_to_touchdown=self.online.time_to_touchdown(self._tick),
+        )
 
     def _sensor_fault(self, t: float) -> Callable[[RawCodes], RawCodes]:
         """The disturbance's sensor faults at plan time ``t``, as a change of the codes."""

@@ -129,6 +129,12 @@ class CorrectionStage:
             self.mode == "hybrid" and self.cfg.hybrid_base == "paper-step"
         )
 
+    @property
+    def dcm_error(self) -> FloatArray:
+        """(2,) m, the capture-point stepper's last estimate of the DCM error (robot minus
+        plan, about the stance sole; ``correction.capture_point``), from the estimators."""
+        return self._stepper.dcm_error.copy()
+
     def reset(self) -> None:
         self._stepper.reset()
         self._lmn.reset()

@@ -28,6 +28,12 @@ last_action            n     the action applied last tick (n = the action's size
                              the default foot group); ±1
 sensor_health          2     1 when a foot's FTS has no saturated or stuck channel (F5);
                              [0, 1]
+step_state             8     the step channel (``envs.stepping.StepState``): the DCM error
+                             estimate (x, y) / 0.1 m that the capture-point stepper reads
+                             (from R_n and the commanded legs); the stepper's shift of the
+                             next touchdown (x, y) and the touchdown's adjustment so far
+                             (x, y, t), each in step-action units (``step`` bounds); the
+                             time to the next touchdown / step time (0 after the last); ±10
 =====================  ====  ==========================================================
 """
 
@@ -43,12 +49,15 @@ from numpy.typing import NDArray
 from envs.correction_stage import planned_loading
 from envs.gait import PlanSample, WalkingPlan
 from envs.sensing import Estimates
+from envs.stepping import StepConfig, StepState
 
 FloatArray = NDArray[np.float64]
 MOMENT_ARM_M = 0.1  # m; the moments' scale is (m g) x this arm
 WRENCH_BOUND = 10.0
 RATE_BOUND = 10.0  # rad/s
 CORRECTION_BOUND = 10.0  # action units
+DCM_SCALE_M = 0.1  # m: the DCM error's unit (the deadbands are 1.5-4 cm, a fall ~10 cm)
+STEP_STATE_BOUND = 10.0
 
 DEFAULT_GROUPS: tuple[str, ...] = ("attitude", "foot_wrenches", "loading")
 
@@ -61,6 +70,7 @@ class ObservationInputs:
     estimates: Estimates
     analytic: FloatArray  # (2, 6) the mode's analytic ΔS
     last_action: FloatArray  # (12,)
+    step_state: StepState | None = None  # read by the step_state group only
 
 
 @dataclass(frozen=True)
@@ -84,6 +94,8 @@ class Observations:
     body_weight : N, the wrench scale.
     residual_scale : (6,) one action unit per ΔS component (translations m, rotations rad).
     action_size : the action's size (the ``last_action`` group's).
+    step_scale : (3,) one step-action unit (m, m, s; ``StepConfig.step_scale``), the
+        ``step_state`` group's scale.
     """
 
     def __init__(
@@ -94,6 +106,7 @@ class Observations:
         body_weight: float,
         residual_scale: FloatArray,
         action_size: int = 12,
+        step_scale: FloatArray | None = None,
     ) -> None:
         unknown = [g for g in groups if g not in GROUPS]
         if unknown:
@@ -106,6 +119,10 @@ class Observations:
         self._settle, self._step_time, self._steps = gait.settle_time, gait.step_time, gait.n_steps
         self._scale = np.array([1.0 / body_weight] * 3 + [1.0 / (body_weight * MOMENT_ARM_M)] * 3)
         self._per_unit = 1.0 / np.tile(np.asarray(residual_scale, dtype=np.float64), 2)
+        scale = StepConfig().step_scale if step_scale is None else np.asarray(step_scale, float)
+        if scale.shape != (3,) or not np.all(np.isfinite(scale)) or np.any(scale <= 0.0):
+            raise ValueError(f"step_scale must be 3 positive numbers (m, m, s), got {scale!r}")
+        self._per_step_unit = 1.0 / scale
         sizes = {g: action_size if g == "last_action" else GROUPS[g].size for g in self.groups}
         self.structure: dict[str, slice] = {}
         start = 0
@@ -177,6 +194,18 @@ class Observations:
     def _sensor_health(self, inputs: ObservationInputs) -> list[float]:
         return [float(foot.healthy) for foot in inputs.estimates.feet]
 
+    def _step_state(self, inputs: ObservationInputs) -> FloatArray:
+        state = inputs.step_state
+        if state is None:
+            raise ValueError("the step_state observation group needs ObservationInputs.step_state")
+        ttd = state.time_to_touchdown
+        return np.concatenate((
+            np.asarray(state.dcm_error, dtype=np.float64) / DCM_SCALE_M,
+            np.asarray(state.analytic_shift, dtype=np.float64) * self._per_step_unit[:2],
+            np.asarray(state.adjustment, dtype=np.float64) * self._per_step_unit,
+            [ttd / self._step_time if math.isfinite(ttd) else 0.0],
+        ))  # fmt: skip
+
 
 GROUPS: dict[str, Group] = {
     "attitude": Group(6, 1.0, -1.0, "R_n columns 1-2 (world <- torso)", Observations._attitude),
@@ -199,5 +228,11 @@ GROUPS: dict[str, Group] = {
     "last_action": Group(12, 1.0, -1.0, "last action, [-1, 1]", Observations._last_action),
     "sensor_health": Group(
         2, 1.0, 0.0, "F5: 1 = no flagged channel [left, right]", Observations._sensor_health
+    ),
+    "step_state": Group(
+        8, STEP_STATE_BOUND, -STEP_STATE_BOUND,
+        "DCM error (x, y) / 0.1 m; stepper shift (x, y), touchdown adjustment (x, y, t) / step "
+        "bounds; time to touchdown / step time",
+        Observations._step_state,
     ),
 }  # fmt: skip

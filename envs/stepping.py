@@ -25,6 +25,7 @@ a command decided on tick ``i``'s observation shapes the plan from tick ``i + 1`
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -61,6 +62,23 @@ class StepConfig(Config):
     def step_scale(self) -> FloatArray:
         """(3,) one unit of a step action: m, m, s."""
         return np.array([self.max_shift_x, self.max_shift_y, self.max_timing])
+
+
+@dataclass(frozen=True)
+class StepState:
+    """The step channel as the controller knows it at a tick (estimators and plan only).
+
+    ``dcm_error`` (2,) m: the DCM error estimate the capture-point stepper reads (robot
+    minus plan about the stance sole, ``correction.capture_point``); ``analytic_shift``
+    (2,) m: the stepper's shift of the next touchdown (zeros without a stepper);
+    ``adjustment`` (3,): the next touchdown's (Δx m, Δy m, Δt s) from its reference so far
+    (:meth:`OnlinePlan.adjustment`); ``time_to_touchdown`` s (nan after the last step).
+    """
+
+    dcm_error: FloatArray
+    analytic_shift: FloatArray
+    adjustment: FloatArray
+    time_to_touchdown: float
 
 
 class OnlinePlan:
@@ -105,6 +123,16 @@ class OnlinePlan:
         if step is None:
             return math.nan
         return float(self.schedule.t_land[step]) - tick * self.plan.dt
+
+    def adjustment(self, tick: int) -> FloatArray:
+        """(3,) how the next touchdown after tick ``tick`` now differs from its reference:
+        (Δx m, Δy m, Δt s), what the commands so far have made of it (zeros after the last)."""
+        step = self._hold_reference(tick)
+        if step is None or self._reference is None:
+            return np.zeros(3)
+        ref_pos, _, ref_land = self._reference
+        moved = self.schedule.footholds[step][:2] - ref_pos[:2]
+        return np.array([moved[0], moved[1], float(self.schedule.t_land[step]) - ref_land])
 
     def command(self, tick: int, shift: FloatArray) -> bool:
         """Ask for the next touchdown moved by ``shift`` = (Δx m, Δy m, Δt s) from its

@@ -37,7 +37,7 @@ Values outside [-1, 1] are clipped; a NaN or inf is a ``ValueError`` naming ``ac
 A float32 Box with finite bounds; groups chosen by ``observation.groups``, by default the
 card's ``attitude`` (R_n, 6), ``foot_wrenches`` (12) and ``loading`` (k_н, 2); optional
 ``phase``, ``support``, ``body_rate``, ``analytic_correction``, ``last_action``,
-``sensor_health``. Units, frames and bounds: ``envs/observations.py``;
+``sensor_health``, ``step_state``. Units, frames and bounds: ``envs/observations.py``;
 ``env.observation_structure`` maps each group to its slice. Built only from the paper's
 processed sensor outputs and the plan: never simulator truth.
 
@@ -185,7 +185,9 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             body_weight=self.body_weight,
             residual_scale=run.correction.residual.scale,
             action_size=self.action_size,
+            step_scale=run.correction.step.step_scale,
         )
+        self._observes_steps = "step_state" in self.observations.groups
         # the critic's truth groups after the actor's (envs/privileged.py); none by default
         self.privileged = PrivilegedObservations(
             self.cfg.observation.privileged, body_weight=self.body_weight
@@ -473,8 +475,9 @@ class BipedWalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def _observe(self) -> NDArray[np.float32]:
         controller = self._require_episode()
         sample, estimates, analytic = controller.observe()
+        step_state = controller.step_state() if self._observes_steps else None
         actor = self.observations.build(
-            ObservationInputs(sample, estimates, analytic, self._last_action)
+            ObservationInputs(sample, estimates, analytic, self._last_action, step_state)
         )
         if self.history > 1:  # an episode's first frame stands for the ticks before it
             if not self._frames:

@@ -107,6 +107,9 @@ def test_registered_limit_is_the_shipped_plan_length() -> None:
     env.close()
 
 
+STEP_STATE_GROUPS = ["attitude", "foot_wrenches", "loading", "step_state"]
+
+
 @pytest.mark.parametrize(
     "fields",
     [{}, {"hybrid_base": "paper-step", "action": {"groups": ["step", "foot", "com"]}}],
@@ -181,8 +184,16 @@ def test_episode_figures_equal_run_episode(short_configs: Path) -> None:
 
 @pytest.mark.parametrize(
     "fields",
-    [{}, {"hybrid_base": "paper-step", "action": {"groups": ["foot", "step", "com"]}}],
-    ids=["foot", "step-com-on-paper-step"],
+    [
+        {},
+        {"observation": {"groups": STEP_STATE_GROUPS}},
+        {
+            "hybrid_base": "paper-step",
+            "action": {"groups": ["foot", "step", "com"]},
+            "observation": {"groups": STEP_STATE_GROUPS},
+        },
+    ],
+    ids=["foot", "foot-step-state", "step-com-on-paper-step-step-state"],
 )
 def test_observations_come_from_the_codes_and_the_plan_only(
     short_configs: Path, fields: dict[str, Any]
@@ -190,9 +201,10 @@ def test_observations_come_from_the_codes_and_the_plan_only(
     """Feed a second env the first one's raw codes while its sensing reads garbage truth:
     the observation streams are identical, so nothing but the codes (and the plan and the
     controller's own commands) reaches them. With the step and CoM groups on the stepping
-    base, the plan itself is rebuilt by the commands and the stepper, from the codes too."""
+    base, the plan itself is rebuilt by the commands and the stepper, from the codes too;
+    the step_state group (the DCM estimate, made by an observer without a stepper) too."""
     pin = {"options": {"scenario": LANDING, "seed": 8}}
-    size = 12 + (5 if fields else 0)
+    size = 12 + (5 if "action" in fields else 0)
     actions = _actions(120, seed=9, size=0.3, width=size)
     recorded: list[Any] = []
     source = _env(short_configs, mode="hybrid", **fields)
@@ -224,7 +236,7 @@ def test_observations_come_from_the_codes_and_the_plan_only(
         second.append(replay.step(action)[0])
     for a, b in zip(first, second, strict=True):
         np.testing.assert_array_equal(a, b)
-    if fields:  # the commands did rebuild the plan
+    if "action" in fields:  # the commands did rebuild the plan
         assert source.controller.online.rebuilds > 0
 
 
@@ -244,7 +256,7 @@ def test_episode_draws_depend_only_on_seed_and_index(short_configs: Path) -> Non
 
 def test_observation_structure_and_bounds(short_configs: Path) -> None:
     groups = ["attitude", "foot_wrenches", "loading", "phase", "support", "body_rate",
-              "analytic_correction", "last_action", "sensor_health"]  # fmt: skip
+              "analytic_correction", "last_action", "sensor_health", "step_state"]  # fmt: skip
     env = _env(short_configs, observation={"groups": groups})
     obs, _ = env.reset(seed=0)
     structure = env.observation_structure

@@ -16,9 +16,11 @@ import numpy as np
 import pytest
 
 from envs.observations import GROUPS, ObservationInputs, Observations
+from envs.stepping import StepState
 
 BODY_WEIGHT = 400.0  # N
 UNIT = np.array([0.003, 0.003, 0.003, 0.015, 0.015, 0.015])  # one action unit: m, m, m, rad x3
+STEP_UNIT = np.array([0.08, 0.06, 0.1])  # one step-action unit: m, m, s (unequal x, y: no swap)
 PLAN = SimpleNamespace(
     config=SimpleNamespace(settle_time=0.5, step_time=0.8, n_steps=4), duration=4.0
 )
@@ -39,6 +41,7 @@ def _observe(groups: list[str], **tick: Any) -> dict[str, np.ndarray]:
         "contact": (True, True),
         "analytic": np.zeros((2, 6)),
         "last_action": np.zeros(12),
+        "step_state": None,
     }
     values.update(tick)
     estimates = SimpleNamespace(
@@ -52,8 +55,17 @@ def _observe(groups: list[str], **tick: Any) -> dict[str, np.ndarray]:
         support=values["support"],
         contact=values["contact"],
     )
-    observations = Observations(groups, plan=PLAN, body_weight=BODY_WEIGHT, residual_scale=UNIT)  # type: ignore[arg-type]
-    inputs = ObservationInputs(sample, estimates, values["analytic"], values["last_action"])  # type: ignore[arg-type]
+    observations = Observations(
+        groups, plan=PLAN, body_weight=BODY_WEIGHT, residual_scale=UNIT,  # type: ignore[arg-type]
+        step_scale=STEP_UNIT,
+    )  # fmt: skip
+    inputs = ObservationInputs(
+        sample,
+        estimates,
+        values["analytic"],
+        values["last_action"],
+        values["step_state"],  # type: ignore[arg-type]
+    )
     vector = observations.build(inputs)
     assert vector.dtype == np.float32 and vector.shape == (observations.size,)
     return {name: vector[where] for name, where in observations.structure.items()}
@@ -142,6 +154,38 @@ def test_sensor_health_is_one_per_unflagged_foot() -> None:
     np.testing.assert_array_equal(got, [1.0, 0.0])
 
 
+def test_step_state_is_the_dcm_error_per_0_1_m_then_step_units_then_the_time_per_step() -> None:
+    """A DCM error of (4 cm, -1 cm); the stepper's shift (2 cm, 3 cm); the touchdown moved
+    (-4 cm, 1.2 cm) and held 0.05 s; 0.2 s to touchdown with steps of 0.8 s. The x/y step
+    units differ (8 and 6 cm), so a swapped axis shows."""
+    state = StepState(
+        dcm_error=np.array([0.04, -0.01]), analytic_shift=np.array([0.02, 0.03]),
+        adjustment=np.array([-0.04, 0.012, 0.05]), time_to_touchdown=0.2,
+    )  # fmt: skip
+    got = _observe(["step_state"], step_state=state)["step_state"]
+    want = [0.4, -0.1, 0.25, 0.5, -0.5, 0.2, 0.5, 0.25]
+    np.testing.assert_allclose(got, want, rtol=1e-6)
+
+
+def test_step_state_after_the_last_step_reads_no_time_and_a_far_error_is_clipped() -> None:
+    state = StepState(
+        dcm_error=np.array([2.0, 0.0]), analytic_shift=np.zeros(2), adjustment=np.zeros(3),
+        time_to_touchdown=math.nan,
+    )  # fmt: skip
+    got = _observe(["step_state"], step_state=state)["step_state"]
+    np.testing.assert_array_equal(got, [10.0] + [0.0] * 7)  # 2 m / 0.1 m = 20: at its bound
+
+
+def test_step_state_without_its_input_or_with_a_bad_scale_is_named() -> None:
+    with pytest.raises(ValueError, match="step_state"):
+        _observe(["step_state"])
+    with pytest.raises(ValueError, match="step_scale"):
+        Observations(
+            ["loading"], plan=PLAN, body_weight=BODY_WEIGHT, residual_scale=UNIT,  # type: ignore[arg-type]
+            step_scale=np.array([0.08, 0.0, 0.1]),
+        )  # fmt: skip
+
+
 def test_groups_sit_in_the_order_asked_and_the_bounds_are_the_tables() -> None:
     groups = ["loading", "attitude", "body_rate"]
     observations = Observations(groups, plan=PLAN, body_weight=BODY_WEIGHT, residual_scale=UNIT)  # type: ignore[arg-type]
@@ -152,7 +196,7 @@ def test_groups_sit_in_the_order_asked_and_the_bounds_are_the_tables() -> None:
     np.testing.assert_array_equal(observations.high, [1.0] * 2 + [1.0] * 6 + [10.0] * 3)
     table = {"attitude": 6, "foot_wrenches": 12, "loading": 2, "phase": 3, "support": 5,
              "body_rate": 3, "analytic_correction": 12, "last_action": 12,
-             "sensor_health": 2}  # fmt: skip
+             "sensor_health": 2, "step_state": 8}  # fmt: skip
     assert {name: group.size for name, group in GROUPS.items()} == table
 
 
