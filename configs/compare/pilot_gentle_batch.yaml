@@ -11,6 +11,9 @@
 #   biped compare --config configs/compare/pilot_gentle_batch.yaml --out docs/results/pilot-gentle-batch --resume
 # Early signal wanted: validation still rising after 200k steps on both seeds, and fewer
 # severe falls than paper-step. Only then the 5-seed experiment (item 8).
+# Read (a record, not to resume): seed 0 rose to 1.45 at 606k-705k and fell back to 1.25 at
+# 1M; on the 48 severe validation episodes its best falls 16 times, paper-step 16
+# (docs/results/pilot-gentle-batch/validation48/): it ties. Seed 1 stopped at 205k.
 name: pilot_gentle_batch
 description: "hybrid over paper-step: critic warm-up, gentle exploration and large conservative updates; 2 seeds x 1M steps"
 seeds: [0, 1]
