@@ -17,6 +17,9 @@
 #   biped compare --config configs/compare/pilot_dense.yaml --out docs/results/pilot-dense --resume
 # Early signal wanted: validation above paper-step's and still rising after 200k steps on
 # both seeds. Only then the 5-seed experiment (item 8, configs/compare/step.yaml).
+# Read so far: seed 0 to 1M; on the 48 severe validation episodes its best (401k) and final
+# fall 13 times against paper-step's 16 (final: paired -6.2 pp [-14.6, +2.1]; docs/results/
+# pilot-dense/validation48/). Seed 1 is next.
 name: pilot_dense
 description: "hybrid over paper-step, the gentle-batch recipe with the severe training distribution, a privileged critic and the body rate; 2 seeds x 1M steps"
 seeds: [0, 1]
