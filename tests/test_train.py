@@ -74,9 +74,11 @@ def test_bad_train_config_names_the_field(tmp_path: Path, change: dict, field: s
 
 def test_workers_default_keeps_one_process_per_env() -> None:
     """``workers`` unset is the layout before it existed: one SubprocVecEnv process per env
-    (one env in-process); set, it counts the processes the envs are spread over."""
+    (one env in-process; SB3's class, Ctrl-C held through its pipe exchanges); set, it
+    counts the processes the envs are spread over."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
+    from training.rl.ctrl_c import CtrlCSafeSubprocVecEnv
     from training.rl.ppo import vectorise
     from training.rl.vec_env import BatchedSubprocVecEnv
 
@@ -88,7 +90,8 @@ def test_workers_default_keeps_one_process_per_env() -> None:
     for (n_envs, workers), expected in processes.items():
         cfg = TrainConfig.from_mapping({**base, "n_envs": n_envs, "workers": workers})
         assert cfg.processes == expected
-    kinds = {(None, 1): DummyVecEnv, (None, 2): SubprocVecEnv, (0, 2): DummyVecEnv}
+    assert issubclass(CtrlCSafeSubprocVecEnv, SubprocVecEnv)
+    kinds = {(None, 1): DummyVecEnv, (None, 2): CtrlCSafeSubprocVecEnv, (0, 2): DummyVecEnv}
     kinds |= {(1, 2): BatchedSubprocVecEnv}
     for (workers, n_envs), kind in kinds.items():
         venv = vectorise([_Pendulum()] * n_envs, workers, "forkserver")

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import signal
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -22,6 +23,7 @@ from gymnasium import spaces
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
+from training.rl.ctrl_c import CtrlCSafeSubprocVecEnv
 from training.rl.vec_env import IDLE_S, BatchedSubprocVecEnv, WorkerError, blocks
 
 START = "forkserver"
@@ -34,12 +36,17 @@ class Toy(gym.Env[np.ndarray, np.ndarray]):
     metadata = {"render_modes": ["rgb_array"]}  # noqa: RUF012
 
     def __init__(
-        self, limit: int = 7, fail_at: int | None = None, hang_at: int | None = None
+        self,
+        limit: int = 7,
+        fail_at: int | None = None,
+        hang_at: int | None = None,
+        step_s: float = 0.0,
     ) -> None:
         self.observation_space = spaces.Box(-5.0, 5.0, (3,), np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.render_mode = "rgb_array"
         self.limit, self.fail_at, self.hang_at = limit, fail_at, hang_at
+        self.step_s = step_s
         self.t = 0
         self.ticks = 0  # over every episode
         self.episodes = 0
@@ -62,6 +69,7 @@ class Toy(gym.Env[np.ndarray, np.ndarray]):
             raise ValueError(f"toy failure at tick {self.ticks}")
         if self.hang_at is not None and self.ticks >= self.hang_at:
             time.sleep(3600)
+        time.sleep(self.step_s)
         observation = self.np_random.standard_normal(3).astype(np.float32)
         # the action enters the reward, so row i must reach env i; rewards of a few bits,
         # exact in float32 (DummyVecEnv keeps rewards in float32, SubprocVecEnv in float64)
@@ -285,6 +293,34 @@ def test_close_returns_when_a_worker_hangs_in_a_step() -> None:
     start = time.monotonic()
     venv.close()
     assert time.monotonic() - start < 10 and not any(p.is_alive() for p in venv.processes)
+
+
+@pytest.mark.parametrize("layout", ["one process per env", "batched"])
+def test_a_ctrl_c_between_two_workers_answers_is_held_and_close_returns(layout: str) -> None:
+    """A Ctrl-C that lands after worker 0 answered a step and before worker 1 (its env takes
+    1 s a step) is raised when ``step_wait`` has read both answers, so ``close`` finds the
+    pipes in step and returns at once. Raised where it landed, SB3's ``SubprocVecEnv.close``
+    waits forever for a second answer from worker 0 (``training/rl/ctrl_c.py``)."""
+    factories = [ToyFactory(), ToyFactory(step_s=1.0)]
+    venv: Any
+    if layout == "batched":
+        venv = BatchedSubprocVecEnv(factories, 2, START, prepare_resets=False)
+    else:
+        venv = CtrlCSafeSubprocVecEnv(factories, start_method=START)
+    venv.reset()
+    venv.step_async(np.zeros((2, 2), np.float32))
+    threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        venv.step_wait()
+    assert time.monotonic() - start > 0.9, "raised before worker 1 answered"
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    closing = threading.Thread(target=venv.close, daemon=True)
+    start = time.monotonic()
+    closing.start()
+    closing.join(timeout=30)
+    assert not closing.is_alive(), "close waits for an answer that will not come"
+    assert time.monotonic() - start < 5 and not any(p.is_alive() for p in venv.processes)
 
 
 def test_ppo_learns_the_same_weights_as_on_subproc_vec_env(tmp_path: Path) -> None:

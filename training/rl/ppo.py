@@ -154,15 +154,17 @@ def vectorise(
     envs in one call each (:class:`training.rl.vec_env.BatchedSubprocVecEnv`, building the next
     episodes while idle unless ``prepare_resets`` is False). The subprocess
     layouts give the same bits for the same envs; ``DummyVecEnv`` keeps rewards in float32,
-    so the reward normalisation differs from theirs in the last bits."""
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+    so the reward normalisation differs from theirs in the last bits. Both subprocess
+    layouts hold a Ctrl-C until the pipe exchange under way ends (``training/rl/ctrl_c.py``)."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
 
+    from training.rl.ctrl_c import CtrlCSafeSubprocVecEnv
     from training.rl.vec_env import BatchedSubprocVecEnv
 
     if workers == 0 or (workers is None and len(factories) == 1):
         return DummyVecEnv(factories)
     if workers is None:
-        return SubprocVecEnv(factories, start_method=start_method)
+        return CtrlCSafeSubprocVecEnv(factories, start_method=start_method)
     return BatchedSubprocVecEnv(
         factories, workers, start_method=start_method, prepare_resets=prepare_resets
     )

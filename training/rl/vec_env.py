@@ -16,7 +16,8 @@ reset automatically at the end of an episode, the final observation in
 observations, rewards, dones and infos are those of ``DummyVecEnv`` over the same envs, bit
 for bit (``tests/test_vec_env.py``). An exception inside a worker is sent back and raised in
 the main process as :class:`WorkerError` with the worker's traceback (the worker stays up, so
-``close`` still works); a worker that died is reported with its exit code.
+``close`` still works); a worker that died is reported with its exit code. A Ctrl-C is held
+until the exchange under way ends (``training/rl/ctrl_c.py``), so the pipes stay in step.
 
 Resets in the idle time: an env with a ``prepare_next_episode()`` method (the biped's:
 building an episode is its whole reset, about 0.12 s) has its next episode built by its
@@ -50,6 +51,8 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvObs,
     VecEnvStepReturn,
 )
+
+from training.rl.ctrl_c import holding_ctrl_c
 
 EnvFactory = Callable[[], gym.Env]
 # A pause longer than a rollout step's own (the policy's forward pass, VecNormalize: about
@@ -356,6 +359,7 @@ class BatchedSubprocVecEnv(VecEnv):
             grouped.setdefault(worker, []).append(local)
         return grouped
 
+    @holding_ctrl_c
     def _ask(self, command: str, indices: VecEnvIndices, *data: Any) -> list[Any]:
         """A per-env command on the envs ``indices`` names; results in the order given."""
         order = list(self._get_indices(indices))
@@ -378,6 +382,7 @@ class BatchedSubprocVecEnv(VecEnv):
             self._send(worker, ("step", actions[block.start : block.stop]))
         self.waiting = True
 
+    @holding_ctrl_c
     def step_wait(self) -> VecEnvStepReturn:
         try:
             replies = self._gather(range(len(self.remotes)))
@@ -390,6 +395,7 @@ class BatchedSubprocVecEnv(VecEnv):
         self.reset_infos = [x for r in replies for x in r[4]]
         return observations, rewards, dones, infos
 
+    @holding_ctrl_c
     def reset(self) -> VecEnvObs:
         for worker, block in enumerate(self.blocks):
             seeds = [self._seeds[i] for i in block]
@@ -402,6 +408,7 @@ class BatchedSubprocVecEnv(VecEnv):
         self._reset_options()
         return _concatenate([r[0] for r in replies], self.observation_space)
 
+    @holding_ctrl_c
     def close(self) -> None:
         if self.closed:
             return
@@ -427,6 +434,7 @@ class BatchedSubprocVecEnv(VecEnv):
                 process.join()
             remote.close()
 
+    @holding_ctrl_c
     def get_images(self) -> Sequence[np.ndarray | None]:
         if self.render_mode != "rgb_array":
             return [None] * self.num_envs
@@ -434,6 +442,7 @@ class BatchedSubprocVecEnv(VecEnv):
             self._send(worker, ("render", list(range(len(block)))))
         return [image for images in self._gather(range(len(self.remotes))) for image in images]
 
+    @holding_ctrl_c
     def has_attr(self, attr_name: str) -> bool:
         for worker in range(len(self.remotes)):
             self._send(worker, ("has_attr", attr_name))
@@ -442,6 +451,7 @@ class BatchedSubprocVecEnv(VecEnv):
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         return self._ask("get_attr", indices, attr_name)
 
+    @holding_ctrl_c
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
         grouped = self._by_worker(indices)
         for worker, local in grouped.items():
