@@ -68,7 +68,7 @@ test: lint typecheck
 	$(BIN)/pytest
 
 test-slow: $(SWEEP_STAMP)
-	$(BIN)/pytest -m slow
+	$(BIN)/pytest -m slow --durations=15
 
 # Recompiles the locks from pyproject.toml's ranges and requirements/lock.in: the newest
 # versions they allow, for CPython 3.11 on x86-64 Linux. sweep.lock is held to dev.lock's
