@@ -151,6 +151,12 @@ def test_a_resumed_progress_line_counts_to_the_total_at_its_own_rate() -> None:
         Progress("train", 400, initial=500)
 
 
+def _sigint_as_in_a_terminal() -> None:
+    """SIGINT's default action in the child: a shell without job control starts a
+    background command (this test run, say) with SIGINT ignored, and children inherit it."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.slow
 def test_ctrl_c_in_biped_train_prints_how_to_resume_without_a_traceback(
     short_configs: Path, tmp_path: Path
@@ -168,6 +174,7 @@ def test_ctrl_c_in_biped_train_prints_how_to_resume_without_a_traceback(
     process = subprocess.Popen(
         [*command, "--out", str(out)], cwd=ROOT, env={**os.environ, "MUJOCO_GL": "egl"},
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        preexec_fn=_sigint_as_in_a_terminal,
     )  # fmt: skip
     deadline = time.monotonic() + 300
     while not (out / "checkpoint").is_dir() and time.monotonic() < deadline:

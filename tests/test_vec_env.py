@@ -308,13 +308,19 @@ def test_a_ctrl_c_between_two_workers_answers_is_held_and_close_returns(layout: 
     else:
         venv = CtrlCSafeSubprocVecEnv(factories, start_method=START)
     venv.reset()
-    venv.step_async(np.zeros((2, 2), np.float32))
-    threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
-    start = time.monotonic()
-    with pytest.raises(KeyboardInterrupt):
-        venv.step_wait()
-    assert time.monotonic() - start > 0.9, "raised before worker 1 answered"
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    # Python's own handler, as in a terminal (a shell without job control starts a
+    # background command with SIGINT ignored, and pytest keeps that)
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        venv.step_async(np.zeros((2, 2), np.float32))
+        threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
+        start = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            venv.step_wait()
+        assert time.monotonic() - start > 0.9, "raised before worker 1 answered"
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, before)
     closing = threading.Thread(target=venv.close, daemon=True)
     start = time.monotonic()
     closing.start()
