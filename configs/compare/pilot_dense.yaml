@@ -17,9 +17,11 @@
 #   biped compare --config configs/compare/pilot_dense.yaml --out docs/results/pilot-dense --resume
 # Early signal wanted: validation above paper-step's and still rising after 200k steps on
 # both seeds. Only then the 5-seed experiment (item 8, configs/compare/step.yaml).
-# Read so far: seed 0 to 1M; on the 48 severe validation episodes its best (401k) and final
-# fall 13 times against paper-step's 16 (final: paired -6.2 pp [-14.6, +2.1]; docs/results/
-# pilot-dense/validation48/). Seed 1 is next.
+# Read: on the 48 severe validation episodes, seed 0's best (401k) and final fall 13 times
+# against paper-step's 16 (final: paired -6.2 pp [-14.6, +2.1]; docs/results/pilot-dense/
+# validation48/), seed 1's best (803k) 11 (-10.4 [-18.8, -2.1]) and final 13 (-6.2 [-16.7,
+# +4.2]; validation48-seed1/). Fewer falls than paper-step on both seeds: the best recipe so
+# far. Next: with step_state too (configs/compare/pilot_combined.yaml), then the experiment.
 name: pilot_dense
 description: "hybrid over paper-step, the gentle-batch recipe with the severe training distribution, a privileged critic and the body rate; 2 seeds x 1M steps"
 seeds: [0, 1]

@@ -15,8 +15,10 @@
 # 2 seeds x 1M steps, 8 robots over 2 workers; evaluated on the hard and severe levels.
 #   biped compare --config configs/compare/pilot_step_state.yaml --out docs/results/pilot-step-state --resume
 # Early signal wanted: fewer validation falls than paper-step's 16/48 on both seeds.
-# Read so far: seed 0 to 1M, validation falls 16, 15, 13 (754k, its best), 17 of 48 at 1M.
-# Seed 1 is next.
+# Read: seed 0 to 1M, validation falls 16, 15, 13 (754k, its best), 17 of 48 at 1M; seed 1
+# to 1M, 17, 14, 14 (754k, its best), 14. Both seeds' best fall less than paper-step, their
+# finals 17 and 14: a small lead, no longer rising after 500k (docs/results/
+# pilot-step-state/validation48/ pairs the two best with paper-step).
 name: pilot_step_state
 description: "hybrid over paper-step, the gentle-batch recipe with the step_state and body_rate observations; 48-episode validation; 2 seeds x 1M steps"
 seeds: [0, 1]
