@@ -40,6 +40,8 @@ BASE = {
     [
         ({"analytic": ["hybrid"]}, "analytic"),
         ({"reference": "magic"}, "reference"),
+        ({"also_against": ["kajita"]}, "also_against"),
+        ({"also_against": ["paper"], "reference": "paper"}, "also_against"),
         ({"arms": [{"name": "paper", "train": "train/hybrid.yaml"}]}, "name"),
         ({"arms": [{"name": "hybrid", "train": "train/nope.yaml"}]}, "train"),
         ({"evaluation": {"suite": "scenarios/nope.yaml"}}, "evaluation.suite"),
@@ -111,3 +113,19 @@ def test_a_run_from_before_a_new_nested_field_still_resumes(tmp_path: Path) -> N
     other = TrainConfig.from_mapping({"mode": "hybrid", "ppo": {"learning_rate": 3e-4}})
     with pytest.raises(ValueError, match=r"fields \['ppo'\]"):
         _check_same_config(tmp_path, other)
+
+
+def test_report_only_fields_may_change_on_resume_and_training_fields_may_not(
+    tmp_path: Path,
+) -> None:
+    """A further baseline to pair against (``also_against``) or a new description changes
+    only the report: the experiment resumes; a changed budget is refused, named."""
+    from training.experiments.compare import EXPERIMENT_FILE, check_experiment
+
+    saved = CompareConfig.from_mapping(BASE)
+    (tmp_path / EXPERIMENT_FILE).write_text(json.dumps(saved.to_dict()))
+    check_experiment(tmp_path, CompareConfig.from_mapping(
+        {**BASE, "also_against": ["open-loop"], "description": "with open loop paired"}
+    ))  # fmt: skip
+    with pytest.raises(ValueError, match="timesteps: saved 256, now 512"):
+        check_experiment(tmp_path, CompareConfig.from_mapping({**BASE, "timesteps": 512}))

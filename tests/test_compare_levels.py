@@ -60,3 +60,35 @@ def test_level_rows_mean_over_runs_and_level_split() -> None:
     with pytest.raises(ValueError, match="b_flat"):
         level_rows([_record("paper", "paper", "b_flat", 0, False, 1.0)], levels, ["paper"],
                    "paper", reps=10, rng=np.random.default_rng(0))  # fmt: skip
+
+
+def test_the_report_pairs_every_arm_with_each_further_baseline() -> None:
+    """``also_against``: a by-level table per further baseline, each Δ against its own
+    episodes: the run fell in 1 of 2 severe episodes, paper in 2 (Δ -50 pp), open loop in
+    none (Δ +50 pp)."""
+    from training.experiments.compare_config import CompareConfig
+    from training.experiments.compare_report import _level_sections
+
+    cfg = CompareConfig.from_mapping({
+        "name": "pairs", "seeds": [0], "timesteps": 1,
+        "arms": [{"name": "hybrid", "train": "train/hybrid.yaml"}],
+        "analytic": ["paper", "open-loop"], "also_against": ["open-loop"],
+        "evaluation": {"bootstrap_reps": 100},
+    })  # fmt: skip
+    records = []
+    for seed in (0, 1):
+        records.append(_record("paper", "paper", "a_severe", seed, True, 1.0))
+        records.append(_record("open-loop", "open-loop", "a_severe", seed, False, 1.0))
+        records.append(_record("hybrid", "h0", "a_severe", seed, seed == 1, 1.0))
+    for record in records:  # the task score's other half, read by the score tables
+        record.update(steps_on_plan=4, steps_planned=8)
+    arms = ["paper", "open-loop", "hybrid"]
+    by_arm = {arm: [r for r in records if r["arm"] == arm] for arm in arms}
+    lines = _level_sections(cfg, records, by_arm, arms, ["a_severe"],
+                            {"a_severe": "severe"}, np.random.default_rng(0), {})  # fmt: skip
+    text = "\n".join(lines)
+    first, second = text.split("## By level: against open-loop on the same episodes")
+    assert "## By level: against paper on the same episodes" in first
+    hybrid_rows = [line for line in (first, second) for line in line.splitlines()
+                   if line.startswith("| severe | hybrid |")]  # fmt: skip
+    assert "| -50.0 |" in hybrid_rows[0] and "| +50.0 |" in hybrid_rows[1]

@@ -74,6 +74,7 @@ arms:
         observation: *observation
 analytic: [paper, paper-step, kajita, open-loop]
 reference: paper
+also_against: [paper-step]   # each arm's falls paired with the stepper's too
 evaluation:
   suite: scenarios/suite.yaml
   only: [flat, tilted_tiles_hard, stepped_tiles_hard, heightfield_hard, push_hard,

@@ -106,13 +106,16 @@ def _check_same_config(directory: Path, wanted: TrainConfig) -> None:
 
 
 EXPERIMENT_FILE = "compare.json"
+# What shapes only the report (rewritten from the saved episodes at every start): an
+# experiment resumes with them changed, e.g. with a further baseline to pair against.
+REPORT_ONLY = ("description", "also_against")
 
 
 def check_experiment(out: Path, cfg: CompareConfig, config_file: str | Path | None = None) -> None:
     """``out`` is empty, new, or an experiment of ``cfg`` (its ``compare.json`` the same
-    config): else a ``ValueError`` naming what it is and how to start an experiment there
-    (a folder of other files is not resumed into, and an experiment of another config is
-    not mixed with this one)."""
+    config but for :data:`REPORT_ONLY` fields): else a ``ValueError`` naming what it is and
+    how to start an experiment there (a folder of other files is not resumed into, and an
+    experiment of another config is not mixed with this one)."""
     if not out.exists() or not any(out.iterdir()):
         return
     start = (
@@ -132,7 +135,11 @@ def check_experiment(out: Path, cfg: CompareConfig, config_file: str | Path | No
         raise ValueError(
             f"{saved_file} is not a readable experiment config ({error}); {start}"
         ) from None
-    differences = _leaf_differences(saved.to_dict(), cfg.to_dict())
+    differences = [
+        d
+        for d in _leaf_differences(saved.to_dict(), cfg.to_dict())
+        if d.split(":")[0] not in REPORT_ONLY
+    ]
     if differences:
         raise ValueError(
             f"{out} is an experiment of another config ({'; '.join(differences)}): resume it "

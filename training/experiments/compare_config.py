@@ -48,6 +48,11 @@ class CompareConfig(Config):
     arms: list[ArmConfig] = Field(min_length=1)
     analytic: tuple[str, ...] = ("paper", "kajita", "open-loop")
     reference: str = Field(default="paper", description="the baseline P(improvement) is against")
+    also_against: tuple[str, ...] = Field(
+        default=(),
+        description="further contenders every arm's falls are paired against by level (the "
+        "analytic stepper for an arm that walks over it)",
+    )
     evaluation: EvaluationConfig = Field(default_factory=EvaluationConfig)
     jobs: int = Field(default=2, ge=1)
 
@@ -67,6 +72,11 @@ class CompareConfig(Config):
             raise ValueError(f"arms: names repeat: {names}")
         if self.reference not in (*self.analytic, *names):
             raise ValueError(f"reference {self.reference!r} is neither an analytic mode nor an arm")
+        unknown = [c for c in self.also_against if c not in (*self.analytic, *names)]
+        if unknown:
+            raise ValueError(f"also_against {unknown}: neither analytic modes nor arms")
+        if self.reference in self.also_against:
+            raise ValueError(f"also_against repeats the reference {self.reference!r}")
         return self
 
     def arm_seeds(self, arm: ArmConfig) -> tuple[int, ...]:

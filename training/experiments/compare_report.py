@@ -205,16 +205,18 @@ def _level_sections(
     """The by-level answer (``training/experiments/compare_levels.py``): paired falls and mutual
     loading against the reference, then the task score's IQM and P(improvement) per level."""
     reps = cfg.evaluation.bootstrap_reps
-    lines = [
-        f"## By level: against {cfg.reference} on the same episodes",
-        "",
-        "Δ: per trained run, its figure minus the reference's on the same (scenario, seed) "
-        "episodes; mutual F_l only over episodes in which both stood (a fall shortens the "
-        "RMS window). Mean over runs, 95 % bootstrap interval over runs; negative = better.",
-        "",
-        _table(LEVEL_HEADER, level_rows(records, levels, arms, cfg.reference, reps=reps, rng=rng)),
-        "",
-    ]
+    lines: list[str] = []
+    for reference in (cfg.reference, *cfg.also_against):
+        lines += [
+            f"## By level: against {reference} on the same episodes",
+            "",
+            "Δ: per trained run, its figure minus the reference's on the same (scenario, seed) "
+            "episodes; mutual F_l only over episodes in which both stood (a fall shortens the "
+            "RMS window). Mean over runs, 95 % bootstrap interval over runs; negative = better.",
+            "",
+            _table(LEVEL_HEADER, level_rows(records, levels, arms, reference, reps=reps, rng=rng)),
+            "",
+        ]
     summary["levels"] = {}
     for level in LEVEL_ORDER:
         subset = [s for s in scenarios if levels.get(s) == level]
