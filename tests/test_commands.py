@@ -154,6 +154,26 @@ def test_demo_runs_end_to_end(tmp_path: Path) -> None:
     assert len(read_records(tmp_path / "evaluate" / "episodes.jsonl")) == 9
 
 
+@pytest.mark.parametrize(("base", "modes"), [("paper-step", ["paper", "paper-step"]),
+                                             ("paper", ["paper"]), (None, ["paper"])])  # fmt: skip
+def test_the_demo_walks_a_shipped_hybrid_beside_the_mode_it_walks_over(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, base: str | None, modes: list[str]
+) -> None:
+    """A hybrid over the capture-point stepper is shown against paper and paper-step (the
+    gate's own baseline); a card from before the base was a choice is a hybrid over paper."""
+    from training.tools import demo
+
+    shipped = tmp_path / "hybrid"
+    shipped.mkdir()
+    (shipped / "model.zip").write_bytes(b"")
+    env = {} if base is None else {"hybrid_base": base}
+    (shipped / "run_card.json").write_text(json.dumps({"env_resolved": env}))
+    monkeypatch.setattr(demo, "SHIPPED_HYBRID", shipped)
+    title, args = demo.demo_steps(tmp_path / "out", episodes=1, seconds=1.0)[-1]
+    assert title.startswith("5/5")
+    assert args[args.index("--mode") + 1 : args.index("--model")] == modes
+
+
 def test_unknown_scenario_name_is_a_clear_cli_error(capsys) -> None:
     args = ["walk", "--scenario", str(SUITE), "--name", "no_such_scenario"]
     assert cli.main(args) == 2

@@ -7,9 +7,11 @@
    episodes of the flat scenario and the hard landing-error and tilted-tile levels);
 4. a short PPO training run of a hybrid residual (``biped train``, a few thousand steps:
    the machinery, not a trained policy);
-5. the shipped hybrid policy (``models/hybrid``, trained by ``configs/compare/full.yaml``)
-   against paper-only on severe scenarios (``biped evaluate --model``), both on the robot
-   the policy was trained on (``models/hybrid/configs``), when it is there.
+5. the shipped hybrid policy (``models/hybrid``) against paper-only on severe scenarios
+   (``biped evaluate --model``), and against the analytic mode it walks over when that is
+   not paper (the capture-point stepper, ``paper-step``, for a hybrid with the step
+   channel), all on the robot the policy was trained on (``models/hybrid/configs``), when
+   it is there.
 
 After each comparison (3 and 5) the fall counts are printed with their Wilson intervals and
 the paired counts against paper on the same episodes, and one line says what a few
@@ -21,6 +23,7 @@ Everything is written under ``--out`` (default ``runs/demo-<time>``).
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from envs.resources import CONFIG_DIR, MODELS_DIR
@@ -38,6 +41,13 @@ def trained_robot(model: Path) -> list[str]:
     experiment; none if the model dir has no copy."""
     configs = model / "configs"
     return ["--config-dir", str(configs)] if (configs / "robot.yaml").is_file() else []
+
+
+def hybrid_base(model: Path) -> str:
+    """The analytic mode a shipped hybrid's residual is added to (its run card's resolved
+    env); ``paper`` for a card from before the base was a choice."""
+    card = json.loads((model / "run_card.json").read_text())
+    return str(card.get("env_resolved", {}).get("hybrid_base") or "paper")
 
 
 def print_fall_counts(episodes: Path) -> None:
@@ -86,7 +96,8 @@ def demo_steps(out: Path, *, episodes: int, seconds: float) -> list[tuple[str, l
             (
                 "5/5 the shipped hybrid policy against paper-only on severe disturbances",
                 [
-                    "evaluate", "--mode", "paper", "--model", str(SHIPPED_HYBRID),
+                    "evaluate", "--mode", *dict.fromkeys(["paper", hybrid_base(SHIPPED_HYBRID)]),
+                    "--model", str(SHIPPED_HYBRID),
                     *trained_robot(SHIPPED_HYBRID),
                     "--suite", str(CONFIG_DIR / "scenarios" / "severe.yaml"),
                     "--only", "push_severe", "landing_errors_severe", "combined_severe",
