@@ -15,9 +15,11 @@
 # Early signal wanted: fewer validation falls than paper-step's 16/48 on both seeds, and
 # fewer than either pilot alone; else the experiment takes the better single recipe.
 # Not run on its own: two seeds x 1M on 48 episodes could not tell 12 falls from 13 (each
-# pilot's interval is +-8 pp). The experiment (configs/compare/step.yaml) takes this recipe
-# and its hybrid_step seed 0 validations at 500k and 1M are the pilot; it restarts on
-# pilot_dense's recipe if that run falls more than 13 of 48 there.
+# pilot's interval is +-8 pp). The experiment (configs/compare/step.yaml) took this recipe
+# and its hybrid_step seed 0 validations at 500k and 1M were the pilot, to restart on
+# pilot_dense's recipe if that run fell more than 13 of 48 there.
+# Read: 17 at 508k, 16 at 1M (paper-step 16; docs/results/pilot-combined/): the experiment
+# restarted on pilot_dense's recipe.
 name: pilot_combined
 description: "hybrid over paper-step, the gentle-batch recipe with the severe training distribution, a privileged critic, the body rate and step_state; 48-episode validation; 2 seeds x 1M steps"
 seeds: [0, 1]

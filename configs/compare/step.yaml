@@ -1,12 +1,10 @@
 # The experiment of issue 22 (item 8): can learning add to the paper's controller where the
 # paper cannot step? Three learned arms, 5 training seeds each, the same budget and the same
-# recipe: the step pilot's (configs/compare/pilot_combined.yaml), the gentle-batch updates
-# (the critic's warm-up for 100k steps, exploration std e^-3 with the CoM group at e^-4,
-# 8,192-step rollouts, lr 1e-4, target KL 0.02) with the changes that each fell less than
-# paper-step on the 48 severe validation episodes in its pilot: the severe training
-# distribution, the privileged critic and the body rate (pilot_dense.yaml: 13 and 13 falls
-# at 1M on its two seeds against paper-step's 16) and the step_state observation
-# (pilot_step_state.yaml: best 13 and 14). The arms:
+# recipe: pilot_dense's (configs/compare/pilot_dense.yaml), the gentle-batch updates (the
+# critic's warm-up for 100k steps, exploration std e^-3 with the CoM group at e^-4, 8,192-step
+# rollouts, lr 1e-4, target KL 0.02) with the severe training distribution, the privileged
+# critic and the body rate: 13 and 13 falls at 1M on its two seeds' 48 severe validation
+# episodes, against paper-step's 16. The arms:
 #   hybrid_step  over the capture-point stepper (paper-step), the foot, the next step's place
 #                and time, and a CoM offset (action: foot, step, com);
 #   hybrid_foot  the residual on the foot pose over paper (the card's hybrid, action: foot);
@@ -14,19 +12,22 @@
 # Beside them the analytic modes: paper, paper-step (the stepping gate's baseline), kajita,
 # open loop; evaluated on the flat, hard and severe levels of every family (suite seeds 0-5,
 # never seen in training, whose episode seeds are hashed from the run seed, nor in
-# validation, seeds 5000+), paired per (scenario, seed). Model selection on the 8 severe
-# validation scenarios x 6 episodes every 500k steps (item 6), with its own interval.
+# validation, seeds 5000+), paired per (scenario, seed) with paper and with paper-step.
+# Model selection on the 8 severe validation scenarios x 6 episodes every 500k steps
+# (item 6), with its own interval.
 #   biped compare --config configs/compare/step.yaml --out docs/results/compare-step --resume
-# Cost on 2 cores: about 3.3 h a run (3M steps at ~300 steps/s, 6 validations of 48 episodes),
-# 15 runs: about 50 h across sessions, seed by seed across the arms (an experiment stopped
-# halfway has every arm at the same seeds), then about 1.5 h of evaluation. Resumable: a
-# finished run is kept, an interrupted one continues from its last checkpoint (every 50k).
-# The combined recipe was not piloted on its own: hybrid_step-0's validations at 500k and 1M
-# are its pilot (paper-step: 16/48 falls; pilot_dense's seed 0: 13 at 401k and 1M). If it
-# falls more than 13 there, the experiment restarts on pilot_dense's recipe (without
-# step_state) before any other run.
+# Cost on 2 cores: about 3.5 h a run (3M steps at ~260 steps/s, 6 validations of 48
+# episodes), 15 runs: about 50 h across sessions, seed by seed across the arms (an
+# experiment stopped halfway has every arm at the same seeds), then about 1.5 h of
+# evaluation. Resumable: a finished run is kept, an interrupted one continues from its last
+# checkpoint (every 50k).
+# First started with pilot_dense's recipe plus the step_state observation (the combination
+# of the two pilots that each fell less than paper-step), its hybrid_step seed 0 standing as
+# the combination's pilot with the rule written before it ran: restart on pilot_dense's
+# recipe if it falls more than 13 of 48 at 500k or 1M. It fell 17 and 16
+# (docs/results/pilot-combined/): restarted on 2026-12-24 without step_state.
 name: step
-description: "hybrid over paper-step (foot, step, CoM), hybrid over paper (foot), learned-only (foot, step, CoM) x 5 seeds x 3M steps, the combined pilot recipe; paper, paper-step, kajita, open loop; flat, hard and severe levels"
+description: "hybrid over paper-step (foot, step, CoM), hybrid over paper (foot), learned-only (foot, step, CoM) x 5 seeds x 3M steps, pilot_dense's recipe; paper, paper-step, kajita, open loop; flat, hard and severe levels"
 seeds: [0, 1, 2, 3, 4]
 timesteps: 3000000
 arms:
@@ -43,7 +44,7 @@ arms:
         action: {groups: [foot, step, com]}
         disturbances: &disturbances disturbances/training_severe.yaml
         observation: &observation
-          groups: [attitude, foot_wrenches, loading, body_rate, step_state]
+          groups: [attitude, foot_wrenches, loading, body_rate]
           privileged: [com_error, capture_point, contact_forces, torso_tilt, push, feet]
       validation:
         suite: scenarios/validation.yaml
