@@ -167,7 +167,8 @@ def test_the_demo_walks_a_shipped_hybrid_beside_the_mode_it_walks_over(
     shipped.mkdir()
     (shipped / "model.zip").write_bytes(b"")
     env = {} if base is None else {"hybrid_base": base}
-    (shipped / "run_card.json").write_text(json.dumps({"env_resolved": env}))
+    card = {"config": {"env": {}}, "env_resolved": env}
+    (shipped / "run_card.json").write_text(json.dumps(card))
     monkeypatch.setattr(demo, "SHIPPED_HYBRID", shipped)
     title, args = demo.demo_steps(tmp_path / "out", episodes=1, seconds=1.0)[-1]
     assert title.startswith("5/5")

@@ -135,16 +135,16 @@ def check_experiment(out: Path, cfg: CompareConfig, config_file: str | Path | No
         raise ValueError(
             f"{saved_file} is not a readable experiment config ({error}); {start}"
         ) from None
-    differences = [
-        d
-        for d in _leaf_differences(saved.to_dict(), cfg.to_dict())
-        if d.split(":")[0] not in REPORT_ONLY
-    ]
+    differences = _leaf_differences(_without_report_only(saved), _without_report_only(cfg))
     if differences:
         raise ValueError(
             f"{out} is an experiment of another config ({'; '.join(differences)}): resume it "
             f"with the config it was started with (saved in {saved_file}), or {start}"
         )
+
+
+def _without_report_only(cfg: CompareConfig) -> dict[str, Any]:
+    return {k: v for k, v in cfg.to_dict().items() if k not in REPORT_ONLY}
 
 
 def _leaf_differences(saved: Any, now: Any, path: str = "") -> list[str]:

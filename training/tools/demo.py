@@ -23,13 +23,13 @@ Everything is written under ``--out`` (default ``runs/demo-<time>``).
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from envs.resources import CONFIG_DIR, MODELS_DIR
 from training.common.display import print_table
 from training.experiments.evaluate import read_records
 from training.experiments.fall_counts import episodes_per_scenario, fall_rows, what_n_allows
+from training.rl.policy import trained_env_fields
 
 SHIPPED_HYBRID = MODELS_DIR / "hybrid"
 DEMO_TRAIN = CONFIG_DIR / "train" / "demo.yaml"
@@ -46,8 +46,7 @@ def trained_robot(model: Path) -> list[str]:
 def hybrid_base(model: Path) -> str:
     """The analytic mode a shipped hybrid's residual is added to (its run card's resolved
     env); ``paper`` for a card from before the base was a choice."""
-    card = json.loads((model / "run_card.json").read_text())
-    return str(card.get("env_resolved", {}).get("hybrid_base") or "paper")
+    return str(trained_env_fields(model).get("hybrid_base") or "paper")
 
 
 def print_fall_counts(episodes: Path) -> None:
