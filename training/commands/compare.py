@@ -11,7 +11,7 @@ from training.experiments.compare_config import CompareConfig
 
 
 def add_arguments(parser: Any) -> None:
-    parser.add_argument("--config", type=Path, required=True, help="a configs/compare/*.yaml")
+    parser.add_argument("--config", type=Path, help="a configs/compare/*.yaml")
     parser.add_argument("--out", type=Path, help="output directory (default: runs/compare-<name>)")
     parser.add_argument(
         "--resume",
@@ -19,9 +19,24 @@ def add_arguments(parser: Any) -> None:
         help="continue the experiment in --out (runs, episodes); refused unless --out is an "
         "experiment of the same --config",
     )
+    parser.add_argument(
+        "--status",
+        action="store_true",
+        help="print where the experiment in --out stands (runs finished, checkpoints, "
+        "validation falls, steps left) and exit; trains nothing",
+    )
 
 
 def run(args: Any) -> int:
+    if args.status:
+        from training.experiments.compare_status import experiment_status, format_status
+
+        if args.out is None:
+            raise ValueError("--status needs --out, the experiment's folder")
+        print(format_status(experiment_status(args.out)))
+        return 0
+    if args.config is None:
+        raise ValueError("--config is needed (a configs/compare/*.yaml) unless --status")
     cfg = CompareConfig.load(args.config)
     out: Path = args.out or Path("runs") / f"compare-{cfg.name}"
     if out.exists() and any(out.iterdir()) and not args.resume:

@@ -28,7 +28,7 @@ from typing import Any
 from envs.resources import CONFIG_DIR
 from envs.scenarios import load_suite
 from training.common.args import analytic_mode
-from training.experiments.compare_config import CompareConfig
+from training.experiments.compare_config import ArmConfig, CompareConfig
 from training.experiments.contenders import model_contender, stored_contender
 from training.experiments.evaluate import episode_list, run_episodes
 from training.rl.train_config import TrainConfig
@@ -64,24 +64,26 @@ def train_arms(
     from training.rl.run_files import FINAL, complete_checkpoint
 
     runs: dict[str, list[Path]] = {arm.name: [] for arm in cfg.arms}
-    seeds = sorted({seed for arm in cfg.arms for seed in cfg.arm_seeds(arm)})
-    for seed in seeds:
-        for arm in cfg.arms:
-            if seed not in cfg.arm_seeds(arm):
-                continue
-            directory = run_directory(out, arm.name, seed)
-            if directory.exists():
-                _check_same_config(directory, cfg.train_config(arm, configs))
-            if complete_checkpoint(directory / FINAL):
-                runs[arm.name].append(directory)
-                continue
-            if not train_missing:
-                continue
-            train_cfg = cfg.train_config(arm, configs)
-            print(f"{directory.name}: training {train_cfg.timesteps} steps")
-            train(train_cfg, seed, directory, resume=directory.exists())
+    for arm, seed in training_order(cfg):
+        directory = run_directory(out, arm.name, seed)
+        if directory.exists():
+            _check_same_config(directory, cfg.train_config(arm, configs))
+        if complete_checkpoint(directory / FINAL):
             runs[arm.name].append(directory)
+            continue
+        if not train_missing:
+            continue
+        train_cfg = cfg.train_config(arm, configs)
+        print(f"{directory.name}: training {train_cfg.timesteps} steps")
+        train(train_cfg, seed, directory, resume=directory.exists())
+        runs[arm.name].append(directory)
     return runs
+
+
+def training_order(cfg: CompareConfig) -> list[tuple[ArmConfig, int]]:
+    """Every (arm, seed) run, seed by seed across the arms."""
+    seeds = sorted({seed for arm in cfg.arms for seed in cfg.arm_seeds(arm)})
+    return [(arm, seed) for seed in seeds for arm in cfg.arms if seed in cfg.arm_seeds(arm)]
 
 
 def _check_same_config(directory: Path, wanted: TrainConfig) -> None:

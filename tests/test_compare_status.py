@@ -1,0 +1,86 @@
+"""``biped compare --status``: an experiment's state read back from hand-made run files."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from training.cli import main
+from training.experiments.compare import snapshot_configs
+from training.experiments.compare_config import CompareConfig
+from training.experiments.compare_status import experiment_status, format_status
+
+VALIDATION = {"only": ["val_flat", "val_push_severe"], "episodes": 1, "every_steps": 500}
+EXPERIMENT = {
+    "name": "status",
+    "seeds": [0, 1],
+    "timesteps": 1000,
+    "arms": [
+        {"name": "hybrid", "train": "train/hybrid.yaml", "overrides": {"validation": VALIDATION}},
+        {"name": "learned", "train": "train/learned.yaml", "overrides": {"validation": VALIDATION}},
+    ],
+}
+
+
+def _checkpoint(directory: Path, steps: int) -> None:
+    directory.mkdir(parents=True)
+    for name in ("model.zip", "vecnormalize.pkl"):
+        (directory / name).write_bytes(b"")
+    (directory / "state.json").write_text(json.dumps({"timesteps": steps, "seed": 0}))
+
+
+def _rows(path: Path, header: str, rows: list[str]) -> None:
+    path.write_text("\n".join([header, *rows]) + "\n")
+
+
+@pytest.fixture
+def experiment(tmp_path: Path) -> Path:
+    """hybrid-0 finished (1000 steps in 10 s, validated at 500 and 1000); learned-0 saved at
+    400 and trained to 600 in 5 s; the seed-1 runs not begun."""
+    out = tmp_path / "experiment"
+    out.mkdir()
+    cfg = CompareConfig.from_mapping(EXPERIMENT)
+    (out / "compare.json").write_text(json.dumps(cfg.to_dict()))
+    snapshot_configs(out)
+    metrics = "timesteps,wall_s,episodes,ep_rew_mean,ep_len_mean,fps,action_std"
+    validation = "timesteps,wall_s,score,fall_rate"
+    finished = out / "runs" / "hybrid-0"
+    _checkpoint(finished / "final", 1000)
+    _rows(finished / "metrics.csv", metrics, ["500,4,1,1,1,1,1", "1000,10,2,1,1,1,1"])
+    _rows(finished / "validation.csv", validation, ["500,4,1.0,0.5", "1000,10,1.5,0.0"])
+    interrupted = out / "runs" / "learned-0"
+    _checkpoint(interrupted / "checkpoint", 400)
+    _rows(interrupted / "metrics.csv", metrics, ["600,5,1,1,1,1,1"])
+    return out
+
+
+def test_status_counts_what_a_resume_keeps_and_what_is_left(experiment: Path) -> None:
+    status = experiment_status(experiment)
+    assert [r.name for r in status.runs] == ["hybrid-0", "learned-0", "hybrid-1", "learned-1"]
+    finished, interrupted, *untouched = status.runs
+    assert finished.finished and finished.saved == 1000
+    assert not interrupted.finished and (interrupted.saved, interrupted.trained) == (400, 600)
+    assert all(r.saved == r.trained == 0 for r in untouched)
+    assert status.validation_episodes == 2  # two scenarios x one episode
+    # left: learned-0 from its checkpoint (600), two runs whole (2000)
+    assert status.steps_left == 600 + 2000
+    assert status.steps_per_s == pytest.approx((1000 + 600) / (10 + 5))
+    text = format_status(status)
+    assert "| hybrid-0 | finished | 1/2 @ 500, 0/2 @ 1k |" in text
+    assert "| learned-0 | checkpoint 400 of 1k (trained to 600) | - |" in text
+    assert "| learned-1 | not begun | - |" in text
+    hours = 2600 / (1600 / 15) / 3600
+    assert f"1 of 4 runs finished; 3k steps left, about {hours:.1f} h" in text
+
+
+def test_status_from_the_command_line_and_its_errors(experiment: Path, capsys) -> None:
+    assert main(["compare", "--out", str(experiment), "--status"]) == 0
+    assert "| hybrid-0 | finished |" in capsys.readouterr().out
+    assert main(["compare", "--out", str(experiment.parent), "--status"]) == 2
+    assert "no compare.json" in capsys.readouterr().err
+    assert main(["compare", "--status"]) == 2
+    assert "--status needs --out" in capsys.readouterr().err
+    assert main(["compare", "--out", str(experiment)]) == 2
+    assert "--config is needed" in capsys.readouterr().err

@@ -1,0 +1,153 @@
+"""``biped compare --status``: where an experiment stands, read from its files alone.
+
+An experiment of 15 runs x 3M steps lasts days across sessions; this says, without training
+or walking anything, which runs are finished, how far an unfinished one got (its last
+checkpoint, what a resume continues from, and the steps trained since, lost if it is
+stopped now), each run's validations (falls of the validation episodes at each), and what is
+left at the rate the runs so far kept (their steps over their wall time, validations
+included).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+from training.experiments.compare import (
+    CONFIGS,
+    EVALUATION,
+    EXPERIMENT_FILE,
+    run_directory,
+    training_order,
+)
+from training.experiments.compare_config import CompareConfig
+from training.rl.run_files import (
+    CHECKPOINT,
+    FINAL,
+    STATE_FILE,
+    complete_checkpoint,
+    read_metrics,
+    read_validation,
+)
+
+
+@dataclass(frozen=True)
+class RunStatus:
+    """One arm x seed: ``saved`` steps a resume keeps (all of them once finished),
+    ``trained`` the steps its metrics reached, ``validations`` (steps, fall rate) pairs."""
+
+    name: str
+    finished: bool
+    saved: int
+    trained: int
+    wall_s: float
+    validations: tuple[tuple[int, float], ...]
+
+
+@dataclass(frozen=True)
+class ExperimentStatus:
+    budget: int  # steps a run
+    validation_episodes: int  # per validation (0: none configured)
+    runs: tuple[RunStatus, ...]
+    evaluated_episodes: int
+
+    @property
+    def steps_left(self) -> int:
+        return sum(self.budget - (self.budget if r.finished else r.saved) for r in self.runs)
+
+    @property
+    def steps_per_s(self) -> float | None:
+        """Steps over wall time of every run begun (validations included); None before any."""
+        steps = sum(r.trained for r in self.runs)
+        wall = sum(r.wall_s for r in self.runs)
+        return steps / wall if wall > 0 and steps > 0 else None
+
+
+def experiment_status(out: Path) -> ExperimentStatus:
+    """The status of the experiment in ``out`` (a ``ValueError`` if it holds none)."""
+    saved_file = out / EXPERIMENT_FILE
+    if not saved_file.is_file():
+        raise ValueError(f"{out}: no {EXPERIMENT_FILE}, not an experiment (nothing to report)")
+    cfg = CompareConfig.from_mapping(json.loads(saved_file.read_text()), source=str(saved_file))
+    configs = out / CONFIGS
+    runs = []
+    for arm, seed in training_order(cfg):
+        directory = run_directory(out, arm.name, seed)
+        runs.append(_run_status(directory, cfg.timesteps))
+    return ExperimentStatus(
+        budget=cfg.timesteps,
+        validation_episodes=_validation_count(cfg, configs) if configs.is_dir() else 0,
+        runs=tuple(runs),
+        evaluated_episodes=_line_count(out / EVALUATION / "episodes.jsonl"),
+    )
+
+
+def _run_status(directory: Path, budget: int) -> RunStatus:
+    finished = complete_checkpoint(directory / FINAL)
+    state_dir = directory / (FINAL if finished else CHECKPOINT)
+    saved = 0
+    if complete_checkpoint(state_dir):
+        saved = int(json.loads((state_dir / STATE_FILE).read_text())["timesteps"])
+    metrics = read_metrics(directory)
+    last = metrics[-1] if metrics else {"timesteps": 0.0, "wall_s": 0.0}
+    return RunStatus(
+        name=directory.name,
+        finished=finished,
+        saved=budget if finished else saved,
+        trained=int(last["timesteps"]),
+        wall_s=float(last["wall_s"]),
+        validations=tuple(
+            (int(row["timesteps"]), row["fall_rate"]) for row in read_validation(directory)
+        ),
+    )
+
+
+def _validation_count(cfg: CompareConfig, configs: Path) -> int:
+    from training.rl.callbacks import validation_episodes
+
+    return len(validation_episodes(cfg.train_config(cfg.arms[0], configs)))
+
+
+def _line_count(path: Path) -> int:
+    if not path.is_file():
+        return 0
+    with path.open() as handle:
+        return sum(1 for line in handle if line.strip())
+
+
+def format_status(status: ExperimentStatus) -> str:
+    """The status as a table and a line of what is left."""
+    episodes = status.validation_episodes
+    lines = ["| run | state | validation falls (at steps) |", "|---|---|---|"]
+    for run in status.runs:
+        if run.finished:
+            state = "finished"
+        elif run.trained == 0 and run.saved == 0:
+            state = "not begun"
+        else:
+            state = f"checkpoint {_steps(run.saved)} of {_steps(status.budget)}"
+            if run.trained > run.saved:
+                state += f" (trained to {_steps(run.trained)})"
+        shown = [
+            f"{round(rate * episodes)}/{episodes} @ {_steps(steps)}"
+            if episodes
+            else f"{rate:.0%} @ {_steps(steps)}"
+            for steps, rate in run.validations
+        ]
+        lines.append(f"| {run.name} | {state} | {', '.join(shown) or '-'} |")
+    done = sum(r.finished for r in status.runs)
+    rate = status.steps_per_s
+    left = f"{done} of {len(status.runs)} runs finished; {_steps(status.steps_left)} steps left"
+    if rate is not None and status.steps_left:
+        left += f", about {status.steps_left / rate / 3600:.1f} h at {rate:.0f} steps/s"
+    lines += ["", left + f"; evaluation: {status.evaluated_episodes} episodes recorded"]
+    return "\n".join(lines)
+
+
+def _steps(count: int) -> str:
+    if count >= 1_000_000:
+        return f"{count / 1e6:.2f}M"
+    if count >= 1_000:
+        return f"{count / 1e3:.0f}k"
+    return str(count)
