@@ -129,3 +129,38 @@ def test_report_only_fields_may_change_on_resume_and_training_fields_may_not(
     ))  # fmt: skip
     with pytest.raises(ValueError, match="timesteps: saved 256, now 512"):
         check_experiment(tmp_path, CompareConfig.from_mapping({**BASE, "timesteps": 512}))
+
+
+def test_the_evaluation_may_change_until_its_first_episode_is_recorded(tmp_path: Path) -> None:
+    """No training run reads ``evaluation``: an experiment resumes with it changed while no
+    evaluation episode is recorded, and is refused once one is (no evaluation extended or cut
+    after its results can be seen)."""
+    from training.experiments.compare import EXPERIMENT_FILE, check_experiment
+
+    (tmp_path / EXPERIMENT_FILE).write_text(json.dumps(CompareConfig.from_mapping(BASE).to_dict()))
+    more = {**BASE, "evaluation": {**BASE["evaluation"], "episodes_by_level": {"nominal": 3}}}
+    check_experiment(tmp_path, CompareConfig.from_mapping(more))  # accepted: nothing recorded
+    (tmp_path / "evaluation").mkdir()
+    (tmp_path / "evaluation" / "episodes.jsonl").write_text('{"mode": "paper"}\n')
+    with pytest.raises(ValueError, match=r"evaluation\.episodes_by_level.*1 evaluation episodes"):
+        check_experiment(tmp_path, CompareConfig.from_mapping(more))
+    with pytest.raises(ValueError, match="timesteps"):  # training fields: refused throughout
+        check_experiment(tmp_path, CompareConfig.from_mapping({**BASE, "timesteps": 512}))
+
+
+def test_episodes_by_level_walks_more_seeds_at_those_levels_only() -> None:
+    """The suite's severe scenarios on seeds 0-23 (their first_seed + i), every other scenario
+    on its own count; an unknown level or a zero count is a named config error."""
+    from envs.scenarios import load_suite
+    from training.experiments.evaluate import episode_list
+
+    suite = load_suite(CONFIG_DIR / "scenarios" / "suite.yaml")
+    jobs = episode_list(suite, ["paper"], None, None, episodes_by_level={"severe": 24})
+    for scenario in suite.scenarios:
+        seeds = [seed for _, s, seed in jobs if s.name == scenario.name]
+        count = 24 if scenario.level == "severe" else scenario.episodes
+        assert seeds == [scenario.first_seed + i for i in range(count)]
+    assert {s.level for s in suite.scenarios} >= {"severe", "hard", "nominal"}
+    for bad in ({"extreme": 24}, {"severe": 0}):
+        with pytest.raises(ConfigError, match="episodes_by_level"):
+            CompareConfig.from_mapping({**BASE, "evaluation": {"episodes_by_level": bad}})

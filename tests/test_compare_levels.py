@@ -92,3 +92,30 @@ def test_the_report_pairs_every_arm_with_each_further_baseline() -> None:
     hybrid_rows = [line for line in (first, second) for line in line.splitlines()
                    if line.startswith("| severe | hybrid |")]  # fmt: skip
     assert "| -50.0 |" in hybrid_rows[0] and "| +50.0 |" in hybrid_rows[1]
+
+
+def test_the_report_says_how_many_seeds_a_level_was_walked_on(tmp_path) -> None:
+    """``evaluation.episodes_by_level`` is in the report's opening paragraph, and each
+    level's counts are the episodes walked (2 seeds of the severe scenario here)."""
+    from training.experiments.compare_config import CompareConfig
+    from training.experiments.compare_report import write_report
+
+    cfg = CompareConfig.from_mapping({
+        "name": "seeds", "seeds": [0], "timesteps": 1,
+        "arms": [{"name": "hybrid", "train": "train/hybrid.yaml"}],
+        "analytic": ["paper"],
+        "evaluation": {"bootstrap_reps": 100, "episodes_by_level": {"severe": 2}},
+    })  # fmt: skip
+    from training.experiments.aggregate import FIGURES
+
+    figures = {**dict.fromkeys(FIGURES, 1.0), "steps_on_plan": 4, "steps_planned": 8}
+    records = [
+        {**figures, **_record(arm, run, "a_severe", seed, fell, 1.0)}
+        for seed in (0, 1)
+        for arm, run, fell in (("paper", "paper", True), ("hybrid", "h0", seed == 1))
+    ]
+    report = write_report(cfg, tmp_path, records, {"hybrid": []}, wall_s=1.0,
+                          levels={"a_severe": "severe"})  # fmt: skip
+    text = report.read_text()
+    assert "seeds: 2 a scenario at the severe level" in text
+    assert "| severe | hybrid | 1 | 1/2 (50%" in text

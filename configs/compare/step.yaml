@@ -12,13 +12,14 @@
 # Beside them the analytic modes: paper, paper-step (the stepping gate's baseline), kajita,
 # open loop; evaluated on the flat, hard and severe levels of every family (suite seeds 0-5,
 # never seen in training, whose episode seeds are hashed from the run seed, nor in
-# validation, seeds 5000+), paired per (scenario, seed) with paper and with paper-step.
+# validation, seeds 5000+; 24 seeds a severe scenario, 0-23), paired per (scenario, seed) with
+# paper and with paper-step.
 # Model selection on the 8 severe validation scenarios x 6 episodes every 500k steps
 # (item 6), with its own interval.
 #   biped compare --config configs/compare/step.yaml --out docs/results/compare-step --resume
 # Cost on 2 cores: about 3.5 h a run (3M steps at ~260 steps/s, 6 validations of 48
 # episodes), 15 runs: about 50 h across sessions, seed by seed across the arms (an
-# experiment stopped halfway has every arm at the same seeds), then about 1.5 h of
+# experiment stopped halfway has every arm at the same seeds), then about 3.5 h of
 # evaluation. Resumable: a finished run is kept, an interrupted one continues from its last
 # checkpoint (every 50k).
 # First started with pilot_dense's recipe plus the step_state observation (the combination
@@ -27,7 +28,7 @@
 # recipe if it falls more than 13 of 48 at 500k or 1M. It fell 17 and 16
 # (docs/results/pilot-combined/): restarted on 2026-12-24 without step_state.
 name: step
-description: "hybrid over paper-step (foot, step, CoM), hybrid over paper (foot), learned-only (foot, step, CoM) x 5 seeds x 3M steps, pilot_dense's recipe; paper, paper-step, kajita, open loop; flat, hard and severe levels"
+description: "hybrid over paper-step (foot, step, CoM), hybrid over paper (foot), learned-only (foot, step, CoM) x 5 seeds x 3M steps, pilot_dense's recipe; paper, paper-step, kajita, open loop; flat, hard and severe levels, severe on 24 seeds a scenario"
 seeds: [0, 1, 2, 3, 4]
 timesteps: 3000000
 arms:
@@ -82,5 +83,15 @@ evaluation:
          mass_errors_hard, drive_errors_hard, landing_errors_hard,
          tilted_tiles_severe, stepped_tiles_severe, heightfield_severe, push_severe,
          mass_errors_severe, drive_errors_severe, landing_errors_severe, combined_severe]
+  # Decided on 2026-12-24 with hybrid_step-0 at 1.8M steps, before any evaluation episode:
+  # the severe level, where the comparison is decided, on 24 seeds a scenario (0-23, none
+  # seen in training, validation 5000+ or tuning 7000+) instead of the file's 6. A run's
+  # paired Δ falls is a mean over episodes of -1/0/+1 whose spread is sqrt(q/n), q the share
+  # of episodes where just one of the two falls (about 0.3 here): about +-8 pp over 48
+  # severe episodes, as large as the effect the pilots suggest (13 against paper-step's 16
+  # of 48), and about +-4 pp over 192, so that the interval over the 5 seeds can answer.
+  # Cost: 240 episodes a contender instead of 96, the evaluation about 3.5 h instead of 1.5.
+  # Flat and hard keep their 6 seeds.
+  episodes_by_level: {severe: 24}
   bootstrap_reps: 2000
 jobs: 2

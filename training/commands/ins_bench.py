@@ -46,7 +46,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--jobs",
         type=positive_int,
         default=min(4, os.cpu_count() or 1),
-        help="worker processes (the CPU count, at most 4: %(default)s here)",
+        help="worker processes, the CPU count up to 4",
     )
     parser.add_argument(
         "--sweep",

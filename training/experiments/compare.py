@@ -111,11 +111,16 @@ EXPERIMENT_FILE = "compare.json"
 # What shapes only the report (rewritten from the saved episodes at every start): an
 # experiment resumes with them changed, e.g. with a further baseline to pair against.
 REPORT_ONLY = ("description", "also_against")
+# What only the evaluation reads (no training run, validation or baseline score does): it
+# may change until the first evaluation episode is recorded, and not after (an evaluation
+# is not extended, or cut, once its results can be seen).
+EVALUATION_ONLY = ("evaluation",)
 
 
 def check_experiment(out: Path, cfg: CompareConfig, config_file: str | Path | None = None) -> None:
     """``out`` is empty, new, or an experiment of ``cfg`` (its ``compare.json`` the same
-    config but for :data:`REPORT_ONLY` fields): else a ``ValueError`` naming what it is and
+    config but for :data:`REPORT_ONLY` fields, and :data:`EVALUATION_ONLY` ones while no
+    evaluation episode is recorded): else a ``ValueError`` naming what it is and
     how to start an experiment there (a folder of other files is not resumed into, and an
     experiment of another config is not mixed with this one)."""
     if not out.exists() or not any(out.iterdir()):
@@ -137,16 +142,32 @@ def check_experiment(out: Path, cfg: CompareConfig, config_file: str | Path | No
         raise ValueError(
             f"{saved_file} is not a readable experiment config ({error}); {start}"
         ) from None
-    differences = _leaf_differences(_without_report_only(saved), _without_report_only(cfg))
+    recorded = recorded_episodes(out)
+    free = REPORT_ONLY if recorded else REPORT_ONLY + EVALUATION_ONLY
+    differences = _leaf_differences(_without(saved, free), _without(cfg, free))
     if differences:
+        began = (
+            f"; {recorded} evaluation episodes are recorded, so the evaluation is fixed too"
+            if recorded and any(d.startswith(EVALUATION_ONLY) for d in differences)
+            else ""
+        )
         raise ValueError(
-            f"{out} is an experiment of another config ({'; '.join(differences)}): resume it "
-            f"with the config it was started with (saved in {saved_file}), or {start}"
+            f"{out} is an experiment of another config ({'; '.join(differences)}{began}): "
+            f"resume it with the config it was started with (saved in {saved_file}), or {start}"
         )
 
 
-def _without_report_only(cfg: CompareConfig) -> dict[str, Any]:
-    return {k: v for k, v in cfg.to_dict().items() if k not in REPORT_ONLY}
+def _without(cfg: CompareConfig, fields: tuple[str, ...]) -> dict[str, Any]:
+    return {k: v for k, v in cfg.to_dict().items() if k not in fields}
+
+
+def recorded_episodes(out: Path) -> int:
+    """Evaluation episodes recorded in the experiment ``out`` so far."""
+    records = out / EVALUATION / "episodes.jsonl"
+    if not records.is_file():
+        return 0
+    with records.open() as handle:
+        return sum(1 for line in handle if line.strip())
 
 
 def _leaf_differences(saved: Any, now: Any, path: str = "") -> list[str]:
@@ -183,7 +204,13 @@ def compare(cfg: CompareConfig, out: Path, *, config_file: str | Path | None = N
             contenders.append(contender)
             arm_of[stored_contender(contender, evaluation)] = arm
     suite = load_suite(configs / cfg.evaluation.suite)
-    jobs = episode_list(suite, contenders, cfg.evaluation.only, cfg.evaluation.episodes)
+    jobs = episode_list(
+        suite,
+        contenders,
+        cfg.evaluation.only,
+        cfg.evaluation.episodes,
+        episodes_by_level=cfg.evaluation.episodes_by_level,
+    )
     evaluation.mkdir(exist_ok=True)
     records = run_episodes(
         jobs, evaluation / "episodes.jsonl", config_dir=configs, workers=cfg.jobs

@@ -8,12 +8,13 @@ modes on an evaluation suite whose seeds no training or validation run saw.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 from pydantic import Field, field_validator, model_validator
 
 from envs.correction_stage import MODES, POLICY_MODES
 from envs.resources import CONFIG_DIR
+from envs.scenarios import Level
 from estimation.config import Config, ConfigError, read_yaml_mapping
 from training.rl.train_config import TrainConfig
 
@@ -35,6 +36,11 @@ class EvaluationConfig(Config):
     suite: str = "scenarios/severe.yaml"
     only: tuple[str, ...] | None = None
     episodes: int | None = Field(default=None, ge=1, description="per scenario; null = file")
+    episodes_by_level: dict[Level, Annotated[int, Field(ge=1)]] = Field(
+        default_factory=dict,
+        description="per scenario at these levels instead (e.g. {severe: 24}: the level the "
+        "comparison is decided on, walked on more seeds)",
+    )
     bootstrap_reps: int = Field(default=2000, ge=100)
 
 

@@ -51,6 +51,13 @@ def _task_scores(records: list[dict[str, Any]]) -> dict[str, float]:
     }
 
 
+def _seed_counts(cfg: CompareConfig) -> str:
+    counts = [
+        f"{n} a scenario at the {lv} level" for lv, n in cfg.evaluation.episodes_by_level.items()
+    ]
+    return "; seeds: " + ", ".join(counts) if counts else ""
+
+
 def score_matrix(
     records: list[dict[str, Any]], scenarios: list[str], *, analytic: bool = False
 ) -> np.ndarray:
@@ -356,7 +363,8 @@ def write_report(
     lines += [
         f"Budget {cfg.timesteps:,} environment steps per run; training seeds "
         f"{list(cfg.seeds)}; evaluation on `{cfg.evaluation.suite}` (its own seeds, disjoint "
-        f"from the validation suite's 5000+ and the training draws); training wall time "
+        f"from the validation suite's 5000+ and the training draws{_seed_counts(cfg)}); "
+        "training wall time "
         f"{_training_wall_s(runs) / 3600:.2f} h (the runs' cards, summed), this invocation "
         f"{wall_s / 3600:.2f} h (a resumed experiment's last part).",
         "",

@@ -16,8 +16,8 @@ from pathlib import Path
 
 from training.experiments.compare import (
     CONFIGS,
-    EVALUATION,
     EXPERIMENT_FILE,
+    recorded_episodes,
     run_directory,
     training_order,
 )
@@ -79,7 +79,7 @@ def experiment_status(out: Path) -> ExperimentStatus:
         budget=cfg.timesteps,
         validation_episodes=_validation_count(cfg, configs) if configs.is_dir() else 0,
         runs=tuple(runs),
-        evaluated_episodes=_line_count(out / EVALUATION / "episodes.jsonl"),
+        evaluated_episodes=recorded_episodes(out),
     )
 
 
@@ -107,13 +107,6 @@ def _validation_count(cfg: CompareConfig, configs: Path) -> int:
     from training.rl.callbacks import validation_episodes
 
     return len(validation_episodes(cfg.train_config(cfg.arms[0], configs)))
-
-
-def _line_count(path: Path) -> int:
-    if not path.is_file():
-        return 0
-    with path.open() as handle:
-        return sum(1 for line in handle if line.strip())
 
 
 def format_status(status: ExperimentStatus) -> str:

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
@@ -41,7 +41,7 @@ import numpy as np
 
 from envs.episode import RunConfig, run_episode
 from envs.resources import CONFIG_DIR
-from envs.scenarios import Scenario, Suite, dump_suite, load_suite
+from envs.scenarios import Level, Scenario, Suite, dump_suite, load_suite
 from training.common.args import analytic_mode
 from training.common.paths import loaded_path, stored_config_dir, stored_path
 from training.common.progress import Progress
@@ -62,9 +62,15 @@ DEFAULT_SUITE = CONFIG_DIR / "scenarios" / "suite.yaml"
 
 
 def episode_list(
-    suite: Suite, modes: Sequence[str], only: Sequence[str] | None, episodes: int | None
+    suite: Suite,
+    modes: Sequence[str],
+    only: Sequence[str] | None,
+    episodes: int | None,
+    *,
+    episodes_by_level: Mapping[Level, int] | None = None,
 ) -> list[tuple[str, Scenario, int]]:
-    """Every (mode, scenario, seed) to run, in a fixed order."""
+    """Every (mode, scenario, seed) to run, in a fixed order: ``episodes`` seeds a scenario
+    (None: the scenario's own count), or ``episodes_by_level[level]`` at the levels it names."""
     names = {s.name for s in suite.scenarios}
     unknown = sorted(set(only or ()) - names)
     if unknown:
@@ -74,6 +80,7 @@ def episode_list(
         if only and scenario.name not in only:
             continue
         count = episodes if episodes is not None else scenario.episodes
+        count = (episodes_by_level or {}).get(scenario.level, count)
         seeds = [scenario.first_seed + i for i in range(count)]
         jobs += [(mode, scenario, seed) for mode in modes for seed in seeds]
     return jobs
