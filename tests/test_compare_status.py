@@ -63,7 +63,7 @@ def test_status_counts_what_a_resume_keeps_and_what_is_left(experiment: Path) ->
     assert finished.finished and finished.saved == 1000
     assert not interrupted.finished and (interrupted.saved, interrupted.trained) == (400, 600)
     assert all(r.saved == r.trained == 0 for r in untouched)
-    assert status.validation_episodes == 2  # two scenarios x one episode
+    assert {r.validation_episodes for r in status.runs} == {2}  # 2 scenarios x 1 episode
     # left: learned-0 from its checkpoint (600), two runs whole (2000)
     assert status.steps_left == 600 + 2000
     assert status.steps_per_s == pytest.approx((1000 + 600) / (10 + 5))

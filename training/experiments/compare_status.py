@@ -21,7 +21,7 @@ from training.experiments.compare import (
     run_directory,
     training_order,
 )
-from training.experiments.compare_config import CompareConfig
+from training.experiments.compare_config import ArmConfig, CompareConfig
 from training.rl.run_files import (
     CHECKPOINT,
     FINAL,
@@ -35,9 +35,11 @@ from training.rl.run_files import (
 @dataclass(frozen=True)
 class RunStatus:
     """One arm x seed: ``saved`` steps a resume keeps (all of them once finished),
-    ``trained`` the steps its metrics reached, ``validations`` (steps, fall rate) pairs."""
+    ``trained`` the steps its metrics reached, ``validations`` (steps, fall rate) pairs over
+    ``validation_episodes`` episodes each (0: none configured)."""
 
     name: str
+    validation_episodes: int
     finished: bool
     saved: int
     trained: int
@@ -48,7 +50,6 @@ class RunStatus:
 @dataclass(frozen=True)
 class ExperimentStatus:
     budget: int  # steps a run
-    validation_episodes: int  # per validation (0: none configured)
     runs: tuple[RunStatus, ...]
     evaluated_episodes: int
 
@@ -72,18 +73,18 @@ def experiment_status(out: Path) -> ExperimentStatus:
     cfg = CompareConfig.from_mapping(json.loads(saved_file.read_text()), source=str(saved_file))
     configs = out / CONFIGS
     runs = []
+    counts = {arm.name: _validation_count(cfg, arm, configs) for arm in cfg.arms}
     for arm, seed in training_order(cfg):
         directory = run_directory(out, arm.name, seed)
-        runs.append(_run_status(directory, cfg.timesteps))
+        runs.append(_run_status(directory, cfg.timesteps, counts[arm.name]))
     return ExperimentStatus(
         budget=cfg.timesteps,
-        validation_episodes=_validation_count(cfg, configs) if configs.is_dir() else 0,
         runs=tuple(runs),
         evaluated_episodes=recorded_episodes(out),
     )
 
 
-def _run_status(directory: Path, budget: int) -> RunStatus:
+def _run_status(directory: Path, budget: int, validation_episodes: int) -> RunStatus:
     finished = complete_checkpoint(directory / FINAL)
     state_dir = directory / (FINAL if finished else CHECKPOINT)
     saved = 0
@@ -93,6 +94,7 @@ def _run_status(directory: Path, budget: int) -> RunStatus:
     last = metrics[-1] if metrics else {"timesteps": 0.0, "wall_s": 0.0}
     return RunStatus(
         name=directory.name,
+        validation_episodes=validation_episodes,
         finished=finished,
         saved=budget if finished else saved,
         trained=int(last["timesteps"]),
@@ -103,15 +105,16 @@ def _run_status(directory: Path, budget: int) -> RunStatus:
     )
 
 
-def _validation_count(cfg: CompareConfig, configs: Path) -> int:
+def _validation_count(cfg: CompareConfig, arm: ArmConfig, configs: Path) -> int:
+    """Episodes of the arm's validation, from the experiment's own configs (0 before they
+    are copied)."""
     from training.rl.callbacks import validation_episodes
 
-    return len(validation_episodes(cfg.train_config(cfg.arms[0], configs)))
+    return len(validation_episodes(cfg.train_config(arm, configs))) if configs.is_dir() else 0
 
 
 def format_status(status: ExperimentStatus) -> str:
     """The status as a table and a line of what is left."""
-    episodes = status.validation_episodes
     lines = ["| run | state | validation falls (at steps) |", "|---|---|---|"]
     for run in status.runs:
         if run.finished:
@@ -122,6 +125,7 @@ def format_status(status: ExperimentStatus) -> str:
             state = f"checkpoint {_steps(run.saved)} of {_steps(status.budget)}"
             if run.trained > run.saved:
                 state += f" (trained to {_steps(run.trained)})"
+        episodes = run.validation_episodes
         shown = [
             f"{round(rate * episodes)}/{episodes} @ {_steps(steps)}"
             if episodes
