@@ -33,8 +33,8 @@ def test_paired_differences_need_common_episodes() -> None:
 
 
 def test_level_rows_mean_over_runs_and_level_split() -> None:
-    """Two runs on the severe level: Δ falls -50 and 0 pp, mean -25; the hard level's rows
-    are separate; an unknown scenario's level is an error naming it."""
+    """Two runs on the severe level: Δ falls -50 and 0 pp, mean -25, each listed; the hard
+    level's rows are separate; an unknown scenario's level is an error naming it."""
     levels = {"a_hard": "hard", "a_severe": "severe"}
     records = []
     for seed in (0, 1):
@@ -54,8 +54,10 @@ def test_level_rows_mean_over_runs_and_level_split() -> None:
     assert severe[4].startswith("-25.0 [")  # mean of -50 and 0 pp; interval within [-50, 0]
     low, high = (float(x) for x in severe[4].split("[")[1].rstrip("]").split(","))
     assert -50.0 <= low <= -25.0 <= high <= 0.0
-    assert severe[6] == "-"  # paper fell in every severe episode: no pair stood in both
-    assert by[("hard", "hybrid")][6] == "-10.0"  # one run on the hard level: no interval
+    assert severe[5] == "-50 +0"  # each run's Δ, sorted
+    assert severe[7] == "-"  # paper fell in every severe episode: no pair stood in both
+    assert by[("hard", "hybrid")][7] == "-10.0"  # one run on the hard level: no interval
+    assert by[("hard", "hybrid")][5] == "-"  # one run: its Δ is the mean already
     assert by[("severe", "paper")][4] == "-"
     with pytest.raises(ValueError, match="b_flat"):
         level_rows([_record("paper", "paper", "b_flat", 0, False, 1.0)], levels, ["paper"],

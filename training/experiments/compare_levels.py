@@ -80,8 +80,9 @@ def level_rows(
     reps: int,
     rng: np.random.Generator,
 ) -> list[list[str]]:
-    """Rows (level, arm, runs, falls with Wilson 95 %, Δ falls pp [95 %], mutual F_l mean
-    over standing episodes, Δ mutual F_l N [95 %]) for every level present, in
+    """Rows (level, arm, runs, falls with Wilson 95 %, Δ falls pp [95 %], each run's Δ falls
+    (sorted, when more than one), mutual F_l mean over standing episodes, Δ mutual F_l N
+    [95 %]) for every level present, in
     :data:`LEVEL_ORDER`; ``levels`` maps each scenario to its level."""
     unknown = sorted({str(r["scenario"]) for r in records} - set(levels))
     if unknown:
@@ -102,20 +103,22 @@ def level_rows(
             runs: dict[str, list[dict[str, Any]]] = {}
             for record in group:
                 runs.setdefault(run_key(record), []).append(record)
-            delta_falls, delta_mutual = "-", "-"
+            delta_falls, each_run, delta_mutual = "-", "-", "-"
             if arm != reference and reference_records:
                 deltas = [paired_differences(rs, reference_records) for rs in runs.values()]
                 delta_falls = _interval([d[0] for d in deltas], reps, rng, 100.0)
                 delta_mutual = _interval([d[1] for d in deltas], reps, rng, 1.0)
+                if len(deltas) > 1:  # with 5 runs, the values say more than an interval
+                    each_run = " ".join(f"{100 * d[0]:+.0f}" for d in sorted(deltas))
             rows.append([
                 level, arm, str(len(runs)),
                 f"{falls}/{len(group)} ({rate.point:.0%}, {rate.low:.0%}-{rate.high:.0%})",
-                delta_falls, mutual, delta_mutual,
+                delta_falls, each_run, mutual, delta_mutual,
             ])  # fmt: skip
     return rows
 
 
 LEVEL_HEADER = [
     "level", "arm", "runs", "falls (rate, Wilson 95 %)", "Δ falls vs ref, pp [95 %]",
-    "mutual F_l RMS, N (stood)", "Δ mutual F_l vs ref, N [95 %] (both stood)",
+    "each run's Δ falls, pp", "mutual F_l RMS, N (stood)", "Δ mutual F_l vs ref, N [95 %] (both stood)",
 ]  # fmt: skip

@@ -219,7 +219,8 @@ def _level_sections(
             "",
             "Δ: per trained run, its figure minus the reference's on the same (scenario, seed) "
             "episodes; mutual F_l only over episodes in which both stood (a fall shortens the "
-            "RMS window). Mean over runs, 95 % bootstrap interval over runs; negative = better.",
+            "RMS window). Mean over runs, 95 % bootstrap interval over runs (with few runs it is "
+            "narrow rather than wide: each run's Δ falls is listed beside it); negative = better.",
             "",
             _table(LEVEL_HEADER, level_rows(records, levels, arms, reference, reps=reps, rng=rng)),
             "",
