@@ -120,5 +120,6 @@ def level_rows(
 
 LEVEL_HEADER = [
     "level", "arm", "runs", "falls (rate, Wilson 95 %)", "Δ falls vs ref, pp [95 %]",
-    "each run's Δ falls, pp", "mutual F_l RMS, N (stood)", "Δ mutual F_l vs ref, N [95 %] (both stood)",
+    "each run's Δ falls, pp", "mutual F_l RMS, N (stood)",
+    "Δ mutual F_l vs ref, N [95 %] (both stood)",
 ]  # fmt: skip
