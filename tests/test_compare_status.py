@@ -84,3 +84,24 @@ def test_status_from_the_command_line_and_its_errors(experiment: Path, capsys) -
     assert "--status needs --out" in capsys.readouterr().err
     assert main(["compare", "--out", str(experiment)]) == 2
     assert "--config is needed" in capsys.readouterr().err
+
+
+def test_a_reader_that_stops_early_gets_no_traceback(experiment: Path) -> None:
+    """``biped compare --status | head -1``: a reader gone before the table is written; the
+    command ends quietly with status 141 (as a shell reports SIGPIPE), no BrokenPipeError,
+    not even the one Python reports when it flushes stdout at exit."""
+    import subprocess
+    import sys
+
+    script = (
+        "import sys, time\nfrom training.cli import main\ntime.sleep(1.0)\n"
+        f"sys.exit(main(['compare', '--out', {str(experiment)!r}, '--status']))"
+    )
+    biped = subprocess.Popen(
+        [sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    assert biped.stdout is not None and biped.stderr is not None
+    biped.stdout.close()  # the reader is gone before the table is written
+    errors = biped.stderr.read().decode()
+    assert biped.wait() == 141, errors
+    assert "BrokenPipeError" not in errors and "Traceback" not in errors
