@@ -152,10 +152,11 @@ def test_episodes_by_level_walks_more_seeds_at_those_levels_only() -> None:
     """The suite's severe scenarios on seeds 0-23 (their first_seed + i), every other scenario
     on its own count; an unknown level or a zero count is a named config error."""
     from envs.scenarios import load_suite
-    from training.experiments.evaluate import episode_list
 
     suite = load_suite(CONFIG_DIR / "scenarios" / "suite.yaml")
-    jobs = episode_list(suite, ["paper"], None, None, episodes_by_level={"severe": 24})
+    evaluation = {"suite": "scenarios/suite.yaml", "episodes_by_level": {"severe": 24}}
+    cfg = CompareConfig.from_mapping({**BASE, "evaluation": evaluation})
+    jobs = cfg.evaluation.jobs(suite, ["paper"])  # what compare and sweep walk
     for scenario in suite.scenarios:
         seeds = [seed for _, s, seed in jobs if s.name == scenario.name]
         count = 24 if scenario.level == "severe" else scenario.episodes

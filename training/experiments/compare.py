@@ -30,7 +30,7 @@ from envs.scenarios import load_suite
 from training.common.args import analytic_mode
 from training.experiments.compare_config import ArmConfig, CompareConfig
 from training.experiments.contenders import model_contender, stored_contender
-from training.experiments.evaluate import episode_list, run_episodes
+from training.experiments.evaluate import run_episodes
 from training.rl.train_config import TrainConfig
 
 RUNS = "runs"
@@ -204,13 +204,7 @@ def compare(cfg: CompareConfig, out: Path, *, config_file: str | Path | None = N
             contenders.append(contender)
             arm_of[stored_contender(contender, evaluation)] = arm
     suite = load_suite(configs / cfg.evaluation.suite)
-    jobs = episode_list(
-        suite,
-        contenders,
-        cfg.evaluation.only,
-        cfg.evaluation.episodes,
-        episodes_by_level=cfg.evaluation.episodes_by_level,
-    )
+    jobs = cfg.evaluation.jobs(suite, contenders)
     evaluation.mkdir(exist_ok=True)
     records = run_episodes(
         jobs, evaluation / "episodes.jsonl", config_dir=configs, workers=cfg.jobs

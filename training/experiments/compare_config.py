@@ -7,6 +7,7 @@ modes on an evaluation suite whose seeds no training or validation run saw.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -14,7 +15,7 @@ from pydantic import Field, field_validator, model_validator
 
 from envs.correction_stage import MODES, POLICY_MODES
 from envs.resources import CONFIG_DIR
-from envs.scenarios import Level
+from envs.scenarios import Level, Scenario, Suite
 from estimation.config import Config, ConfigError, read_yaml_mapping
 from training.rl.train_config import TrainConfig
 
@@ -42,6 +43,14 @@ class EvaluationConfig(Config):
         "comparison is decided on, walked on more seeds)",
     )
     bootstrap_reps: int = Field(default=2000, ge=100)
+
+    def jobs(self, suite: Suite, contenders: Sequence[str]) -> list[tuple[str, Scenario, int]]:
+        """Every (contender, scenario, seed) of this evaluation of ``suite``, in order."""
+        from training.experiments.evaluate import episode_list
+
+        return episode_list(
+            suite, contenders, self.only, self.episodes, episodes_by_level=self.episodes_by_level
+        )
 
 
 class CompareConfig(Config):

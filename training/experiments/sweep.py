@@ -82,11 +82,11 @@ def evaluate_run(
     from envs.scenarios import load_suite
     from training.experiments.compare_config import EvaluationConfig
     from training.experiments.contenders import model_contender
-    from training.experiments.evaluate import episode_list, run_episodes
+    from training.experiments.evaluate import run_episodes
 
     cfg = EvaluationConfig.from_mapping(evaluation)
     suite = load_suite(CONFIG_DIR / cfg.suite)
-    jobs = episode_list(suite, [model_contender(directory)], cfg.only, cfg.episodes)
+    jobs = cfg.jobs(suite, [model_contender(directory)])
     return run_episodes(
         jobs, directory / TRIAL_EVALUATION, config_dir=CONFIG_DIR, workers=max(1, workers)
     )
@@ -218,12 +218,12 @@ def sweep(
 
 def _analytic_records(cfg: SweepConfig, out: Path) -> list[dict[str, Any]]:
     from envs.scenarios import load_suite
-    from training.experiments.evaluate import episode_list, run_episodes
+    from training.experiments.evaluate import run_episodes
 
     if not cfg.analytic:
         return []
     suite = load_suite(CONFIG_DIR / cfg.evaluation.suite)
-    jobs = episode_list(suite, list(cfg.analytic), cfg.evaluation.only, cfg.evaluation.episodes)
+    jobs = cfg.evaluation.jobs(suite, list(cfg.analytic))
     evaluation = out / EVALUATION
     evaluation.mkdir(exist_ok=True)
     records = run_episodes(
