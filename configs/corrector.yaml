@@ -26,7 +26,7 @@ foot_stiffness:
   #   C_beta  = k_z * sum(x^2) = 4.0e3 N m/rad  (about y)
   #   C_gamma = k_s * sum(x^2 + y^2) = 1.67e3 N m/rad
   diagonal: [1.33e5, 1.33e5, 4.0e5, 1.0e3, 4.0e3, 1.67e3]
-  # [calibrated] written by `biped calibrate foot --chain --write` (envs/foot_calibration.py,
+  # [calibrated] written by `biped calibrate foot --chain --write` (envs/chain_calibration.py,
   # [calibrated] ChainRig): closed-chain K_eff of the standing robot, left foot: dF = -K_eff dS
   # [calibrated] for a commanded sole offset dS, mean over a 0.15 s hold, sole frame, about the
   # [calibrated] sole centre. The servos are in series with the cubes and softer in shear and

@@ -1,4 +1,5 @@
-"""Foot stiffness identification (SPEC D9): envs/foot_calibration.py, training/tools/calibrate.py.
+"""Foot stiffness identification (SPEC D9): envs/foot_calibration.py (the contact rig),
+envs/chain_calibration.py (the closed chain), envs/stiffness_fit.py, training/tools/calibrate.py.
 
 Independent truths: a spring rig whose stiffness follows from its joint springs and
 geometry (C = J⁻ᵀ K J⁻¹); the foot's mirror symmetry (no coupling in the static block); a
@@ -20,8 +21,10 @@ import numpy as np
 import pytest
 
 from correction.lmn import FootStiffnessConfig
+from envs import chain_calibration as cc
 from envs import foot_calibration as fc
 from envs import robot
+from envs import stiffness_fit as sf
 from envs.kinematics import leg_ik
 from estimation.rotations import skew
 from training.commands import calibrate as command
@@ -90,7 +93,7 @@ def test_spring_rig_stiffness_is_identified_exactly() -> None:
     scale = np.sqrt(np.outer(np.diag(expected), np.diag(expected)))
     assert np.max(np.abs(cal.stiffness - expected) / scale) < 1e-6
     assert cal.fit_residual < 3e-4
-    assert cal.off_diagonal_ratio == pytest.approx(fc.off_diagonal_ratio(expected), rel=1e-3)
+    assert cal.off_diagonal_ratio == pytest.approx(sf.off_diagonal_ratio(expected), rel=1e-3)
 
 
 # --------------------------------------------------------------------------- foot rig
@@ -192,12 +195,12 @@ def test_bad_inputs_are_rejected(rig: fc.Rig) -> None:
     with pytest.raises(ValueError, match="preload"):
         fc.calibrate(rig, preload_n=-5.0)
     with pytest.raises(ValueError, match="diagonal"):
-        fc.off_diagonal_ratio(np.diag([1.0, 0.0]))
+        sf.off_diagonal_ratio(np.diag([1.0, 0.0]))
 
 
 @pytest.mark.slow
 def test_committed_corrector_config_holds_the_chain_calibration(
-    chain: fc.ChainCalibration, cal: fc.StiffnessCalibration
+    chain: cc.ChainCalibration, cal: fc.StiffnessCalibration
 ) -> None:
     # the matrix in force is the closed-chain K_eff (`biped calibrate foot --chain --write`)
     loaded = FootStiffnessConfig.from_yaml(CORRECTOR_YAML, "foot_stiffness")
@@ -297,34 +300,34 @@ def test_rig_sink_matches_the_standing_robot(rig: fc.Rig) -> None:
 
 def test_scaled_mirror_and_energy_error_by_hand() -> None:
     k = np.array([[4.0, 2.0], [2.0, 9.0]])
-    np.testing.assert_allclose(fc.scaled(k), [[1.0, 1.0 / 3.0], [1.0 / 3.0, 1.0]])
+    np.testing.assert_allclose(sf.scaled(k), [[1.0, 1.0 / 3.0], [1.0 / 3.0, 1.0]])
     with pytest.raises(ValueError, match="diagonal"):
-        fc.scaled(np.diag([1.0, 0.0]))
+        sf.scaled(np.diag([1.0, 0.0]))
     left = np.diag([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
     left[0, 4] = left[4, 0] = 1.0  # x-beta: even under the mirror
     left[1, 3] = left[3, 1] = -1.0  # y-alpha: both odd, even product
     left[0, 5] = left[5, 0] = 1.5  # x-gamma: odd, flips sign
     right = left.copy()
     right[0, 5] = right[5, 0] = -1.5
-    assert fc.mirror_deviation(left, right) == pytest.approx(0.0)
-    assert fc.mirror_deviation(left, left) == pytest.approx(2 * 1.5 / np.sqrt(6.0))
+    assert cc.mirror_deviation(left, right) == pytest.approx(0.0)
+    assert cc.mirror_deviation(left, left) == pytest.approx(2 * 1.5 / np.sqrt(6.0))
     # K = diag(4, 1): e = (0, 1) on p = (2, 0): sqrt((1/1) / (4/4)) = 1
-    assert fc.energy_error(np.diag([4.0, 1.0]), [2.0, 0.0], [2.0, 1.0]) == pytest.approx(1.0)
+    assert cc.energy_error(np.diag([4.0, 1.0]), [2.0, 0.0], [2.0, 1.0]) == pytest.approx(1.0)
 
 
 @pytest.fixture(scope="module")
-def chain_rig() -> fc.ChainRig:
-    return fc.ChainRig()
+def chain_rig() -> cc.ChainRig:
+    return cc.ChainRig()
 
 
 @pytest.fixture(scope="module")
-def chain(chain_rig: fc.ChainRig) -> fc.ChainCalibration:
-    return fc.calibrate_chain(chain_rig)
+def chain(chain_rig: cc.ChainRig) -> cc.ChainCalibration:
+    return cc.calibrate_chain(chain_rig)
 
 
 @pytest.mark.slow
 def test_chain_stiffness_is_spd_and_softer_than_the_contact(
-    chain: fc.ChainCalibration, cal: fc.StiffnessCalibration
+    chain: cc.ChainCalibration, cal: fc.StiffnessCalibration
 ) -> None:
     k = chain.stiffness
     for matrix in (k, chain.for_corrector):
@@ -342,17 +345,17 @@ def test_chain_stiffness_is_spd_and_softer_than_the_contact(
 
 @pytest.mark.slow
 def test_chain_predicts_a_fresh_combined_offset(
-    chain_rig: fc.ChainRig, chain: fc.ChainCalibration
+    chain_rig: cc.ChainRig, chain: cc.ChainCalibration
 ) -> None:
     # every DOF at once, none at a calibration step, signs unlike the CLI's check
     offset = np.array([-0.4e-3, 0.7e-3, 0.3e-3, -0.004, 0.002, -0.003])
-    predicted, measured = fc.predict_and_measure_chain(chain_rig, chain, offset)
+    predicted, measured = cc.predict_and_measure_chain(chain_rig, chain, offset)
     assert np.linalg.norm(measured[:3] - predicted[:3]) < 0.15 * np.linalg.norm(measured[:3])
     assert np.linalg.norm(measured[3:] - predicted[3:]) < 0.15 * np.linalg.norm(measured[3:])
 
 
 @pytest.mark.slow
-def test_pushing_one_foot_down_loads_it_and_unloads_the_other(chain_rig: fc.ChainRig) -> None:
+def test_pushing_one_foot_down_loads_it_and_unloads_the_other(chain_rig: cc.ChainRig) -> None:
     series = chain_rig.response([0.0, 0.0, -1e-3, 0.0, 0.0, 0.0], "left")
     change = chain_rig.measure(series)
     assert change[0, 2] > 5.0  # N: the ground pushes back harder (dF = -K dS, K > 0)
@@ -365,17 +368,17 @@ def test_pushing_one_foot_down_loads_it_and_unloads_the_other(chain_rig: fc.Chai
 
 
 @pytest.mark.slow
-def test_right_foot_mirrors_the_left(chain_rig: fc.ChainRig, chain: fc.ChainCalibration) -> None:
-    right = fc.calibrate_chain(chain_rig, "right")
-    assert fc.mirror_deviation(chain.stiffness, right.stiffness) < 0.05
+def test_right_foot_mirrors_the_left(chain_rig: cc.ChainRig, chain: cc.ChainCalibration) -> None:
+    right = cc.calibrate_chain(chain_rig, "right")
+    assert cc.mirror_deviation(chain.stiffness, right.stiffness) < 0.05
 
 
 @pytest.mark.slow
-def test_chain_calibration_is_reproducible(chain: fc.ChainCalibration) -> None:
-    again = fc.calibrate_chain(fc.ChainRig(config=fc.ChainCalibrationConfig(seed=0)))
+def test_chain_calibration_is_reproducible(chain: cc.ChainCalibration) -> None:
+    again = cc.calibrate_chain(cc.ChainRig(config=cc.ChainCalibrationConfig(seed=0)))
     np.testing.assert_array_equal(again.stiffness, chain.stiffness)
     # another reset noise: the same robot, nearly the same stiffness
-    other = fc.calibrate_chain(fc.ChainRig(config=fc.ChainCalibrationConfig(seed=1)))
+    other = cc.calibrate_chain(cc.ChainRig(config=cc.ChainCalibrationConfig(seed=1)))
     np.testing.assert_allclose(np.diag(other.stiffness), np.diag(chain.stiffness), rtol=0.2)
 
 

@@ -7,7 +7,7 @@ comparison, at the full weight; prints how diagonal it is, as the paper assumes,
 fit residuals. Directions that slide (MuJoCo's friction is viscous: x, y, yaw creep) are
 regularised as ``C = ω D`` with ω the corrector's time-law gain read from ``--config``.
 
-``--chain`` adds the closed-chain identification (:class:`envs.foot_calibration.ChainRig`):
+``--chain`` adds the closed-chain identification (:class:`envs.chain_calibration.ChainRig`):
 the standing robot in double support, a commanded offset ΔS of one foot's planned pose,
 the change ΔF of its ground-on-foot wrench, ``ΔF = −K_eff ΔS``. On this robot the position
 servos are in series with the rubber cubes and softer than them in shear and rotation, so
@@ -34,7 +34,9 @@ import yaml
 from numpy.typing import ArrayLike, NDArray
 
 from correction.lmn import CorrectorConfig, FootStiffnessConfig
+from envs import chain_calibration as cc
 from envs import foot_calibration as fc
+from envs import stiffness_fit as sf
 from envs.episode import RunConfig
 from envs.robot import RobotConfig
 from training.common.provenance import provenance
@@ -139,10 +141,10 @@ def calibration_summary(cal: fc.StiffnessCalibration) -> dict[str, Any]:
         "preload_sink_m": cal.preload_sink_m,
         "stiffness": cal.stiffness.tolist(),
         "diagonal": np.diag(cal.stiffness).tolist(),
-        "units": list(fc.DOF_UNITS),
-        "static_dofs": [fc.DOF_NAMES[d] for d in cal.static_dofs],
-        "sliding_dofs": [fc.DOF_NAMES[d] for d in cal.sliding_dofs],
-        "creep_damping": {fc.DOF_NAMES[d]: float(cal.damping[d, d]) for d in cal.sliding_dofs},
+        "units": list(sf.DOF_UNITS),
+        "static_dofs": [sf.DOF_NAMES[d] for d in cal.static_dofs],
+        "sliding_dofs": [sf.DOF_NAMES[d] for d in cal.sliding_dofs],
+        "creep_damping": {sf.DOF_NAMES[d]: float(cal.damping[d, d]) for d in cal.sliding_dofs},
         "bandwidth_per_s": cal.bandwidth,
         "fit_residual": cal.fit_residual,
         "damping_residual": cal.damping_residual,
@@ -175,9 +177,9 @@ def calibration_checks(rig: fc.Rig, cal: fc.StiffnessCalibration, step_n: float)
 
 
 def _matrix_text(m: NDArray[np.float64]) -> str:
-    names = "".join(f"{n:>12}" for n in fc.DOF_NAMES)
+    names = "".join(f"{n:>12}" for n in sf.DOF_NAMES)
     rows = [f"{'':>6}{names}"]
-    for name, row in zip(fc.DOF_NAMES, m, strict=True):
+    for name, row in zip(sf.DOF_NAMES, m, strict=True):
         rows.append(f"{name:>6}" + "".join(f"{v:12.4g}" for v in row))
     return "\n".join(rows)
 
@@ -219,14 +221,14 @@ def print_calibration(report: dict[str, Any]) -> None:
     ratio = np.array(full["diagonal"]) / np.array(st["diagonal"]) - 1.0
     print(
         f"at the full weight ({full['preload_n']:.1f} N) the diagonal changes by "
-        + ", ".join(f"{n} {r * 100:+.1f} %" for n, r in zip(fc.DOF_NAMES, ratio, strict=True))
+        + ", ".join(f"{n} {r * 100:+.1f} %" for n, r in zip(sf.DOF_NAMES, ratio, strict=True))
     )
     placeholder = np.array(report["placeholder_diagonal"])
     print(
         "identified / placeholder diagonal: "
         + ", ".join(
             f"{n} {r:.2f}"
-            for n, r in zip(fc.DOF_NAMES, np.array(st["diagonal"]) / placeholder, strict=True)
+            for n, r in zip(sf.DOF_NAMES, np.array(st["diagonal"]) / placeholder, strict=True)
         )
     )
     if report.get("written"):
@@ -255,11 +257,11 @@ FRESH_OFFSET = (0.5e-3, 0.5e-3, -0.5e-3, 0.003, 0.003, 0.003)
 
 
 def chain_summary(
-    chain: fc.ChainCalibration, contact: NDArray[np.float64], mirror: fc.ChainCalibration | None
+    chain: cc.ChainCalibration, contact: NDArray[np.float64], mirror: cc.ChainCalibration | None
 ) -> dict[str, Any]:
     """JSON-ready figures of a closed-chain calibration, compared with the contact-only C."""
     k = chain.stiffness
-    eigenvalues, eigenvectors = np.linalg.eigh(fc.scaled(k))
+    eigenvalues, eigenvectors = np.linalg.eigh(sf.scaled(k))
     soft = eigenvectors[:, 0] / np.sqrt(np.diag(k))  # back to physical units (m, rad)
     soft = soft / np.max(np.abs(soft[:3])) if np.any(soft[:3]) else soft
     series = np.linalg.eigvalsh(chain.compliance() - np.linalg.inv(contact))
@@ -267,7 +269,7 @@ def chain_summary(
     deviation = None
     if mirror is not None:
         left, right = (k, mirror.stiffness) if chain.side == "left" else (mirror.stiffness, k)
-        deviation = fc.mirror_deviation(left, right)
+        deviation = cc.mirror_deviation(left, right)
     return {
         "side": chain.side,
         "hold_s": chain.hold_s,
@@ -278,7 +280,7 @@ def chain_summary(
         "for_corrector_condition_number": float(np.linalg.cond(chain.for_corrector)),
         "raw": chain.raw.tolist(),
         "couplings": [
-            {"pair": f"{fc.DOF_NAMES[i]}-{fc.DOF_NAMES[j]}", "ratio": r}
+            {"pair": f"{sf.DOF_NAMES[i]}-{sf.DOF_NAMES[j]}", "ratio": r}
             for i, j, r in chain.couplings
         ],
         "off_diagonal_ratio": chain.off_diagonal_ratio,
@@ -300,8 +302,8 @@ def chain_summary(
     }
 
 
-def chain_checks(rig: fc.ChainRig, chain: fc.ChainCalibration) -> dict[str, Any]:
-    predicted, measured = fc.predict_and_measure_chain(rig, chain, FRESH_OFFSET)
+def chain_checks(rig: cc.ChainRig, chain: cc.ChainCalibration) -> dict[str, Any]:
+    predicted, measured = cc.predict_and_measure_chain(rig, chain, FRESH_OFFSET)
     error = measured - predicted
     return {
         "fresh_offset": list(FRESH_OFFSET),
@@ -330,7 +332,7 @@ def print_chain(report: dict[str, Any]) -> None:
     print(
         "K_eff / contact C diagonal: "
         + ", ".join(
-            f"{n} {r:.3f}" for n, r in zip(fc.DOF_NAMES, ch["diagonal_over_contact"], strict=True)
+            f"{n} {r:.3f}" for n, r in zip(sf.DOF_NAMES, ch["diagonal_over_contact"], strict=True)
         )
         + f"; min eig(K_eff^-1 - C^-1) {ch['min_eig_compliance_minus_contact']:.3g} "
         "(>= 0: series compliance)"
@@ -352,7 +354,7 @@ def print_chain(report: dict[str, Any]) -> None:
         instant = " ".join(f"{v:9.4g}" for v in maps["instant"])
         print(f"  {float(hold):5.2f} s  {mean}  |  {instant}")
     ratios = ", ".join(
-        f"{n} {r:+.2f}" for n, r in zip(fc.DOF_NAMES, ch["cross_over_own_diagonal"], strict=True)
+        f"{n} {r:+.2f}" for n, r in zip(sf.DOF_NAMES, ch["cross_over_own_diagonal"], strict=True)
     )
     print(f"other foot: its dF_i / the perturbed foot's dF_i (offset along i): {ratios}")
     if ch["mirror_deviation"] is not None:
@@ -370,7 +372,7 @@ def chain_comments(report: dict[str, Any]) -> list[str]:
     ratio = ", ".join(f"{v:.2f}" for v in ch["diagonal_over_contact"])
     couplings = ", ".join(f"{c['pair']} {c['ratio']:+.2f}" for c in ch["couplings"])
     text = (
-        "written by `biped calibrate foot --chain --write` (envs/foot_calibration.py, "
+        "written by `biped calibrate foot --chain --write` (envs/chain_calibration.py, "
         f"ChainRig): closed-chain K_eff of the standing robot, {ch['side']} foot: "
         f"dF = -K_eff dS for a commanded sole offset dS, mean over a {ch['hold_s']:g} s hold, "
         "sole frame, about the sole centre. The servos are in series with the cubes and "
@@ -431,10 +433,10 @@ def calibrate_foot(
     comments = calibration_comments
     if chain:
         config_dir = Path(config_dir) if config_dir else config_path.parent
-        chain_cfg = fc.ChainCalibrationConfig(seed=seed, hold_s=hold_s, average_s=hold_s)
-        chain_rig = fc.ChainRig(RunConfig.load(config_dir), chain_cfg)
-        closed = fc.calibrate_chain(chain_rig, side)
-        other = fc.calibrate_chain(chain_rig, "right" if side == "left" else "left")
+        chain_cfg = cc.ChainCalibrationConfig(seed=seed, hold_s=hold_s, average_s=hold_s)
+        chain_rig = cc.ChainRig(RunConfig.load(config_dir), chain_cfg)
+        closed = cc.calibrate_chain(chain_rig, side)
+        other = cc.calibrate_chain(chain_rig, "right" if side == "left" else "left")
         report["chain"] = chain_summary(closed, standing.stiffness, other)
         report["chain_checks"] = chain_checks(chain_rig, closed)
         written = closed.for_corrector
