@@ -144,6 +144,8 @@ def test_the_evaluation_may_change_until_its_first_episode_is_recorded(tmp_path:
     (tmp_path / "evaluation" / "episodes.jsonl").write_text('{"mode": "paper"}\n')
     with pytest.raises(ValueError, match=r"evaluation\.episodes_by_level.*1 evaluation episodes"):
         check_experiment(tmp_path, CompareConfig.from_mapping(more))
+    reps = {**BASE, "evaluation": {**BASE["evaluation"], "bootstrap_reps": 500}}
+    check_experiment(tmp_path, CompareConfig.from_mapping(reps))  # the report's alone: free
     with pytest.raises(ValueError, match="timesteps"):  # training fields: refused throughout
         check_experiment(tmp_path, CompareConfig.from_mapping({**BASE, "timesteps": 512}))
 
@@ -156,7 +158,7 @@ def test_episodes_by_level_walks_more_seeds_at_those_levels_only() -> None:
     suite = load_suite(CONFIG_DIR / "scenarios" / "suite.yaml")
     evaluation = {"suite": "scenarios/suite.yaml", "episodes_by_level": {"severe": 24}}
     cfg = CompareConfig.from_mapping({**BASE, "evaluation": evaluation})
-    jobs = cfg.evaluation.jobs(suite, ["paper"])  # what compare and sweep walk
+    jobs = cfg.evaluation.episodes_to_walk(suite, ["paper"])  # what compare and sweep walk
     for scenario in suite.scenarios:
         seeds = [seed for _, s, seed in jobs if s.name == scenario.name]
         count = 24 if scenario.level == "severe" else scenario.episodes

@@ -97,8 +97,9 @@ def test_the_report_pairs_every_arm_with_each_further_baseline() -> None:
 
 
 def test_the_report_says_how_many_seeds_a_level_was_walked_on(tmp_path) -> None:
-    """``evaluation.episodes_by_level`` is in the report's opening paragraph, and each
-    level's counts are the episodes walked (2 seeds of the severe scenario here)."""
+    """``evaluation.episodes_by_level`` is named in the report's opening paragraph (the
+    records here are hand-made, 2 seeds of one severe scenario, and the level's count is
+    theirs)."""
     from training.experiments.compare_config import CompareConfig
     from training.experiments.compare_report import write_report
 

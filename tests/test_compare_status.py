@@ -12,14 +12,15 @@ from training.experiments.compare import snapshot_configs
 from training.experiments.compare_config import CompareConfig
 from training.experiments.compare_status import experiment_status, format_status
 
-VALIDATION = {"only": ["val_flat", "val_push_severe"], "episodes": 1, "every_steps": 500}
+TWO = {"only": ["val_flat", "val_push_severe"], "episodes": 1, "every_steps": 500}
+ONE = {"only": ["val_flat"], "episodes": 1, "every_steps": 500}
 EXPERIMENT = {
     "name": "status",
     "seeds": [0, 1],
     "timesteps": 1000,
     "arms": [
-        {"name": "hybrid", "train": "train/hybrid.yaml", "overrides": {"validation": VALIDATION}},
-        {"name": "learned", "train": "train/learned.yaml", "overrides": {"validation": VALIDATION}},
+        {"name": "hybrid", "train": "train/hybrid.yaml", "overrides": {"validation": TWO}},
+        {"name": "learned", "train": "train/learned.yaml", "overrides": {"validation": ONE}},
     ],
 }
 
@@ -37,8 +38,9 @@ def _rows(path: Path, header: str, rows: list[str]) -> None:
 
 @pytest.fixture
 def experiment(tmp_path: Path) -> Path:
-    """hybrid-0 finished (1000 steps in 10 s, validated at 500 and 1000); learned-0 saved at
-    400 and trained to 600 in 5 s; the seed-1 runs not begun."""
+    """hybrid-0 finished (1000 steps in 2 s, validated at 500 and 1000); learned-0 saved at
+    400 and trained to 600 in 3 s; hybrid-1 killed before its first checkpoint (trained to
+    100); learned-1 not begun."""
     out = tmp_path / "experiment"
     out.mkdir()
     cfg = CompareConfig.from_mapping(EXPERIMENT)
@@ -48,31 +50,58 @@ def experiment(tmp_path: Path) -> Path:
     validation = "timesteps,wall_s,score,fall_rate"
     finished = out / "runs" / "hybrid-0"
     _checkpoint(finished / "final", 1000)
-    _rows(finished / "metrics.csv", metrics, ["500,4,1,1,1,1,1", "1000,10,2,1,1,1,1"])
-    _rows(finished / "validation.csv", validation, ["500,4,1.0,0.5", "1000,10,1.5,0.0"])
+    _rows(finished / "metrics.csv", metrics, ["500,1,1,1,1,1,1", "1000,2,2,1,1,1,1"])
+    _rows(finished / "validation.csv", validation, ["500,1,1.0,0.5", "1000,2,1.5,0.0"])
     interrupted = out / "runs" / "learned-0"
     _checkpoint(interrupted / "checkpoint", 400)
-    _rows(interrupted / "metrics.csv", metrics, ["600,5,1,1,1,1,1"])
+    _rows(interrupted / "metrics.csv", metrics, ["600,3,1,1,1,1,1"])
+    _rows(interrupted / "validation.csv", validation, ["500,2,1.0,1.0"])
+    killed = out / "runs" / "hybrid-1"
+    killed.mkdir()
+    _rows(killed / "metrics.csv", metrics, ["100,1,1,1,1,1,1"])
     return out
 
 
 def test_status_counts_what_a_resume_keeps_and_what_is_left(experiment: Path) -> None:
     status = experiment_status(experiment)
     assert [r.name for r in status.runs] == ["hybrid-0", "learned-0", "hybrid-1", "learned-1"]
-    finished, interrupted, *untouched = status.runs
+    finished, interrupted, killed, untouched = status.runs
     assert finished.finished and finished.saved == 1000
     assert not interrupted.finished and (interrupted.saved, interrupted.trained) == (400, 600)
-    assert all(r.saved == r.trained == 0 for r in untouched)
-    assert {r.validation_episodes for r in status.runs} == {2}  # 2 scenarios x 1 episode
-    # left: learned-0 from its checkpoint (600), two runs whole (2000)
-    assert status.steps_left == 600 + 2000
-    assert status.steps_per_s == pytest.approx((1000 + 600) / (10 + 5))
+    assert (killed.saved, killed.trained) == (0, 100)
+    assert untouched.saved == untouched.trained == 0
+    # each arm's own validation: hybrid 2 scenarios x 1 episode, learned 1 x 1
+    assert [r.validation_episodes for r in status.runs] == [2, 1, 2, 1]
+    # left: learned-0 from its checkpoint (600), hybrid-1 from 0 (its 100 are lost), learned-1
+    assert status.steps_left == 600 + 1000 + 1000
+    # hybrid's runs: 1100 steps in 3 s; learned's: 600 in 3 s
+    assert status.steps_per_s("hybrid") == pytest.approx(1100 / 3)
+    assert status.steps_per_s("learned") == pytest.approx(600 / 3)
+    expected = 600 / 200 + 1000 / (1100 / 3) + 1000 / 200
+    assert status.seconds_left == pytest.approx(expected)
     text = format_status(status)
     assert "| hybrid-0 | finished | 1/2 @ 500, 0/2 @ 1k |" in text
-    assert "| learned-0 | checkpoint 400 of 1k (trained to 600) | - |" in text
+    assert "| learned-0 | checkpoint 400 of 1k (trained to 600) | 1/1 @ 500 |" in text
+    assert "| hybrid-1 | no checkpoint yet (trained to 100; a resume restarts it) | - |" in text
     assert "| learned-1 | not begun | - |" in text
-    hours = 2600 / (1600 / 15) / 3600
-    assert f"1 of 4 runs finished; 3k steps left, about {hours:.1f} h" in text
+    assert "1 of 4 runs finished; 3k steps left" in text
+    assert "(hybrid 367, learned 200)" in text
+
+
+def test_an_arm_not_yet_begun_is_reckoned_at_every_runs_rate(tmp_path: Path) -> None:
+    """Nothing of learned has run: its two runs are reckoned at hybrid's 100 steps/s, the
+    only rate there is (2 x 1000 + hybrid-1's 1000 steps: 30 s)."""
+    out = tmp_path / "experiment"
+    out.mkdir()
+    (out / "compare.json").write_text(json.dumps(CompareConfig.from_mapping(EXPERIMENT).to_dict()))
+    run = out / "runs" / "hybrid-0"
+    _checkpoint(run / "final", 1000)
+    _rows(run / "metrics.csv", "timesteps,wall_s", ["1000,10"])
+    status = experiment_status(out)
+    assert status.steps_per_s("learned") is None
+    assert status.seconds_left == pytest.approx(3000 / 100)
+    assert [r.validation_episodes for r in status.runs] == [0] * 4  # no configs copied yet
+    assert "about 0.0 h" in format_status(status)
 
 
 def test_status_from_the_command_line_and_its_errors(experiment: Path, capsys) -> None:
@@ -84,6 +113,8 @@ def test_status_from_the_command_line_and_its_errors(experiment: Path, capsys) -
     assert "--status needs --out" in capsys.readouterr().err
     assert main(["compare", "--out", str(experiment)]) == 2
     assert "--config is needed" in capsys.readouterr().err
+    assert main(["compare", "--out", str(experiment), "--status", "--resume"]) == 2
+    assert "leave out --config and --resume" in capsys.readouterr().err
 
 
 def test_a_reader_that_stops_early_gets_no_traceback(experiment: Path) -> None:
@@ -105,3 +136,15 @@ def test_a_reader_that_stops_early_gets_no_traceback(experiment: Path) -> None:
     errors = biped.stderr.read().decode()
     assert biped.wait() == 141, errors
     assert "BrokenPipeError" not in errors and "Traceback" not in errors
+
+
+def test_a_broken_pipe_that_is_not_stdout_is_an_error(monkeypatch) -> None:
+    """A worker's pipe breaking is not the reader going away: it surfaces as itself."""
+    from training.commands import compare as command
+
+    def broken(args: object) -> int:
+        raise BrokenPipeError("a worker's pipe")
+
+    monkeypatch.setattr(command, "run", broken)
+    with pytest.raises(BrokenPipeError, match="a worker's pipe"):
+        main(["compare", "--status"])

@@ -413,3 +413,39 @@ def test_a_sweep_on_a_cluster_killed_and_resumed_keeps_clean_records(
     for run in (out / "runs" / "hybrid_c0-0", second):
         assert _csv_steps(run / "metrics.csv") == [128, 256], run.name
         assert _csv_steps(run / "validation.csv") == [128, 256], run.name
+
+
+def test_a_sweep_walks_its_evaluation_as_a_comparison_does(tmp_path: Path, monkeypatch) -> None:
+    """``evaluation.episodes_by_level`` reaches both of a sweep's evaluations (a trial's model
+    and the analytic modes): the severe scenario on 3 seeds, the flat one on its count of 1;
+    and a sweep saved before the field existed resumes (the saved config read at defaults)."""
+    from training.experiments import evaluate, sweep
+
+    walked: list[list[tuple[str, str, int]]] = []
+
+    def record(jobs, *args, **kwargs):
+        walked.append([(c, s.name, seed) for c, s, seed in jobs])
+        return []
+
+    monkeypatch.setattr(evaluate, "run_episodes", record)
+    evaluation = {"suite": "scenarios/severe.yaml", "only": ["flat", "push_severe"],
+                  "episodes": 1, "episodes_by_level": {"severe": 3}}  # fmt: skip
+    cfg = SweepConfig.from_mapping(_base(evaluation=evaluation, analytic=["paper"]))
+    sweep._analytic_records(cfg, tmp_path)
+    run = tmp_path / "run" / "final"
+    run.mkdir(parents=True)
+    (run / "model.zip").write_bytes(b"")
+    sweep.evaluate_run(tmp_path / "run", cfg.evaluation.to_dict(), workers=1)
+    for jobs in walked:
+        assert [(name, seed) for _, name, seed in jobs] == [
+            ("flat", 0),
+            ("push_severe", 0),
+            ("push_severe", 1),
+            ("push_severe", 2),
+        ]
+    assert len(walked) == 2
+    plain = SweepConfig.from_mapping(_base()).to_dict()
+    saved = json.loads(json.dumps(plain))
+    del saved["evaluation"]["episodes_by_level"]  # as a sweep of the version before wrote it
+    (tmp_path / "sweep_config.json").write_text(json.dumps(saved))
+    assert saved != plain and sweep._saved_config(tmp_path / "sweep_config.json") == plain

@@ -17,8 +17,8 @@
 # Model selection on the 8 severe validation scenarios x 6 episodes every 500k steps
 # (item 6), with its own interval.
 #   biped compare --config configs/compare/step.yaml --out docs/results/compare-step --resume
-# Cost on 2 cores: about 3.5 h a run (3M steps at ~260 steps/s, 6 validations of 48
-# episodes), 15 runs: about 50 h across sessions, seed by seed across the arms (an
+# Cost on 2 cores: about 3 h a run (3M steps at ~300 steps/s, 6 validations of 48
+# episodes), 15 runs: about 45 h across sessions, seed by seed across the arms (an
 # experiment stopped halfway has every arm at the same seeds), then about 3.5 h of
 # evaluation. Resumable: a finished run is kept, an interrupted one continues from its last
 # checkpoint (every 50k).

@@ -33,6 +33,8 @@ def run(args: Any) -> int:
 
         if args.out is None:
             raise ValueError("--status needs --out, the experiment's folder")
+        if args.config is not None or args.resume:
+            raise ValueError("--status reads --out alone: leave out --config and --resume")
         print(format_status(experiment_status(args.out)))
         return 0
     if args.config is None:

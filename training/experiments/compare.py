@@ -6,15 +6,17 @@
 1. every arm x seed is one :func:`training.rl.ppo.train` run in ``out/runs/<arm>-<seed>`` (a
    finished run is kept, an interrupted one resumed: the experiment is resumable as a whole);
 2. every trained policy (its ``best/`` model by validation, else ``final/``) and every
-   analytic mode walks the evaluation suite's episodes (the suite's own seeds, 0-5 for the
-   shipped suites: no training or validation run saw them), recorded in
+   analytic mode walks the evaluation suite's episodes (the suite's own seeds, from 0: no
+   training or validation run saw them; ``evaluation.episodes_by_level`` walks a level on
+   more), recorded in
    ``out/evaluation/episodes.jsonl`` as they end (resumable too);
 3. :func:`training.experiments.compare_report.write_report` writes ``out/report.md`` and the
    figures.
 
 A non-empty ``out`` is resumed only when it is an experiment of the same config (its
-``compare.json``, :func:`check_experiment`): a folder of other files, or an experiment of
-another config, is refused with the command that starts one.
+``compare.json``, :func:`check_experiment`; what shapes only the report may differ, and the
+evaluation may until its first episode is recorded): a folder of other files, or an
+experiment of another config, is refused with the command that starts one.
 """
 
 from __future__ import annotations
@@ -110,7 +112,7 @@ def _check_same_config(directory: Path, wanted: TrainConfig) -> None:
 EXPERIMENT_FILE = "compare.json"
 # What shapes only the report (rewritten from the saved episodes at every start): an
 # experiment resumes with them changed, e.g. with a further baseline to pair against.
-REPORT_ONLY = ("description", "also_against")
+REPORT_ONLY = ("description", "also_against", "evaluation.bootstrap_reps")
 # What only the evaluation reads (no training run, validation or baseline score does): it
 # may change until the first evaluation episode is recorded, and not after (an evaluation
 # is not extended, or cut, once its results can be seen).
@@ -144,21 +146,27 @@ def check_experiment(out: Path, cfg: CompareConfig, config_file: str | Path | No
         ) from None
     recorded = recorded_episodes(out)
     free = REPORT_ONLY if recorded else REPORT_ONLY + EVALUATION_ONLY
-    differences = _leaf_differences(_without(saved, free), _without(cfg, free))
+    differences = [
+        (path, text)
+        for path, text in _leaf_differences(saved.to_dict(), cfg.to_dict())
+        if not _under(path, free)
+    ]
     if differences:
         began = (
             f"; {recorded} evaluation episodes are recorded, so the evaluation is fixed too"
-            if recorded and any(d.startswith(EVALUATION_ONLY) for d in differences)
+            if recorded and any(_under(path, EVALUATION_ONLY) for path, _ in differences)
             else ""
         )
+        listed = "; ".join(text for _, text in differences)
         raise ValueError(
-            f"{out} is an experiment of another config ({'; '.join(differences)}{began}): "
-            f"resume it with the config it was started with (saved in {saved_file}), or {start}"
+            f"{out} is an experiment of another config ({listed}{began}): resume it with the "
+            f"config it was started with (saved in {saved_file}), or {start}"
         )
 
 
-def _without(cfg: CompareConfig, fields: tuple[str, ...]) -> dict[str, Any]:
-    return {k: v for k, v in cfg.to_dict().items() if k not in fields}
+def _under(path: str, fields: tuple[str, ...]) -> bool:
+    """``path`` (dotted) is one of ``fields`` or inside one."""
+    return any(path == field or path.startswith(field + ".") for field in fields)
 
 
 def recorded_episodes(out: Path) -> int:
@@ -170,7 +178,8 @@ def recorded_episodes(out: Path) -> int:
         return sum(1 for line in handle if line.strip())
 
 
-def _leaf_differences(saved: Any, now: Any, path: str = "") -> list[str]:
+def _leaf_differences(saved: Any, now: Any, path: str = "") -> list[tuple[str, str]]:
+    """(dotted path, what differs) of every leaf that differs."""
     if isinstance(saved, dict) and isinstance(now, dict):
         return [
             difference
@@ -179,7 +188,7 @@ def _leaf_differences(saved: Any, now: Any, path: str = "") -> list[str]:
                 saved.get(key), now.get(key), f"{path}.{key}" if path else str(key)
             )
         ]
-    return [] if saved == now else [f"{path}: saved {saved!r}, now {now!r}"]
+    return [] if saved == now else [(path, f"{path}: saved {saved!r}, now {now!r}")]
 
 
 def compare(cfg: CompareConfig, out: Path, *, config_file: str | Path | None = None) -> Path:
@@ -204,7 +213,7 @@ def compare(cfg: CompareConfig, out: Path, *, config_file: str | Path | None = N
             contenders.append(contender)
             arm_of[stored_contender(contender, evaluation)] = arm
     suite = load_suite(configs / cfg.evaluation.suite)
-    jobs = cfg.evaluation.jobs(suite, contenders)
+    jobs = cfg.evaluation.episodes_to_walk(suite, contenders)
     evaluation.mkdir(exist_ok=True)
     records = run_episodes(
         jobs, evaluation / "episodes.jsonl", config_dir=configs, workers=cfg.jobs

@@ -44,7 +44,9 @@ class EvaluationConfig(Config):
     )
     bootstrap_reps: int = Field(default=2000, ge=100)
 
-    def jobs(self, suite: Suite, contenders: Sequence[str]) -> list[tuple[str, Scenario, int]]:
+    def episodes_to_walk(
+        self, suite: Suite, contenders: Sequence[str]
+    ) -> list[tuple[str, Scenario, int]]:
         """Every (contender, scenario, seed) of this evaluation of ``suite``, in order."""
         from training.experiments.evaluate import episode_list
 

@@ -5,7 +5,7 @@ or walking anything, which runs are finished, how far an unfinished one got (its
 checkpoint, what a resume continues from, and the steps trained since, lost if it is
 stopped now), each run's validations (falls of the validation episodes at each), and what is
 left at the rate the runs so far kept (their steps over their wall time, validations
-included).
+included; each arm at its own, an arm not yet begun at every run's).
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ class RunStatus:
     ``validation_episodes`` episodes each (0: none configured)."""
 
     name: str
+    arm: str
     validation_episodes: int
     finished: bool
     saved: int
@@ -57,12 +58,26 @@ class ExperimentStatus:
     def steps_left(self) -> int:
         return sum(self.budget - (self.budget if r.finished else r.saved) for r in self.runs)
 
-    @property
-    def steps_per_s(self) -> float | None:
-        """Steps over wall time of every run begun (validations included); None before any."""
-        steps = sum(r.trained for r in self.runs)
-        wall = sum(r.wall_s for r in self.runs)
+    def steps_per_s(self, arm: str | None = None) -> float | None:
+        """Steps over wall time (validations included) of the runs of ``arm`` begun so far
+        (None: of every run begun); None before any."""
+        runs = [r for r in self.runs if arm is None or r.arm == arm]
+        steps = sum(r.trained for r in runs)
+        wall = sum(r.wall_s for r in runs)
         return steps / wall if wall > 0 and steps > 0 else None
+
+    @property
+    def seconds_left(self) -> float | None:
+        """The training left, each run at its arm's rate so far (an arm not yet begun at
+        every run's); None before any run has begun."""
+        pooled = self.steps_per_s()
+        if pooled is None:
+            return None
+        total = 0.0
+        for run in self.runs:
+            if not run.finished:
+                total += (self.budget - run.saved) / (self.steps_per_s(run.arm) or pooled)
+        return total
 
 
 def experiment_status(out: Path) -> ExperimentStatus:
@@ -76,7 +91,7 @@ def experiment_status(out: Path) -> ExperimentStatus:
     counts = {arm.name: _validation_count(cfg, arm, configs) for arm in cfg.arms}
     for arm, seed in training_order(cfg):
         directory = run_directory(out, arm.name, seed)
-        runs.append(_run_status(directory, cfg.timesteps, counts[arm.name]))
+        runs.append(_run_status(directory, arm.name, cfg.timesteps, counts[arm.name]))
     return ExperimentStatus(
         budget=cfg.timesteps,
         runs=tuple(runs),
@@ -84,7 +99,7 @@ def experiment_status(out: Path) -> ExperimentStatus:
     )
 
 
-def _run_status(directory: Path, budget: int, validation_episodes: int) -> RunStatus:
+def _run_status(directory: Path, arm: str, budget: int, validation_episodes: int) -> RunStatus:
     finished = complete_checkpoint(directory / FINAL)
     state_dir = directory / (FINAL if finished else CHECKPOINT)
     saved = 0
@@ -94,6 +109,7 @@ def _run_status(directory: Path, budget: int, validation_episodes: int) -> RunSt
     last = metrics[-1] if metrics else {"timesteps": 0.0, "wall_s": 0.0}
     return RunStatus(
         name=directory.name,
+        arm=arm,
         validation_episodes=validation_episodes,
         finished=finished,
         saved=budget if finished else saved,
@@ -121,6 +137,8 @@ def format_status(status: ExperimentStatus) -> str:
             state = "finished"
         elif run.trained == 0 and run.saved == 0:
             state = "not begun"
+        elif run.saved == 0:
+            state = f"no checkpoint yet (trained to {_steps(run.trained)}; a resume restarts it)"
         else:
             state = f"checkpoint {_steps(run.saved)} of {_steps(status.budget)}"
             if run.trained > run.saved:
@@ -134,10 +152,12 @@ def format_status(status: ExperimentStatus) -> str:
         ]
         lines.append(f"| {run.name} | {state} | {', '.join(shown) or '-'} |")
     done = sum(r.finished for r in status.runs)
-    rate = status.steps_per_s
     left = f"{done} of {len(status.runs)} runs finished; {_steps(status.steps_left)} steps left"
-    if rate is not None and status.steps_left:
-        left += f", about {status.steps_left / rate / 3600:.1f} h at {rate:.0f} steps/s"
+    seconds = status.seconds_left
+    if seconds is not None and status.steps_left:
+        rates = {r.arm: status.steps_per_s(r.arm) for r in status.runs}
+        known = ", ".join(f"{arm} {rate:.0f}" for arm, rate in rates.items() if rate)
+        left += f", about {seconds / 3600:.1f} h at the steps/s of the runs begun ({known})"
     lines += ["", left + f"; evaluation: {status.evaluated_episodes} episodes recorded"]
     return "\n".join(lines)
 

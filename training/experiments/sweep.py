@@ -86,7 +86,7 @@ def evaluate_run(
 
     cfg = EvaluationConfig.from_mapping(evaluation)
     suite = load_suite(CONFIG_DIR / cfg.suite)
-    jobs = cfg.jobs(suite, [model_contender(directory)])
+    jobs = cfg.episodes_to_walk(suite, [model_contender(directory)])
     return run_episodes(
         jobs, directory / TRIAL_EVALUATION, config_dir=CONFIG_DIR, workers=max(1, workers)
     )
@@ -202,7 +202,7 @@ def sweep(
     out = out.resolve()
     out.mkdir(parents=True, exist_ok=True)
     saved = out / CONFIG_FILE
-    if resume and saved.is_file() and json.loads(saved.read_text()) != cfg.to_dict():
+    if resume and saved.is_file() and _saved_config(saved) != cfg.to_dict():
         raise ValueError(f"--resume: {saved} is another sweep's config than this one")
     saved.write_text(json.dumps(cfg.to_dict(), indent=2))
     trials = cfg.trials()
@@ -216,6 +216,16 @@ def sweep(
     return report, errors
 
 
+def _saved_config(saved: Path) -> dict[str, Any]:
+    """A sweep's saved config as this version reads it (a field added since, at its default,
+    is the same config); as written when this version cannot read it."""
+    written: dict[str, Any] = json.loads(saved.read_text())
+    try:
+        return SweepConfig.from_mapping(written, source=str(saved)).to_dict()
+    except ValueError:
+        return written
+
+
 def _analytic_records(cfg: SweepConfig, out: Path) -> list[dict[str, Any]]:
     from envs.scenarios import load_suite
     from training.experiments.evaluate import run_episodes
@@ -223,7 +233,7 @@ def _analytic_records(cfg: SweepConfig, out: Path) -> list[dict[str, Any]]:
     if not cfg.analytic:
         return []
     suite = load_suite(CONFIG_DIR / cfg.evaluation.suite)
-    jobs = cfg.evaluation.jobs(suite, list(cfg.analytic))
+    jobs = cfg.evaluation.episodes_to_walk(suite, list(cfg.analytic))
     evaluation = out / EVALUATION
     evaluation.mkdir(exist_ok=True)
     records = run_episodes(
