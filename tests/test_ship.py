@@ -152,3 +152,26 @@ def test_the_shipped_configs_hold_a_distribution_and_the_files_it_includes(tmp_p
         assert (tmp_path / "configs" / file).is_file(), file
     shipped = DisturbanceDistribution.load(tmp_path / "configs" / name)
     assert shipped.entries == DisturbanceDistribution.load(CONFIG_DIR / name).entries
+
+
+def test_by_arm_chooses_the_arm_by_its_mean_then_its_best_run(
+    short_configs: Path, tmp_path: Path
+) -> None:
+    """hybrid_step validates 1.5 and 1.4 (mean 1.45), hybrid_foot 1.6 and 1.2 (mean 1.4):
+    by arm, hybrid_step-0 ships although hybrid_foot-0 has the single best score (which a
+    plain ship takes); a run not named <arm>-<seed> is refused by arm."""
+    from training.rl.ship import ship
+
+    scores = {"hybrid_step-0": 1.5, "hybrid_step-1": 1.4, "hybrid_foot-0": 1.6,
+              "hybrid_foot-1": 1.2}  # fmt: skip
+    runs = [_finished_run(tmp_path / n, short_configs, s, 100) for n, s in scores.items()]
+    card = json.loads((ship(runs, tmp_path / "by_arm", by_arm=True) / "run_card.json").read_text())
+    assert Path(card["trained_in"]["run"]).name == "hybrid_step-0"
+    assert card["trained_in"]["arm_means"] == pytest.approx({"hybrid_step": 1.45,
+                                                             "hybrid_foot": 1.4})  # fmt: skip
+    plain = json.loads((ship(runs, tmp_path / "plain") / "run_card.json").read_text())
+    assert Path(plain["trained_in"]["run"]).name == "hybrid_foot-0"
+    assert "arm_means" not in plain["trained_in"]
+    odd = _finished_run(tmp_path / "best_one", short_configs, 1.9, 100)
+    with pytest.raises(ValueError, match="<arm>-<seed>"):
+        ship([*runs, odd], tmp_path / "odd", by_arm=True)

@@ -12,12 +12,23 @@ from training.rl.ship import CARD, ship
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("runs", type=Path, nargs="+", help="run directories (seeds of one arm)")
+    parser.add_argument(
+        "runs",
+        type=Path,
+        nargs="+",
+        help="run directories (seeds of one arm, or of several with --by-arm)",
+    )
     parser.add_argument("--to", type=Path, required=True, help="the model directory to write")
+    parser.add_argument(
+        "--by-arm",
+        action="store_true",
+        help="runs of several arms (<arm>-<seed>): the arm with the best mean validation "
+        "first, then its best run",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
-    to = ship(list(args.runs), args.to)
+    to = ship(list(args.runs), args.to, by_arm=args.by_arm)
     trained_in = json.loads((to / CARD).read_text())["trained_in"]
     print(
         f"shipped {loaded_path(trained_in['run'], to)} ({BEST}/, validation score "

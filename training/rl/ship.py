@@ -20,6 +20,9 @@ from there, ``provenance.config_dir`` the config dir the run read.
 
 Given several runs of one arm (the seeds of an experiment), ships the one whose best
 validation score is highest (ties: the first given): model selection on validation only.
+With ``by_arm`` the runs are of several arms (``<arm>-<seed>``, as ``biped compare`` names
+them): the arm whose runs' best validation scores have the highest mean is chosen first
+(``trained_in.arm_means``), then its best run, so one lucky seed does not pick the arm.
 """
 
 from __future__ import annotations
@@ -61,8 +64,17 @@ def _robot_of(card: dict[str, Any], run: Path) -> dict[str, Any]:
     return robot_config(Path(config_dir))
 
 
-def ship(runs: list[Path], to: Path) -> Path:
-    """Copy the best-validated of ``runs`` into ``to`` (module docstring)."""
+def arm_of(run: Path) -> str:
+    """The arm of a run directory named ``<arm>-<seed>``."""
+    arm, _, seed = run.name.rpartition("-")
+    if not arm or not seed.isdigit():
+        raise ValueError(f"{run}: not named <arm>-<seed>, so its arm is unknown (by_arm)")
+    return arm
+
+
+def ship(runs: list[Path], to: Path, *, by_arm: bool = False) -> Path:
+    """Copy the best-validated of ``runs`` into ``to``; with ``by_arm``, the best of the arm
+    validating best on average (module docstring)."""
     if not runs:
         raise ValueError("ship: give at least one run directory")
     for run in runs:
@@ -70,7 +82,15 @@ def ship(runs: list[Path], to: Path) -> Path:
         if missing or not (run / CARD).is_file():
             raise FileNotFoundError(f"{run}: not a finished run (missing best/{missing} or {CARD})")
     scored = [(best_validation(run), run) for run in runs]
-    (score, step), chosen = max(scored, key=lambda item: item[0][0])
+    candidates, arm_means = scored, None
+    if by_arm:
+        by_name: dict[str, list[float]] = {}
+        for (run_score, _), run in scored:
+            by_name.setdefault(arm_of(run), []).append(run_score)
+        arm_means = {arm: sum(values) / len(values) for arm, values in by_name.items()}
+        best_arm = max(arm_means, key=lambda arm: arm_means[arm])  # ties: the first given
+        candidates = [item for item in scored if arm_of(item[1]) == best_arm]
+    (score, step), chosen = max(candidates, key=lambda item: item[0][0])
     from training.rl.run_card import read_run_card
 
     card = read_run_card(chosen / CARD)  # its paths resolved, absolute
@@ -84,6 +104,8 @@ def ship(runs: list[Path], to: Path) -> Path:
         "validation_step": step,
         "chosen_among": {stored_path(run, to): s for (s, _), run in scored},
     }
+    if arm_means is not None:
+        card["trained_in"]["arm_means"] = arm_means
     partial = to.with_name(to.name + ".partial")
     if partial.exists():
         shutil.rmtree(partial)
