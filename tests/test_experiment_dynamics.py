@@ -10,7 +10,9 @@ experiment's own saved config and config copy (``docs/results/compare-step/compa
 gave (``dynamics_reference.npz`` beside it, written by this module's ``__main__`` at the
 commit named in the file, on the code the runs began on: no tick code changed since
 e4e48e6). The tolerances absorb a machine's last-bit differences, not a change of
-behaviour: a capture-point stepper gain 1.0001 times its value fails it (at step 119).
+behaviour: a capture-point stepper gain 1.0001 times its value fails it (at step 119),
+while the joint velocities perturbed by 1e-13 after the reset move no figure by more than
+3e-12 relative through both segments (measured 2026-12-24: the gait contracts them).
 
 If this fails: a change moved what the experiment's runs see. Land it after the experiment
 is evaluated, or restart the experiment. Once it is evaluated this module is retired with it.
