@@ -86,10 +86,11 @@ evaluation:
   # Decided on 2026-12-24 with hybrid_step-0 at 1.8M steps, before any evaluation episode:
   # the severe level, where the comparison is decided, on 24 seeds a scenario (0-23, none
   # seen in training, validation 5000+ or tuning 7000+) instead of the file's 6. A run's
-  # paired Δ falls is a mean over episodes of -1/0/+1 whose spread is sqrt(q/n), q the share
-  # of episodes where just one of the two falls (about 0.3 here): about +-8 pp over 48
-  # severe episodes, as large as the effect the pilots suggest (13 against paper-step's 16
-  # of 48), and about +-4 pp over 192, so that the interval over the 5 seeds can answer.
+  # paired Δ falls is a mean over episodes of -1/0/+1 whose standard error is sqrt(q/n), q
+  # the share of episodes where just one of the two falls (0.10-0.19 for pilot_dense's four
+  # policies against paper-step on the 48 validation episodes): 5-6 pp over 48 severe
+  # episodes, as large as the effect the pilots suggest (13 against paper-step's 16 of 48,
+  # 6 pp), and 2.5-3 pp over 192, so that the interval over the 5 seeds can answer.
   # Cost: 240 episodes a contender instead of 96, the evaluation about 3.5 h instead of 1.5.
   # Flat and hard keep their 6 seeds.
   episodes_by_level: {severe: 24}
