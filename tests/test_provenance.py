@@ -35,6 +35,30 @@ def test_commit_of_the_config_repository_and_its_dirty_marker(tmp_path: Path) ->
     assert git_commit(repo / "configs") == f"{head}+dirty"
 
 
+@needs_git
+def test_a_commands_own_output_inside_the_repository_does_not_make_it_dirty(
+    tmp_path: Path,
+) -> None:
+    """An experiment under docs/results/ writes its checkpoints into the repository: they
+    are not uncommitted code; a change anywhere else still is."""
+    repo = tmp_path / "repo"
+    (repo / "configs").mkdir(parents=True)
+    _git(repo, "init", "-q")
+    (repo / "configs" / "gait.yaml").write_text("step_time: 0.6\n")
+    _git(repo, "add", ".")
+    _git(repo, "commit", "-q", "-m", "configs")
+    head = _git(repo, "rev-parse", "--short", "HEAD").strip()
+    run = repo / "docs" / "results" / "run"
+    run.mkdir(parents=True)
+    (run / "checkpoint.zip").write_bytes(b"weights")
+    assert git_commit(repo / "configs") == f"{head}+dirty"
+    assert git_commit(repo / "configs", exclude=run) == head
+    assert provenance(repo / "configs", exclude=run)["commit"] == head
+    assert git_commit(repo / "configs", exclude=tmp_path / "elsewhere") == f"{head}+dirty"
+    (repo / "configs" / "gait.yaml").write_text("step_time: 0.7\n")
+    assert git_commit(repo / "configs", exclude=run) == f"{head}+dirty"
+
+
 def test_commit_is_unknown_outside_a_repository_or_without_git(tmp_path: Path, monkeypatch) -> None:
     monkeypatch.setenv("GIT_CEILING_DIRECTORIES", str(tmp_path))
     assert git_commit(tmp_path) == "unknown"

@@ -80,6 +80,7 @@ def test_ctrl_c_saves_a_checkpoint_and_the_resume_finishes_the_run(
     assert state["timesteps"] == 2 * ROLLOUT and state["wall_s"] > 0
     card = json.loads((out / "run_card.json").read_text())
     assert card["status"] == "interrupted"
+    assert [s["from_timesteps"] for s in card["segments"]] == [0]
     assert _metric_steps(out) == [ROLLOUT, 2 * ROLLOUT]
     capsys.readouterr()
 
@@ -89,6 +90,9 @@ def test_ctrl_c_saves_a_checkpoint_and_the_resume_finishes_the_run(
     assert _metric_steps(out) == [ROLLOUT * k for k in range(1, 5)]  # each rollout once
     card = json.loads((out / "run_card.json").read_text())
     assert card["status"] == "finished"
+    # what code each part of the run trained on: the start, and the resume at its checkpoint
+    assert [s["from_timesteps"] for s in card["segments"]] == [0, 2 * ROLLOUT]
+    assert {s["commit"] for s in card["segments"]} == {card["provenance"]["commit"]}
     # the run's real rate: its steps over its wall time, both sessions
     assert card["wall_s"] > state["wall_s"]
     assert card["steps_per_s"] == pytest.approx(TOTAL / card["wall_s"])
@@ -109,7 +113,8 @@ def test_a_run_killed_before_its_first_checkpoint_starts_again_cleanly(
 
     cfg, out = _tiny(short_configs), tmp_path / "run"
     out.mkdir()
-    write_run_card(out, cfg, 0, status="running")
+    write_run_card(out, cfg, 0, begins_at=0, status="running")
+    write_run_card(out, cfg, 0, begins_at=ROLLOUT, status="running")  # a resume, then the kill
     (out / "metrics.csv").write_text(
         "timesteps,wall_s,episodes,ep_rew_mean,ep_len_mean,fps\n"
         f"{ROLLOUT},1.0,0,nan,nan,64.0\n{2 * ROLLOUT},2.0,0,nan,nan,64.0\n"
@@ -126,6 +131,8 @@ def test_a_run_killed_before_its_first_checkpoint_starts_again_cleanly(
         "timesteps,wall_s,score,fall_rate,steps_on_plan,mutual_force_l_rms"
     ]
     assert not (out / "best").exists() and result.best_score is None
+    card = json.loads((out / "run_card.json").read_text())
+    assert [s["from_timesteps"] for s in card["segments"]] == [0]  # a new run, a new list
 
 
 def test_truncating_at_zero_keeps_the_header_only(tmp_path: Path) -> None:

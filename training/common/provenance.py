@@ -5,7 +5,9 @@ table or a JSON file can be traced back to the configuration and the code that m
 The commit is ``git rev-parse --short HEAD`` of the repository holding the configuration,
 with ``+dirty`` when that working tree has uncommitted changes (tracked or untracked files
 outside ``.gitignore``), or ``"unknown"`` when git is absent, fails or the directory is in
-no repository: recording provenance never makes a run fail.
+no repository: recording provenance never makes a run fail. A command whose outputs lie
+inside the repository (an experiment under ``docs/results/``) names them in ``exclude``:
+its own checkpoints are not uncommitted code.
 """
 
 from __future__ import annotations
@@ -41,30 +43,39 @@ def _git(directory: Path, *args: str) -> str | None:
     return done.stdout if done.returncode == 0 else None
 
 
-def git_commit(path: str | Path) -> str:
-    """Short commit of the repository holding ``path`` (``+dirty`` if modified), or unknown."""
+def git_commit(path: str | Path, *, exclude: str | Path | None = None) -> str:
+    """Short commit of the repository holding ``path`` (``+dirty`` if modified, changes
+    under ``exclude`` aside), or unknown."""
     directory = Path(path)
     if directory.is_file():
         directory = directory.parent
     head = _git(directory, "rev-parse", "--short", "HEAD")
     if head is None or not head.strip():
         return UNKNOWN
-    status = _git(directory, "status", "--porcelain")
+    # the whole tree, from its top, whatever directory inside it the config is
+    pathspec = [":/"]
+    top = _git(directory, "rev-parse", "--show-toplevel")
+    if exclude is not None and top is not None:
+        outside = Path(exclude).resolve()
+        if outside.is_relative_to(Path(top.strip()).resolve()):  # else git refuses the spec
+            pathspec.append(f":(exclude){outside}")
+    status = _git(directory, "status", "--porcelain", "--", *pathspec)
     if status is None:
         return f"{head.strip()}+unknown-status"
     return head.strip() + ("+dirty" if status.strip() else "")
 
 
-def provenance(config: str | Path) -> dict[str, str]:
+def provenance(config: str | Path, *, exclude: str | Path | None = None) -> dict[str, str]:
     """``config_dir`` (resolved), ``commit`` of its repository and the package ``version``.
 
-    ``config`` is a configuration directory or file (a file's directory is recorded).
+    ``config`` is a configuration directory or file (a file's directory is recorded);
+    ``exclude`` a path whose changes do not make the commit dirty (the command's own output).
     """
     path = Path(config).resolve()
     directory = path.parent if path.is_file() else path
     return {
         "config_dir": str(directory),
-        "commit": git_commit(directory),
+        "commit": git_commit(directory, exclude=exclude),
         "version": package_version(),
     }
 

@@ -306,7 +306,7 @@ def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> Tr
         model = build_model(cfg, venv, seed, out / "tensorboard")
         venv.seed(worker_seed(seed, cfg.n_envs))  # PPO's set_random_seed gave them seed + i
         done, elapsed = 0, 0.0
-    write_run_card(out, cfg, seed, status="running")
+    write_run_card(out, cfg, seed, begins_at=done, status="running")
     # rows logged after ``done`` (after the checkpoint, or every row at 0) come again
     callbacks = RunCallbacks(cfg, seed, out, venv, elapsed_before=elapsed, resumed_at=done)
     remaining = max(0, cfg.timesteps - done)

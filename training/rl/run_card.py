@@ -2,6 +2,10 @@
 
 Resolved config, seed, package versions, commit, wall time and steps/s; ``status`` is
 ``running`` until the run finishes. Written atomically (temporary file, then rename).
+A run resumed across sessions may train on several commits: ``segments`` lists each start
+and resume, the step it began from and the commit it ran on (a start from scratch begins
+the list again). The commit ignores the run's own directory, so a run written inside the
+repository (an experiment under ``docs/results/``) is not ``+dirty`` by its own checkpoints.
 
 ``robot`` is the robot a policy was trained on: the resolved robot, gait, sensor, estimator
 and corrector configuration (``RunConfig``) of the run's config dir. A policy evaluated on a
@@ -92,21 +96,31 @@ def robot_differences(trained: dict[str, Any], now: dict[str, Any]) -> list[str]
     return differences
 
 
-def write_run_card(out: Path, cfg: TrainConfig, seed: int, **fields: Any) -> dict[str, Any]:
-    """Write ``out/run_card.json`` (fields: status, wall_s, steps_per_s, best, ...)."""
+def write_run_card(
+    out: Path, cfg: TrainConfig, seed: int, *, begins_at: int | None = None, **fields: Any
+) -> dict[str, Any]:
+    """Write ``out/run_card.json`` (fields: status, wall_s, steps_per_s, best, ...);
+    ``begins_at``, the step a start (0) or a resume begins from, adds a segment."""
     path = out / "run_card.json"
     previous: dict[str, Any] = json.loads(path.read_text()) if path.is_file() else {}
     env_dir = cfg.env.get("config_dir")
     config = cfg.to_dict()
     config["env"] = stored_config_dir(config["env"], out)
+    source = provenance(env_dir or CONFIG_DIR, exclude=out)
+    segments = list(previous.get("segments", []))
+    if begins_at is not None:
+        # a resume continues from its checkpoint: what ran past it was trained again
+        segments = [s for s in segments if s["from_timesteps"] < begins_at] if begins_at else []
+        segments.append({"from_timesteps": int(begins_at), "commit": source["commit"]})
     card = {
         **previous,
         "config": config,
         "env_resolved": stored_config_dir(resolved_env(cfg), out),
         "seed": seed,
         "packages": package_versions(),
-        "provenance": stored_config_dir(provenance(env_dir or CONFIG_DIR), out),
+        "provenance": stored_config_dir(source, out),
         "robot": robot_config(Path(env_dir) if env_dir else CONFIG_DIR),
+        "segments": segments,
         **fields,
     }
     partial = path.with_suffix(".json.partial")
