@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -133,6 +134,38 @@ def test_a_run_killed_before_its_first_checkpoint_starts_again_cleanly(
     assert not (out / "best").exists() and result.best_score is None
     card = json.loads((out / "run_card.json").read_text())
     assert [s["from_timesteps"] for s in card["segments"]] == [0]  # a new run, a new list
+
+
+@pytest.mark.skipif(shutil.which("git") is None, reason="git not installed")
+def test_an_experiments_runs_inside_a_repository_record_its_clean_commit(
+    tmp_path: Path,
+) -> None:
+    """An experiment committed in the repository it runs from (docs/results/...): its second
+    run's card names the commit, not '+dirty' from the first run's checkpoints; a run alone
+    there would be dirty by them."""
+    from conftest import write_short_configs
+
+    from training.rl.ppo import train
+
+    repo = tmp_path / "repo"
+    configs = write_short_configs(repo / "configs")
+    git = ["git", "-C", str(repo), "-c", "user.name=t", "-c", "user.email=t@example.org"]
+    subprocess.run([*git, "init", "-q"], check=True)
+    subprocess.run([*git, "add", "."], check=True)
+    subprocess.run([*git, "commit", "-q", "-m", "configs"], check=True)
+    head = subprocess.run(
+        [*git, "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
+    ).stdout.strip()
+    cfg = _tiny(configs, timesteps=ROLLOUT)
+    experiment = repo / "docs" / "results" / "step"
+    for seed in (0, 1):
+        train(cfg, seed, experiment / "runs" / f"hybrid-{seed}", within=experiment)
+    card = json.loads((experiment / "runs" / "hybrid-1" / "run_card.json").read_text())
+    assert card["provenance"]["commit"] == head
+    assert card["segments"] == [{"from_timesteps": 0, "commit": head}]
+    alone = train(cfg, 2, experiment / "runs" / "hybrid-2")
+    card = json.loads((alone.out / "run_card.json").read_text())
+    assert card["provenance"]["commit"] == f"{head}+dirty"
 
 
 def test_truncating_at_zero_keeps_the_header_only(tmp_path: Path) -> None:

@@ -77,7 +77,7 @@ def train_arms(
             continue
         train_cfg = cfg.train_config(arm, configs)
         print(f"{directory.name}: training {train_cfg.timesteps} steps")
-        train(train_cfg, seed, directory, resume=directory.exists())
+        train(train_cfg, seed, directory, resume=directory.exists(), within=out)
         runs[arm.name].append(directory)
     return runs
 

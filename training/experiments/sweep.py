@@ -70,7 +70,7 @@ def trial(config: dict[str, Any]) -> dict[str, Any]:
     directory = run_directory(out, entry["arm"], int(entry["seed"]))
     if not complete_checkpoint(directory / FINAL):
         train_cfg = TrainConfig.from_mapping(entry["train"], source=f"trial {entry['key']}")
-        train(train_cfg, int(entry["seed"]), directory, resume=directory.exists())
+        train(train_cfg, int(entry["seed"]), directory, resume=directory.exists(), within=out)
     records = evaluate_run(directory, config["evaluation"], workers=int(config["workers"]))
     return trial_metrics(directory, records)
 

@@ -270,8 +270,12 @@ def privileged_size(cfg: TrainConfig) -> int:
     return sum(PRIVILEGED_GROUPS[g].size for g in groups)
 
 
-def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> TrainResult:
-    """Train one PPO policy (module docstring); outputs under ``out``."""
+def train(
+    cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False, within: Path | None = None
+) -> TrainResult:
+    """Train one PPO policy (module docstring); outputs under ``out``, itself inside
+    ``within`` when one experiment writes many runs (changes there are its own output, not
+    uncommitted code, to the run card's commit)."""
     from training.rl.callbacks import RunCallbacks
     from training.rl.run_card import write_run_card
 
@@ -306,7 +310,8 @@ def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> Tr
         model = build_model(cfg, venv, seed, out / "tensorboard")
         venv.seed(worker_seed(seed, cfg.n_envs))  # PPO's set_random_seed gave them seed + i
         done, elapsed = 0, 0.0
-    write_run_card(out, cfg, seed, begins_at=done, status="running")
+    own_output = within or out
+    write_run_card(out, cfg, seed, own_output=own_output, begins_at=done, status="running")
     # rows logged after ``done`` (after the checkpoint, or every row at 0) come again
     callbacks = RunCallbacks(cfg, seed, out, venv, elapsed_before=elapsed, resumed_at=done)
     remaining = max(0, cfg.timesteps - done)
@@ -325,15 +330,18 @@ def train(cfg: TrainConfig, seed: int, out: Path, *, resume: bool = False) -> Tr
         save_atomically(model, venv, checkpoint, state)
         save_atomically(model, venv, out / FINAL, state)
     except KeyboardInterrupt:
-        raise _save_interrupted(model, venv, callbacks, cfg, seed, out, done) from None
+        raise _save_interrupted(
+            model, venv, callbacks, cfg, seed, out, done, own_output=own_output
+        ) from None
     finally:
         venv.close()
     best = callbacks.best_score
     # the run's own rate over its whole life (every resume's steps and wall time)
     steps_per_s = model.num_timesteps / max(1e-9, wall)
     write_run_card(
-        out, cfg, seed, status="finished", wall_s=wall, steps_per_s=steps_per_s, best=best
-    )
+        out, cfg, seed, own_output=own_output,
+        status="finished", wall_s=wall, steps_per_s=steps_per_s, best=best,
+    )  # fmt: skip
     return TrainResult(out, int(model.num_timesteps), wall, steps_per_s, best)
 
 
@@ -347,8 +355,9 @@ class TrainingInterrupted(KeyboardInterrupt):
 
 
 def _save_interrupted(
-    model: Any, venv: Any, callbacks: Any, cfg: TrainConfig, seed: int, out: Path, done: int
-) -> TrainingInterrupted:
+    model: Any, venv: Any, callbacks: Any, cfg: TrainConfig, seed: int, out: Path, done: int,
+    *, own_output: Path,
+) -> TrainingInterrupted:  # fmt: skip
     """On Ctrl-C: a checkpoint of the policy counted at the last rollout it finished learning
     from (the rollout under way is collected again on resume, as after a kill), when that
     is past the run's last checkpoint; the run card marked ``interrupted``."""
@@ -369,8 +378,9 @@ def _save_interrupted(
         steps = 0
         saved = "no rollout learned yet, nothing saved (a resume starts from scratch)"
     write_run_card(
-        out, cfg, seed, status="interrupted", wall_s=wall, steps_per_s=steps / max(wall, 1e-9)
-    )
+        out, cfg, seed, own_output=own_output,
+        status="interrupted", wall_s=wall, steps_per_s=steps / max(wall, 1e-9),
+    )  # fmt: skip
     return TrainingInterrupted(out, steps, saved)
 
 

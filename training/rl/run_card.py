@@ -4,8 +4,9 @@ Resolved config, seed, package versions, commit, wall time and steps/s; ``status
 ``running`` until the run finishes. Written atomically (temporary file, then rename).
 A run resumed across sessions may train on several commits: ``segments`` lists each start
 and resume, the step it began from and the commit it ran on (a start from scratch begins
-the list again). The commit ignores the run's own directory, so a run written inside the
-repository (an experiment under ``docs/results/``) is not ``+dirty`` by its own checkpoints.
+the list again). The commit ignores the run's own directory (an experiment's, for its runs),
+so a run written inside the repository (under ``docs/results/``) is not ``+dirty`` by its
+own checkpoints.
 
 ``robot`` is the robot a policy was trained on: the resolved robot, gait, sensor, estimator
 and corrector configuration (``RunConfig``) of the run's config dir. A policy evaluated on a
@@ -97,16 +98,18 @@ def robot_differences(trained: dict[str, Any], now: dict[str, Any]) -> list[str]
 
 
 def write_run_card(
-    out: Path, cfg: TrainConfig, seed: int, *, begins_at: int | None = None, **fields: Any
-) -> dict[str, Any]:
+    out: Path, cfg: TrainConfig, seed: int, *, own_output: Path | None = None,
+    begins_at: int | None = None, **fields: Any,
+) -> dict[str, Any]:  # fmt: skip
     """Write ``out/run_card.json`` (fields: status, wall_s, steps_per_s, best, ...);
+    ``own_output`` the directory whose changes the commit ignores (default ``out``);
     ``begins_at``, the step a start (0) or a resume begins from, adds a segment."""
     path = out / "run_card.json"
     previous: dict[str, Any] = json.loads(path.read_text()) if path.is_file() else {}
     env_dir = cfg.env.get("config_dir")
     config = cfg.to_dict()
     config["env"] = stored_config_dir(config["env"], out)
-    source = provenance(env_dir or CONFIG_DIR, exclude=out)
+    source = provenance(env_dir or CONFIG_DIR, exclude=own_output or out)
     segments = list(previous.get("segments", []))
     if begins_at is not None:
         # a resume continues from its checkpoint: what ran past it was trained again
