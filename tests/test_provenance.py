@@ -20,15 +20,20 @@ def _git(repo: Path, *args: str) -> str:
     return subprocess.run([*command, *args], capture_output=True, text=True, check=True).stdout
 
 
-@needs_git
-def test_commit_of_the_config_repository_and_its_dirty_marker(tmp_path: Path) -> None:
-    repo = tmp_path / "repo"
+def _committed_configs(repo: Path) -> str:
+    """A repository with ``configs/gait.yaml`` committed; its short commit."""
     (repo / "configs").mkdir(parents=True)
     _git(repo, "init", "-q")
     (repo / "configs" / "gait.yaml").write_text("step_time: 0.6\n")
     _git(repo, "add", ".")
     _git(repo, "commit", "-q", "-m", "configs")
-    head = _git(repo, "rev-parse", "--short", "HEAD").strip()
+    return _git(repo, "rev-parse", "--short", "HEAD").strip()
+
+
+@needs_git
+def test_commit_of_the_config_repository_and_its_dirty_marker(tmp_path: Path) -> None:
+    repo = tmp_path / "repo"
+    head = _committed_configs(repo)
     assert git_commit(repo / "configs") == head
     assert provenance(repo / "configs" / "gait.yaml")["config_dir"] == str(repo / "configs")
     (repo / "configs" / "gait.yaml").write_text("step_time: 0.7\n")
@@ -42,12 +47,7 @@ def test_a_commands_own_output_inside_the_repository_does_not_make_it_dirty(
     """An experiment under docs/results/ writes its checkpoints into the repository: they
     are not uncommitted code; a change anywhere else still is."""
     repo = tmp_path / "repo"
-    (repo / "configs").mkdir(parents=True)
-    _git(repo, "init", "-q")
-    (repo / "configs" / "gait.yaml").write_text("step_time: 0.6\n")
-    _git(repo, "add", ".")
-    _git(repo, "commit", "-q", "-m", "configs")
-    head = _git(repo, "rev-parse", "--short", "HEAD").strip()
+    head = _committed_configs(repo)
     run = repo / "docs" / "results" / "run"
     run.mkdir(parents=True)
     (run / "checkpoint.zip").write_bytes(b"weights")
