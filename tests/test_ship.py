@@ -120,8 +120,19 @@ def test_ship_refuses_what_is_not_a_finished_run(two_runs: list[Path], tmp_path:
     shutil.copytree(two_runs[1], unfinished)
     card = json.loads((unfinished / "run_card.json").read_text())
     (unfinished / "run_card.json").write_text(json.dumps({**card, "status": "running"}))
-    with pytest.raises(ValueError, match="'running', not finished"):
+    with pytest.raises(ValueError, match=r"not finished.*running \('running'\)"):
         ship([unfinished], tmp_path / "out")
+    # nor among finished ones, though it validates lower and would not be chosen (it
+    # still counts in its arm's mean, and may yet validate higher)
+    lower = tmp_path / "running_lower"
+    shutil.copytree(two_runs[0], lower)
+    card = json.loads((lower / "run_card.json").read_text())
+    (lower / "run_card.json").write_text(json.dumps({**card, "status": "interrupted"}))
+    with pytest.raises(ValueError, match="not finished") as refused:
+        ship([two_runs[1], lower], tmp_path / "out")
+    assert f"{lower} ('interrupted')" in str(refused.value)
+    assert str(two_runs[1]) not in str(refused.value)
+    assert not (tmp_path / "out").exists()
 
 
 def test_a_field_added_since_training_is_no_difference() -> None:

@@ -20,6 +20,8 @@ from there, ``provenance.config_dir`` the config dir the run read.
 
 Given several runs of one arm (the seeds of an experiment), ships the one whose best
 validation score is highest (ties: the first given): model selection on validation only.
+Every run given must be finished (its card says so): a run still training has only a
+best-so-far.
 With ``by_arm`` the runs are of several arms (``<arm>-<seed>``, as ``biped compare`` names
 them): the arm whose runs' best validation scores have the highest mean is chosen first
 (``trained_in.arm_means``), then its best run, so one lucky seed does not pick the arm.
@@ -64,6 +66,10 @@ def _robot_of(card: dict[str, Any], run: Path) -> dict[str, Any]:
     return robot_config(Path(config_dir))
 
 
+def _status(run: Path) -> Any:
+    return json.loads((run / CARD).read_text()).get("status")
+
+
 def arm_of(run: Path) -> str:
     """The arm of a run directory named ``<arm>-<seed>``."""
     arm, _, seed = run.name.rpartition("-")
@@ -81,6 +87,11 @@ def ship(runs: list[Path], to: Path, *, by_arm: bool = False) -> Path:
         missing = [f for f in (MODEL_FILE, NORMALISATION_FILE) if not (run / BEST / f).is_file()]
         if missing or not (run / CARD).is_file():
             raise FileNotFoundError(f"{run}: not a finished run (missing best/{missing} or {CARD})")
+    # a run still training has a best-so-far: choosing among such is not the experiment's choice
+    unfinished = {run: status for run in runs if (status := _status(run)) != "finished"}
+    if unfinished:
+        listed = ", ".join(f"{run} ({status!r})" for run, status in unfinished.items())
+        raise ValueError(f"ship: not finished, by their run cards: {listed}")
     scored = [(best_validation(run), run) for run in runs]
     candidates, arm_means = scored, None
     if by_arm:
@@ -94,8 +105,6 @@ def ship(runs: list[Path], to: Path, *, by_arm: bool = False) -> Path:
     from training.rl.run_card import read_run_card
 
     card = read_run_card(chosen / CARD)  # its paths resolved, absolute
-    if card.get("status") != "finished":
-        raise ValueError(f"{chosen}: its run card says {card.get('status')!r}, not finished")
     card["robot"] = _robot_of(card, chosen)
     card["trained_in"] = {
         "run": stored_path(chosen, to),
