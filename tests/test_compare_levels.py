@@ -122,3 +122,62 @@ def test_the_report_says_how_many_seeds_a_level_was_walked_on(tmp_path) -> None:
     text = report.read_text()
     assert "seeds: 2 a scenario at the severe level" in text
     assert "| severe | hybrid | 1 | 1/2 (50%" in text
+
+
+def test_a_diverged_episode_is_no_standing_walk_in_any_pair() -> None:
+    """A simulation that diverged is neither a fall nor a walk (envs/grading.py): the pair
+    it belongs to is left out, whichever side diverged. Paper fell on seed 0, stood on 1-2
+    and diverged on 3 (its RMS over a cut window: 0 N); the run diverged on seed 0 and stood
+    on 1-3. Counted as stands they would give -25 pp and a mutual mean of (-10 - 10 + 30) / 3;
+    the graded pairs (seeds 1, 2) give 0 pp and 30 - 40 = -10 N."""
+    paper = [_record("paper", "paper", "s", i, i == 0, 40.0) for i in range(4)]
+    paper[3].update(physics_diverged=True, mutual_force_l_rms=0.0)
+    run = [_record("hybrid", "h0", "s", i, False, 30.0) for i in range(4)]
+    run[0]["physics_diverged"] = True
+    falls, mutual = paired_differences(run, paper)
+    assert falls == pytest.approx(0.0)
+    assert mutual == pytest.approx(-10.0)
+    with pytest.raises(ValueError, match="graded"):
+        paired_differences(run[:1], paper)
+
+
+def test_a_run_without_a_pair_that_stood_is_counted_out_of_the_mutual_mean_aloud() -> None:
+    """Three runs; in h2's only episode it fell: it has no Δ mutual F_l, and the mean over
+    h0 (-10) and h1 (+20) says it is over 2 of the 3 runs."""
+    records = [_record("paper", "paper", "a_hard", 0, False, 40.0)]
+    records += [_record("hybrid", "h0", "a_hard", 0, False, 30.0),
+                _record("hybrid", "h1", "a_hard", 0, False, 60.0),
+                _record("hybrid", "h2", "a_hard", 0, True, 0.0)]  # fmt: skip
+    rows = level_rows(records, {"a_hard": "hard"}, ["paper", "hybrid"], "paper", reps=200,
+                      rng=np.random.default_rng(0))  # fmt: skip
+    hybrid = next(row for row in rows if row[1] == "hybrid")
+    assert hybrid[2] == "3"
+    assert hybrid[7].startswith("+5.0 [") and hybrid[7].endswith("] (2 of 3 runs)")
+
+
+def test_the_report_leaves_diverged_episodes_out_and_counts_them(tmp_path) -> None:
+    """Paper fell in both severe episodes; the run stood in one and diverged in the other:
+    its falls are 0 of 1 graded episode, its Δ -100 pp over the one pair, and the report
+    names the divergence."""
+    from training.experiments.aggregate import FIGURES
+    from training.experiments.compare_config import CompareConfig
+    from training.experiments.compare_report import write_report
+
+    cfg = CompareConfig.from_mapping({
+        "name": "diverged", "seeds": [0], "timesteps": 1,
+        "arms": [{"name": "hybrid", "train": "train/hybrid.yaml"}],
+        "analytic": ["paper"], "evaluation": {"bootstrap_reps": 100},
+    })  # fmt: skip
+    figures = {**dict.fromkeys(FIGURES, 1.0), "steps_on_plan": 4, "steps_planned": 8}
+    records = [{**figures, **_record("paper", "paper", "a_severe", seed, True, 1.0)}
+               for seed in (0, 1)]  # fmt: skip
+    records += [
+        {**figures, **_record("hybrid", "h0", "a_severe", 0, False, 1.0)},
+        {**figures, **_record("hybrid", "h0", "a_severe", 1, False, 1.0),
+         "physics_diverged": True},
+    ]  # fmt: skip
+    text = write_report(cfg, tmp_path, records, {"hybrid": []}, wall_s=1.0,
+                        levels={"a_severe": "severe"}).read_text()  # fmt: skip
+    assert "simulation diverged" in text and "hybrid 1." in text
+    assert "| severe | hybrid | 1 | 0/1 (0%" in text
+    assert "| -100.0 |" in text

@@ -481,31 +481,55 @@ def test_the_validation_score_has_its_own_interval() -> None:
     assert all(math.isnan(v) for v in validation_interval([record(False, 10)]))
 
 
-def test_the_report_checks_that_selection_ranks_runs_as_the_evaluation(tmp_path: Path) -> None:
-    """The report's rank check (issue 22, item 6): Kendall's τ between each run's selected
-    validation score and its evaluation task score: +1 in the same order, −1 reversed."""
+def test_the_report_checks_selection_within_each_arm_on_the_validations_level(
+    tmp_path: Path,
+) -> None:
+    """The report's rank check (issue 22, item 6), like for like: within an arm (what
+    selection chooses is which run ships), each run's validation score against its task
+    score on the evaluation's scenarios at the validation's level. Three runs stand 1, 2
+    and 4 of 4 severe episodes (task scores 0.625, 0.75, 1.0): validated in that order τ
+    is +1 and the run shipped ranks 1st; reversed, -1 and 3rd. A flat scenario ordering the
+    runs the other way is left out of the check; with it, the order is gone."""
     import json
 
     from training.experiments.compare_report import selection_agreement
 
     def experiment(validation: list[float], stood: list[int]) -> tuple[dict, dict]:
         runs, records = {"hybrid": []}, {"hybrid": []}
+        root = tmp_path / f"{len(list(tmp_path.iterdir()))}"
         for seed, (score, standing) in enumerate(zip(validation, stood, strict=True)):
-            run = tmp_path / f"{len(list(tmp_path.iterdir()))}" / f"hybrid-{seed}"
+            run = root / f"hybrid-{seed}"
             (run / "best").mkdir(parents=True)
             (run / "best" / "state.json").write_text(json.dumps({"score": score, "timesteps": 10}))
             runs["hybrid"].append(run)
-            for episode in range(4):  # ``standing`` of 4 episodes stood, all on plan
+            model = f"../runs/hybrid-{seed}/best"
+            for episode in range(4):  # ``standing`` of 4 severe episodes stood, all on plan
                 records["hybrid"].append(
-                    {"model": f"../runs/hybrid-{seed}/best", "scenario": "push", "fell":
-                     episode >= standing, "steps_on_plan": 10, "steps_planned": 10}
+                    {"model": model, "scenario": "push_severe", "fell": episode >= standing,
+                     "steps_on_plan": 10, "steps_planned": 10}
+                )  # fmt: skip
+            for episode in range(4):  # on flat, the reverse: the fewer severe stands, the more
+                records["hybrid"].append(
+                    {"model": model, "scenario": "flat", "fell": episode >= 5 - standing,
+                     "steps_on_plan": 10, "steps_planned": 10}
                 )  # fmt: skip
         return runs, records
 
-    _, agree = selection_agreement(*experiment([1.0, 1.5, 1.9], [1, 2, 4]))
-    assert agree["kendall_tau"] == pytest.approx(1.0)
+    severe = ["push_severe"]
+    _, agree = selection_agreement(*experiment([1.0, 1.5, 1.9], [1, 2, 4]), scenarios=severe)
+    assert agree["arms"]["hybrid"] == {
+        "runs": 3,
+        "kendall_tau": pytest.approx(1.0),
+        "ships": "hybrid-2",
+        "evaluation_rank": 1,
+    }
     assert [r["evaluation"] for r in agree["runs"]] == pytest.approx([0.625, 0.75, 1.0])
-    _, reverse = selection_agreement(*experiment([1.9, 1.5, 1.0], [1, 2, 4]))
-    assert reverse["kendall_tau"] == pytest.approx(-1.0)
-    lines, few = selection_agreement(*experiment([1.0, 1.5], [1, 2]))
-    assert lines == [] and few["kendall_tau"] is None
+    lines, reverse = selection_agreement(*experiment([1.9, 1.5, 1.0], [1, 2, 4]), scenarios=severe)
+    assert reverse["arms"]["hybrid"]["kendall_tau"] == pytest.approx(-1.0)
+    assert reverse["arms"]["hybrid"]["ships"] == "hybrid-0"
+    assert reverse["arms"]["hybrid"]["evaluation_rank"] == 3
+    assert "| hybrid | 3 | -1.00 | hybrid-0 | 3 of 3 |" in "\n".join(lines)
+    _, everywhere = selection_agreement(*experiment([1.0, 1.5, 1.9], [1, 2, 4]))
+    assert everywhere["arms"]["hybrid"]["kendall_tau"] is None  # every run scores 0.8125
+    lines, few = selection_agreement(*experiment([1.0], [1]), scenarios=severe)
+    assert lines == [] and few["arms"] == {}

@@ -95,7 +95,7 @@ def test_an_evaluation_stores_its_contenders_relative_to_itself(tmp_path: Path) 
     """A model contender is saved relative to the evaluation's directory; a record written
     before (an absolute path) is the same episode, so ``--resume`` does not run it again."""
     from training.experiments.contenders import loaded_contender, stored_contender
-    from training.experiments.evaluate import _key
+    from training.experiments.evaluate import episode_key
 
     evaluation = tmp_path / "compare" / "evaluation"
     model = tmp_path / "compare" / "runs" / "hybrid-0" / "best"
@@ -110,7 +110,11 @@ def test_an_evaluation_stores_its_contenders_relative_to_itself(tmp_path: Path) 
         "seed": 3,
     }
     new_record = {**old_record, "contender": stored}
-    assert _key(old_record, evaluation) == _key(new_record, evaluation) == (stored, "flat", 3)
+    assert (
+        episode_key(old_record, evaluation)
+        == episode_key(new_record, evaluation)
+        == (stored, "flat", 3)
+    )
 
 
 def test_stored_paths_are_relative_and_resolve_back(tmp_path: Path) -> None:

@@ -32,7 +32,7 @@ from envs.scenarios import load_suite
 from training.common.args import analytic_mode
 from training.experiments.compare_config import ArmConfig, CompareConfig
 from training.experiments.contenders import model_contender, stored_contender
-from training.experiments.evaluate import run_episodes
+from training.experiments.evaluate import episode_key, run_episodes
 from training.rl.train_config import TrainConfig
 
 RUNS = "runs"
@@ -219,17 +219,29 @@ def compare(cfg: CompareConfig, out: Path, *, config_file: str | Path | None = N
         jobs, evaluation / "episodes.jsonl", config_dir=configs, workers=cfg.jobs
     )
     wanted = {(stored_contender(c, evaluation), s.name, seed) for c, s, seed in jobs}
-    records = [  # an earlier invocation's other scenarios or contenders are not reported
-        r for r in records if (r.get("contender", r["mode"]), r["scenario"], r["seed"]) in wanted
-    ]
+    # an earlier invocation's other scenarios or contenders are not reported; a record is
+    # known by the key the evaluation resumed by (a model path stored absolute is the same)
+    records = [r for r in records if episode_key(r, evaluation) in wanted]
     for record in records:
-        contender = record.get("contender", record["mode"])
+        contender = episode_key(record, evaluation)[0]
         record["arm"] = arm_of.get(contender, contender)
     wall = time.perf_counter() - start
     levels = {scenario.name: scenario.level for scenario in suite.scenarios}
     return write_report(
-        cfg, out, records, runs, wall_s=wall, baselines=baselines, levels=levels, signals=signals
-    )
+        cfg, out, records, runs, wall_s=wall, baselines=baselines, levels=levels,
+        signals=signals, validation_levels=validation_levels(cfg, configs),
+    )  # fmt: skip
+
+
+def validation_levels(cfg: CompareConfig, configs: Path) -> set[str]:
+    """The levels of the scenarios the arms validate on (the selection check's)."""
+    from training.rl.callbacks import validation_episodes
+
+    return {
+        scenario.level
+        for arm in cfg.arms
+        for scenario, _ in validation_episodes(cfg.train_config(arm, configs))
+    }
 
 
 def run_signals(

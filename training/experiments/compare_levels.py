@@ -15,7 +15,11 @@ the same (scenario, seed) episodes, so the comparison is paired: for each traine
 then the mean over runs with a 95 % bootstrap interval over runs (``training/common/intervals.py``'s
 stratified bootstrap with the level as one task; an interval over training seeds, the
 uncertainty the field asks for). An analytic mode is one run: its Δ has no interval, its
-fall rate's Wilson interval is in the table beside it.
+fall rate's Wilson interval is in the table beside it. A run with no episode in which both
+stood has no Δ mutual F_l: the mean is then over the runs that have one, and says how many.
+
+An episode whose simulation diverged is neither a fall nor a walk (``envs/grading.py``): a
+pair in which either side diverged is left out, as the per-scenario aggregate leaves it.
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from training.common.intervals import binomial_ci, stratified_bootstrap_ci
+from training.experiments.aggregate import physics_diverged
 
 LEVEL_ORDER = ("nominal", "mild", "hard", "severe", "custom")
 
@@ -44,10 +49,14 @@ def paired_differences(
 ) -> tuple[float, float]:
     """(Δ fall rate, Δ mutual F_l RMS) of one run against the reference on the episodes
     both walked (module docstring); Δ mutual F_l is NaN when no pair stood in both."""
-    by_episode = {_episode_key(r): r for r in reference}
-    pairs = [(r, by_episode[_episode_key(r)]) for r in run_records if _episode_key(r) in by_episode]
+    by_episode = {_episode_key(r): r for r in reference if not physics_diverged(r)}
+    pairs = [
+        (r, by_episode[_episode_key(r)])
+        for r in run_records
+        if _episode_key(r) in by_episode and not physics_diverged(r)
+    ]
     if not pairs:
-        raise ValueError("no episode of the run was walked by the reference too")
+        raise ValueError("no episode of the run was walked (and graded) by the reference too")
     falls = float(np.mean([float(a["fell"]) - float(b["fell"]) for a, b in pairs]))
     stood = [
         a["mutual_force_l_rms"] - b["mutual_force_l_rms"]
@@ -61,10 +70,12 @@ def _interval(values: list[float], reps: int, rng: np.random.Generator, scale: f
     finite = np.asarray([v for v in values if np.isfinite(v)], dtype=float) * scale
     if finite.size == 0:
         return "-"
+    # a run without the figure (no episode both stood) is not silently out of the mean
+    of_runs = f" ({finite.size} of {len(values)} runs)" if finite.size < len(values) else ""
     if finite.size < 2:
-        return f"{finite[0]:+.1f}"
+        return f"{finite[0]:+.1f}{of_runs}"
     estimate = stratified_bootstrap_ci(finite[:, None], _mean, reps=reps, rng=rng)
-    return f"{estimate.point:+.1f} [{estimate.low:+.1f}, {estimate.high:+.1f}]"
+    return f"{estimate.point:+.1f} [{estimate.low:+.1f}, {estimate.high:+.1f}]{of_runs}"
 
 
 def _mean(scores: np.ndarray) -> float:

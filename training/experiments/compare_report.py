@@ -10,14 +10,19 @@
   and the probability that each arm improves on the reference (the paper's corrector);
   an analytic mode is one "run" per scenario;
 - figures: learning curves (validation score and episode return against steps, one line
-  per run, one colour per arm) and per-scenario bars (``training/common/display.py``'s colours).
+  per run, one colour per arm) and per-scenario bars (``training/common/display.py``'s colours);
+- model selection against the evaluation, within each arm (:func:`selection_agreement`).
+
+An episode whose simulation diverged is neither a fall nor a walk (``envs/grading.py``):
+every table leaves it out (a paired figure, the pair it belongs to), and the report says
+how many each contender had.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -237,20 +242,31 @@ def _level_sections(
 
 
 def selection_agreement(
-    runs: dict[str, list[Path]], by_arm: dict[str, list[dict[str, Any]]]
+    runs: dict[str, list[Path]],
+    by_arm: dict[str, list[dict[str, Any]]],
+    *,
+    scenarios: Collection[str] | None = None,
 ) -> tuple[list[str], dict[str, Any]]:
-    """Does model selection agree with the evaluation (issue 22, item 6)? Each trained run's
-    selected checkpoint (``best/``): its validation score and step, against its evaluation
-    task score (the mean over scenarios); Kendall's τ between the two over every trained run
-    (a rank check: 1, the validation orders the runs as the evaluation does)."""
+    """Does model selection agree with the evaluation (issue 22, item 6)? Within an arm,
+    selection decides which run ships (``biped ship``: the highest validation score of the
+    runs' ``best/``), so the check is made there, like for like: each run's selected
+    checkpoint, its validation score against its evaluation task score over ``scenarios``
+    (the evaluation's scenarios at the validation's levels; every scenario when None);
+    per arm, Kendall's τ over its runs (1: validation orders them as the evaluation does)
+    and the evaluation rank of the run selection ships (1: the evaluation's best too)."""
     from scipy.stats import kendalltau
 
-    rows, table = [], []
+    rows: list[dict[str, Any]] = []
+    table: list[list[str]] = []
     for arm, directories in runs.items():
         for directory in directories:
             state = directory / "best" / "state.json"
-            mine = [r for r in by_arm.get(arm, []) if Path(str(r.get("model", ""))).parent.name
-                    == directory.name]  # fmt: skip
+            mine = [
+                r
+                for r in by_arm.get(arm, [])
+                if Path(str(r.get("model", ""))).parent.name == directory.name
+                and (scenarios is None or r["scenario"] in scenarios)
+            ]
             if not state.is_file() or not mine:
                 continue
             saved = json.loads(state.read_text())
@@ -259,22 +275,51 @@ def selection_agreement(
                          "step": saved.get("timesteps"), "evaluation": evaluated})  # fmt: skip
             table.append([arm, directory.name, f"{saved.get('score', math.nan):.3f}",
                           f"{saved.get('timesteps', 0):,}", f"{evaluated:.3f}"])  # fmt: skip
-    if len(rows) < 3:
-        return [], {"runs": rows, "kendall_tau": None}
-    ranks = kendalltau([r["validation"] for r in rows], [r["evaluation"] for r in rows])
-    tau = float(ranks.statistic)
+    arms: dict[str, dict[str, Any]] = {}
+    arm_table = []
+    for arm in runs:
+        mine = [r for r in rows if r["arm"] == arm]
+        if len(mine) < 2:
+            continue
+        ships = max(mine, key=lambda r: r["validation"])  # ties: the first, as ship takes
+        rank = 1 + sum(r["evaluation"] > ships["evaluation"] for r in mine)
+        tau = None
+        if len(mine) >= 3:
+            order = kendalltau([r["validation"] for r in mine], [r["evaluation"] for r in mine])
+            statistic = float(order.statistic)
+            tau = statistic if math.isfinite(statistic) else None  # all tied: no order
+        arms[arm] = {
+            "runs": len(mine),
+            "kendall_tau": tau,
+            "ships": ships["run"],
+            "evaluation_rank": rank,
+        }
+        shown_tau = "-" if tau is None else f"{tau:+.2f}"
+        arm_table.append([arm, str(len(mine)), shown_tau, ships["run"], f"{rank} of {len(mine)}"])
+    listed = None if scenarios is None else sorted(scenarios)
+    summary = {"scenarios": listed, "runs": rows, "arms": arms}
+    if not arms:
+        return [], summary
+    over = (
+        "every evaluation scenario"
+        if scenarios is None
+        else f"the {len(scenarios)} evaluation scenarios at the validation's level"
+    )
     lines = [
         "## Model selection against the evaluation",
         "",
         "Each run's selected checkpoint (`best/`: its validation score, 0-2, seeds 5000+) and "
-        f"its evaluation {SCORE} (mean over scenarios, 0-1). Kendall's τ between the two over "
-        f"the {len(rows)} trained runs: **{tau:+.2f}** (1: the validation ranks the runs as the "
-        "evaluation does; 0: no better than chance).",
+        f"its evaluation {SCORE} over {over} (0-1). Per arm, Kendall's τ between the two over "
+        "its runs (1: the validation orders them as the evaluation does; 0: no better than "
+        "chance; - with fewer than 3 runs or all tied), and where the run selection ships "
+        "(the highest validation score) ranks on the evaluation.",
+        "",
+        _table(["arm", "runs", "Kendall's τ", "selection ships", "its evaluation rank"], arm_table),
         "",
         _table(["arm", "run", "validation score", "selected at step", SCORE], table),
         "",
     ]
-    return lines, {"runs": rows, "kendall_tau": tau}
+    return lines, summary
 
 
 def signal_lines(signals: Mapping[str, Mapping[str, Any]]) -> list[str]:
@@ -349,14 +394,17 @@ def write_report(
     baselines: dict[str, float] | None = None,
     levels: Mapping[str, str] | None = None,
     signals: Mapping[str, Mapping[str, Any]] | None = None,
+    validation_levels: Collection[str] | None = None,
 ) -> Path:
     """Write ``report.md``, ``report.json``, ``learning_curves.png``, ``scenarios.png``
     (``title``: the report's heading, ``biped sweep``'s says Sweep; ``levels``: each
     scenario's level, for the by-level answer; ``signals``: each run's early signals, by
-    its directory's name)."""
-    from training.experiments.aggregate import aggregate
+    its directory's name; ``validation_levels``: the levels of the validation's scenarios,
+    for the selection check over the evaluation's scenarios at the same levels)."""
+    from training.experiments.aggregate import aggregate, physics_diverged
 
     arms = [*cfg.analytic, *(a.name for a in cfg.arms)]
+    walked, records = records, [r for r in records if not physics_diverged(r)]
     by_arm = {arm: [r for r in records if r["arm"] == arm] for arm in arms}
     scenarios = sorted({r["scenario"] for r in records}, key=[r["scenario"] for r in records].index)
     rng = np.random.default_rng(0)
@@ -369,7 +417,22 @@ def write_report(
         f"{_training_wall_s(runs) / 3600:.2f} h (the runs' cards, summed), this invocation "
         f"{wall_s / 3600:.2f} h (a resumed experiment's last part).",
         "",
+    ]
+    diverged = {arm: sum(physics_diverged(r) for r in walked if r["arm"] == arm) for arm in arms}
+    if any(diverged.values()):
+        lines += [
+            "Episodes whose simulation diverged (neither a fall nor a walk), left out of every "
+            "table below and, in a paired figure, with the episode they pair with: "
+            + ", ".join(f"{arm} {n}" for arm, n in diverged.items() if n)
+            + ".",
+            "",
+        ]
+    lines += [
         "## Every evaluation episode, per arm",
+        "",
+        "A trained arm's falls are pooled over its runs, which walk the same episodes: that "
+        "Wilson interval counts runs x episodes as independent and is narrower than the "
+        "evidence; the paired Δ over runs (By level) is the comparison.",
         "",
     ]
     rows = []
@@ -404,7 +467,12 @@ def write_report(
     lines += [_table(_score_header(cfg.reference), rows), ""]
     if levels:
         lines += _level_sections(cfg, records, by_arm, arms, scenarios, levels, rng, summary)
-    selection_lines, summary["selection"] = selection_agreement(runs, by_arm)
+    like_validation = None
+    if levels and validation_levels:
+        like_validation = [s for s in scenarios if levels.get(s) in validation_levels] or None
+    selection_lines, summary["selection"] = selection_agreement(
+        runs, by_arm, scenarios=like_validation
+    )
     lines += selection_lines
     if signals:
         lines += signal_lines(signals)
@@ -417,7 +485,7 @@ def write_report(
             + ".",
             "",
         ]
-    renamed = [{**r, "mode": r["arm"]} for r in records]
+    renamed = [{**r, "mode": r["arm"]} for r in walked]  # the aggregate counts the diverged
     aggregate_rows = aggregate(renamed)
     save_figure(
         scenario_figure(aggregate_rows, "mutual_force_l_rms", "mutual force along l, RMS (N)"),

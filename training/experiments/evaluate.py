@@ -134,7 +134,7 @@ def _run_one(job: Job) -> dict[str, Any]:
     return record
 
 
-def _key(record: dict[str, Any], base: Path) -> tuple[str, str, int]:
+def episode_key(record: dict[str, Any], base: Path) -> tuple[str, str, int]:
     """(stored contender, scenario, seed) of a record in ``base``; a record written with an
     absolute model path (before paths were stored relative) means the same model."""
     contender = str(record.get("contender", record["mode"]))
@@ -420,7 +420,7 @@ def run_episodes(
     ``biped evaluate`` (``biped compare`` calls it too). Records hold the contender in its
     stored form (:func:`stored_contender`, relative to ``results``' directory)."""
     base = results.parent
-    done = {_key(r, base) for r in read_records(results)}
+    done = {episode_key(r, base) for r in read_records(results)}
     todo: list[Job] = [
         (
             mode,
