@@ -144,6 +144,28 @@ def test_evaluate_resume_does_no_work_twice(tmp_path: Path, capsys) -> None:
     assert len(read_records(tmp_path / "episodes.jsonl")) == 1
 
 
+def test_evaluate_walks_more_seeds_at_the_levels_named(tmp_path: Path, capsys) -> None:
+    """``--episodes-by-level severe=3`` over ``--episodes 1``: an experiment's severe rows
+    walked again on their own seeds (first_seed + i), the flat scenario on one; a bad
+    LEVEL=N is refused naming it."""
+    args = ["evaluate", "--mode", "open-loop", "--suite", str(CONFIG_DIR / "scenarios" /
+            "suite.yaml"), "--only", "flat", "push_severe", "--episodes", "1",
+            "--episodes-by-level", "severe=3", "--seconds", "0.2", "--jobs", "1",
+            "--out", str(tmp_path), "--json"]  # fmt: skip
+    assert cli.main(args) == 0
+    suite = load_suite(CONFIG_DIR / "scenarios" / "suite.yaml")
+    seeds: dict[str, list[int]] = {}
+    for record in read_records(tmp_path / "episodes.jsonl"):
+        seeds.setdefault(record["scenario"], []).append(int(record["seed"]))
+    first = suite.scenario("push_severe").first_seed
+    assert seeds == {"flat": [suite.scenario("flat").first_seed],
+                     "push_severe": [first, first + 1, first + 2]}  # fmt: skip
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        cli.main(["evaluate", "--episodes-by-level", "severe=0"])
+    assert "'severe=0': N must be a whole number >= 1" in capsys.readouterr().err
+
+
 @pytest.mark.slow
 def test_demo_runs_end_to_end(tmp_path: Path) -> None:
     """The README's first command, shortened: every stage runs and leaves its outputs."""

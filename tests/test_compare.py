@@ -57,9 +57,11 @@ def test_bad_compare_config_names_the_field(tmp_path: Path, change: dict, field:
 
 
 @pytest.mark.slow
-def test_tiny_compare_end_to_end_and_resume(tmp_path: Path) -> None:
+def test_tiny_compare_end_to_end_and_resume(tmp_path: Path, monkeypatch) -> None:
     """Two seeds of a 256-step hybrid, paper and open loop on flat ground: the report has
-    every arm, the stats table and the figures; a resume trains and walks nothing again."""
+    every arm, the stats table, the selection check on the validation's level (flat) and
+    the figures; a resume trains and walks nothing again; an episode without a record
+    makes the report say it is incomplete."""
     from training.experiments.compare import compare
 
     file = tmp_path / "compare.yaml"
@@ -79,10 +81,19 @@ def test_tiny_compare_end_to_end_and_resume(tmp_path: Path) -> None:
     assert len(episodes) == 2 + 2  # paper, open loop, two hybrid runs, one episode each
     summary = json.loads((out / "report.json").read_text())
     assert summary["arms"]["hybrid"]["runs"] == 2
+    assert summary["selection"]["scenarios"] == ["flat"]  # val_flat's level, nominal
+    assert summary["selection"]["arms"]["hybrid"]["runs"] == 2
+    assert "Incomplete" not in text
     stamps = {p: p.stat().st_mtime for p in out.rglob("model.zip")}
     compare(cfg, out)
     assert {p: p.stat().st_mtime for p in out.rglob("model.zip")} == stamps
     assert len((out / "evaluation" / "episodes.jsonl").read_text().splitlines()) == 4
+    from training.experiments import compare as experiment
+
+    walked = experiment.run_episodes  # as if a worker had lost one episode
+    monkeypatch.setattr(experiment, "run_episodes", lambda *a, **k: walked(*a, **k)[:-1])
+    text = compare(cfg, out).read_text()
+    assert "Incomplete: 1 of the evaluation's 4 episodes have no record" in text
 
 
 @pytest.mark.parametrize("path", sorted((CONFIG_DIR / "compare").glob("*.yaml")), ids=str)

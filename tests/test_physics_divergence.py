@@ -259,3 +259,20 @@ def test_a_copied_controller_reads_its_own_simulations_warnings(short_configs: P
     twin.data.qvel[0] = math.nan
     assert twin.tick().physics_diverged is True and _counts(twin.data)[1] >= 1
     assert controller.tick().physics_diverged is False and _counts(data) == [0, 0, 0]
+
+
+def test_a_record_torn_by_a_kill_does_not_take_the_next_one_with_it(
+    short_configs: Path, tmp_path: Path
+) -> None:
+    """A kill mid-write leaves a torn last line; the next invocation's first record starts
+    on a line of its own, so it is read, and only the torn episode is walked again."""
+    flat = Scenario.from_mapping({"name": "flat", "families": []})
+    results = tmp_path / "out" / "episodes.jsonl"
+    results.parent.mkdir()
+    run_episodes([("paper", flat, 0)], results, config_dir=short_configs, seconds=0.2, workers=1)
+    whole = results.read_text()
+    results.write_text(whole + whole[: len(whole) // 2])  # seed 0's record again, cut short
+    jobs = [("paper", flat, 0), ("paper", flat, 1)]
+    records = run_episodes(jobs, results, config_dir=short_configs, seconds=0.2, workers=1)
+    assert sorted(r["seed"] for r in records) == [0, 1]
+    assert len(results.read_text().splitlines()) == 3  # seed 0, the torn line, seed 1

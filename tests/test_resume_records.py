@@ -111,3 +111,63 @@ def test_a_killed_and_resumed_run_has_every_row_once(
     assert result.timesteps == TOTAL
     assert _steps(out, "metrics.csv") == EVERY_ROLLOUT
     assert _steps(out, "validation.csv") == EVERY_ROLLOUT
+
+
+def test_a_kill_after_a_best_model_is_saved_leaves_a_checkpoint_at_least_as_new(
+    short_configs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Validation at 192 steps, between the periodic checkpoints at 128 and 256; a kill
+    right after its best/ is saved. The checkpoint a resume starts from is at 192 (saved
+    before the validation), so best/ is never from steps the resume trains again; the
+    resumed run has every row once, and best/ is the best row's."""
+    import json
+
+    from training.rl.callbacks import RunCallbacks
+    from training.rl.ppo import train
+
+    cfg, out = _config(short_configs), tmp_path / "run"
+    original = RunCallbacks._checkpoint
+
+    def killed_after_best(self: RunCallbacks, name: str, score: float | None = None) -> None:
+        original(self, name, score)
+        if name == "best" and self.num_timesteps == 3 * ROLLOUT:
+            raise Killed("after best/ at 192")
+
+    monkeypatch.setattr(RunCallbacks, "_checkpoint", killed_after_best)
+    with pytest.raises(Killed):
+        train(cfg, 0, out)
+    monkeypatch.undo()
+    best = json.loads((out / "best" / "state.json").read_text())
+    resume_from = json.loads((out / "checkpoint" / "state.json").read_text())
+    assert best["timesteps"] == 3 * ROLLOUT <= resume_from["timesteps"]
+    assert _steps(out, "validation.csv") == EVERY_ROLLOUT[:2]  # its row not yet written
+    train(cfg, 0, out, resume=True)
+    assert _steps(out, "validation.csv") == EVERY_ROLLOUT
+    with (out / "validation.csv").open() as handle:
+        rows = [(int(float(r["timesteps"])), float(r["score"])) for r in csv.DictReader(handle)]
+    best = json.loads((out / "best" / "state.json").read_text())
+    top = max(score for _, score in rows)
+    assert best["score"] == top
+    assert best["timesteps"] == max(step for step, score in rows if score == top)  # ties: later
+
+
+def test_a_best_model_from_steps_a_resume_discards_is_removed(tmp_path: Path, capsys) -> None:
+    """A run saved before the checkpoint preceded every validation may hold a best/ past its
+    checkpoint: resumed at 128 it goes (said aloud); resumed at 192 it stays."""
+    import json
+    from types import SimpleNamespace
+
+    from training.rl.callbacks import RunCallbacks
+
+    cfg = TrainConfig.from_mapping({"mode": "hybrid", "n_envs": 1, "timesteps": 10_000})
+    venv = SimpleNamespace(normalize_obs=lambda obs: obs)
+    for resumed_at, kept in ((3 * ROLLOUT, True), (2 * ROLLOUT, False)):
+        (tmp_path / "best").mkdir(exist_ok=True)
+        (tmp_path / "best" / "state.json").write_text(
+            json.dumps({"timesteps": 3 * ROLLOUT, "score": 1.9})
+        )
+        callbacks = RunCallbacks(cfg, 0, tmp_path, venv, 0.0, resumed_at=resumed_at)
+        callbacks.close()
+        assert (tmp_path / "best").exists() is kept
+        assert callbacks.best_score == (1.9 if kept else None)
+    assert "saved past the checkpoint at 128 steps" in capsys.readouterr().out

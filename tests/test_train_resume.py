@@ -263,3 +263,52 @@ def test_ctrl_c_in_an_experiment_says_how_to_resume_the_experiment(
     monkeypatch.setattr(walk, "walk_once", ctrl_c)
     assert cli.main(["walk", "--seconds", "0.1"]) == 130
     assert capsys.readouterr().err == "biped walk: interrupted\n"
+
+
+def test_a_save_killed_between_its_renames_is_put_back(tmp_path: Path) -> None:
+    """save_atomically renames the old directory aside, then the new one in: a kill between
+    leaves no checkpoint/ but a complete .partial (the newer) and .previous; a kill before
+    the second rename of a first save, .partial alone. The newer complete one comes back."""
+    from training.rl.run_files import (
+        MODEL_FILE,
+        NORMALISATION_FILE,
+        STATE_FILE,
+        recover_interrupted_saves,
+    )
+
+    def save(directory: Path, steps: int, complete: bool = True) -> None:
+        directory.mkdir(parents=True)
+        (directory / STATE_FILE).write_text(json.dumps({"timesteps": steps}))
+        for name in (MODEL_FILE, NORMALISATION_FILE)[: 2 if complete else 1]:
+            (directory / name).write_bytes(b"saved")
+
+    out = tmp_path / "run"
+    save(out / "checkpoint.previous", 128)
+    save(out / "checkpoint.partial", 192)
+    save(out / "best.previous", 64)
+    save(out / "best.partial", 192, complete=False)  # killed while writing: not taken
+    save(out / "final", 256)
+    assert recover_interrupted_saves(out) == ["checkpoint", "best"]
+    assert json.loads((out / "checkpoint" / STATE_FILE).read_text())["timesteps"] == 192
+    assert json.loads((out / "best" / STATE_FILE).read_text())["timesteps"] == 64
+    assert recover_interrupted_saves(out) == []
+
+
+def test_a_run_killed_after_its_final_save_is_finished_by_a_resume(
+    short_configs: Path, tmp_path: Path
+) -> None:
+    """final/ saved, the card not yet 'finished' (a kill between): not a finished run, so
+    an experiment resumes it; the resume has nothing to learn and marks it finished."""
+    from training.rl.ppo import train
+    from training.rl.run_files import run_finished
+
+    cfg, out = _tiny(short_configs), tmp_path / "run"
+    train(cfg, 0, out)
+    assert run_finished(out)
+    card = json.loads((out / "run_card.json").read_text())
+    (out / "run_card.json").write_text(json.dumps({**card, "status": "running"}))
+    assert not run_finished(out)
+    rows = _metric_steps(out)
+    result = train(cfg, 0, out, resume=True)
+    assert result.timesteps == TOTAL and run_finished(out)
+    assert _metric_steps(out) == rows

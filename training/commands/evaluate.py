@@ -6,13 +6,17 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from typing import get_args
 
 from envs.resources import CONFIG_DIR
+from envs.scenarios import Level
 from training.common.args import ANALYTIC_MODES, MODES_NOT_YET, positive_float, positive_int
 from training.common.display import print_table
 from training.common.provenance import provenance_line
 from training.experiments.aggregate import DEFAULT_METRIC, FIGURES, table_rows
 from training.experiments.evaluate import DEFAULT_SUITE, evaluate_suite
+
+LEVELS: tuple[str, ...] = get_args(Level)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -40,6 +44,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=positive_int,
         default=None,
         help="episodes per scenario (default: each scenario's own)",
+    )
+    parser.add_argument(
+        "--episodes-by-level",
+        nargs="+",
+        type=level_count,
+        default=None,
+        metavar="LEVEL=N",
+        help="episodes per scenario at these levels, over --episodes (e.g. severe=24, as "
+        "an experiment's evaluation.episodes_by_level)",
     )
     parser.add_argument(
         "--seconds",
@@ -82,6 +95,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def level_count(text: str) -> tuple[str, int]:
+    """``LEVEL=N`` of ``--episodes-by-level``: a scenario level and a positive count."""
+    level, _, count = text.partition("=")
+    if level not in LEVELS:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: the level must be one of {', '.join(LEVELS)} (LEVEL=N)"
+        )
+    if not count.isdigit() or int(count) < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: N must be a whole number >= 1 (LEVEL=N)")
+    return level, int(count)
+
+
 def run(args: argparse.Namespace) -> int:
     evaluation = evaluate_suite(
         suite_file=args.suite,
@@ -89,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
         models=args.model or (),
         only=args.only,
         episodes=args.episodes,
+        episodes_by_level=dict(args.episodes_by_level or ()),
         seconds=args.seconds,
         config_dir=args.config_dir,
         ideal_sensors=args.ideal_sensors,

@@ -30,6 +30,7 @@ from typing import Any
 from envs.resources import CONFIG_DIR
 from envs.scenarios import load_suite
 from training.common.args import analytic_mode
+from training.common.atomic import write_text_atomically
 from training.experiments.compare_config import ArmConfig, CompareConfig
 from training.experiments.contenders import model_contender, stored_contender
 from training.experiments.evaluate import episode_key, run_episodes
@@ -63,14 +64,16 @@ def train_arms(
     seed across the arms, so an experiment stopped halfway has every arm at the same seeds.
     ``train_missing=False`` lists the finished runs only (a report of what exists)."""
     from training.rl.ppo import train
-    from training.rl.run_files import FINAL, complete_checkpoint
+    from training.rl.run_files import recover_interrupted_saves, run_finished
 
     runs: dict[str, list[Path]] = {arm.name: [] for arm in cfg.arms}
     for arm, seed in training_order(cfg):
         directory = run_directory(out, arm.name, seed)
         if directory.exists():
             _check_same_config(directory, cfg.train_config(arm, configs))
-        if complete_checkpoint(directory / FINAL):
+            if train_missing:
+                recover_interrupted_saves(directory)
+        if run_finished(directory):
             runs[arm.name].append(directory)
             continue
         if not train_missing:
@@ -198,7 +201,7 @@ def compare(cfg: CompareConfig, out: Path, *, config_file: str | Path | None = N
 
     check_experiment(out, cfg, config_file)
     out.mkdir(parents=True, exist_ok=True)
-    (out / EXPERIMENT_FILE).write_text(json.dumps(cfg.to_dict(), indent=2))
+    write_text_atomically(out / EXPERIMENT_FILE, json.dumps(cfg.to_dict(), indent=2))
     start = time.perf_counter()
     configs = snapshot_configs(out)
     runs = train_arms(cfg, out, configs)
@@ -222,6 +225,10 @@ def compare(cfg: CompareConfig, out: Path, *, config_file: str | Path | None = N
     # an earlier invocation's other scenarios or contenders are not reported; a record is
     # known by the key the evaluation resumed by (a model path stored absolute is the same)
     records = [r for r in records if episode_key(r, evaluation) in wanted]
+    missing = len(wanted - {episode_key(r, evaluation) for r in records})
+    if missing:
+        print(f"{missing} of {len(wanted)} evaluation episodes not recorded: the report says "
+              "so, and --resume walks them")  # fmt: skip
     for record in records:
         contender = episode_key(record, evaluation)[0]
         record["arm"] = arm_of.get(contender, contender)
@@ -230,6 +237,7 @@ def compare(cfg: CompareConfig, out: Path, *, config_file: str | Path | None = N
     return write_report(
         cfg, out, records, runs, wall_s=wall, baselines=baselines, levels=levels,
         signals=signals, validation_levels=validation_levels(cfg, configs),
+        unrecorded=(missing, len(wanted)),
     )  # fmt: skip
 
 
@@ -281,7 +289,7 @@ def validation_baselines(cfg: CompareConfig, out: Path, configs: Path) -> dict[s
         )
         for mode in cfg.analytic
     } if episodes else {}  # fmt: skip
-    path.write_text(json.dumps(scores, indent=2))
+    write_text_atomically(path, json.dumps(scores, indent=2))
     return scores
 
 

@@ -395,12 +395,14 @@ def write_report(
     levels: Mapping[str, str] | None = None,
     signals: Mapping[str, Mapping[str, Any]] | None = None,
     validation_levels: Collection[str] | None = None,
+    unrecorded: tuple[int, int] = (0, 0),
 ) -> Path:
     """Write ``report.md``, ``report.json``, ``learning_curves.png``, ``scenarios.png``
     (``title``: the report's heading, ``biped sweep``'s says Sweep; ``levels``: each
     scenario's level, for the by-level answer; ``signals``: each run's early signals, by
     its directory's name; ``validation_levels``: the levels of the validation's scenarios,
-    for the selection check over the evaluation's scenarios at the same levels)."""
+    for the selection check over the evaluation's scenarios at the same levels;
+    ``unrecorded``: how many of the evaluation's episodes have no record, of how many)."""
     from training.experiments.aggregate import aggregate, physics_diverged
 
     arms = [*cfg.analytic, *(a.name for a in cfg.arms)]
@@ -418,6 +420,14 @@ def write_report(
         f"{wall_s / 3600:.2f} h (a resumed experiment's last part).",
         "",
     ]
+    missing, wanted = unrecorded
+    if missing:
+        lines += [
+            f"**Incomplete: {missing} of the evaluation's {wanted} episodes have no record** "
+            "(lost by a worker, or the evaluation was stopped); `--resume` walks them. Every "
+            "table below is over the recorded ones.",
+            "",
+        ]
     diverged = {arm: sum(physics_diverged(r) for r in walked if r["arm"] == arm) for arm in arms}
     if any(diverged.values()):
         lines += [

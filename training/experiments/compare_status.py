@@ -29,6 +29,7 @@ from training.rl.run_files import (
     complete_checkpoint,
     read_metrics,
     read_validation,
+    run_finished,
 )
 
 
@@ -100,7 +101,7 @@ def experiment_status(out: Path) -> ExperimentStatus:
 
 
 def _run_status(directory: Path, arm: str, budget: int, validation_episodes: int) -> RunStatus:
-    finished = complete_checkpoint(directory / FINAL)
+    finished = run_finished(directory)
     state_dir = directory / (FINAL if finished else CHECKPOINT)
     saved = 0
     if complete_checkpoint(state_dir):

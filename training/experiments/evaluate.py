@@ -31,6 +31,7 @@ fall rate and of the figures' means (it neither fell nor stood), and the table s
 from __future__ import annotations
 
 import json
+import os
 import time
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -174,6 +175,7 @@ def evaluate_suite(
     models: Sequence[Path] = (),
     only: Sequence[str] | None = None,
     episodes: int | None = None,
+    episodes_by_level: Mapping[Level, int] | None = None,
     seconds: float | None = None,
     config_dir: Path = CONFIG_DIR,
     ideal_sensors: bool = False,
@@ -197,6 +199,9 @@ def evaluate_suite(
     only, episodes, seconds : sequence of str, int, float, optional
         Scenario names to run (all: None), episodes per scenario (each scenario's own:
         None), the walk's length (the whole plan: None).
+    episodes_by_level : mapping of level to int, optional
+        Episodes per scenario at the levels named, over ``episodes`` (an experiment's
+        ``evaluation.episodes_by_level``: its report's rows walked again).
     config_dir, ideal_sensors : Path, bool
         The robot's configs; every sensor error off.
     jobs : int
@@ -221,7 +226,7 @@ def evaluate_suite(
     contenders: list[str] = list(modes) + [model_contender(m) for m in models]
     if models and seconds is not None:
         raise ValueError("--seconds shortens analytic walks only; a policy walks the whole plan")
-    todo = episode_list(suite, contenders, only, episodes)
+    todo = episode_list(suite, contenders, only, episodes, episodes_by_level=episodes_by_level)
     if jobs < 1:
         raise ValueError(f"--jobs must be at least 1, got {jobs}")
     if episodes is not None and episodes < 1:
@@ -438,6 +443,7 @@ def run_episodes(
     print(f"{len(jobs)} episodes, {len(jobs) - len(todo)} already done, writing {results}")
     progress = Progress("episodes", len(todo))
     lost: list[str] = []
+    _end_torn_line(results)
     with results.open("a") as sink:
         if workers == 1:
             _write_all(map(_run_one, todo), sink, progress)
@@ -450,6 +456,19 @@ def run_episodes(
         for line in lost:
             print(f"  {line}")
     return read_records(results)
+
+
+def _end_torn_line(results: Path) -> None:
+    """A record cut by a kill is its own (unread) line: the next one starts on a new line,
+    not glued to it and lost with it."""
+    if not results.is_file() or results.stat().st_size == 0:
+        return
+    with results.open("rb") as handle:
+        handle.seek(-1, os.SEEK_END)
+        torn = handle.read(1) != b"\n"
+    if torn:
+        with results.open("a") as sink:
+            sink.write("\n")
 
 
 def _finished(

@@ -63,12 +63,12 @@ def run_trial(config: dict[str, Any]) -> None:
 def trial(config: dict[str, Any]) -> dict[str, Any]:
     """Train (or resume, or keep) one run, evaluate it; its metrics (:func:`trial_metrics`)."""
     from training.rl.ppo import train
-    from training.rl.run_files import FINAL, complete_checkpoint
+    from training.rl.run_files import run_finished
     from training.rl.train_config import TrainConfig
 
     entry, out = config["trial"], Path(config["out"])
     directory = run_directory(out, entry["arm"], int(entry["seed"]))
-    if not complete_checkpoint(directory / FINAL):
+    if not run_finished(directory):
         train_cfg = TrainConfig.from_mapping(entry["train"], source=f"trial {entry['key']}")
         train(train_cfg, int(entry["seed"]), directory, resume=directory.exists(), within=out)
     records = evaluate_run(directory, config["evaluation"], workers=int(config["workers"]))
@@ -246,7 +246,7 @@ def write_sweep_report(cfg: SweepConfig, trials: list[Trial], out: Path, *, wall
     """The comparison report of every finished trial, the sweep table and ``sweep.png``."""
     from training.experiments.compare_report import write_report
     from training.experiments.evaluate import read_records
-    from training.rl.run_files import FINAL, complete_checkpoint
+    from training.rl.run_files import run_finished
 
     records = _analytic_records(cfg, out)
     runs: dict[str, list[Path]] = {}
@@ -257,7 +257,7 @@ def write_sweep_report(cfg: SweepConfig, trials: list[Trial], out: Path, *, wall
             trial.arm,
             {"arm": trial.arm, "mode": trial.mode, "values": trial.values, "runs": []},
         )
-        if not complete_checkpoint(directory / FINAL):
+        if not run_finished(directory):
             continue
         trial_records = read_records(directory / TRIAL_EVALUATION)
         if not trial_records:

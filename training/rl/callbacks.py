@@ -11,12 +11,14 @@ to the later checkpoint. Each validation prints its progress (episodes) on stder
 
 When: validations and periodic checkpoints are taken as a rollout starts, after the last
 rollout's update, so the policy validated or saved "at S steps" has learned from all S;
-the validation first, so a checkpoint at S has its validation row when one was due. A
-validation is due at each multiple of ``every_steps`` (the first rollout start at or past
-it) and at the end of training, unless the last row is already at that step; a resumed
-run's schedule continues from its last kept row. So a run killed anywhere (during a
-rollout, an update, a validation, a checkpoint) and resumed has one metrics row per
-rollout and one validation row per due step, none repeated and none missing (issue 27).
+the checkpoint first, then the validation, and in it ``best/`` before its row: a run killed
+during or after a validation resumes from that validation's step and validates again, and
+a ``best/`` is never newer than the checkpoint a resume starts from. A validation is due
+at each multiple of ``every_steps`` (the first rollout start at or past it) and at the end
+of training, unless the last row is already at that step; a resumed run's schedule
+continues from its last kept row. So a run killed anywhere (during a rollout, an update, a
+validation, a checkpoint) and resumed has one metrics row per rollout and one validation
+row per due step, none repeated and none missing (issue 27).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import shutil
 import time
 from pathlib import Path
 from typing import Any, TextIO
@@ -36,7 +39,7 @@ from envs.scenarios import Scenario, load_suite
 from training.common.progress import Progress
 from training.rl.critic_warmup import set_actor_trainable
 from training.rl.policy import PolicyActor, policy_episode
-from training.rl.run_files import BEST, CHECKPOINT, read_validation, save_atomically
+from training.rl.run_files import BEST, CHECKPOINT, STATE_FILE, read_validation, save_atomically
 from training.rl.train_config import TrainConfig
 
 # action_std: the exploration noise's mean std (action units) while the rollout was collected
@@ -131,6 +134,8 @@ class RunCallbacks(BaseCallback):
         # from (where an interrupted run's checkpoint is counted from)
         self.learned_timesteps = resumed_at or 0
         self.learned_wall_s = elapsed_before
+        if resumed_at is not None:
+            _drop_best_past(out / BEST, resumed_at)
         # a resumed run keeps its best so far: the score saved with best/ itself (runs
         # saved before best/ carried it: the best validation row)
         self.best_score: float | None = _best_score(out / BEST)
@@ -151,7 +156,8 @@ class RunCallbacks(BaseCallback):
 
     def _on_training_start(self) -> None:
         now = self.num_timesteps
-        self._next_checkpoint = now + self.cfg.checkpoint_every_steps
+        every = self.cfg.checkpoint_every_steps
+        self._next_checkpoint = (now // every + 1) * every  # a resumed run's, as unbroken
         self._next_validation = self._validation_due_after(self._last_validated())
         total = max(self.cfg.timesteps, now)
         self._progress = Progress("train", total, "steps", initial=now)
@@ -173,12 +179,15 @@ class RunCallbacks(BaseCallback):
         # learned from every step so far, the point to validate and save it
         self.learned_timesteps = self.num_timesteps
         self.learned_wall_s = self._wall()
-        if self.num_timesteps >= self._next_validation:
-            self.validate()
-        if self.num_timesteps >= self._next_checkpoint:
+        validating = self.num_timesteps >= self._next_validation
+        # the policy a validation scores is saved to resume from first: a kill during or
+        # after the validation resumes here and validates again, never past a best/
+        if validating or self.num_timesteps >= self._next_checkpoint:
             self._checkpoint(CHECKPOINT)
             every = self.cfg.checkpoint_every_steps
             self._next_checkpoint = (self.num_timesteps // every + 1) * every
+        if validating:
+            self.validate()
         self._set_disturbance_magnitude()
 
     def _set_disturbance_magnitude(self) -> None:
@@ -228,6 +237,7 @@ class RunCallbacks(BaseCallback):
             self._progress.close()
             self._progress = None
         if self._episodes and self._last_validated() < self.num_timesteps:
+            self._checkpoint(CHECKPOINT)  # as before every validation (_on_rollout_start)
             self.validate()
         self.close()
 
@@ -285,6 +295,14 @@ class RunCallbacks(BaseCallback):
         score = validation_score(records)
         low, high = validation_interval(records)
         self._next_validation = self._validation_due_after(self.num_timesteps)
+        # a tie goes to the later checkpoint: the validation score is coarse (a share of 9
+        # or so episodes), ties are common, and of two policies that validate the same the
+        # later has learned from more experience (a fresh hybrid's first checkpoints tie
+        # paper's own score with a residual that has barely moved). best/ is saved before
+        # the row: a kill between them leaves no row, and the resume validates again
+        if self.best_score is None or score >= self.best_score:
+            self.best_score = score
+            self._checkpoint(BEST, score)
         self._validation.write(
             {
                 "timesteps": self.num_timesteps,
@@ -299,14 +317,18 @@ class RunCallbacks(BaseCallback):
                 "score_high": high,
             }
         )
-        # a tie goes to the later checkpoint: the validation score is coarse (a share of 9
-        # or so episodes), ties are common, and of two policies that validate the same the
-        # later has learned from more experience (a fresh hybrid's first checkpoints tie
-        # paper's own score with a residual that has barely moved)
-        if self.best_score is None or score >= self.best_score:
-            self.best_score = score
-            self._checkpoint(BEST, score)
         return score
+
+
+def _drop_best_past(best: Path, resumed_at: int) -> None:
+    """A ``best/`` saved past the checkpoint a run resumes from belongs to the steps the
+    resume discards (their validation rows are dropped too): it goes, said aloud. Runs
+    saved since the checkpoint precedes every validation cannot leave one."""
+    state = best / STATE_FILE
+    if state.is_file() and int(json.loads(state.read_text())["timesteps"]) > resumed_at:
+        print(f"{best}: saved past the checkpoint at {resumed_at:,} steps the run resumes "
+              "from (by steps a resume trains again): removed")  # fmt: skip
+        shutil.rmtree(best)
 
 
 def _best_score(best: Path) -> float | None:

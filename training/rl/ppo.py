@@ -59,6 +59,7 @@ from training.rl.run_files import (
     STATE_FILE,
     complete_checkpoint,
     load_model,
+    recover_interrupted_saves,
     save_atomically,
 )
 from training.rl.train_config import TrainConfig
@@ -281,6 +282,8 @@ def train(
 
     limit_threads(cfg.torch_threads)
     out.mkdir(parents=True, exist_ok=True)
+    for name in recover_interrupted_saves(out):
+        print(f"{out / name}: put back from a save killed between its renames")
     checkpoint = out / CHECKPOINT
     start = time.perf_counter()
     if resume and complete_checkpoint(checkpoint):
@@ -356,7 +359,7 @@ class TrainingInterrupted(KeyboardInterrupt):
 
 def _save_interrupted(
     model: Any, venv: Any, callbacks: Any, cfg: TrainConfig, seed: int, out: Path, done: int,
-    *, own_output: Path,
+    *, own_output: Path | None = None,
 ) -> TrainingInterrupted:  # fmt: skip
     """On Ctrl-C: a checkpoint of the policy counted at the last rollout it finished learning
     from (the rollout under way is collected again on resume, as after a kill), when that

@@ -22,13 +22,13 @@ resolves them.
 from __future__ import annotations
 
 import json
-import os
 import platform
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from envs.resources import CONFIG_DIR
+from training.common.atomic import write_text_atomically
 from training.common.paths import loaded_config_dir, stored_config_dir
 from training.common.provenance import provenance
 from training.rl.train_config import TrainConfig
@@ -126,9 +126,7 @@ def write_run_card(
         "segments": segments,
         **fields,
     }
-    partial = path.with_suffix(".json.partial")
-    partial.write_text(json.dumps(card, indent=2, default=str))
-    os.replace(partial, path)
+    write_text_atomically(path, json.dumps(card, indent=2, default=str))
     return card
 
 

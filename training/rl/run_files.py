@@ -3,8 +3,10 @@
 ``out/checkpoint``, ``out/best`` and ``out/final`` each hold a model (with its optimizer), the
 normalisation statistics and a ``state.json`` (the step count), written beside the directory
 first and renamed into place (:func:`save_atomically`): a half-written checkpoint is never
-taken for a good one. ``metrics.csv`` has a row per rollout, ``validation.csv`` a row per
-validation.
+taken for a good one, and a save killed between its two renames is put back by
+:func:`recover_interrupted_saves`. ``metrics.csv`` has a row per rollout, ``validation.csv``
+a row per validation. A run is finished (:func:`run_finished`) when ``final/`` is saved and
+its run card says so.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ FINAL = "final"
 MODEL_FILE = "model.zip"
 NORMALISATION_FILE = "vecnormalize.pkl"
 STATE_FILE = "state.json"
+RUN_CARD = "run_card.json"
 
 
 def save_atomically(
@@ -47,6 +50,33 @@ def save_atomically(
     partial.rename(directory)
     if previous.exists():
         shutil.rmtree(previous)
+
+
+def recover_interrupted_saves(out: Path) -> list[str]:
+    """Put back a save of ``out``'s checkpoint, best or final model that was killed between
+    :func:`save_atomically`'s two renames (no ``<name>/``, a complete ``<name>.partial``,
+    the newer, or ``<name>.previous``); the names put back."""
+    recovered = []
+    for name in (CHECKPOINT, BEST, FINAL):
+        directory = out / name
+        if directory.exists():
+            continue
+        for suffix in (".partial", ".previous"):
+            candidate = directory.with_name(name + suffix)
+            if complete_checkpoint(candidate):
+                candidate.rename(directory)
+                recovered.append(name)
+                break
+    return recovered
+
+
+def run_finished(out: Path) -> bool:
+    """``final/`` saved and the run card ``finished`` (a run killed between the two is
+    finished by a resume, which has nothing left to learn)."""
+    card = out / RUN_CARD
+    if not complete_checkpoint(out / FINAL) or not card.is_file():
+        return False
+    return bool(json.loads(card.read_text()).get("status") == "finished")
 
 
 def complete_checkpoint(directory: Path) -> bool:

@@ -36,9 +36,9 @@ from pathlib import Path
 from typing import Any
 
 from training.common.paths import stored_config_dir, stored_path
-from training.rl.run_files import BEST, MODEL_FILE, NORMALISATION_FILE, STATE_FILE
+from training.rl.run_files import BEST, MODEL_FILE, NORMALISATION_FILE, RUN_CARD, STATE_FILE
 
-CARD = "run_card.json"
+CARD = RUN_CARD
 CONFIGS = "configs"
 
 
