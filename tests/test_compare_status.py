@@ -50,6 +50,7 @@ def experiment(tmp_path: Path) -> Path:
     validation = "timesteps,wall_s,score,fall_rate"
     finished = out / "runs" / "hybrid-0"
     _checkpoint(finished / "final", 1000)
+    (finished / "run_card.json").write_text(json.dumps({"status": "finished"}))
     _rows(finished / "metrics.csv", metrics, ["500,1,1,1,1,1,1", "1000,2,2,1,1,1,1"])
     _rows(finished / "validation.csv", validation, ["500,1,1.0,0.5", "1000,2,1.5,0.0"])
     interrupted = out / "runs" / "learned-0"
@@ -148,3 +149,19 @@ def test_a_broken_pipe_that_is_not_stdout_is_an_error(monkeypatch) -> None:
     monkeypatch.setattr(command, "run", broken)
     with pytest.raises(BrokenPipeError, match="a worker's pipe"):
         main(["compare", "--status"])
+
+
+def test_a_run_killed_between_final_and_its_card_is_trained_but_not_finished(
+    experiment: Path,
+) -> None:
+    """hybrid-0's final/ is saved but its card still says running (a kill between the two):
+    not finished, nothing left to train, and the state says the resume finishes it."""
+    card = experiment / "runs" / "hybrid-0" / "run_card.json"
+    card.write_text(json.dumps({"status": "running"}))
+    status = experiment_status(experiment)
+    hybrid = status.runs[0]
+    assert not hybrid.finished and hybrid.saved == 1000
+    assert status.steps_left == 600 + 1000 + 1000  # as when it was finished
+    assert "| hybrid-0 | trained, not yet marked finished (a resume finishes it) |" in (
+        format_status(status)
+    )

@@ -102,7 +102,8 @@ def experiment_status(out: Path) -> ExperimentStatus:
 
 def _run_status(directory: Path, arm: str, budget: int, validation_episodes: int) -> RunStatus:
     finished = run_finished(directory)
-    state_dir = directory / (FINAL if finished else CHECKPOINT)
+    # final/ saved but its card not finished: a resume finishes it without learning
+    state_dir = directory / (FINAL if complete_checkpoint(directory / FINAL) else CHECKPOINT)
     saved = 0
     if complete_checkpoint(state_dir):
         saved = int(json.loads((state_dir / STATE_FILE).read_text())["timesteps"])
@@ -140,6 +141,8 @@ def format_status(status: ExperimentStatus) -> str:
             state = "not begun"
         elif run.saved == 0:
             state = f"no checkpoint yet (trained to {_steps(run.trained)}; a resume restarts it)"
+        elif run.saved >= status.budget:
+            state = "trained, not yet marked finished (a resume finishes it)"
         else:
             state = f"checkpoint {_steps(run.saved)} of {_steps(status.budget)}"
             if run.trained > run.saved:
