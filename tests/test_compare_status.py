@@ -71,6 +71,14 @@ def test_status_counts_what_a_resume_keeps_and_what_is_left(experiment: Path) ->
     assert not interrupted.finished and (interrupted.saved, interrupted.trained) == (400, 600)
     assert (killed.saved, killed.trained) == (0, 100)
     assert untouched.saved == untouched.trained == 0
+    # the evaluation: paper, kajita, open loop and the 4 runs on the copied suite's episodes
+    from envs.scenarios import load_suite
+
+    suite = load_suite(experiment / "configs" / "scenarios" / "severe.yaml")
+    assert status.evaluation_episodes == 7 * sum(s.episodes for s in suite.scenarios)
+    assert f"evaluation: 0 of {status.evaluation_episodes} episodes recorded" in (
+        format_status(status)
+    )
     # each arm's own validation: hybrid 2 scenarios x 1 episode, learned 1 x 1
     assert [r.validation_episodes for r in status.runs] == [2, 1, 2, 1]
     # left: learned-0 from its checkpoint (600), hybrid-1 from 0 (its 100 are lost), learned-1

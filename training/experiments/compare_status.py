@@ -54,6 +54,7 @@ class ExperimentStatus:
     budget: int  # steps a run
     runs: tuple[RunStatus, ...]
     evaluated_episodes: int
+    evaluation_episodes: int | None = None  # the evaluation's whole count (None: unknown)
 
     @property
     def steps_left(self) -> int:
@@ -97,6 +98,20 @@ def experiment_status(out: Path) -> ExperimentStatus:
         budget=cfg.timesteps,
         runs=tuple(runs),
         evaluated_episodes=recorded_episodes(out),
+        evaluation_episodes=_evaluation_count(cfg, configs, len(runs)),
+    )
+
+
+def _evaluation_count(cfg: CompareConfig, configs: Path, runs: int) -> int | None:
+    """Episodes the evaluation walks: every analytic mode and trained run on the suite of
+    the experiment's own configs (None before they are copied)."""
+    from envs.scenarios import load_suite
+
+    if not configs.is_dir():
+        return None
+    contenders = [*cfg.analytic, *(f"run {i}" for i in range(runs))]
+    return len(
+        cfg.evaluation.episodes_to_walk(load_suite(configs / cfg.evaluation.suite), contenders)
     )
 
 
@@ -162,7 +177,8 @@ def format_status(status: ExperimentStatus) -> str:
         rates = {r.arm: status.steps_per_s(r.arm) for r in status.runs}
         known = ", ".join(f"{arm} {rate:.0f}" for arm, rate in rates.items() if rate)
         left += f", about {seconds / 3600:.1f} h at the steps/s of the runs begun ({known})"
-    lines += ["", left + f"; evaluation: {status.evaluated_episodes} episodes recorded"]
+    of = "" if status.evaluation_episodes is None else f" of {status.evaluation_episodes}"
+    lines += ["", left + f"; evaluation: {status.evaluated_episodes}{of} episodes recorded"]
     return "\n".join(lines)
 
 
