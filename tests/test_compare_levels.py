@@ -181,3 +181,43 @@ def test_the_report_leaves_diverged_episodes_out_and_counts_them(tmp_path) -> No
     assert "simulation diverged" in text and "hybrid 1." in text
     assert "| severe | hybrid | 1 | 0/1 (0%" in text
     assert "| -100.0 |" in text
+
+
+def test_a_run_diverged_wherever_it_walked_is_counted_out_not_a_crash(tmp_path) -> None:
+    """h1 diverged in both severe episodes: it has no graded pair (no Δ, said as 1 of 2
+    runs) and no graded episode in the scenario, which the task score then leaves out,
+    saying so, instead of failing the whole report."""
+    from training.experiments.aggregate import FIGURES
+    from training.experiments.compare_config import CompareConfig
+    from training.experiments.compare_report import write_report
+
+    cfg = CompareConfig.from_mapping({
+        "name": "diverged", "seeds": [0, 1], "timesteps": 1,
+        "arms": [{"name": "hybrid", "train": "train/hybrid.yaml"}],
+        "analytic": ["paper"], "evaluation": {"bootstrap_reps": 100},
+    })  # fmt: skip
+    figures = {**dict.fromkeys(FIGURES, 1.0), "steps_on_plan": 4, "steps_planned": 8}
+    records = []
+    for seed in (0, 1):
+        for scenario in ("a_severe", "b_severe"):
+            records.append({**figures, **_record("paper", "paper", scenario, seed, True, 1.0)})
+            records.append({**figures, **_record("hybrid", "h0", scenario, seed, False, 1.0)})
+        records.append({**figures, **_record("hybrid", "h1", "b_severe", seed, False, 1.0)})
+        records.append({**figures, **_record("hybrid", "h1", "a_severe", seed, False, 1.0),
+                        "physics_diverged": True})  # fmt: skip
+    levels = {"a_severe": "severe", "b_severe": "severe"}
+    text = write_report(cfg, tmp_path, records, {"hybrid": []}, wall_s=1.0,
+                        levels=levels).read_text()  # fmt: skip
+    assert "Left out of the task score (some run has no graded episode there): ['a_severe']" in (
+        text
+    )
+    assert "task score over the severe scenarios (1 of 2, every run graded there)" in text
+    # h0 -100 pp on 4 pairs, h1 -100 pp on its 2 graded pairs (b_severe): 0 of 6 graded falls
+    assert "| severe | hybrid | 2 | 0/6 (0%, 0%-39%) | -100.0 [-100.0, -100.0] | -100 -100 |" in (
+        text
+    )
+    only_diverged = [r for r in records if r["model"] != "h1" or r["scenario"] == "a_severe"]
+    rows = level_rows(only_diverged, levels, ["paper", "hybrid"], "paper", reps=100,
+                      rng=np.random.default_rng(0))  # fmt: skip
+    hybrid = next(row for row in rows if row[1] == "hybrid")
+    assert hybrid[4] == "-100.0 (1 of 2 runs)"

@@ -173,3 +173,11 @@ def test_a_run_killed_between_final_and_its_card_is_trained_but_not_finished(
     assert "| hybrid-0 | trained, not yet marked finished (a resume finishes it) |" in (
         format_status(status)
     )
+
+
+def test_the_evaluation_count_reads_records_not_torn_lines(experiment: Path) -> None:
+    evaluation = experiment / "evaluation"
+    evaluation.mkdir()
+    record = json.dumps({"mode": "paper", "scenario": "flat", "seed": 0})
+    (evaluation / "episodes.jsonl").write_text(f"{record}\n{record[:9]}\n{record}\n")
+    assert experiment_status(experiment).evaluated_episodes == 2

@@ -52,11 +52,11 @@ def test_a_commands_own_output_inside_the_repository_does_not_make_it_dirty(
     run.mkdir(parents=True)
     (run / "checkpoint.zip").write_bytes(b"weights")
     assert git_commit(repo / "configs") == f"{head}+dirty"
-    assert git_commit(repo / "configs", exclude=run) == head
-    assert provenance(repo / "configs", exclude=run)["commit"] == head
-    assert git_commit(repo / "configs", exclude=tmp_path / "elsewhere") == f"{head}+dirty"
+    assert git_commit(repo / "configs", exclude=[run]) == head
+    assert provenance(repo / "configs", exclude=[run])["commit"] == head
+    assert git_commit(repo / "configs", exclude=[tmp_path / "elsewhere"]) == f"{head}+dirty"
     (repo / "configs" / "gait.yaml").write_text("step_time: 0.7\n")
-    assert git_commit(repo / "configs", exclude=run) == f"{head}+dirty"
+    assert git_commit(repo / "configs", exclude=[run]) == f"{head}+dirty"
 
 
 def test_commit_is_unknown_outside_a_repository_or_without_git(tmp_path: Path, monkeypatch) -> None:

@@ -93,7 +93,6 @@ def test_ctrl_c_saves_a_checkpoint_and_the_resume_finishes_the_run(
     assert card["status"] == "finished"
     # what code each part of the run trained on: the start, and the resume at its checkpoint
     assert [s["from_timesteps"] for s in card["segments"]] == [0, 2 * ROLLOUT]
-    assert {s["commit"] for s in card["segments"]} == {card["provenance"]["commit"]}
     # the run's real rate: its steps over its wall time, both sessions
     assert card["wall_s"] > state["wall_s"]
     assert card["steps_per_s"] == pytest.approx(TOTAL / card["wall_s"])
@@ -140,32 +139,56 @@ def test_a_run_killed_before_its_first_checkpoint_starts_again_cleanly(
 def test_an_experiments_runs_inside_a_repository_record_its_clean_commit(
     tmp_path: Path,
 ) -> None:
-    """An experiment committed in the repository it runs from (docs/results/...): its second
-    run's card names the commit, not '+dirty' from the first run's checkpoints; a run alone
-    there would be dirty by them."""
+    """An experiment committed in the repository it runs from (docs/results/...), its runs
+    reading the experiment's own committed configs/ copy: the second run's card names the
+    commit, not '+dirty' from the first run's checkpoints; a change to the copy the runs
+    read is still '+dirty'; a run alone there is dirty by the experiment's other runs."""
     from conftest import write_short_configs
 
     from training.rl.ppo import train
 
     repo = tmp_path / "repo"
-    configs = write_short_configs(repo / "configs")
+    experiment = repo / "docs" / "results" / "step"
+    configs = write_short_configs(experiment / "configs")
     git = ["git", "-C", str(repo), "-c", "user.name=t", "-c", "user.email=t@example.org"]
     subprocess.run([*git, "init", "-q"], check=True)
     subprocess.run([*git, "add", "."], check=True)
-    subprocess.run([*git, "commit", "-q", "-m", "configs"], check=True)
+    subprocess.run([*git, "commit", "-q", "-m", "the experiment's configs"], check=True)
     head = subprocess.run(
         [*git, "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
     ).stdout.strip()
     cfg = _tiny(configs, timesteps=ROLLOUT)
-    experiment = repo / "docs" / "results" / "step"
-    for seed in (0, 1):
-        train(cfg, seed, experiment / "runs" / f"hybrid-{seed}", within=experiment)
-    card = json.loads((experiment / "runs" / "hybrid-1" / "run_card.json").read_text())
-    assert card["provenance"]["commit"] == head
-    assert card["segments"] == [{"from_timesteps": 0, "commit": head}]
-    alone = train(cfg, 2, experiment / "runs" / "hybrid-2")
-    card = json.loads((alone.out / "run_card.json").read_text())
-    assert card["provenance"]["commit"] == f"{head}+dirty"
+
+    def card_commit(seed: int, **within: Path) -> str:
+        result = train(cfg, seed, experiment / "runs" / f"hybrid-{seed}", **within)
+        card = json.loads((result.out / "run_card.json").read_text())
+        assert card["segments"] == [{"from_timesteps": 0, "commit": card["provenance"]["commit"]}]
+        return str(card["provenance"]["commit"])
+
+    assert card_commit(0, within=experiment) == head
+    assert card_commit(1, within=experiment) == head  # hybrid-0's files are the experiment's
+    gait = configs / "gait.yaml"
+    committed = gait.read_text()
+    gait.write_text(committed + "# edited after the commit\n")
+    assert card_commit(2, within=experiment) == f"{head}+dirty"
+    gait.write_text(committed)
+    assert card_commit(3) == f"{head}+dirty"  # alone: the other runs are changes
+
+
+def test_the_commit_ignores_an_experiments_output_but_the_configs_it_reads(
+    tmp_path: Path,
+) -> None:
+    from training.rl.run_card import outputs_beside
+
+    experiment = tmp_path / "step"
+    for path in ("configs/scenarios", "runs/hybrid-0", "evaluation"):
+        (experiment / path).mkdir(parents=True)
+    (experiment / "compare.json").write_text("{}")
+    (experiment / "configs" / "gait.yaml").write_text("")
+    aside = outputs_beside(experiment, experiment / "configs" / "scenarios")
+    assert aside == [experiment / "compare.json", experiment / "evaluation",
+                     experiment / "runs", experiment / "configs" / "gait.yaml"]  # fmt: skip
+    assert outputs_beside(experiment / "runs", tmp_path / "elsewhere") == [experiment / "runs"]
 
 
 def test_truncating_at_zero_keeps_the_header_only(tmp_path: Path) -> None:
@@ -277,16 +300,18 @@ def test_a_save_killed_between_its_renames_is_put_back(tmp_path: Path) -> None:
     )
 
     def save(directory: Path, steps: int, complete: bool = True) -> None:
+        """As save_atomically writes: the model, the statistics, then state.json (whole)."""
         directory.mkdir(parents=True)
-        (directory / STATE_FILE).write_text(json.dumps({"timesteps": steps}))
-        for name in (MODEL_FILE, NORMALISATION_FILE)[: 2 if complete else 1]:
+        for name in (MODEL_FILE, NORMALISATION_FILE):
             (directory / name).write_bytes(b"saved")
+        if complete:
+            (directory / STATE_FILE).write_text(json.dumps({"timesteps": steps}))
 
     out = tmp_path / "run"
     save(out / "checkpoint.previous", 128)
     save(out / "checkpoint.partial", 192)
     save(out / "best.previous", 64)
-    save(out / "best.partial", 192, complete=False)  # killed while writing: not taken
+    save(out / "best.partial", 192, complete=False)  # killed before its state: not taken
     save(out / "final", 256)
     assert recover_interrupted_saves(out) == ["checkpoint", "best"]
     assert json.loads((out / "checkpoint" / STATE_FILE).read_text())["timesteps"] == 192

@@ -13,6 +13,7 @@ its own checkpoints are not uncommitted code.
 from __future__ import annotations
 
 import subprocess
+from collections.abc import Sequence
 from importlib import metadata
 from pathlib import Path
 
@@ -43,9 +44,9 @@ def _git(directory: Path, *args: str) -> str | None:
     return done.stdout if done.returncode == 0 else None
 
 
-def git_commit(path: str | Path, *, exclude: str | Path | None = None) -> str:
+def git_commit(path: str | Path, *, exclude: Sequence[str | Path] = ()) -> str:
     """Short commit of the repository holding ``path`` (``+dirty`` if modified, changes
-    under ``exclude`` aside), or unknown."""
+    under the paths of ``exclude`` aside), or unknown."""
     directory = Path(path)
     if directory.is_file():
         directory = directory.parent
@@ -55,9 +56,10 @@ def git_commit(path: str | Path, *, exclude: str | Path | None = None) -> str:
     # the whole tree, from its top, whatever directory inside it the config is
     pathspec = [":/"]
     top = _git(directory, "rev-parse", "--show-toplevel")
-    if exclude is not None and top is not None:
-        outside = Path(exclude).resolve()
-        if outside.is_relative_to(Path(top.strip()).resolve()):  # else git refuses the spec
+    tree = Path(top.strip()).resolve() if top else None
+    for path_aside in exclude:
+        outside = Path(path_aside).resolve()
+        if tree is not None and outside.is_relative_to(tree):  # else git refuses the spec
             pathspec.append(f":(exclude){outside}")
     status = _git(directory, "status", "--porcelain", "--", *pathspec)
     if status is None:
@@ -65,11 +67,11 @@ def git_commit(path: str | Path, *, exclude: str | Path | None = None) -> str:
     return head.strip() + ("+dirty" if status.strip() else "")
 
 
-def provenance(config: str | Path, *, exclude: str | Path | None = None) -> dict[str, str]:
+def provenance(config: str | Path, *, exclude: Sequence[str | Path] = ()) -> dict[str, str]:
     """``config_dir`` (resolved), ``commit`` of its repository and the package ``version``.
 
     ``config`` is a configuration directory or file (a file's directory is recorded);
-    ``exclude`` a path whose changes do not make the commit dirty (the command's own output).
+    ``exclude`` paths whose changes do not make the commit dirty (the command's own output).
     """
     path = Path(config).resolve()
     directory = path.parent if path.is_file() else path

@@ -33,7 +33,7 @@ from training.common.args import analytic_mode
 from training.common.atomic import write_text_atomically
 from training.experiments.compare_config import ArmConfig, CompareConfig
 from training.experiments.contenders import model_contender, stored_contender
-from training.experiments.evaluate import episode_key, run_episodes
+from training.experiments.evaluate import episode_key, read_records, run_episodes
 from training.rl.train_config import TrainConfig
 
 RUNS = "runs"
@@ -174,11 +174,7 @@ def _under(path: str, fields: tuple[str, ...]) -> bool:
 
 def recorded_episodes(out: Path) -> int:
     """Evaluation episodes recorded in the experiment ``out`` so far."""
-    records = out / EVALUATION / "episodes.jsonl"
-    if not records.is_file():
-        return 0
-    with records.open() as handle:
-        return sum(1 for line in handle if line.strip())
+    return len(read_records(out / EVALUATION / "episodes.jsonl"))  # a torn line is none
 
 
 def _leaf_differences(saved: Any, now: Any, path: str = "") -> list[tuple[str, str]]:

@@ -24,6 +24,7 @@ pair in which either side diverged is left out, as the per-scenario aggregate le
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -64,6 +65,17 @@ def paired_differences(
         if not a["fell"] and not b["fell"]
     ]
     return falls, float(np.mean(stood)) if stood else float("nan")
+
+
+def _paired_or_none(
+    run_records: list[dict[str, Any]], reference: list[dict[str, Any]]
+) -> tuple[float, float]:
+    """:func:`paired_differences`, or NaN for both when no graded episode pairs (every one
+    diverged on one side): the run is then counted out of the means, which say so."""
+    try:
+        return paired_differences(run_records, reference)
+    except ValueError:
+        return math.nan, math.nan
 
 
 def _interval(values: list[float], reps: int, rng: np.random.Generator, scale: float) -> str:
@@ -116,11 +128,12 @@ def level_rows(
                 runs.setdefault(run_key(record), []).append(record)
             delta_falls, each_run, delta_mutual = "-", "-", "-"
             if arm != reference and reference_records:
-                deltas = [paired_differences(rs, reference_records) for rs in runs.values()]
+                deltas = [_paired_or_none(rs, reference_records) for rs in runs.values()]
                 delta_falls = _interval([d[0] for d in deltas], reps, rng, 100.0)
                 delta_mutual = _interval([d[1] for d in deltas], reps, rng, 1.0)
+                paired = sorted(d[0] for d in deltas if np.isfinite(d[0]))
                 if len(deltas) > 1:  # with 5 runs, the values say more than an interval
-                    each_run = " ".join(f"{100 * d[0]:+.0f}" for d in sorted(deltas))
+                    each_run = " ".join(f"{100 * d:+.0f}" for d in paired)
             rows.append([
                 level, arm, str(len(runs)),
                 f"{falls}/{len(group)} ({rate.point:.0%}, {rate.low:.0%}-{rate.high:.0%})",

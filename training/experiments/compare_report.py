@@ -157,6 +157,19 @@ def learning_curves(
     save_figure(figure, path)
 
 
+def scored_scenarios(
+    by_arm: Mapping[str, list[dict[str, Any]]], scenarios: list[str]
+) -> list[str]:
+    """The ``scenarios`` in which every run of every arm has a graded episode: a task
+    score matrix needs each (run, scenario) cell (a run that diverged on all of a
+    scenario's seeds, or an incomplete evaluation, would leave one empty)."""
+    walked: dict[str, set[str]] = {}
+    for records in by_arm.values():
+        for record in records:
+            walked.setdefault(run_key(record), set()).add(record["scenario"])
+    return [s for s in scenarios if all(s in mine for mine in walked.values())]
+
+
 def _score_header(reference: str) -> list[str]:
     return ["arm", "runs", f"IQM {SCORE} [95 %]", f"P(arm > {reference}) [95 %]"]
 
@@ -171,6 +184,7 @@ def _score_rows(
     """The across-seeds table over ``scenarios`` (IQM of the task score with its
     stratified-bootstrap interval, P(arm > reference)) and its JSON summary."""
     analytic = set(cfg.analytic)
+    scenarios = scored_scenarios(by_arm, scenarios)
     by_arm = {arm: [r for r in rs if r["scenario"] in scenarios] for arm, rs in by_arm.items()}
     reference = (
         score_matrix(by_arm[cfg.reference], scenarios, analytic=cfg.reference in analytic)
@@ -233,10 +247,12 @@ def _level_sections(
     summary["levels"] = {}
     for level in LEVEL_ORDER:
         subset = [s for s in scenarios if levels.get(s) == level]
-        if not subset:
+        scored = scored_scenarios(by_arm, subset)
+        if not scored:
             continue
-        rows, summary["levels"][level] = _score_rows(cfg, by_arm, arms, subset, rng)
-        lines += [f"{SCORE} over the {level} scenarios ({len(subset)}):", ""]
+        rows, summary["levels"][level] = _score_rows(cfg, by_arm, arms, scored, rng)
+        of = "" if len(scored) == len(subset) else f" of {len(subset)}, every run graded there"
+        lines += [f"{SCORE} over the {level} scenarios ({len(scored)}{of}):", ""]
         lines += [_table(_score_header(cfg.reference), rows), ""]
     return lines
 
@@ -253,7 +269,9 @@ def selection_agreement(
     checkpoint, its validation score against its evaluation task score over ``scenarios``
     (the evaluation's scenarios at the validation's levels; every scenario when None);
     per arm, Kendall's τ over its runs (1: validation orders them as the evaluation does)
-    and the evaluation rank of the run selection ships (1: the evaluation's best too)."""
+    and the evaluation rank of the run selection ships (1: the evaluation's best too; runs
+    scoring the same as it rank with it). Of runs tied on validation the first in seed order
+    ships, as ``biped ship`` takes the first given and ``runs/<arm>-*`` lists seeds 0-9 so."""
     from scipy.stats import kendalltau
 
     rows: list[dict[str, Any]] = []
@@ -474,6 +492,12 @@ def write_report(
         "",
     ]
     rows, summary["arms"] = _score_rows(cfg, by_arm, arms, scenarios, rng)
+    unscored = [s for s in scenarios if s not in scored_scenarios(by_arm, scenarios)]
+    if unscored:
+        lines += [
+            f"Left out of the task score (some run has no graded episode there): {unscored}.",
+            "",
+        ]
     lines += [_table(_score_header(cfg.reference), rows), ""]
     if levels:
         lines += _level_sections(cfg, records, by_arm, arms, scenarios, levels, rng, summary)

@@ -12,13 +12,13 @@ to the later checkpoint. Each validation prints its progress (episodes) on stder
 When: validations and periodic checkpoints are taken as a rollout starts, after the last
 rollout's update, so the policy validated or saved "at S steps" has learned from all S;
 the checkpoint first, then the validation, and in it ``best/`` before its row: a run killed
-during or after a validation resumes from that validation's step and validates again, and
-a ``best/`` is never newer than the checkpoint a resume starts from. A validation is due
-at each multiple of ``every_steps`` (the first rollout start at or past it) and at the end
-of training, unless the last row is already at that step; a resumed run's schedule
-continues from its last kept row. So a run killed anywhere (during a rollout, an update, a
-validation, a checkpoint) and resumed has one metrics row per rollout and one validation
-row per due step, none repeated and none missing (issue 27).
+during a validation, or before its row is written, resumes from that validation's step and
+validates again, and a ``best/`` is never newer than the checkpoint a resume starts from.
+A validation is due at each multiple of ``every_steps`` (the first rollout start at or past
+it) and at the end of training, unless the last row is already at that step; a resumed
+run's schedule continues from its last kept row. So a run killed anywhere (during a
+rollout, an update, a validation, a checkpoint) and resumed has one metrics row per
+rollout and one validation row per due step, none repeated and none missing (issue 27).
 """
 
 from __future__ import annotations
@@ -328,7 +328,10 @@ def _drop_best_past(best: Path, resumed_at: int) -> None:
     if state.is_file() and int(json.loads(state.read_text())["timesteps"]) > resumed_at:
         print(f"{best}: saved past the checkpoint at {resumed_at:,} steps the run resumes "
               "from (by steps a resume trains again): removed")  # fmt: skip
-        shutil.rmtree(best)
+        discarded = best.with_name(best.name + ".discarded")  # gone at once, even if killed
+        shutil.rmtree(discarded, ignore_errors=True)
+        best.rename(discarded)
+        shutil.rmtree(discarded)
 
 
 def _best_score(best: Path) -> float | None:

@@ -97,19 +97,35 @@ def robot_differences(trained: dict[str, Any], now: dict[str, Any]) -> list[str]
     return differences
 
 
+def outputs_beside(own_output: Path, reads: Path) -> list[Path]:
+    """What a run card's commit ignores: ``own_output``, less the branch of it that holds
+    the config dir the run reads (an experiment's ``configs/`` copy, which a change must
+    still mark ``+dirty``)."""
+    own, reads = own_output.resolve(), reads.resolve()
+    if not reads.is_relative_to(own):
+        return [own]
+    aside, here = [], own
+    for part in reads.relative_to(own).parts:
+        aside += [entry for entry in sorted(here.iterdir()) if entry.name != part]
+        here = here / part
+    return aside
+
+
 def write_run_card(
     out: Path, cfg: TrainConfig, seed: int, *, own_output: Path | None = None,
     begins_at: int | None = None, **fields: Any,
 ) -> dict[str, Any]:  # fmt: skip
     """Write ``out/run_card.json`` (fields: status, wall_s, steps_per_s, best, ...);
-    ``own_output`` the directory whose changes the commit ignores (default ``out``);
+    ``own_output`` the directory whose changes the commit ignores (default ``out``; the
+    config dir the run reads, when inside it, aside: :func:`outputs_beside`);
     ``begins_at``, the step a start (0) or a resume begins from, adds a segment."""
     path = out / "run_card.json"
     previous: dict[str, Any] = json.loads(path.read_text()) if path.is_file() else {}
     env_dir = cfg.env.get("config_dir")
     config = cfg.to_dict()
     config["env"] = stored_config_dir(config["env"], out)
-    source = provenance(env_dir or CONFIG_DIR, exclude=own_output or out)
+    reads = Path(env_dir) if env_dir else CONFIG_DIR
+    source = provenance(reads, exclude=outputs_beside(own_output or out, reads))
     segments = list(previous.get("segments", []))
     if begins_at is not None:
         # a resume continues from its checkpoint: what ran past it was trained again
@@ -122,7 +138,7 @@ def write_run_card(
         "seed": seed,
         "packages": package_versions(),
         "provenance": stored_config_dir(source, out),
-        "robot": robot_config(Path(env_dir) if env_dir else CONFIG_DIR),
+        "robot": robot_config(reads),
         "segments": segments,
         **fields,
     }

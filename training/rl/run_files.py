@@ -17,6 +17,8 @@ import shutil
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from training.common.atomic import write_text_atomically
+
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
     from stable_baselines3.common.vec_env import VecNormalize
@@ -41,7 +43,8 @@ def save_atomically(
     partial.mkdir(parents=True)
     model.save(partial / MODEL_FILE)
     venv.save(str(partial / NORMALISATION_FILE))
-    (partial / STATE_FILE).write_text(json.dumps(state, indent=2))
+    # last, whole or not at all: its presence says the save is complete
+    write_text_atomically(partial / STATE_FILE, json.dumps(state, indent=2))
     previous = directory.with_name(directory.name + ".previous")
     if directory.exists():
         if previous.exists():
