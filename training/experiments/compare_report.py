@@ -157,9 +157,7 @@ def learning_curves(
     save_figure(figure, path)
 
 
-def scored_scenarios(
-    by_arm: Mapping[str, list[dict[str, Any]]], scenarios: list[str]
-) -> list[str]:
+def scored_scenarios(by_arm: Mapping[str, list[dict[str, Any]]], scenarios: list[str]) -> list[str]:
     """The ``scenarios`` in which every run of every arm has a graded episode: a task
     score matrix needs each (run, scenario) cell (a run that diverged on all of a
     scenario's seeds, or an incomplete evaluation, would leave one empty)."""
