@@ -337,3 +337,44 @@ def test_a_run_killed_after_its_final_save_is_finished_by_a_resume(
     result = train(cfg, 0, out, resume=True)
     assert result.timesteps == TOTAL and run_finished(out)
     assert _metric_steps(out) == rows
+
+
+def test_ctrl_c_during_an_update_saves_the_policy_as_the_update_began(
+    short_configs: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ctrl-C in the second update, after one of its two minibatch steps: the checkpoint
+    holds the policy as it was when the rollout being learned from began (64 steps), not
+    the parameters part-way through the update, which the resume does again."""
+    import torch
+
+    from training.rl.callbacks import RunCallbacks
+    from training.rl.ppo import TrainingInterrupted, train
+    from training.rl.run_files import load_model
+
+    at_start: dict[int, dict[str, torch.Tensor]] = {}
+    starting = RunCallbacks._on_rollout_start
+
+    def on_rollout_start(self: RunCallbacks) -> None:
+        starting(self)
+        at_start[self.num_timesteps] = {
+            k: v.detach().clone() for k, v in self.model.policy.state_dict().items()
+        }
+
+    stepping = torch.optim.Adam.step
+    steps = {"n": 0}
+
+    def step(self: torch.optim.Adam, *args, **kwargs):
+        steps["n"] += 1
+        if steps["n"] == 4:  # update 1: steps 1-2; update 2: step 3 applied, then Ctrl-C
+            raise KeyboardInterrupt
+        return stepping(self, *args, **kwargs)
+
+    monkeypatch.setattr(RunCallbacks, "_on_rollout_start", on_rollout_start)
+    monkeypatch.setattr(torch.optim.Adam, "step", step)
+    with pytest.raises(TrainingInterrupted) as interrupted:
+        train(_tiny(short_configs), 0, tmp_path / "run")
+    monkeypatch.undo()
+    assert interrupted.value.timesteps == ROLLOUT
+    saved = load_model(tmp_path / "run" / "checkpoint" / "model.zip", device="cpu")
+    for name, value in saved.policy.state_dict().items():
+        assert torch.equal(value, at_start[ROLLOUT][name]), name

@@ -23,6 +23,7 @@ rollout and one validation row per due step, none repeated and none missing (iss
 
 from __future__ import annotations
 
+import copy
 import csv
 import json
 import math
@@ -134,6 +135,7 @@ class RunCallbacks(BaseCallback):
         # from (where an interrupted run's checkpoint is counted from)
         self.learned_timesteps = resumed_at or 0
         self.learned_wall_s = elapsed_before
+        self._learned_state: dict[str, Any] | None = None  # the policy and statistics then
         if resumed_at is not None:
             _drop_best_past(out / BEST, resumed_at)
         # a resumed run keeps its best so far: the score saved with best/ itself (runs
@@ -179,6 +181,7 @@ class RunCallbacks(BaseCallback):
         # learned from every step so far, the point to validate and save it
         self.learned_timesteps = self.num_timesteps
         self.learned_wall_s = self._wall()
+        self._learned_state = _snapshot(self.model, self.venv)
         validating = self.num_timesteps >= self._next_validation
         # the policy a validation scores is saved to resume from first: a kill during or
         # after the validation resumes here and validates again, never past a best/
@@ -233,6 +236,7 @@ class RunCallbacks(BaseCallback):
     def _on_training_end(self) -> None:
         self.learned_timesteps = self.num_timesteps  # every rollout's update is done
         self.learned_wall_s = self._wall()
+        self._learned_state = None  # the model as it is now
         if self._progress is not None:
             self._progress.close()
             self._progress = None
@@ -252,6 +256,14 @@ class RunCallbacks(BaseCallback):
         if self._eval_env is not None:
             self._eval_env.close()
             self._eval_env = None
+
+    def restore_learned_state(self) -> None:
+        """Put the policy, its optimizer and the normalisation statistics back as they were
+        when the last rollout began (``learned_timesteps``): an interrupt during an update
+        leaves the parameters part-way through it, and during a rollout the statistics
+        have taken in some of its steps, which the resume collects again."""
+        if self._learned_state is not None:
+            _restore(self.model, self.venv, self._learned_state)
 
     def finish_without_learning(self, model: Any) -> None:
         """End a resumed run that had no steps left to learn (killed after its last
@@ -318,6 +330,27 @@ class RunCallbacks(BaseCallback):
             }
         )
         return score
+
+
+def _snapshot(model: Any, venv: Any) -> dict[str, Any]:
+    """The policy's and optimizer's state and the normalisation statistics, copied."""
+    return copy.deepcopy(
+        {
+            "policy": model.policy.state_dict(),
+            "optimizer": model.policy.optimizer.state_dict(),
+            "obs_rms": getattr(venv, "obs_rms", None),
+            "ret_rms": getattr(venv, "ret_rms", None),
+            "returns": getattr(venv, "returns", None),
+        }
+    )
+
+
+def _restore(model: Any, venv: Any, state: dict[str, Any]) -> None:
+    model.policy.load_state_dict(state["policy"])
+    model.policy.optimizer.load_state_dict(state["optimizer"])
+    for name in ("obs_rms", "ret_rms", "returns"):
+        if state[name] is not None:
+            setattr(venv, name, copy.deepcopy(state[name]))
 
 
 def _drop_best_past(best: Path, resumed_at: int) -> None:

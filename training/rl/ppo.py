@@ -362,13 +362,15 @@ def _save_interrupted(
     *, own_output: Path | None = None,
 ) -> TrainingInterrupted:  # fmt: skip
     """On Ctrl-C: a checkpoint of the policy counted at the last rollout it finished learning
-    from (the rollout under way is collected again on resume, as after a kill), when that
-    is past the run's last checkpoint; the run card marked ``interrupted``."""
+    from, in the state it had then (an update under way is undone: the rollout is collected
+    and learned again on resume, as after a kill), when that is past the run's last
+    checkpoint; the run card marked ``interrupted``."""
     from training.rl.run_card import write_run_card
 
     callbacks.close()
     steps, wall = int(callbacks.learned_timesteps), float(callbacks.learned_wall_s)
     if steps > done:
+        callbacks.restore_learned_state()  # not part-way through the interrupted update
         model.num_timesteps = steps  # what the saved model counts on resume
         save_atomically(
             model, venv, out / CHECKPOINT, {"timesteps": steps, "seed": seed, "wall_s": wall}
