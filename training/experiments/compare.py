@@ -220,14 +220,14 @@ def compare(cfg: CompareConfig, out: Path, *, config_file: str | Path | None = N
     wanted = {(stored_contender(c, evaluation), s.name, seed) for c, s, seed in jobs}
     # an earlier invocation's other scenarios or contenders are not reported; a record is
     # known by the key the evaluation resumed by (a model path stored absolute is the same)
-    records = [r for r in records if episode_key(r, evaluation) in wanted]
-    missing = len(wanted - {episode_key(r, evaluation) for r in records})
+    keyed = [(key, r) for r in records if (key := episode_key(r, evaluation)) in wanted]
+    missing = len(wanted - {key for key, _ in keyed})
     if missing:
         print(f"{missing} of {len(wanted)} evaluation episodes not recorded: the report says "
               "so, and --resume walks them")  # fmt: skip
-    for record in records:
-        contender = episode_key(record, evaluation)[0]
-        record["arm"] = arm_of.get(contender, contender)
+    records = []
+    for (contender, _, _), record in keyed:
+        records.append({**record, "arm": arm_of.get(contender, contender)})
     wall = time.perf_counter() - start
     levels = {scenario.name: scenario.level for scenario in suite.scenarios}
     return write_report(
